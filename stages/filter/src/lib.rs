@@ -1,0 +1,247 @@
+//! `stance-filter`: zero-lag Butterworth filtering of any stance table.
+//!
+//! Every float value column (keys, index and time excluded, or the columns
+//! named) is filtered separately within each series — each combination of
+//! key values, so each marker, channel or plate of each trial. The sample
+//! rate comes from the series' `time_s` (which must be uniform) unless given.
+//! Missing samples (null or NaN, as an unseen marker leaves) split a series
+//! into runs that are filtered separately, and stay missing: a gap never
+//! smears over its neighbours. Gap filling and residual analysis are not in
+//! this stage yet.
+//!
+//! The default pipeline follows seed `001_…`: the "fourth-order zero-lag"
+//! Butterworth — a second-order design run forward and backward — at 10 Hz
+//! for marker kinematics and 20 Hz for kinetics.
+
+pub mod butterworth;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use arrow_array::{ArrayRef, Float64Array, RecordBatch};
+use stance_table::{Role, Table};
+
+pub use butterworth::{Band, Sos, corrected_cutoff, design};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FilterSpec {
+    pub band: Band,
+    pub cutoff_hz: f64,
+    /// Order of the design; the zero-lag result has twice this order.
+    pub order: usize,
+    /// Winter's cutoff correction for the two passes.
+    pub correct_passes: bool,
+    /// Only these columns (default: every float value column).
+    pub columns: Option<Vec<String>>,
+    /// Sample rate, if not to be taken from `time_s`.
+    pub sample_rate_hz: Option<f64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum FilterError {
+    #[error(transparent)]
+    Table(#[from] stance_table::TableError),
+    #[error("{path}: series {series}: {message}")]
+    Series {
+        path: PathBuf,
+        series: String,
+        message: String,
+    },
+    #[error("{path}: column `{column}`: {message}")]
+    Column {
+        path: PathBuf,
+        column: String,
+        message: String,
+    },
+}
+
+fn describe_series(s: &stance_table::Series) -> String {
+    s.keys
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Sample rate of a series from its time column; errors unless uniform.
+fn sample_rate(table: &Table, time: &Float64Array, rows: &[usize], series: &str) -> Result<f64, FilterError> {
+    let err = |message: String| FilterError::Series {
+        path: table.path.clone(),
+        series: series.to_string(),
+        message,
+    };
+    if rows.len() < 2 {
+        return Err(err("fewer than two samples; no sample rate".into()));
+    }
+    let t: Vec<f64> = rows.iter().map(|&r| time.value(r)).collect();
+    let span = t[t.len() - 1] - t[0];
+    let dt = span / (t.len() - 1) as f64;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(err(format!("time_s does not increase (from {} to {} s)", t[0], t[t.len() - 1])));
+    }
+    for (i, w) in t.windows(2).enumerate() {
+        let step = w[1] - w[0];
+        if (step - dt).abs() > 1e-6 * dt + 1e-12 {
+            return Err(err(format!(
+                "time_s is not uniform: step {step} s between samples {i} and {} where the mean step is {dt} s; resample first or pass --sample-rate",
+                i + 1
+            )));
+        }
+    }
+    Ok(1.0 / dt)
+}
+
+/// Filter a table; returns the batch with the same schema and the effective
+/// design parameters (for provenance).
+pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, serde_json::Value), FilterError> {
+    let values = table.columns_with_role(Role::Value);
+    let targets: Vec<String> = match &spec.columns {
+        Some(cols) => {
+            for c in cols {
+                if !values.contains(c) {
+                    return Err(FilterError::Column {
+                        path: table.path.clone(),
+                        column: c.clone(),
+                        message: format!("not a value column of this table (value columns: {})", values.join(", ")),
+                    });
+                }
+            }
+            cols.clone()
+        }
+        None => values
+            .into_iter()
+            .filter(|c| table.f64(c).is_ok())
+            .collect(),
+    };
+    for c in &targets {
+        table.f64(c)?;
+    }
+    let time_col = table.columns_with_role(Role::Time).into_iter().next();
+    if spec.sample_rate_hz.is_none() && time_col.is_none() {
+        return Err(FilterError::Column {
+            path: table.path.clone(),
+            column: "time_s".into(),
+            message: "missing, and no --sample-rate given".into(),
+        });
+    }
+    let series = table.series()?;
+    let mut out: Vec<Vec<Option<f64>>> = targets
+        .iter()
+        .map(|c| table.f64(c).map(|a| a.iter().collect()))
+        .collect::<Result<_, _>>()?;
+    let mut rates: Vec<f64> = Vec::new();
+    let mut design_cutoff = spec.cutoff_hz;
+    for s in &series {
+        let label = describe_series(s);
+        let fs = match spec.sample_rate_hz {
+            Some(fs) => fs,
+            None => sample_rate(table, table.f64(time_col.as_ref().unwrap())?, &s.rows, &label)?,
+        };
+        if !rates.iter().any(|r| (r - fs).abs() < 1e-9 * fs) {
+            rates.push(fs);
+        }
+        design_cutoff = if spec.correct_passes {
+            corrected_cutoff(spec.cutoff_hz, fs, spec.order, 2)
+        } else {
+            spec.cutoff_hz
+        };
+        let sos = design(spec.order, design_cutoff, fs, spec.band).map_err(|e| FilterError::Series {
+            path: table.path.clone(),
+            series: label.clone(),
+            message: e.to_string(),
+        })?;
+        for (ci, column) in targets.iter().enumerate() {
+            let col = &mut out[ci];
+            // Runs of finite samples, filtered separately.
+            let mut start = 0;
+            while start < s.rows.len() {
+                let finite = |k: usize| col[s.rows[k]].is_some_and(f64::is_finite);
+                if !finite(start) {
+                    col[s.rows[start]] = None;
+                    start += 1;
+                    continue;
+                }
+                let mut end = start;
+                while end < s.rows.len() && finite(end) {
+                    end += 1;
+                }
+                let x: Vec<f64> = s.rows[start..end].iter().map(|&r| col[r].unwrap()).collect();
+                let y = sos.filtfilt(&x).map_err(|e| FilterError::Series {
+                    path: table.path.clone(),
+                    series: label.clone(),
+                    message: format!(
+                        "column `{column}`: the run of samples {start}–{} between gaps: {e}; fill the gap or lower the order",
+                        end - 1
+                    ),
+                })?;
+                for (k, &r) in s.rows[start..end].iter().enumerate() {
+                    col[r] = Some(y[k]);
+                }
+                start = end;
+            }
+        }
+    }
+    let schema = table.batch.schema();
+    let columns: Vec<ArrayRef> = schema
+        .fields()
+        .iter()
+        .enumerate()
+        .map(|(i, f)| match targets.iter().position(|t| t == f.name()) {
+            Some(k) => Arc::new(Float64Array::from(std::mem::take(&mut out[k]))) as ArrayRef,
+            None => table.batch.column(i).clone(),
+        })
+        .collect();
+    let batch = RecordBatch::try_new(schema, columns).map_err(|e| FilterError::Column {
+        path: table.path.clone(),
+        column: "*".into(),
+        message: e.to_string(),
+    })?;
+    let report = serde_json::json!({
+        "band": match spec.band { Band::Lowpass => "lowpass", Band::Highpass => "highpass" },
+        "cutoff_hz": spec.cutoff_hz,
+        "design_cutoff_hz": design_cutoff,
+        "order": spec.order,
+        "passes": 2,
+        "zero_lag": true,
+        "padding": "odd extension, scipy sosfiltfilt default padlen",
+        "winter_correction": spec.correct_passes,
+        "columns": targets,
+        "sample_rates_hz": rates,
+    });
+    let _ = table.batch.num_columns();
+    Ok((batch, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The −6 dB point of the two-pass filter sits at the cutoff, and with
+    /// Winter's correction the −3 dB point does: checked on the response to
+    /// sinusoids, away from the ends.
+    #[test]
+    fn two_pass_response_at_cutoff() {
+        let fs = 1000.0;
+        let fc = 20.0;
+        let n = 4000;
+        let x: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * fc * i as f64 / fs).sin()).collect();
+        let amp = |y: &[f64]| y[1000..3000].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let plain = design(2, fc, fs, Band::Lowpass).unwrap().filtfilt(&x).unwrap();
+        assert!((amp(&plain) - 0.5).abs() < 2e-3, "{}", amp(&plain));
+        let corrected = design(2, corrected_cutoff(fc, fs, 2, 2), fs, Band::Lowpass)
+            .unwrap()
+            .filtfilt(&x)
+            .unwrap();
+        assert!((amp(&corrected) - std::f64::consts::FRAC_1_SQRT_2).abs() < 2e-3, "{}", amp(&corrected));
+    }
+
+    #[test]
+    fn bad_designs_and_short_signals_are_errors() {
+        assert!(design(0, 10.0, 100.0, Band::Lowpass).is_err());
+        assert!(design(2, 60.0, 100.0, Band::Lowpass).is_err());
+        let sos = design(2, 10.0, 100.0, Band::Lowpass).unwrap();
+        assert_eq!(sos.padlen(), 9);
+        assert_eq!(sos.filtfilt(&[1.0; 9]), Err(butterworth::TooShort { len: 9, padlen: 9 }));
+        assert!(sos.filtfilt(&[1.0; 10]).is_ok());
+    }
+}

@@ -1,0 +1,75 @@
+//! `stance-filter`: thin command-line shell around [`stance_filter`].
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Parser;
+use stance_filter::{Band, FilterSpec, filter_table};
+use stance_table::{Provenance, read_table, write_named};
+
+#[derive(Parser)]
+#[command(
+    name = "stance-filter",
+    version,
+    about = "Zero-lag Butterworth filtering of any stance table",
+    long_about = "Reads a stance Parquet table and writes it back with every float value column \
+(or --columns) filtered forward and backward (scipy.signal.sosfiltfilt with butter(ORDER, F, \
+output='sos', fs=...)), separately for each series (each combination of key values: marker, \
+plate, trial). The sample rate comes from time_s, which must be uniform. Missing samples stay \
+missing; each run between gaps is filtered on its own.\n\nThe biomechanics 'fourth-order \
+zero-lag' filter is --order 2 (a second-order design run both ways)."
+)]
+struct Args {
+    /// Input table (Parquet).
+    input: PathBuf,
+    /// Output table (Parquet), written atomically.
+    #[arg(long)]
+    out: PathBuf,
+    /// Low-pass cutoff in Hz.
+    #[arg(long, conflicts_with = "highpass")]
+    lowpass: Option<f64>,
+    /// High-pass cutoff in Hz.
+    #[arg(long)]
+    highpass: Option<f64>,
+    /// Order of the Butterworth design (the two passes double it).
+    #[arg(long, default_value_t = 2)]
+    order: usize,
+    /// Move the design cutoff so the two-pass −3 dB point is at the cutoff (Winter 2009).
+    #[arg(long)]
+    winter_correction: bool,
+    /// Only filter these columns.
+    #[arg(long, num_args = 1.., value_delimiter = ',')]
+    columns: Option<Vec<String>>,
+    /// Sample rate in Hz, instead of reading it from time_s.
+    #[arg(long)]
+    sample_rate: Option<f64>,
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let (band, cutoff_hz) = match (args.lowpass, args.highpass) {
+        (Some(f), None) => (Band::Lowpass, f),
+        (None, Some(f)) => (Band::Highpass, f),
+        _ => bail!("give one of --lowpass F or --highpass F"),
+    };
+    let spec = FilterSpec {
+        band,
+        cutoff_hz,
+        order: args.order,
+        correct_passes: args.winter_correction,
+        columns: args.columns,
+        sample_rate_hz: args.sample_rate,
+    };
+    let table = read_table(&args.input)?;
+    let name = table
+        .table_name
+        .clone()
+        .with_context(|| format!("{}: metadata `stance.table` is missing; not a stance table", args.input.display()))?;
+    let (batch, report) = filter_table(&table, &spec)?;
+    let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
+    let provenance = Provenance::new("stance-filter", env!("CARGO_PKG_VERSION"), report)
+        .synthetic(synthetic)
+        .with_input(&args.input)?;
+    write_named(&args.out, &name, &batch, &provenance)?;
+    Ok(())
+}

@@ -1,0 +1,329 @@
+//! Typed schemas of every table stance writes, with units and conventions.
+//!
+//! This registry is the single source of truth: the writer checks batches
+//! against it and stamps each column's unit and description into the Parquet
+//! field metadata, and `stance schemas` renders it as the schema reference in
+//! `docs/schemas.md` (a test keeps that file equal to the registry).
+//!
+//! # Conventions that hold for every table
+//! * SI units; angles in degrees in user-facing tables. The unit is the last
+//!   part of each column name (`fz_n`, `time_s`, `x_m`, `knee_flexion_deg`)
+//!   and is also in the field metadata key `unit`.
+//! * Lab frame: right-handed, **Z vertical up**, X along the direction of
+//!   progression, Y to the subject's left at the start of the trial.
+//! * Keys `subject` and `trial` are on every row, so tables from a whole
+//!   cohort concatenate without joins; time series add `frame` or `sample`
+//!   (0-based) and `time_s` (seconds from the first frame of the recording).
+//! * Tidy layout: fixed variable sets are wide (one column per variable),
+//!   open-ended sets (markers, channels) are long (a `marker` column). Parquet
+//!   dictionary-encodes the repeated strings of key columns.
+
+use arrow_schema::{DataType, Field, Schema};
+use std::collections::HashMap;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnType {
+    Utf8,
+    Int64,
+    Float64,
+    Bool,
+}
+
+impl ColumnType {
+    pub fn data_type(self) -> DataType {
+        match self {
+            ColumnType::Utf8 => DataType::Utf8,
+            ColumnType::Int64 => DataType::Int64,
+            ColumnType::Float64 => DataType::Float64,
+            ColumnType::Bool => DataType::Boolean,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            ColumnType::Utf8 => "string",
+            ColumnType::Int64 => "int64",
+            ColumnType::Float64 => "float64",
+            ColumnType::Bool => "bool",
+        }
+    }
+}
+
+/// What a column is for. Stages that work on "any stance table" (filtering,
+/// statistics) use roles: they group rows by the key columns, order them by
+/// the index, read the sample rate from time, and process the values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Identifies a series: `subject`, `trial`, `marker`, `plate`, ...
+    Key,
+    /// Sample or frame number within a series.
+    Index,
+    /// Time in seconds.
+    Time,
+    /// A measured or computed quantity.
+    Value,
+}
+
+impl Role {
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Key => "key",
+            Role::Index => "index",
+            Role::Time => "time",
+            Role::Value => "value",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// One row per (keys, sample); one column per variable.
+    Wide,
+    /// One row per (keys, sample, item); the item is a key column.
+    Long,
+    /// One row per result (statistics, events, metrics).
+    Summary,
+}
+
+#[derive(Debug, Clone)]
+pub struct Column {
+    pub name: &'static str,
+    pub ty: ColumnType,
+    /// SI unit symbol, `deg` for angles, `1` for dimensionless, `` for none.
+    pub unit: &'static str,
+    pub role: Role,
+    pub nullable: bool,
+    pub description: &'static str,
+}
+
+#[derive(Debug, Clone)]
+pub struct TableSchema {
+    pub name: &'static str,
+    pub version: u32,
+    pub layout: Layout,
+    pub description: &'static str,
+    /// Sign conventions and frames specific to this table.
+    pub conventions: &'static str,
+    pub columns: &'static [Column],
+    /// Whether further `float64` value columns may follow the declared ones
+    /// (e.g. a filtered copy of a user's table). Each must carry a unit.
+    pub open: bool,
+}
+
+const fn key(name: &'static str, description: &'static str) -> Column {
+    Column {
+        name,
+        ty: ColumnType::Utf8,
+        unit: "",
+        role: Role::Key,
+        nullable: false,
+        description,
+    }
+}
+
+const fn index(name: &'static str, description: &'static str) -> Column {
+    Column {
+        name,
+        ty: ColumnType::Int64,
+        unit: "1",
+        role: Role::Index,
+        nullable: false,
+        description,
+    }
+}
+
+const TIME: Column = Column {
+    name: "time_s",
+    ty: ColumnType::Float64,
+    unit: "s",
+    role: Role::Time,
+    nullable: false,
+    description: "Time from the first frame of the recording",
+};
+
+const fn value(name: &'static str, unit: &'static str, description: &'static str) -> Column {
+    Column {
+        name,
+        ty: ColumnType::Float64,
+        unit,
+        role: Role::Value,
+        nullable: true,
+        description,
+    }
+}
+
+const SUBJECT: Column = key("subject", "Subject identifier from the cohort manifest");
+const TRIAL: Column = key("trial", "Trial identifier, unique within the subject");
+
+pub static GRF: TableSchema = TableSchema {
+    name: "grf",
+    version: 1,
+    layout: Layout::Wide,
+    description: "Ground reaction wrench per force plate and analog sample, in the lab frame.",
+    conventions: "Force and moment are those the ground exerts on the subject (reaction, not \
+                  action): fz_n is positive while the subject stands on the plate. The centre of \
+                  pressure lies on the plate surface; it is null where |fz_n| is below the \
+                  loading threshold. tz_nm is the free moment about the vertical axis through \
+                  the centre of pressure, positive counter-clockwise seen from above.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("plate", "Force plate, numbered from 1 as in the C3D file"),
+        index("sample", "Analog sample number, 0-based"),
+        TIME,
+        value("fx_n", "N", "Ground reaction force, lab X (progression)"),
+        value("fy_n", "N", "Ground reaction force, lab Y (left)"),
+        value("fz_n", "N", "Ground reaction force, lab Z (up)"),
+        value("cop_x_m", "m", "Centre of pressure, lab X"),
+        value("cop_y_m", "m", "Centre of pressure, lab Y"),
+        value("tz_nm", "N m", "Free moment about the vertical through the centre of pressure"),
+    ],
+    open: false,
+};
+
+pub static MARKERS: TableSchema = TableSchema {
+    name: "markers",
+    version: 1,
+    layout: Layout::Long,
+    description: "Marker trajectories, one row per marker and frame, in the lab frame.",
+    conventions: "Positions in metres in the lab frame (Z up). A marker that was not seen in a \
+                  frame has null coordinates (a gap), never zeros.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("marker", "Marker label as in the recording"),
+        index("frame", "Video frame number, 0-based"),
+        TIME,
+        value("x_m", "m", "Position, lab X"),
+        value("y_m", "m", "Position, lab Y"),
+        value("z_m", "m", "Position, lab Z (up)"),
+    ],
+    open: false,
+};
+
+pub static DESCRIBE: TableSchema = TableSchema {
+    name: "describe",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Descriptive statistics of every value column of a set of tables, one row per \
+                  subject, trial, series and variable (`stance-stats describe`).",
+    conventions: "`sd` is the sample standard deviation (n − 1). `time_of_max_s` is the time of \
+                  the first maximum. Nulls are excluded and counted in `n_missing`. The unit of \
+                  mean, sd, min and max is the variable's unit, given in `unit`.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("table", "Schema name of the source table"),
+        Column {
+            nullable: true,
+            ..key("series", "Other key values of the series (e.g. marker or plate), `k=v;...`")
+        },
+        key("variable", "Source column"),
+        Column {
+            unit: "",
+            ..key("unit", "Unit of the source column")
+        },
+        Column {
+            ty: ColumnType::Int64,
+            unit: "1",
+            role: Role::Value,
+            ..key("n", "Number of non-null samples")
+        },
+        Column {
+            ty: ColumnType::Int64,
+            unit: "1",
+            role: Role::Value,
+            ..key("n_missing", "Number of null samples")
+        },
+        value("mean", "(unit)", "Mean"),
+        value("sd", "(unit)", "Sample standard deviation"),
+        value("min", "(unit)", "Minimum"),
+        value("max", "(unit)", "Maximum"),
+        value("time_of_max_s", "s", "Time of the first maximum"),
+    ],
+    open: false,
+};
+
+/// Every schema stance writes.
+pub fn registry() -> &'static [&'static TableSchema] {
+    static ALL: [&TableSchema; 3] = [&GRF, &MARKERS, &DESCRIBE];
+    &ALL
+}
+
+pub fn lookup(name: &str) -> Option<&'static TableSchema> {
+    registry().iter().copied().find(|s| s.name == name)
+}
+
+impl TableSchema {
+    pub fn column(&self, name: &str) -> Option<&Column> {
+        self.columns.iter().find(|c| c.name == name)
+    }
+
+    /// The Arrow schema with each field's `unit`, `role` and `description`
+    /// metadata. (Arrow serialises metadata in sorted key order, so this is
+    /// deterministic.)
+    pub fn arrow_schema(&self) -> Schema {
+        Schema::new(self.columns.iter().map(Column::field).collect::<Vec<_>>())
+    }
+
+    /// Render the schema as a Markdown section (for `docs/schemas.md`).
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "## `{}` (v{}, {})\n\n{}\n\n**Conventions.** {}\n\n| column | type | unit | role | description |\n|---|---|---|---|---|\n",
+            self.name,
+            self.version,
+            match self.layout {
+                Layout::Wide => "wide",
+                Layout::Long => "long",
+                Layout::Summary => "summary",
+            },
+            self.description,
+            self.conventions
+        );
+        for c in self.columns {
+            s.push_str(&format!(
+                "| `{}` | {}{} | {} | {} | {} |\n",
+                c.name,
+                c.ty.name(),
+                if c.nullable { ", nullable" } else { "" },
+                if c.unit.is_empty() { "—" } else { c.unit },
+                c.role.name(),
+                c.description
+            ));
+        }
+        if self.open {
+            s.push_str("| … | float64, nullable | in name | value | further value columns of the source table |\n");
+        }
+        s
+    }
+}
+
+impl Column {
+    pub fn field(&self) -> Field {
+        let mut md = HashMap::new();
+        md.insert("unit".to_string(), self.unit.to_string());
+        md.insert("role".to_string(), self.role.name().to_string());
+        md.insert("description".to_string(), self.description.to_string());
+        Field::new(self.name, self.ty.data_type(), self.nullable).with_metadata(md)
+    }
+}
+
+/// The whole schema reference as Markdown.
+pub fn reference_markdown() -> String {
+    let mut s = String::from(
+        "# Table schemas\n\nGenerated from `stages/table/src/schema.rs` by `stance schemas`; do not edit by hand.\n\n",
+    );
+    s.push_str(
+        "Every table is Parquet. Its key-value metadata holds `stance.table` (the schema name), \
+         `stance.columns` (unit, role and description per column) and `stance.provenance` \
+         (JSON: `stage`, `stage_version`, `params`, `inputs` with BLAKE3 content hashes, and \
+         `synthetic` when the data were generated rather than recorded).\n\n\
+         Common conventions: SI units, angles in degrees; the unit is the last part of each column \
+         name and the field metadata key `unit`. Lab frame right-handed with Z vertical up, X along \
+         the direction of progression, Y to the left. `subject` and `trial` are on every row.\n\n",
+    );
+    for t in registry() {
+        s.push_str(&t.markdown());
+        s.push('\n');
+    }
+    s
+}
