@@ -8,7 +8,7 @@
 //! does so before it reruns a task).
 //!
 //! The failpoint `STANCE_FAILPOINT=table-mid-write` makes the process SIGKILL
-//! itself after writing half of a file's bytes. It exists so the end-to-end
+//! itself after writing half of a table's bytes. It exists so the end-to-end
 //! tests can prove that an interrupted stage never leaves a valid-looking
 //! output; it does nothing unless that variable is set.
 
@@ -36,6 +36,17 @@ fn temp_path_for(target: &Path) -> PathBuf {
 
 /// Atomically replace `target` with `bytes`. Creates the parent folder.
 pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<(), TableError> {
+    write_atomic_impl(target, bytes, false)
+}
+
+/// [`write_atomic`] for a table's bytes: the only write the
+/// `table-mid-write` failpoint interrupts (so it kills stages, never the
+/// orchestrator writing its own state).
+pub(crate) fn write_table_bytes(target: &Path, bytes: &[u8]) -> Result<(), TableError> {
+    write_atomic_impl(target, bytes, true)
+}
+
+fn write_atomic_impl(target: &Path, bytes: &[u8], table: bool) -> Result<(), TableError> {
     let dir = match target.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -44,7 +55,7 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<(), TableError> {
     let tmp = temp_path_for(target);
     let result = (|| {
         let mut file = File::create(&tmp)?;
-        if failpoint("table-mid-write") {
+        if table && failpoint("table-mid-write") {
             file.write_all(&bytes[..bytes.len() / 2])?;
             file.sync_all()?;
             kill_self();

@@ -174,7 +174,7 @@ fn write_inner(
     let mut writer = ArrowWriter::try_new(Vec::new(), arrow_schema, Some(props)).map_err(pq)?;
     writer.write(&batch).map_err(pq)?;
     let bytes = writer.into_inner().map_err(pq)?;
-    atomic::write_atomic(path, &bytes)
+    atomic::write_table_bytes(path, &bytes)
 }
 
 /// Check a batch against a schema: every declared column present with its
