@@ -6,10 +6,10 @@
 //! This is a stand-in until the forward-dynamics scenarios generate physical
 //! synthetic recordings; the signals are shaped like a landing, not simulated:
 //!
-//! * vertical GRF: zero in flight, then an impact transient to 3–4.5 body
+//! * vertical ground reaction force: zero in flight, then an impact transient to 3–4.5 body
 //!   weights about 45 ms after initial contact, decaying to body weight
 //!   (`BW·(1 + A·(τ/τp)·e^{1−τ/τp})`), plus small shear forces, a drifting
-//!   centre of pressure (null while unloaded) and white noise of 3 N;
+//!   centre of pressure (null while unloaded) and white noise of 1.5 N;
 //! * four markers (pelvis, knee, ankle, toe) falling under gravity until
 //!   contact, then sinking as the knee flexes, with 1 mm white noise.
 //!
@@ -95,11 +95,11 @@ pub fn write_cohort(dir: &Path, options: &DemoOptions) -> Result<()> {
         for k in 0..options.trials {
             let trial = format!("T{:02}", k + 1);
             let mut trng = SplitMix64::new(options.seed.wrapping_mul(1_000_003) ^ ((s as u64) << 20) ^ k as u64);
-            let grf_file = format!("trials/{subject}_{trial}_grf.parquet");
+            let forces_file = format!("trials/{subject}_{trial}_forces.parquet");
             let markers_file = format!("trials/{subject}_{trial}_markers.parquet");
             let landing = Landing::random(&mut trng, mass, height);
-            write_table(&dir.join(&grf_file), &schema::GRF, &landing.grf(&subject, &trial, &mut trng)?, &provenance)
-                .with_context(|| format!("writing {grf_file}"))?;
+            write_table(&dir.join(&forces_file), &schema::FORCES, &landing.forces(&subject, &trial, &mut trng)?, &provenance)
+                .with_context(|| format!("writing {forces_file}"))?;
             write_table(
                 &dir.join(&markers_file),
                 &schema::MARKERS,
@@ -108,7 +108,7 @@ pub fn write_cohort(dir: &Path, options: &DemoOptions) -> Result<()> {
             )
             .with_context(|| format!("writing {markers_file}"))?;
             manifest.push_str(&format!(
-                "{subject},{trial},{grf_file},{sex},{mass:.1},{height:.2},{age},{markers_file},{group}\n"
+                "{subject},{trial},{forces_file},{sex},{mass:.1},{height:.2},{age},{markers_file},{group}\n"
             ));
         }
     }
@@ -149,38 +149,44 @@ impl Landing {
         self.weight_n * (ramp + (self.peak_bw - 1.0) * x * (1.0 - x).exp())
     }
 
-    fn grf(&self, subject: &str, trial: &str, rng: &mut SplitMix64) -> Result<RecordBatch> {
+    fn forces(&self, subject: &str, trial: &str, rng: &mut SplitMix64) -> Result<RecordBatch> {
         let n = (DURATION_S * ANALOG_HZ) as usize;
-        let (mut fx, mut fy, mut fz, mut cx, mut cy, mut tz) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut cols: [Vec<Option<f64>>; 10] = Default::default();
         for i in 0..n {
             let t = i as f64 / ANALOG_HZ;
             let v = self.vertical(t);
-            let z = v + 3.0 * rng.normal();
-            fz.push(Some(z));
-            fx.push(Some(-0.15 * v + 1.5 * rng.normal()));
-            fy.push(Some(0.05 * v + 1.5 * rng.normal()));
-            let loaded = z.abs() >= 10.0;
+            let f = [-0.15 * v + 1.5 * rng.normal(), 0.05 * v + 1.5 * rng.normal(), v + 1.5 * rng.normal()];
+            let loaded = f[2].abs() >= 10.0;
             let tau = (t - self.contact_s).max(0.0);
-            cx.push(loaded.then(|| 0.30 + 0.05 * tau + 0.002 * rng.normal()));
-            cy.push(loaded.then(|| 0.20 - 0.01 * tau + 0.002 * rng.normal()));
-            tz.push(Some(if loaded { 0.002 * v + 0.2 * rng.normal() } else { 0.2 * rng.normal() }));
+            // The centre of pressure drifts forward on the plate surface (z = 0).
+            let cop = [0.30 + 0.05 * tau + 0.002 * rng.normal(), 0.20 - 0.01 * tau + 0.002 * rng.normal(), 0.0];
+            let tz = if loaded { 0.002 * v + 0.2 * rng.normal() } else { 0.2 * rng.normal() };
+            // Moment about the lab origin: r_cop × F + (0, 0, Tz).
+            let m = [
+                cop[1] * f[2] - cop[2] * f[1],
+                cop[2] * f[0] - cop[0] * f[2],
+                cop[0] * f[1] - cop[1] * f[0] + tz,
+            ];
+            for (k, value) in f.iter().chain(&m).enumerate() {
+                cols[k].push(Some(*value));
+            }
+            for (k, c) in cop.iter().enumerate() {
+                cols[6 + k].push(loaded.then_some(*c));
+            }
+            cols[9].push(Some(tz));
         }
         Ok(RecordBatch::try_new(
-            Arc::new(schema::GRF.arrow_schema()),
+            Arc::new(schema::FORCES.arrow_schema()),
             vec![
                 strings(subject, n),
                 strings(trial, n),
-                strings("1", n),
+                Arc::new(Int64Array::from(vec![1; n])),
                 Arc::new(Int64Array::from((0..n as i64).collect::<Vec<_>>())),
                 floats((0..n).map(|i| Some(i as f64 / ANALOG_HZ)).collect()),
-                floats(fx),
-                floats(fy),
-                floats(fz),
-                floats(cx),
-                floats(cy),
-                floats(tz),
-            ],
+            ]
+            .into_iter()
+            .chain(cols.into_iter().map(floats))
+            .collect(),
         )?)
     }
 
@@ -222,11 +228,11 @@ impl Landing {
                 cols[0].push(Some(x + 0.001 * rng.normal()));
                 cols[1].push(Some(y + 0.001 * rng.normal()));
                 cols[2].push(Some(frac * self.height_m + drop + 0.001 * rng.normal()));
-                cols[3].push(None);
+                cols[3].push(None); // this synthetic set reports no residuals
             }
         }
         let n = labels.len();
-        let [x, y, z, _] = cols;
+        let [x, y, z, residual] = cols;
         Ok(RecordBatch::try_new(
             Arc::new(schema::MARKERS.arrow_schema()),
             vec![
@@ -238,6 +244,7 @@ impl Landing {
                 floats(x),
                 floats(y),
                 floats(z),
+                floats(residual),
             ],
         )?)
     }
@@ -262,10 +269,10 @@ mod tests {
         let opts = DemoOptions { subjects: 2, trials: 1, seed: 7 };
         write_cohort(&base.join("a"), &opts).unwrap();
         write_cohort(&base.join("b"), &opts).unwrap();
-        for f in ["cohort.csv", "trials/S02_T01_grf.parquet", "trials/S02_T01_markers.parquet"] {
+        for f in ["cohort.csv", "trials/S02_T01_forces.parquet", "trials/S02_T01_markers.parquet"] {
             assert_eq!(std::fs::read(base.join("a").join(f)).unwrap(), std::fs::read(base.join("b").join(f)).unwrap(), "{f}");
         }
-        let t = stance_table::read_table(&base.join("a/trials/S01_T01_grf.parquet")).unwrap();
+        let t = stance_table::read_table(&base.join("a/trials/S01_T01_forces.parquet")).unwrap();
         assert!(t.provenance.as_ref().unwrap().synthetic);
         let fz = t.f64("fz_n").unwrap();
         let peak = fz.iter().flatten().fold(f64::MIN, f64::max);

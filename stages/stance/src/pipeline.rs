@@ -9,15 +9,15 @@
 //!
 //! [stages.filter_kinetics]
 //! for_each = "trial"                 # "trial" | "subject" | "cohort"
-//! command  = ["stance-filter", "{in.grf}", "--out", "{out.grf}", "--lowpass", "{param.cutoff_hz}"]
-//! inputs   = { grf = "data/{file}" }
-//! outputs  = { grf = "{out_dir}/filtered/{subject}_{trial}_grf.parquet" }
+//! command  = ["stance-filter", "{in.forces}", "--out", "{out.forces}", "--lowpass", "{param.cutoff_hz}"]
+//! inputs   = { forces = "data/{file}" }
+//! outputs  = { forces = "{out_dir}/filtered/{subject}_{trial}_forces.parquet" }
 //! params   = { cutoff_hz = 20.0 }
 //!
 //! [stages.describe]
 //! for_each = "cohort"
 //! command  = ["stance-stats", "describe", "{in.tables}", "--out", "{out.table}"]
-//! inputs   = { tables = "@filter_kinetics.grf" }   # every trial's output: a gather
+//! inputs   = { tables = "@filter_kinetics.forces" }   # every trial's output: a gather
 //! outputs  = { table = "{out_dir}/describe.parquet" }
 //! ```
 //!

@@ -318,24 +318,29 @@ impl Table {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::schema::{GRF, MARKERS};
+    use crate::schema::{FORCES, MARKERS};
 
     fn grf_batch(n: usize, fz: impl Fn(usize) -> Option<f64>) -> RecordBatch {
         let s = |v: &str| Arc::new(StringArray::from(vec![v; n])) as Arc<dyn Array>;
+        let plate = Arc::new(Int64Array::from(vec![1; n])) as Arc<dyn Array>;
         let f = |g: &dyn Fn(usize) -> Option<f64>| {
             Arc::new(Float64Array::from((0..n).map(g).collect::<Vec<_>>())) as Arc<dyn Array>
         };
         RecordBatch::try_new(
-            Arc::new(GRF.arrow_schema()),
+            Arc::new(FORCES.arrow_schema()),
             vec![
                 s("S01"),
                 s("T01"),
-                s("1"),
+                plate,
                 Arc::new(Int64Array::from((0..n as i64).collect::<Vec<_>>())),
                 f(&|i| Some(i as f64 / 1000.0)),
                 f(&|_| Some(1.0)),
                 f(&|_| Some(-2.0)),
                 f(&fz),
+                f(&|_| Some(0.5)),
+                f(&|_| Some(0.25)),
+                f(&|_| Some(0.0)),
+                f(&|_| None),
                 f(&|_| None),
                 f(&|_| None),
                 f(&|_| Some(0.0)),
@@ -357,11 +362,11 @@ mod tests {
         let prov = Provenance::new("test", "0.0.0", serde_json::json!({"b": 2, "a": 1}));
         let p1 = dir.join("a.parquet");
         let p2 = dir.join("b.parquet");
-        write_table(&p1, &GRF, &batch, &prov).unwrap();
-        write_table(&p2, &GRF, &batch, &prov).unwrap();
+        write_table(&p1, &FORCES, &batch, &prov).unwrap();
+        write_table(&p2, &FORCES, &batch, &prov).unwrap();
         assert_eq!(std::fs::read(&p1).unwrap(), std::fs::read(&p2).unwrap());
         let t = read_table(&p1).unwrap();
-        assert_eq!(t.table_name.as_deref(), Some("grf"));
+        assert_eq!(t.table_name.as_deref(), Some("forces"));
         assert_eq!(t.provenance.as_ref().unwrap(), &prov);
         assert_eq!(t.unit("fz_n"), "N");
         assert_eq!(t.unit("tz_nm"), "N m");
@@ -386,7 +391,7 @@ mod tests {
         let mut cols = batch.columns().to_vec();
         cols.push(Arc::new(Float64Array::from(vec![1.0, 2.0, 3.0])));
         let b2 = RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).unwrap();
-        let e = write_table(&dir.join("y.parquet"), &GRF, &b2, &prov).unwrap_err();
+        let e = write_table(&dir.join("y.parquet"), &FORCES, &b2, &prov).unwrap_err();
         assert!(e.to_string().contains("`bogus_n`"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
@@ -396,7 +401,7 @@ mod tests {
         let dir = tmp("trunc");
         let p = dir.join("t.parquet");
         let prov = Provenance::new("test", "0", serde_json::json!({}));
-        write_table(&p, &GRF, &grf_batch(100, |_| Some(3.0)), &prov).unwrap();
+        write_table(&p, &FORCES, &grf_batch(100, |_| Some(3.0)), &prov).unwrap();
         let bytes = std::fs::read(&p).unwrap();
         std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
         let e = read_table(&p).unwrap_err();

@@ -5,8 +5,8 @@
 //!
 //! * a **schema** from [`schema::registry`] — column names, Arrow types, SI
 //!   units (angles in degrees), roles (key / time / value) and the sign
-//!   conventions, documented in one place (see `docs/schemas.md`, generated
-//!   from the same registry by `stance schemas`);
+//!   conventions, documented in one place (the README's schema reference is
+//!   generated from the same registry by `stance schemas`);
 //! * **provenance** ([`Provenance`]) in the file's key-value metadata: the
 //!   stage name and version, its parameters as parsed, and the content hashes
 //!   (BLAKE3) of its inputs — never a timestamp, so the same inputs give

@@ -3,7 +3,7 @@
 //! This registry is the single source of truth: the writer checks batches
 //! against it and stamps each column's unit and description into the Parquet
 //! field metadata, and `stance schemas` renders it as the schema reference in
-//! `docs/schemas.md` (a test keeps that file equal to the registry).
+//! the README (a test keeps that section equal to the registry).
 //!
 //! # Conventions that hold for every table
 //! * SI units; angles in degrees in user-facing tables. The unit is the last
@@ -154,27 +154,38 @@ const fn value(name: &'static str, unit: &'static str, description: &'static str
 const SUBJECT: Column = key("subject", "Subject identifier from the cohort manifest");
 const TRIAL: Column = key("trial", "Trial identifier, unique within the subject");
 
-pub static GRF: TableSchema = TableSchema {
-    name: "grf",
+pub static FORCES: TableSchema = TableSchema {
+    name: "forces",
     version: 1,
     layout: Layout::Wide,
     description: "Ground reaction wrench per force plate and analog sample, in the lab frame.",
     conventions: "Force and moment are those the ground exerts on the subject (reaction, not \
-                  action): fz_n is positive while the subject stands on the plate. The centre of \
-                  pressure lies on the plate surface; it is null where |fz_n| is below the \
-                  loading threshold. tz_nm is the free moment about the vertical axis through \
-                  the centre of pressure, positive counter-clockwise seen from above.",
+                  action): fz_n is positive while the subject stands on the plate. mx_nm, my_nm, \
+                  mz_nm are the moment of the reaction **about the lab origin**, so wrenches of \
+                  several plates add. The centre of pressure lies on the plate surface; it is \
+                  null where |fz_n| is below the loading threshold (default 10 N). tz_nm is the \
+                  free moment about the vertical through the centre of pressure, positive \
+                  counter-clockwise seen from above; the moment about the origin is \
+                  r_cop × F + (0, 0, tz).",
     columns: &[
         SUBJECT,
         TRIAL,
-        key("plate", "Force plate, numbered from 1 as in the C3D file"),
+        Column {
+            ty: ColumnType::Int64,
+            unit: "1",
+            ..key("plate", "Force plate, numbered from 1 in FORCE_PLATFORM order")
+        },
         index("sample", "Analog sample number, 0-based"),
         TIME,
         value("fx_n", "N", "Ground reaction force, lab X (progression)"),
         value("fy_n", "N", "Ground reaction force, lab Y (left)"),
         value("fz_n", "N", "Ground reaction force, lab Z (up)"),
-        value("cop_x_m", "m", "Centre of pressure, lab X"),
-        value("cop_y_m", "m", "Centre of pressure, lab Y"),
+        value("mx_nm", "N m", "Moment of the ground reaction about the lab origin, X"),
+        value("my_nm", "N m", "Moment of the ground reaction about the lab origin, Y"),
+        value("mz_nm", "N m", "Moment of the ground reaction about the lab origin, Z"),
+        value("cop_x_m", "m", "Centre of pressure, lab X (null when unloaded)"),
+        value("cop_y_m", "m", "Centre of pressure, lab Y (null when unloaded)"),
+        value("cop_z_m", "m", "Centre of pressure, lab Z (null when unloaded)"),
         value("tz_nm", "N m", "Free moment about the vertical through the centre of pressure"),
     ],
     open: false,
@@ -196,6 +207,7 @@ pub static MARKERS: TableSchema = TableSchema {
         value("x_m", "m", "Position, lab X"),
         value("y_m", "m", "Position, lab Y"),
         value("z_m", "m", "Position, lab Z (up)"),
+        value("residual_m", "m", "Reconstruction residual of the marker (null when not reported)"),
     ],
     open: false,
 };
@@ -245,7 +257,7 @@ pub static DESCRIBE: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 3] = [&GRF, &MARKERS, &DESCRIBE];
+    static ALL: [&TableSchema; 3] = [&FORCES, &MARKERS, &DESCRIBE];
     &ALL
 }
 
@@ -265,10 +277,10 @@ impl TableSchema {
         Schema::new(self.columns.iter().map(Column::field).collect::<Vec<_>>())
     }
 
-    /// Render the schema as a Markdown section (for `docs/schemas.md`).
+    /// Render the schema as a Markdown section (for the README).
     pub fn markdown(&self) -> String {
         let mut s = format!(
-            "## `{}` (v{}, {})\n\n{}\n\n**Conventions.** {}\n\n| column | type | unit | role | description |\n|---|---|---|---|---|\n",
+            "### `{}` (v{}, {})\n\n{}\n\n**Conventions.** {}\n\n| column | type | unit | role | description |\n|---|---|---|---|---|\n",
             self.name,
             self.version,
             match self.layout {
@@ -310,7 +322,7 @@ impl Column {
 /// The whole schema reference as Markdown.
 pub fn reference_markdown() -> String {
     let mut s = String::from(
-        "# Table schemas\n\nGenerated from `stages/table/src/schema.rs` by `stance schemas`; do not edit by hand.\n\n",
+        "Generated from `stages/table/src/schema.rs` by `stance schemas`; do not edit by hand.\n\n",
     );
     s.push_str(
         "Every table is Parquet. Its key-value metadata holds `stance.table` (the schema name), \
