@@ -63,7 +63,7 @@ pub fn design(order: usize, cutoff_hz: f64, fs_hz: f64, band: Band) -> Result<So
         return Err(DesignError::Order(order));
     }
     let nyquist = fs_hz / 2.0;
-    if !(cutoff_hz > 0.0 && cutoff_hz < nyquist) || !fs_hz.is_finite() {
+    if !(cutoff_hz > 0.0 && cutoff_hz < nyquist && fs_hz.is_finite()) {
         return Err(DesignError::Cutoff {
             cutoff_hz,
             nyquist_hz: nyquist,

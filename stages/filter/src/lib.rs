@@ -208,7 +208,6 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         "columns": targets,
         "sample_rates_hz": rates,
     });
-    let _ = table.batch.num_columns();
     Ok((batch, report))
 }
 

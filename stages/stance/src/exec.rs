@@ -213,7 +213,6 @@ pub fn run(
     let mut status = vec![Status::Waiting; n];
     let mut summary = Summary::default();
     let mut running: HashMap<usize, Running> = HashMap::new();
-    let mut progress = Progress::new(selected.len());
     let mut stop = false;
 
     if options.dry_run {
@@ -228,10 +227,10 @@ pub fn run(
                 println!("would run {}: {}", graph.tasks[*i].id, why.join("; "));
             }
         }
-        progress.finish();
         println!("{would} would run, {} up to date", summary.up_to_date);
         return Ok(summary);
     }
+    let mut progress = Progress::new(selected.len());
 
     for dir in ["tasks", "logs", "params"] {
         std::fs::create_dir_all(state.dir.join(dir))
@@ -248,6 +247,7 @@ pub fn run(
                 remove_outputs(root, &graph.tasks[i]);
                 progress.message(&format!("interrupted {}", graph.tasks[i].id));
                 status[i] = Status::NotRun;
+                summary.not_run += 1;
             }
             break;
         }

@@ -52,7 +52,8 @@ pub fn describe(table: &Table) -> Result<Vec<Description>, TableError> {
             let samples: Vec<(usize, f64)> = s
                 .rows
                 .iter()
-                .filter_map(|&r| col.is_valid(r).then(|| (r, col.value(r))))
+                .filter(|&&r| col.is_valid(r))
+                .map(|&r| (r, col.value(r)))
                 .filter(|(_, x)| x.is_finite())
                 .collect();
             let n = samples.len();
