@@ -26,11 +26,10 @@
 //! In the lab: F = R·F_p, COP = centre + R·r, and the moment about the lab
 //! origin is centre × F + R·M_c (equal to COP × F + R·(0, 0, T_z)).
 //!
-//! The force and moment are what the plate measures, which is the force the
-//! subject exerts on the plate expressed in the plate's own axes; expressed
-//! in the lab through R with ẑ pointing down, the vertical component of the
-//! action is negative and [`Wrench`] reports the **reaction** (sign flipped)
-//! so that F_z > 0 while the subject stands on the plate.
+//! Sign: the channels of a C3D force platform hold, by the convention every
+//! reader follows (BTK, ezc3d, Visual3D), the ground **reaction** in plate
+//! axes — on real Vicon drop landings in the corpus, R·F has F_z > 0 while
+//! the subject stands on the plate — so no sign is flipped here.
 
 use crate::{C3d, C3dError, length_to_m};
 
@@ -106,9 +105,6 @@ fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
         r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
         r[2][0] * v[0] + r[2][1] * v[1] + r[2][2] * v[2],
     ]
-}
-fn neg(a: [f64; 3]) -> [f64; 3] {
-    [-a[0], -a[1], -a[2]]
 }
 
 /// Newton-metres per unit of a moment channel (`Nmm`, `N.mm`, `Nm`, ...).
@@ -338,9 +334,8 @@ impl C3d {
 /// Plate-frame force and moment about the surface centre → lab reaction.
 fn finish(plate: &ForcePlatform, f: [f64; 3], m_c: [f64; 3], options: &WrenchOptions) -> Wrench {
     let r = &plate.rotation;
-    // Action on the plate in the lab, then the reaction on the subject.
-    let force = neg(rotate(r, f));
-    let moment_c = neg(rotate(r, m_c));
+    let force = rotate(r, f);
+    let moment_c = rotate(r, m_c);
     let moment_nm = add(cross(plate.centre_m, force), moment_c);
     let loaded = f[2].abs() >= options.cop_threshold_n;
     let (cop_m, tz_nm) = if loaded {
@@ -348,8 +343,8 @@ fn finish(plate: &ForcePlatform, f: [f64; 3], m_c: [f64; 3], options: &WrenchOpt
         let ry = m_c[0] / f[2];
         let tz_plate = m_c[2] - (rx * f[1] - ry * f[0]);
         let cop = add(plate.centre_m, rotate(r, [rx, ry, 0.0]));
-        // Free moment as a lab vector (reaction), its vertical component.
-        let t = neg(rotate(r, [0.0, 0.0, tz_plate]));
+        // Free moment as a lab vector; its vertical component.
+        let t = rotate(r, [0.0, 0.0, tz_plate]);
         (Some(cop), Some(t[2]))
     } else {
         (None, None)

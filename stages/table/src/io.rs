@@ -98,7 +98,20 @@ pub fn write_table(
     provenance: &Provenance,
 ) -> Result<(), TableError> {
     check(schema, batch, path)?;
-    write_inner(path, schema.name, Some(schema), batch, provenance)
+    write_inner(path, schema.name, Some(schema), batch, provenance, &[])
+}
+
+/// [`write_table`] with further key-value metadata (e.g. per-channel units
+/// of a long table), appended after stance's own keys.
+pub fn write_table_with_metadata(
+    path: &Path,
+    schema: &TableSchema,
+    batch: &RecordBatch,
+    provenance: &Provenance,
+    extra: &[(String, String)],
+) -> Result<(), TableError> {
+    check(schema, batch, path)?;
+    write_inner(path, schema.name, Some(schema), batch, provenance, extra)
 }
 
 /// Write a batch under a table name: checked against the registered schema
@@ -113,7 +126,7 @@ pub fn write_named(
 ) -> Result<(), TableError> {
     match lookup(name) {
         Some(schema) => write_table(path, schema, batch, provenance),
-        None => write_inner(path, name, None, batch, provenance),
+        None => write_inner(path, name, None, batch, provenance, &[]),
     }
 }
 
@@ -123,6 +136,7 @@ fn write_inner(
     schema: Option<&TableSchema>,
     batch: &RecordBatch,
     provenance: &Provenance,
+    extra: &[(String, String)],
 ) -> Result<(), TableError> {
     let fields: Vec<Field> = batch
         .schema()
@@ -145,14 +159,17 @@ fn write_inner(
             })
         })
         .collect();
-    let kv = vec![
+    let kv: Vec<KeyValue> = vec![
         KeyValue::new(TABLE_KEY.to_string(), name.to_string()),
         KeyValue::new(
             COLUMNS_KEY.to_string(),
             serde_json::Value::Array(columns_doc).to_string(),
         ),
         KeyValue::new(PROVENANCE_KEY.to_string(), provenance.to_json()),
-    ];
+    ]
+    .into_iter()
+    .chain(extra.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())))
+    .collect();
     let mut schema_md = HashMap::new();
     schema_md.insert(TABLE_KEY.to_string(), name.to_string());
     schema_md.insert(PROVENANCE_KEY.to_string(), provenance.to_json());

@@ -26,7 +26,7 @@ pub mod schema;
 pub mod series;
 
 pub use hash::{hash_bytes, hash_file};
-pub use io::{Table, read_table, write_named, write_table};
+pub use io::{Table, read_table, write_named, write_table, write_table_with_metadata};
 pub use series::Series;
 pub use provenance::{InputHash, Provenance};
 pub use schema::{Column, ColumnType, Layout, Role, TableSchema};

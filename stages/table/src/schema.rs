@@ -196,8 +196,10 @@ pub static MARKERS: TableSchema = TableSchema {
     version: 1,
     layout: Layout::Long,
     description: "Marker trajectories, one row per marker and frame, in the lab frame.",
-    conventions: "Positions in metres in the lab frame (Z up). A marker that was not seen in a \
-                  frame has null coordinates (a gap), never zeros.",
+    conventions: "Positions in metres in the lab frame of the recording (C3D files: as the \
+                  capture system defined it, usually Z up). A marker that was not seen in a frame \
+                  (negative C3D residual) has null coordinates and residual (a gap), never zeros. \
+                  `residual` is in metres (field metadata), named as in the import contract.",
     columns: &[
         SUBJECT,
         TRIAL,
@@ -207,7 +209,81 @@ pub static MARKERS: TableSchema = TableSchema {
         value("x_m", "m", "Position, lab X"),
         value("y_m", "m", "Position, lab Y"),
         value("z_m", "m", "Position, lab Z (up)"),
-        value("residual_m", "m", "Reconstruction residual of the marker (null when not reported)"),
+        value("residual", "m", "Reconstruction residual, metres (null where the marker is invalid)"),
+    ],
+    open: false,
+};
+
+pub static ANALOGS: TableSchema = TableSchema {
+    name: "analogs",
+    version: 1,
+    layout: Layout::Long,
+    description: "Analog channels (force-plate channels, EMG, ...), one row per channel and sample.",
+    conventions: "`value` is the scaled value, (raw − ANALOG:OFFSET)·ANALOG:SCALE·ANALOG:GEN_SCALE, \
+                  in the channel's own unit, which is in `unit` and in the key-value metadata \
+                  `stance.channel_units` (JSON: channel → unit). Not converted to SI: channels \
+                  hold volts, newtons or N·mm as the system recorded them.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("channel", "Analog channel label (ANALOG:LABELS)"),
+        Column {
+            unit: "",
+            ..key("unit", "The channel's unit (ANALOG:UNITS)")
+        },
+        index("sample", "Analog sample number, 0-based"),
+        TIME,
+        value("value", "(unit)", "Scaled value in the channel's unit"),
+    ],
+    open: false,
+};
+
+pub static EVENTS: TableSchema = TableSchema {
+    name: "events",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Events of a trial (foot strike, foot off, ...), from the EVENT group or the C3D header.",
+    conventions: "time_s is from the first frame of the recording, like every time column; \
+                  `source` says whether the event came from the EVENT group or the header.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("label", "Event label, e.g. `Foot Strike`"),
+        key("context", "Context, e.g. `Left` or `Right` (empty when none)"),
+        TIME,
+        key("description", "Event description (empty when none)"),
+        key("source", "`EVENT` (parameter group) or `header`"),
+    ],
+    open: false,
+};
+
+pub static TRIAL_INFO: TableSchema = TableSchema {
+    name: "trial",
+    version: 1,
+    layout: Layout::Summary,
+    description: "One row per imported recording: what it holds and every inconsistency read around.",
+    conventions: "Rates in Hz. `warnings` holds each warning on its own line (empty when none); \
+                  `n_warnings` counts them.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("file", "The recording as given to stance-import"),
+        key("file_blake3", "BLAKE3 of the file's content"),
+        key("processor", "C3D processor format: Intel, DEC or SGI/MIPS"),
+        key("storage", "`integer` or `float`"),
+        key("manufacturer", "MANUFACTURER:COMPANY, SOFTWARE and VERSION_LABEL"),
+        key("point_units", "POINT:UNITS as stored (coordinates are converted to metres)"),
+        Column { ty: ColumnType::Float64, unit: "Hz", role: Role::Value, ..key("point_rate_hz", "Marker frame rate") },
+        Column { ty: ColumnType::Float64, unit: "Hz", role: Role::Value, ..key("analog_rate_hz", "Analog sample rate") },
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("first_frame", "First frame number (1-based, header)") },
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("frames", "Frames read") },
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("markers", "Points per frame") },
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("analog_channels", "Analog channels") },
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("analog_samples", "Samples per analog channel") },
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("force_plates", "Force platforms") },
+        key("plate_types", "FORCE_PLATFORM:TYPE of each plate, space-separated"),
+        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("n_warnings", "Number of warnings") },
+        key("warnings", "Every warning, one per line"),
     ],
     open: false,
 };
@@ -257,7 +333,7 @@ pub static DESCRIBE: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 3] = [&FORCES, &MARKERS, &DESCRIBE];
+    static ALL: [&TableSchema; 6] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &DESCRIBE];
     &ALL
 }
 

@@ -1,0 +1,261 @@
+//! `stance-import`: a C3D recording → the five stance tables of a trial.
+//!
+//! * `trial.parquet` — one row: rates, counts, units, processor, manufacturer
+//!   and every warning the reader raised;
+//! * `markers.parquet` — every point and frame, metres, null where invalid;
+//! * `analogs.parquet` — every channel and sample, scaled, in its own unit;
+//! * `forces.parquet` — the ground-reaction wrench of each force platform in
+//!   the lab frame (see `stance_c3d::forceplate` for the conventions);
+//! * `events.parquet` — the trial's events.
+//!
+//! All tables are built in memory first, so a file that cannot be read
+//! leaves nothing behind; each is then written atomically.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
+use stance_c3d::{C3d, C3dError, length_to_m};
+use stance_c3d::forceplate::WrenchOptions;
+use stance_table::schema::{ANALOGS, EVENTS, FORCES, MARKERS, TRIAL_INFO};
+
+#[derive(Debug, Clone)]
+pub struct ImportOptions {
+    pub subject: String,
+    pub trial: String,
+    pub wrench: WrenchOptions,
+}
+
+#[derive(Debug)]
+pub struct Imported {
+    pub trial: RecordBatch,
+    pub markers: RecordBatch,
+    pub analogs: RecordBatch,
+    pub forces: RecordBatch,
+    pub events: RecordBatch,
+    /// Channel label → unit, for the analogs table's metadata.
+    pub channel_units: BTreeMap<String, String>,
+    pub warnings: Vec<String>,
+    /// The file says it was generated, not recorded (STANCE:SYNTHETIC = 1).
+    pub synthetic: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    #[error(transparent)]
+    C3d(#[from] C3dError),
+    #[error("{path}: {field}: {message}")]
+    Field {
+        path: String,
+        field: String,
+        message: String,
+    },
+    #[error(transparent)]
+    Table(#[from] stance_table::TableError),
+}
+
+fn strings(v: Vec<String>) -> ArrayRef {
+    Arc::new(StringArray::from(v))
+}
+fn repeat(v: &str, n: usize) -> ArrayRef {
+    Arc::new(StringArray::from(vec![v; n]))
+}
+fn ints(v: Vec<i64>) -> ArrayRef {
+    Arc::new(Int64Array::from(v))
+}
+fn floats(v: Vec<Option<f64>>) -> ArrayRef {
+    Arc::new(Float64Array::from(v))
+}
+
+/// Labels made unique and non-empty (`name`, `name_2`, ...; `prefixN` for
+/// empty ones), with a warning for each change.
+fn unique_labels(labels: &[String], prefix: &str, warnings: &mut Vec<String>) -> Vec<String> {
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    labels
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let base = if l.trim().is_empty() { format!("{prefix}{}", i + 1) } else { l.trim().to_string() };
+            let n = seen.entry(base.clone()).or_insert(0);
+            *n += 1;
+            if *n == 1 {
+                base
+            } else {
+                let renamed = format!("{base}_{n}");
+                warnings.push(format!("{prefix} label `{base}` appears more than once; occurrence {n} is `{renamed}`"));
+                renamed
+            }
+        })
+        .collect()
+}
+
+pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportError> {
+    let bytes = std::fs::read(path).map_err(|source| C3dError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let c3d = C3d::from_bytes(&bytes).map_err(|e| C3dError::File {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })?;
+    let file = path.to_string_lossy().into_owned();
+    let field_err = |field: &str, message: String| ImportError::Field {
+        path: file.clone(),
+        field: field.to_string(),
+        message,
+    };
+    let mut warnings = c3d.warnings.clone();
+    let (s, t) = (options.subject.as_str(), options.trial.as_str());
+
+    // Markers.
+    let pts = &c3d.points;
+    let to_m = if pts.count == 0 {
+        1e-3
+    } else {
+        length_to_m(&pts.units).ok_or_else(|| {
+            field_err("POINT:UNITS", format!("`{}` is not a length unit stance knows (mm, cm, m, in)", pts.units))
+        })?
+    };
+    let labels = unique_labels(&pts.labels, "marker", &mut warnings);
+    let n = pts.count * pts.frames;
+    let (mut marker, mut frame, mut time) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut cols: [Vec<Option<f64>>; 4] = Default::default();
+    for (k, label) in labels.iter().enumerate() {
+        for f in 0..pts.frames {
+            let i = pts.index(f, k);
+            marker.push(label.clone());
+            frame.push(f as i64);
+            time.push(Some(f as f64 / pts.rate_hz));
+            let valid = pts.residual[i] >= 0.0 && pts.xyz[i].iter().all(|v| v.is_finite());
+            for d in 0..3 {
+                cols[d].push(valid.then(|| pts.xyz[i][d] as f64 * to_m));
+            }
+            cols[3].push(valid.then(|| pts.residual[i] as f64 * to_m));
+        }
+    }
+    let [x, y, z, residual] = cols;
+    let markers = RecordBatch::try_new(
+        Arc::new(MARKERS.arrow_schema()),
+        vec![repeat(s, n), repeat(t, n), strings(marker), ints(frame), floats(time), floats(x), floats(y), floats(z), floats(residual)],
+    )
+    .expect("markers schema");
+
+    // Analogs.
+    let an = &c3d.analogs;
+    let channels = unique_labels(&an.labels, "channel", &mut warnings);
+    let mut channel_units = BTreeMap::new();
+    let m = an.channels * an.samples;
+    let (mut ch, mut unit, mut sample, mut atime, mut value) =
+        (Vec::with_capacity(m), Vec::with_capacity(m), Vec::with_capacity(m), Vec::with_capacity(m), Vec::with_capacity(m));
+    for (c, label) in channels.iter().enumerate() {
+        let u = an.units.get(c).cloned().unwrap_or_default();
+        channel_units.insert(label.clone(), u.clone());
+        for smp in 0..an.samples {
+            ch.push(label.clone());
+            unit.push(u.clone());
+            sample.push(smp as i64);
+            atime.push(Some(smp as f64 / an.rate_hz));
+            let v = an.value(smp, c);
+            value.push(v.is_finite().then_some(v));
+        }
+    }
+    let analogs = RecordBatch::try_new(
+        Arc::new(ANALOGS.arrow_schema()),
+        vec![repeat(s, m), repeat(t, m), strings(ch), strings(unit), ints(sample), floats(atime), floats(value)],
+    )
+    .expect("analogs schema");
+
+    // Forces.
+    let plates = c3d.force_platforms()?;
+    let mut fcols: [Vec<Option<f64>>; 10] = Default::default();
+    let (mut plate_no, mut fsample, mut ftime) = (Vec::new(), Vec::new(), Vec::new());
+    for plate in &plates {
+        for (smp, w) in c3d.wrenches(plate, &options.wrench)?.into_iter().enumerate() {
+            plate_no.push(plate.index as i64);
+            fsample.push(smp as i64);
+            ftime.push(Some(smp as f64 / an.rate_hz));
+            let cop = w.cop_m.map_or([None; 3], |c| c.map(Some));
+            let values = [
+                Some(w.force_n[0]),
+                Some(w.force_n[1]),
+                Some(w.force_n[2]),
+                Some(w.moment_nm[0]),
+                Some(w.moment_nm[1]),
+                Some(w.moment_nm[2]),
+                cop[0],
+                cop[1],
+                cop[2],
+                w.tz_nm,
+            ];
+            for (k, v) in values.into_iter().enumerate() {
+                fcols[k].push(v.filter(|x| x.is_finite()));
+            }
+        }
+    }
+    let nf = plate_no.len();
+    let forces = RecordBatch::try_new(
+        Arc::new(FORCES.arrow_schema()),
+        [repeat(s, nf), repeat(t, nf), ints(plate_no), ints(fsample), floats(ftime)]
+            .into_iter()
+            .chain(fcols.into_iter().map(floats))
+            .collect(),
+    )
+    .expect("forces schema");
+
+    // Events.
+    let ne = c3d.events.len();
+    let events = RecordBatch::try_new(
+        Arc::new(EVENTS.arrow_schema()),
+        vec![
+            repeat(s, ne),
+            repeat(t, ne),
+            strings(c3d.events.iter().map(|e| e.label.clone()).collect()),
+            strings(c3d.events.iter().map(|e| e.context.clone()).collect()),
+            floats(c3d.events.iter().map(|e| Some(e.time_s)).collect()),
+            strings(c3d.events.iter().map(|e| e.description.clone()).collect()),
+            strings(c3d.events.iter().map(|e| e.source.to_string()).collect()),
+        ],
+    )
+    .expect("events schema");
+
+    // Trial.
+    let one = |v: &str| repeat(v, 1);
+    let int1 = |v: usize| ints(vec![v as i64]);
+    let trial = RecordBatch::try_new(
+        Arc::new(TRIAL_INFO.arrow_schema()),
+        vec![
+            one(s),
+            one(t),
+            one(&file),
+            one(&stance_table::hash_bytes(&bytes)),
+            one(c3d.processor.name()),
+            one(if c3d.float_storage { "float" } else { "integer" }),
+            one(&c3d.manufacturer()),
+            one(&pts.units),
+            floats(vec![Some(pts.rate_hz)]),
+            floats(vec![Some(an.rate_hz)]),
+            int1(c3d.first_frame),
+            int1(pts.frames),
+            int1(pts.count),
+            int1(an.channels),
+            int1(an.samples),
+            int1(plates.len()),
+            one(&plates.iter().map(|p| p.kind.to_string()).collect::<Vec<_>>().join(" ")),
+            int1(warnings.len()),
+            one(&warnings.join("\n")),
+        ],
+    )
+    .expect("trial schema");
+
+    Ok(Imported {
+        trial,
+        markers,
+        analogs,
+        forces,
+        events,
+        channel_units,
+        warnings,
+        synthetic: c3d.parameters.number("STANCE", "SYNTHETIC").is_some_and(|v| v != 0.0),
+    })
+}

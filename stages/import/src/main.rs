@@ -1,0 +1,103 @@
+//! `stance-import`: thin command-line shell around [`stance_import`].
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Parser;
+use stance_c3d::forceplate::WrenchOptions;
+use stance_import::{ImportOptions, import};
+use stance_table::schema::{ANALOGS, EVENTS, FORCES, MARKERS, TRIAL_INFO};
+use stance_table::{Provenance, write_table, write_table_with_metadata};
+
+#[derive(Parser)]
+#[command(
+    name = "stance-import",
+    version,
+    about = "Import a C3D recording as stance tables",
+    long_about = "Reads FILE.c3d (Intel, DEC or SGI/MIPS; integer or float) and writes into DIR: \
+trial.parquet (one row: rates, counts, units, processor, manufacturer, warnings), markers.parquet \
+(metres, null where invalid), analogs.parquet (scaled, each channel in its own unit), forces.parquet \
+(ground reaction per force platform in the lab frame; moments about the lab origin; COP null below \
+--cop-threshold) and events.parquet. A file that cannot be read gives a one-line error naming it \
+and leaves nothing behind."
+)]
+struct Args {
+    /// The recording.
+    file: PathBuf,
+    /// Folder to write the five tables into.
+    #[arg(long)]
+    out: PathBuf,
+    /// Subject id (default: $STANCE_SUBJECT, else the file's folder name).
+    #[arg(long)]
+    subject: Option<String>,
+    /// Trial id (default: $STANCE_TRIAL, else the file name without extension).
+    #[arg(long)]
+    trial: Option<String>,
+    /// |Fz| in newtons below which the centre of pressure is null.
+    #[arg(long, default_value_t = 10.0)]
+    cop_threshold: f64,
+    /// Do not subtract the FORCE_PLATFORM:ZERO baseline.
+    #[arg(long)]
+    no_zero_baseline: bool,
+}
+
+fn main() {
+    let args = Args::parse();
+    if let Err(e) = run(args) {
+        // One line: the error chain joined.
+        eprintln!("stance-import: {}", format!("{e:#}").replace('\n', " "));
+        std::process::exit(1);
+    }
+}
+
+fn run(args: Args) -> Result<()> {
+    let subject = args
+        .subject
+        .or_else(|| std::env::var("STANCE_SUBJECT").ok())
+        .or_else(|| {
+            args.file
+                .parent()
+                .and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().into_owned())
+        })
+        .unwrap_or_else(|| "subject".into());
+    let trial = args
+        .trial
+        .or_else(|| std::env::var("STANCE_TRIAL").ok())
+        .or_else(|| args.file.file_stem().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "trial".into());
+    let options = ImportOptions {
+        subject,
+        trial,
+        wrench: WrenchOptions {
+            cop_threshold_n: args.cop_threshold,
+            zero_baseline: !args.no_zero_baseline,
+        },
+    };
+    let imported = import(&args.file, &options)?;
+    let params = serde_json::json!({
+        "subject": options.subject,
+        "trial": options.trial,
+        "cop_threshold_n": options.wrench.cop_threshold_n,
+        "zero_baseline": options.wrench.zero_baseline,
+    });
+    let provenance = Provenance::new("stance-import", env!("CARGO_PKG_VERSION"), params)
+        .synthetic(imported.synthetic)
+        .with_input(&args.file)?;
+    let units = serde_json::to_string(&imported.channel_units)?;
+    write_table(&args.out.join("trial.parquet"), &TRIAL_INFO, &imported.trial, &provenance)?;
+    write_table(&args.out.join("markers.parquet"), &MARKERS, &imported.markers, &provenance)?;
+    write_table_with_metadata(
+        &args.out.join("analogs.parquet"),
+        &ANALOGS,
+        &imported.analogs,
+        &provenance,
+        &[("stance.channel_units".to_string(), units)],
+    )?;
+    write_table(&args.out.join("forces.parquet"), &FORCES, &imported.forces, &provenance)?;
+    write_table(&args.out.join("events.parquet"), &EVENTS, &imported.events, &provenance)?;
+    for w in &imported.warnings {
+        eprintln!("warning: {}: {w}", args.file.display());
+    }
+    Ok(())
+}
