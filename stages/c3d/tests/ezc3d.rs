@@ -1,0 +1,215 @@
+//! Differential test against ezc3d over the public corpus: counts, rates,
+//! labels, points, residuals, analogs and force-platform outputs at the
+//! sampled frames of `tests/reference/fixtures/c3d_ezc3d.json` (written by
+//! `tests/reference/c3d_ezc3d.py`, ezc3d pinned in requirements.txt).
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use stance_c3d::forceplate::WrenchOptions;
+
+fn corpus() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d");
+    if dir.is_dir() {
+        return Some(dir.canonicalize().unwrap());
+    }
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("CI=true but the shared corpus {} is missing", dir.display());
+    }
+    eprintln!("\n*** SKIPPED: the public C3D corpus {} is absent ***\n", dir.display());
+    None
+}
+
+fn fixture() -> Value {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/c3d_ezc3d.json");
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn num(v: &Value) -> Option<f64> {
+    v.as_f64()
+}
+
+/// |a − b| within float32 precision of the larger magnitude.
+fn close32(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 2e-6 * a.abs().max(b.abs()).max(scale)
+}
+
+#[derive(Default)]
+struct Tally {
+    files: usize,
+    points: usize,
+    analogs: usize,
+    wrenches: usize,
+    worst_point: f64,
+    worst_analog: f64,
+    worst_force: f64,
+    worst_cop_mm: f64,
+    worst_tz: f64,
+    failures: Vec<String>,
+}
+
+#[test]
+fn agrees_with_ezc3d_on_every_file_it_reads() {
+    let Some(dir) = corpus() else { return };
+    let fx = fixture();
+    let files = fx["files"].as_object().unwrap();
+    let mut t = Tally::default();
+    for (rel, e) in files {
+        if e.get("error").is_some() {
+            continue;
+        }
+        let path = dir.join(rel);
+        let c = match stance_c3d::read_file(&path) {
+            Ok(c) => c,
+            Err(err) => {
+                t.failures.push(format!("{rel}: ezc3d reads it, we do not: {err}"));
+                continue;
+            }
+        };
+        t.files += 1;
+        let mut fail = |m: String| t.failures.push(format!("{rel}: {m}"));
+        let h = &e["header"];
+        if h["points"]["size"].as_u64() != Some(c.points.count as u64) {
+            fail(format!("points {} vs ezc3d {}", c.points.count, h["points"]["size"]));
+        }
+        if h["analogs"]["size"].as_u64() != Some(c.analogs.channels as u64) {
+            fail(format!("analog channels {} vs ezc3d {}", c.analogs.channels, h["analogs"]["size"]));
+        }
+        // Points.
+        let p = &e["points"];
+        if p["n_frames"].as_u64() != Some(c.points.frames as u64) {
+            fail(format!("frames {} vs ezc3d {}", c.points.frames, p["n_frames"]));
+        }
+        let labels: Vec<&str> = p["labels"].as_array().unwrap().iter().map(|l| l.as_str().unwrap_or("")).collect();
+        for (k, l) in labels.iter().enumerate().take(c.points.count) {
+            if c.points.labels[k] != l.trim() {
+                fail(format!("point label {k}: `{}` vs ezc3d `{l}`", c.points.labels[k]));
+                break;
+            }
+        }
+        for s in p["samples"].as_array().unwrap() {
+            let f = s["frame"].as_u64().unwrap() as usize;
+            if f >= c.points.frames {
+                continue;
+            }
+            for k in 0..c.points.count {
+                let i = c.points.index(f, k);
+                let r = num(&s["residual"][k]);
+                let ours_valid = c.points.residual[i] >= 0.0;
+                let theirs_valid = num(&s["x"][k]).is_some();
+                if ours_valid != theirs_valid && !(theirs_valid && r.is_some_and(|r| r < 0.0)) {
+                    fail(format!("frame {f} point {k}: valid {ours_valid} vs ezc3d {theirs_valid} (residual {r:?})"));
+                    continue;
+                }
+                if !ours_valid {
+                    continue;
+                }
+                for (d, key) in ["x", "y", "z"].iter().enumerate() {
+                    let theirs = num(&s[key][k]).unwrap();
+                    let ours = c.points.xyz[i][d] as f64;
+                    t.worst_point = t.worst_point.max((ours - theirs).abs() / theirs.abs().max(1.0));
+                    if !close32(ours, theirs, 1.0) {
+                        fail(format!("frame {f} point {k} {key}: {ours} vs ezc3d {theirs}"));
+                    }
+                }
+                if let Some(r) = r
+                    && !close32(c.points.residual[i] as f64, r, 1e-3)
+                {
+                    fail(format!("frame {f} point {k} residual: {} vs ezc3d {r}", c.points.residual[i]));
+                }
+                t.points += 1;
+            }
+        }
+        // Analogs.
+        let a = &e["analogs"];
+        for s in a["samples"].as_array().unwrap() {
+            let smp = s["index"].as_u64().unwrap() as usize;
+            if smp >= c.analogs.samples {
+                continue;
+            }
+            for (ch, v) in s["values"].as_array().unwrap().iter().enumerate() {
+                let Some(theirs) = num(v) else { continue };
+                let ours = c.analogs.value(smp, ch);
+                t.worst_analog = t.worst_analog.max((ours - theirs).abs() / theirs.abs().max(1e-3));
+                if !close32(ours, theirs, 1e-6) {
+                    fail(format!("analog sample {smp} channel {ch}: {ours} vs ezc3d {theirs}"));
+                }
+                t.analogs += 1;
+            }
+        }
+        // Force platforms: ezc3d does not remove the ZERO baseline; compare
+        // without it. ezc3d works in mm and N·mm.
+        let Some(plats) = e["platforms"].as_array() else { continue };
+        let ours = match c.force_platforms() {
+            Ok(p) => p,
+            Err(err) => {
+                fail(format!("force platforms: {err}"));
+                continue;
+            }
+        };
+        if ours.len() != plats.len() {
+            fail(format!("{} platforms vs ezc3d {}", ours.len(), plats.len()));
+            continue;
+        }
+        let options = WrenchOptions {
+            cop_threshold_n: 0.0,
+            zero_baseline: false,
+        };
+        for (plate, theirs) in ours.iter().zip(plats) {
+            let w = match c.wrenches(plate, &options) {
+                Ok(w) => w,
+                Err(err) => {
+                    fail(format!("platform {}: {err}", plate.index));
+                    continue;
+                }
+            };
+            let to_mm = 1000.0;
+            for s in theirs["samples"].as_array().unwrap() {
+                let smp = s["index"].as_u64().unwrap() as usize;
+                let Some(ours) = w.get(smp) else { continue };
+                let force: Vec<Option<f64>> = s["force"].as_array().unwrap().iter().map(num).collect();
+                let fscale = force.iter().flatten().fold(1.0f64, |m, v| m.max(v.abs()));
+                for d in 0..3 {
+                    if let Some(f) = force[d] {
+                        t.worst_force = t.worst_force.max((ours.force_n[d] - f).abs() / fscale);
+                        if (ours.force_n[d] - f).abs() > 1e-6 * fscale {
+                            fail(format!("platform {} sample {smp} force[{d}]: {} vs ezc3d {f}", plate.index, ours.force_n[d]));
+                        }
+                    }
+                }
+                // COP and Tz where the plate is loaded (|Fz| > 10 N).
+                let fz = force[2].unwrap_or(0.0);
+                if fz.abs() > 10.0 {
+                    let cop: Vec<Option<f64>> = s["center_of_pressure"].as_array().unwrap().iter().map(num).collect();
+                    if let (Some(oc), [Some(x), Some(y), Some(z)]) = (ours.cop_m, cop.as_slice()) {
+                        for (d, v) in [x, y, z].iter().enumerate() {
+                            let err = (oc[d] * to_mm - **v).abs();
+                            t.worst_cop_mm = t.worst_cop_mm.max(err);
+                            if err > 1e-6 * v.abs().max(100.0) {
+                                fail(format!("platform {} sample {smp} cop[{d}]: {} mm vs ezc3d {v}", plate.index, oc[d] * to_mm));
+                            }
+                        }
+                    }
+                    let tz: Vec<Option<f64>> = s["Tz"].as_array().unwrap().iter().map(num).collect();
+                    if let (Some(otz), Some(Some(z))) = (ours.tz_nm, tz.get(2)) {
+                        let err = (otz * 1000.0 - z).abs();
+                        t.worst_tz = t.worst_tz.max(err / fscale);
+                        if err > 1e-6 * z.abs().max(fscale * 10.0) {
+                            fail(format!("platform {} sample {smp} Tz: {} N·mm vs ezc3d {z}", plate.index, otz * 1000.0));
+                        }
+                    }
+                }
+                t.wrenches += 1;
+            }
+        }
+    }
+    eprintln!(
+        "compared {} files: {} point samples (worst rel {:.1e}), {} analog values (worst rel {:.1e}), {} wrenches (force worst rel {:.1e}, COP worst {:.1e} mm, Tz worst {:.1e})",
+        t.files, t.points, t.worst_point, t.analogs, t.worst_analog, t.wrenches, t.worst_force, t.worst_cop_mm, t.worst_tz
+    );
+    let n = t.failures.len();
+    for f in t.failures.iter().take(60) {
+        eprintln!("MISMATCH {f}");
+    }
+    assert!(n == 0, "{n} mismatches with ezc3d");
+}
