@@ -108,8 +108,16 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
     let mut warnings = c3d.warnings.clone();
     let (s, t) = (options.subject.as_str(), options.trial.as_str());
 
-    // Markers.
+    // Rates: wrong rates would give every time column wrong.
     let pts = &c3d.points;
+    if pts.frames > 0 && !(pts.rate_hz > 0.0 && pts.rate_hz.is_finite()) {
+        return Err(field_err("POINT:RATE", format!("{} Hz; expected a positive frame rate", pts.rate_hz)));
+    }
+    if c3d.analogs.samples > 0 && !(c3d.analogs.rate_hz > 0.0 && c3d.analogs.rate_hz.is_finite()) {
+        return Err(field_err("ANALOG:RATE", format!("{} Hz; expected a positive sample rate", c3d.analogs.rate_hz)));
+    }
+
+    // Markers.
     let to_m = if pts.count == 0 {
         1e-3
     } else {

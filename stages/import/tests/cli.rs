@@ -1,0 +1,130 @@
+//! `stance-import` end to end: the five tables, bad input, real drop jumps.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use arrow_array::Array;
+use stance_table::read_table;
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_stance-import")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("stance-import-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn bundled() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/trials/S01_T01.c3d")
+}
+
+#[test]
+fn writes_the_five_tables() {
+    let out = tmp("five");
+    let r = Command::new(bin()).arg(bundled()).args(["--out"]).arg(&out).args(["--subject", "S01", "--trial", "T01"]).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let trial = read_table(&out.join("trial.parquet")).unwrap();
+    assert_eq!(trial.num_rows(), 1);
+    assert_eq!(trial.str("processor").unwrap().value(0), "Intel");
+    assert_eq!(trial.i64("force_plates").unwrap().value(0), 1);
+    assert_eq!(trial.i64("n_warnings").unwrap().value(0), 0);
+    assert!(trial.provenance.as_ref().unwrap().synthetic);
+    let markers = read_table(&out.join("markers.parquet")).unwrap();
+    assert_eq!(markers.num_rows(), 4 * 100);
+    // Metres: the pelvis marker stands about half a stature high.
+    let z = markers.f64("z_m").unwrap();
+    assert!((0.5..1.6).contains(&z.value(0)), "{}", z.value(0));
+    let analogs = read_table(&out.join("analogs.parquet")).unwrap();
+    assert_eq!(analogs.num_rows(), 6 * 1000);
+    assert_eq!(analogs.str("unit").unwrap().value(5000), "Nmm");
+    let forces = read_table(&out.join("forces.parquet")).unwrap();
+    let fz = forces.f64("fz_n").unwrap();
+    let peak = fz.iter().flatten().fold(f64::MIN, f64::max);
+    assert!(peak > 1000.0, "{peak}");
+    // COP null in flight, on the plate surface when loaded.
+    let cz = forces.f64("cop_z_m").unwrap();
+    assert!(cz.is_null(0));
+    let loaded = (0..forces.num_rows()).find(|&i| fz.value(i) > 500.0).unwrap();
+    assert!(cz.value(loaded).abs() < 1e-9);
+    let events = read_table(&out.join("events.parquet")).unwrap();
+    assert_eq!(events.str("label").unwrap().value(0), "Foot Strike");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn an_unreadable_file_is_one_line_naming_it_and_leaves_nothing() {
+    let dir = tmp("bad");
+    let empty = dir.join("empty.c3d");
+    std::fs::write(&empty, b"").unwrap();
+    let out = dir.join("out");
+    let r = Command::new(bin()).arg(&empty).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("empty.c3d") && err.contains("512-byte header"), "{err}");
+    assert!(!out.exists(), "nothing is written for an unreadable file");
+    // A missing file, and a file whose parameter section is garbage.
+    let r = Command::new(bin()).arg(dir.join("nope.c3d")).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("nope.c3d"));
+    let mut bytes = std::fs::read(bundled()).unwrap();
+    bytes[512 + 3] = 99; // processor type
+    std::fs::write(dir.join("garbled.c3d"), &bytes).unwrap();
+    let r = Command::new(bin()).arg(dir.join("garbled.c3d")).arg("--out").arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("garbled.c3d") && err.contains("processor type"), "{err}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_truncated_file_is_read_as_far_as_it_goes_with_a_warning() {
+    let dir = tmp("trunc");
+    let bytes = std::fs::read(bundled()).unwrap();
+    let cut = dir.join("cut.c3d");
+    std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).unwrap();
+    let r = Command::new(bin()).arg(&cut).arg("--out").arg(dir.join("out")).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("warning:"));
+    let trial = read_table(&dir.join("out/trial.parquet")).unwrap();
+    let frames = trial.i64("frames").unwrap().value(0);
+    assert!(frames > 50 && frames < 100, "{frames}");
+    assert!(trial.str("warnings").unwrap().value(0).contains("the file holds"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn real_single_leg_drop_jump() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline/FAILT01_SLDJ01.c3d");
+    if !file.exists() {
+        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", file.display());
+        eprintln!("\n*** SKIPPED: {} is absent ***\n", file.display());
+        return;
+    }
+    let out = tmp("sldj");
+    let r = Command::new(bin()).arg(&file).arg("--out").arg(&out).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let forces = read_table(&out.join("forces.parquet")).unwrap();
+    let (plate, fz) = (forces.i64("plate").unwrap(), forces.f64("fz_n").unwrap());
+    let (cx, cy) = (forces.f64("cop_x_m").unwrap(), forces.f64("cop_y_m").unwrap());
+    let mut peak = 0.0f64;
+    for i in 0..forces.num_rows() {
+        if plate.value(i) != 1 {
+            continue;
+        }
+        peak = peak.max(fz.value(i));
+        // Plate 1 spans x 0–0.4 m, y 0–0.6 m (FORCE_PLATFORM:CORNERS).
+        if fz.value(i) > 100.0 {
+            assert!((-0.01..0.41).contains(&cx.value(i)) && (-0.01..0.61).contains(&cy.value(i)), "COP off the plate at {i}");
+        }
+    }
+    // A single-leg landing: well above body weight on the landing plate.
+    assert!(peak > 1000.0, "{peak}");
+    let events = read_table(&out.join("events.parquet")).unwrap();
+    let labels: Vec<&str> = (0..events.num_rows()).map(|i| events.str("label").unwrap().value(i)).collect();
+    assert!(labels.contains(&"Foot Strike"), "{labels:?}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
