@@ -15,6 +15,19 @@ fn main() {
     for w in &c.warnings {
         println!("warning: {w}");
     }
+    if let Ok(plates) = c.force_platforms() {
+        for p in &plates {
+            match c.wrenches(p, &Default::default()) {
+                Ok(w) => {
+                    let peak = w.iter().enumerate().max_by(|a, b| a.1.force_n[2].total_cmp(&b.1.force_n[2])).map(|(i, _)| i);
+                    if let Some(i) = peak {
+                        println!("plate {} type {} peak Fz {:.1} N at sample {i}: COP {:?} Tz {:?}; corners {:?}", p.index, p.kind, w[i].force_n[2], w[i].cop_m, w[i].tz_nm, p.corners_m);
+                    }
+                }
+                Err(e) => println!("plate {}: {e}", p.index),
+            }
+        }
+    }
     for g in &c.parameters.groups {
         if args.len() > 2 && !g.name.eq_ignore_ascii_case(&args[2]) {
             continue;

@@ -5,18 +5,21 @@
 //! coordinates of the four corners, in POINT:UNITS), ORIGIN and, for type 4,
 //! CAL_MATRIX. The plate frame follows from the corners: corner 1 is in the
 //! (+x, +y) quadrant, 2 in (−x, +y), 3 in (−x, −y), 4 in (+x, −y), so
-//! x̂ ∥ (c1 − c2), ŷ ∥ (c1 − c4), ẑ = x̂ × ŷ (pointing into the floor for the
-//! usual corner order), and the centre of the working surface is the mean of
-//! the corners.
+//! x̂ ∥ (c1 − c2), ẑ ∥ x̂ × (c1 − c4) (pointing into the floor for the usual
+//! corner order), ŷ = ẑ × x̂, and the centre of the working surface is the
+//! mean of the corners.
 //!
 //! * Type 1: Fx, Fy, Fz, COPx, COPy, Tz in the plate frame.
 //! * Type 2: Fx, Fy, Fz, Mx, My, Mz about the transducer origin. ORIGIN is
 //!   the vector from the transducer origin to the centre of the working
-//!   surface, in plate coordinates (its z is negative).
+//!   surface, in plate coordinates (its z is negative; stored positive it is
+//!   read reversed, as Visual3D and ezc3d do). Moments are N × POINT:UNITS.
 //! * Type 3 (Kistler, 8 channels fx12, fx34, fy14, fy23, fz1..fz4): ORIGIN is
 //!   (a, b, az0), the sensor offsets and the (negative) depth of the sensor
 //!   plane; Mx = b(fz1+fz2−fz3−fz4), My = a(−fz1+fz2+fz3−fz4),
-//!   Mz = b(−fx12+fx34) + a(fy14−fy23) about the sensor-plane centre.
+//!   Mz = b(−fx12+fx34) + a(fy14−fy23) about the sensor-plane centre
+//!   (a positive az0 is read as the same depth below the surface; a and b
+//!   keep their sign — ezc3d reverses all three, mirroring the COP).
 //! * Type 4: as type 2 after multiplying the six channels by CAL_MATRIX.
 //!
 //! Then, with c the vector from the moment reference to the surface centre:
@@ -32,6 +35,7 @@
 //! the subject stands on the plate — so no sign is flipped here.
 
 use crate::{C3d, C3dError, length_to_m};
+
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForcePlatform {
@@ -51,6 +55,11 @@ pub struct ForcePlatform {
     /// Columns are the plate axes in the lab.
     pub rotation: [[f64; 3]; 3],
     pub centre_m: [f64; 3],
+    /// Metres per unit of the COP and moment arms in the channels
+    /// (N·this for moments): POINT:UNITS, whatever ANALOG:UNITS says.
+    pub length_to_m: f64,
+    /// What was read around for this plate.
+    pub warnings: Vec<String>,
 }
 
 /// The ground reaction on one platform at one analog sample, lab frame, SI.
@@ -107,15 +116,20 @@ fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// Newton-metres per unit of a moment channel (`Nmm`, `N.mm`, `Nm`, ...).
-pub fn moment_to_nm(unit: &str) -> Option<f64> {
-    let u: String = unit.chars().filter(|c| !matches!(c, '.' | '*' | ' ' | '·')).collect();
-    match u.to_ascii_lowercase().as_str() {
-        "nmm" => Some(1e-3),
-        "nm" => Some(1.0),
-        "ncm" => Some(1e-2),
-        _ => None,
+/// Channel indices (within a plate's CHANNEL list) that hold moments or moment arms.
+fn chans_moment(kind: i64) -> &'static [usize] {
+    match kind {
+        1 => &[5],
+        2 | 4 => &[3, 4, 5],
+        _ => &[],
     }
+}
+
+fn chans_opt(channels: &[f64], plate: usize, per_plate: usize, k: usize) -> Option<usize> {
+    channels
+        .get(plate * per_plate + k)
+        .filter(|c| **c >= 1.0)
+        .map(|c| *c as usize - 1)
 }
 
 /// Newtons per unit of a force channel.
@@ -196,7 +210,47 @@ impl C3d {
                         * to_m;
                 }
             }
-            let origin_m = [0, 1, 2].map(|d| origins.get(i * 3 + d).copied().unwrap_or(0.0) * to_m);
+            let mut warnings = Vec::new();
+            let mut origin_m = [0, 1, 2].map(|d| origins.get(i * 3 + d).copied().unwrap_or(0.0) * to_m);
+            // The specification puts the transducer below the surface, so
+            // ORIGIN z is negative; several systems (Vicon among them) store
+            // the vector reversed. Like Visual3D and ezc3d, reverse it back.
+            // For type 3, (a, b) are sensor offsets, positive by definition,
+            // and only the depth's sign is reversed.
+            if origin_m[2] > 0.0 {
+                if kind == 3 {
+                    warnings.push(format!(
+                        "FORCE_PLATFORM:ORIGIN of platform {} (type 3) has az0 > 0; read the sensor plane as {} below the surface",
+                        i + 1,
+                        origin_m[2]
+                    ));
+                    origin_m[2] = -origin_m[2];
+                } else {
+                    warnings.push(format!(
+                        "FORCE_PLATFORM:ORIGIN of platform {} has z > 0 (the transducer above the surface); read as the reversed vector, as Visual3D does",
+                        i + 1
+                    ));
+                    origin_m = origin_m.map(|v| -v);
+                }
+            }
+            // Moment channels: N·(POINT:UNITS), as the specification's
+            // distances require. Labels saying otherwise are common and wrong
+            // (moments labelled Nm in mm files put every COP metres off the plate).
+            let moment_units: Vec<String> = chans_moment(kind)
+                .iter()
+                .filter_map(|&k| chans_opt(&channels, i, per_plate, k))
+                .filter_map(|c| self.analogs.units.get(c).cloned())
+                .collect();
+            let expected = format!("N{}", self.points.units.trim());
+            if let Some(u) = moment_units.iter().find(|u| {
+                let u: String = u.chars().filter(|c| !matches!(c, '.' | '*' | ' ' | '·')).collect();
+                !u.is_empty() && !u.eq_ignore_ascii_case(&expected)
+            }) {
+                warnings.push(format!(
+                    "platform {}: moment channels are labelled `{u}`; read as {expected} (N × POINT:UNITS), which puts the centre of pressure on the plate",
+                    i + 1
+                ));
+            }
             let cal_matrix = if kind == 4 {
                 let m = cal.as_ref().and_then(|m| m.get(i * 36..i * 36 + 36)).ok_or_else(|| {
                     invalid("CAL_MATRIX", format!("platform {} is type 4 but has no 6×6 calibration matrix", i + 1))
@@ -212,9 +266,11 @@ impl C3d {
             } else {
                 None
             };
-            let x = unit(add(sub(c[0], c[1]), sub(c[3], c[2])));
-            let y0 = add(sub(c[0], c[3]), sub(c[1], c[2]));
-            let z = unit(cross(x, y0));
+            // x̂ from corner 2 to 1, ẑ = x̂ × (c1 − c4), ŷ = ẑ × x̂ (as ezc3d;
+            // the measured corners are rarely a perfect rectangle, and this
+            // keeps x̂ on the edge the manufacturer calibrated along).
+            let x = unit(sub(c[0], c[1]));
+            let z = unit(cross(x, sub(c[0], c[3])));
             let y = cross(z, x);
             if !(norm(x).is_finite() && norm(z).is_finite()) || norm(sub(c[0], c[2])) == 0.0 {
                 return Err(invalid("CORNERS", format!("platform {}: the corners do not span a plate", i + 1)));
@@ -235,6 +291,8 @@ impl C3d {
                 zero,
                 rotation,
                 centre_m,
+                length_to_m: to_m,
+                warnings,
             });
         }
         Ok(out)
@@ -244,18 +302,10 @@ impl C3d {
     pub fn wrenches(&self, plate: &ForcePlatform, options: &WrenchOptions) -> Result<Vec<Wrench>, C3dError> {
         let a = &self.analogs;
         let units = |k: usize| a.units.get(plate.channels[k]).cloned().unwrap_or_default();
-        let field = format!("FORCE_PLATFORM platform {}", plate.index);
-        let unit_of = |k: usize, conv: fn(&str) -> Option<f64>, what: &str| -> Result<f64, C3dError> {
-            let u = units(k);
-            if u.trim().is_empty() {
-                // Unit-less channels: the common case is N and N·mm.
-                return Ok(if what == "moment" { 1e-3 } else { 1.0 });
-            }
-            conv(&u).ok_or_else(|| C3dError::Invalid {
-                field: format!("ANALOG:UNITS of channel {} ({})", plate.channels[k] + 1, field),
-                message: format!("`{u}` is not a {what} unit stance knows"),
-            })
-        };
+        // Force channels: newtons unless labelled kN. Labels are unreliable
+        // (`nt`, `V`, `ADC` on force channels in the corpus) and every reader
+        // takes plate forces as newtons.
+        let force_unit = |k: usize| -> Result<f64, C3dError> { Ok(force_to_n(&units(k)).unwrap_or(1.0)) };
         // Per-channel baseline from FORCE_PLATFORM:ZERO.
         let n = plate.channels.len();
         let mut baseline = vec![0.0; n];
@@ -272,12 +322,11 @@ impl C3d {
             }
         }
         let raw = |s: usize, k: usize| a.value(s, plate.channels[k]) - baseline[k];
-        let to_m = length_to_m(&self.points.units).unwrap_or(1e-3);
+        let to_m = plate.length_to_m;
         let mut out = Vec::with_capacity(a.samples);
         match plate.kind {
             1 => {
-                let (fu, lu) = (unit_of(0, force_to_n, "force")?, length_to_m(&units(3)).unwrap_or(to_m));
-                let tu = unit_of(5, moment_to_nm, "moment")?;
+                let (fu, lu, tu) = (force_unit(0)?, to_m, to_m);
                 for s in 0..a.samples {
                     let f = [raw(s, 0) * fu, raw(s, 1) * fu, raw(s, 2) * fu];
                     // COP in the plate frame relative to the plate origin;
@@ -289,8 +338,7 @@ impl C3d {
                 }
             }
             2 | 4 => {
-                let fu = unit_of(0, force_to_n, "force")?;
-                let mu = unit_of(3, moment_to_nm, "moment")?;
+                let (fu, mu) = (force_unit(0)?, to_m);
                 for s in 0..a.samples {
                     let mut ch = [0.0; 6];
                     for (k, v) in ch.iter_mut().enumerate() {
@@ -309,7 +357,7 @@ impl C3d {
                 }
             }
             3 => {
-                let fu = unit_of(0, force_to_n, "force")?;
+                let fu = force_unit(0)?;
                 let [pa, pb, az0] = plate.origin_m;
                 for s in 0..a.samples {
                     let v: Vec<f64> = (0..8).map(|k| raw(s, k) * fu).collect();

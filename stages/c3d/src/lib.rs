@@ -271,7 +271,9 @@ impl C3d {
             events: Vec::new(),
         };
         header.events = header_events(&b).unwrap_or_default();
-        let p = parameters::parse(&b, param_start, &mut warnings)?;
+        let data_start_hint = (header.data_start_block as usize > parameter_block as usize)
+            .then(|| (header.data_start_block as usize - 1) * 512);
+        let p = parameters::parse(&b, param_start, data_start_hint, &mut warnings)?;
 
         // Layout: the header describes how the data were written; the
         // parameters are checked against it.
@@ -308,7 +310,7 @@ impl C3d {
             warnings.push("header: analog samples per frame is 0 though analog values are stored; assumed 1".into());
         }
         let mut values_per_frame = values_per_frame;
-        if spf > 0 && values_per_frame % spf != 0 {
+        if spf > 0 && !values_per_frame.is_multiple_of(spf) {
             // Some writers (The MotionMonitor) put the channel count here.
             // Accept that reading when the file's size bears it out.
             let word = if header.scale < 0.0 { 4 } else { 2 };
@@ -328,7 +330,7 @@ impl C3d {
                 ));
             }
         }
-        let channels = if spf > 0 { values_per_frame / spf } else { 0 };
+        let channels = values_per_frame.checked_div(spf).unwrap_or(0);
         if let Some(used) = p.number("ANALOG", "USED")
             && used as u16 as usize != channels
         {
@@ -351,11 +353,7 @@ impl C3d {
             warnings.push("the data section starts before the end of the parameter section".into());
         }
         let frame_bytes = (point_count * 4 + values_per_frame) * word;
-        let available = if frame_bytes == 0 {
-            0
-        } else {
-            data.len().saturating_sub(data_offset) / frame_bytes
-        };
+        let available = data.len().saturating_sub(data_offset).checked_div(frame_bytes).unwrap_or(0);
         let header_frames = if header.last_frame >= header.first_frame {
             (header.last_frame - header.first_frame) as usize + 1
         } else {
@@ -425,9 +423,12 @@ impl C3d {
         let scales = per_channel("SCALE", 1.0, &mut warnings);
         let offsets: Vec<f64> = per_channel("OFFSET", 0.0, &mut warnings)
             .into_iter()
-            .map(|o| if unsigned && !float_storage { o as i16 as u16 as f64 } else { o })
+            // In UNSIGNED files OFFSET is an unsigned 16-bit number stored in
+            // an int16 (32768 reads as −32768), whatever the storage format.
+            .map(|o| if unsigned && o < 0.0 { o as i16 as u16 as f64 } else { o })
             .collect();
         let mut values = Vec::with_capacity(frames * values_per_frame);
+        let mut bad_words = 0usize;
         for f in 0..frames {
             let base = data_offset + f * frame_bytes;
             for k in 0..point_count {
@@ -438,13 +439,25 @@ impl C3d {
                     let z = b.f32(at + 8, "point data")?;
                     let w = b.f32(at + 12, "point data")?;
                     xyz.push([x, y, z]);
-                    if w < 0.0 || !w.is_finite() {
+                    // The float holds the integer file's 16-bit word: low
+                    // byte residual / |scale|, high byte camera mask, negative
+                    // (as int16, so 65535.0 too) when the point is invalid.
+                    // A value beyond the 16-bit range encodes no word: some
+                    // writers leave garbage there (1.7e38 in marche281); the
+                    // coordinates are then taken as valid, residual 0.
+                    if !(w.is_finite() && w <= 65535.0) {
+                        bad_words += 1;
+                        residual.push(0.0);
+                        cameras.push(0);
+                        continue;
+                    }
+                    let word = (w as i64 as u32 & 0xffff) as u16;
+                    if w < 0.0 || (word as i16) < 0 {
                         residual.push(-1.0);
                         cameras.push(0);
                     } else {
-                        let word = w as i64 as u32;
                         residual.push((word & 0xff) as f32 * scale);
-                        cameras.push(((word >> 8) & 0xff) as u8);
+                        cameras.push((word >> 8) as u8);
                     }
                 } else {
                     let x = b.i16(at, "point data")? as f32 * scale;
@@ -476,6 +489,11 @@ impl C3d {
             }
         }
 
+        if bad_words > 0 {
+            warnings.push(format!(
+                "{bad_words} point samples have a residual word outside the 16-bit range; taken as valid with residual 0"
+            ));
+        }
         let point_rate = p
             .number("POINT", "RATE")
             .filter(|r| *r > 0.0)
@@ -555,7 +573,8 @@ pub fn length_to_m(unit: &str) -> Option<f64> {
     match unit.trim().to_ascii_lowercase().as_str() {
         "mm" | "millimeters" | "millimetres" => Some(1e-3),
         "cm" => Some(1e-2),
-        "m" | "meters" | "metres" => Some(1.0),
+        // Truncated spellings occur ("mete" in a 4-character UNITS).
+        "m" | "meters" | "metres" | "meter" | "metre" | "mete" | "met" => Some(1.0),
         "in" | "inch" | "inches" => Some(0.0254),
         _ => None,
     }

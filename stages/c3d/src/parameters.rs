@@ -167,13 +167,17 @@ impl Parameters {
 }
 
 /// Parse the parameter section starting at byte `start` (the block header).
-pub fn parse(bytes: &Bytes, start: usize, warnings: &mut Warnings) -> Result<Parameters, C3dError> {
-    // The section's length in 512-byte blocks; records never lie beyond it
-    // (some writers leave a stale offset in the last record).
+/// `data_start` is the byte offset of the data section when the header
+/// gives one after the parameters: the section ends there at the latest.
+pub fn parse(bytes: &Bytes, start: usize, data_start: Option<usize>, warnings: &mut Warnings) -> Result<Parameters, C3dError> {
+    // Records never lie beyond the section (some writers leave a stale offset
+    // in the last record). Its end is the data section; the declared block
+    // count is only a fallback, as some writers understate it.
     let declared_blocks = bytes.u8(start + 2, "parameter section: number of blocks")? as usize;
-    let section_end = match declared_blocks {
-        0 => bytes.data.len(),
-        n => (start + n * 512).min(bytes.data.len()),
+    let section_end = match (data_start, declared_blocks) {
+        (Some(d), _) if d > start => d.min(bytes.data.len()),
+        (_, 0) => bytes.data.len(),
+        (_, n) => (start + n * 512).min(bytes.data.len()),
     };
     let mut groups: Vec<Group> = Vec::new();
     let mut orphans: Vec<(i8, Parameter)> = Vec::new();
@@ -277,7 +281,7 @@ pub fn parse(bytes: &Bytes, start: usize, warnings: &mut Warnings) -> Result<Par
         let target = offset_pos as i64 + next as i64;
         if target <= at as i64 || target as usize >= section_end {
             warnings.push(format!(
-                "parameter section: the record after `{}` would lie outside the {declared_blocks}-block section; taken as the last record",
+                "parameter section: the record after `{}` would lie outside the section; taken as the last record",
                 String::from_utf8_lossy(name_bytes)
             ));
             break;
@@ -285,7 +289,7 @@ pub fn parse(bytes: &Bytes, start: usize, warnings: &mut Warnings) -> Result<Par
         at = target as usize;
     }
     for (gid, p) in orphans {
-        match groups.iter_mut().find(|g| g.id == gid as i8) {
+        match groups.iter_mut().find(|g| g.id == gid) {
             Some(g) => g.parameters.push(p),
             None => {
                 warnings.push(format!("parameter `{}` belongs to group id {gid}, which is not defined; kept in group UNNAMED{gid}", p.name));

@@ -197,8 +197,8 @@ fn ezc3d_reads_what_we_write() {
                 assert!(v.is_null(), "frame {f} point {k}: ezc3d reads a value for an invalid point");
             } else {
                 let xyz: Vec<f64> = v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-                for d in 0..3 {
-                    assert_eq!(xyz[d] as f32, c.points.xyz[i][d], "frame {f} point {k}");
+                for (d, v) in xyz.iter().enumerate() {
+                    assert_eq!(*v as f32, c.points.xyz[i][d], "frame {f} point {k}");
                 }
             }
         }

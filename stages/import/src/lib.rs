@@ -136,8 +136,8 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
             frame.push(f as i64);
             time.push(Some(f as f64 / pts.rate_hz));
             let valid = pts.residual[i] >= 0.0 && pts.xyz[i].iter().all(|v| v.is_finite());
-            for d in 0..3 {
-                cols[d].push(valid.then(|| pts.xyz[i][d] as f64 * to_m));
+            for (d, col) in cols.iter_mut().take(3).enumerate() {
+                col.push(valid.then(|| pts.xyz[i][d] as f64 * to_m));
             }
             cols[3].push(valid.then(|| pts.residual[i] as f64 * to_m));
         }
@@ -176,6 +176,9 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
 
     // Forces.
     let plates = c3d.force_platforms()?;
+    for p in &plates {
+        warnings.extend(p.warnings.iter().cloned());
+    }
     let mut fcols: [Vec<Option<f64>>; 10] = Default::default();
     let (mut plate_no, mut fsample, mut ftime) = (Vec::new(), Vec::new(), Vec::new());
     for plate in &plates {
