@@ -159,14 +159,16 @@ pub static FORCES: TableSchema = TableSchema {
     version: 1,
     layout: Layout::Wide,
     description: "Ground reaction wrench per force plate and analog sample, in the lab frame.",
-    conventions: "Force and moment are those the ground exerts on the subject (reaction, not \
-                  action): fz_n is positive while the subject stands on the plate. mx_nm, my_nm, \
+    conventions: "Lab frame of the recording (stance does not re-orient labs; most are Z up, \
+                  some Y up). Force and moment are those the ground exerts on the subject \
+                  (reaction, not action): in a Z-up lab fz_n is positive while the subject stands \
+                  on the plate. mx_nm, my_nm, \
                   mz_nm are the moment of the reaction **about the lab origin**, so wrenches of \
-                  several plates add. The centre of pressure lies on the plate surface; it is \
-                  null where |fz_n| is below the loading threshold (default 10 N). tz_nm is the \
-                  free moment about the vertical through the centre of pressure, positive \
-                  counter-clockwise seen from above; the moment about the origin is \
-                  r_cop × F + (0, 0, tz).",
+                  several plates add. The centre of pressure lies on the plate surface; it and tz_nm are \
+                  null where the force normal to the plate is below the loading threshold \
+                  (default 10 N). tz_nm is the lab-Z component of the free moment (about the \
+                  plate normal through the centre of pressure; counter-clockwise seen from above \
+                  in a Z-up lab); the moment about the origin is r_cop × F + T.",
     columns: &[
         SUBJECT,
         TRIAL,
