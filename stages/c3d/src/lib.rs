@@ -579,3 +579,53 @@ pub fn length_to_m(unit: &str) -> Option<f64> {
         _ => None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parameters::serialise;
+
+    fn p(name: &str, dims: Vec<usize>, data: ParamData) -> Parameter {
+        Parameter { name: name.into(), description: String::new(), locked: false, dims, data }
+    }
+
+    /// A hand-built integer file with one UNSIGNED analog channel (no such
+    /// file is in the corpus): raw counts read as u16, OFFSET 32768 stored as
+    /// int16 −32768.
+    #[test]
+    fn unsigned_integer_analog() {
+        let mut params = Parameters::default();
+        params.set("POINT", p("USED", vec![], ParamData::Int(vec![0])));
+        params.set("POINT", p("SCALE", vec![], ParamData::Float(vec![1.0])));
+        params.set("POINT", p("RATE", vec![], ParamData::Float(vec![100.0])));
+        params.set("POINT", p("DATA_START", vec![], ParamData::Int(vec![3])));
+        params.set("ANALOG", p("USED", vec![], ParamData::Int(vec![1])));
+        params.set("ANALOG", p("RATE", vec![], ParamData::Float(vec![100.0])));
+        params.set("ANALOG", p("FORMAT", vec![8], ParamData::Char(b"UNSIGNED".to_vec())));
+        params.set("ANALOG", p("OFFSET", vec![1], ParamData::Int(vec![-32768])));
+        params.set("ANALOG", p("SCALE", vec![1], ParamData::Float(vec![0.5])));
+        params.set("ANALOG", p("GEN_SCALE", vec![], ParamData::Float(vec![1.0])));
+        let mut file = vec![0u8; 512];
+        file[0] = 2;
+        file[1] = 0x50;
+        file[4..6].copy_from_slice(&1u16.to_le_bytes()); // analog values per frame
+        file[6..8].copy_from_slice(&1u16.to_le_bytes()); // first frame
+        file[8..10].copy_from_slice(&2u16.to_le_bytes()); // last frame
+        file[12..16].copy_from_slice(&1.0f32.to_le_bytes());
+        file[16..18].copy_from_slice(&3u16.to_le_bytes()); // data start block
+        file[18..20].copy_from_slice(&1u16.to_le_bytes()); // samples per frame
+        file[20..24].copy_from_slice(&100.0f32.to_le_bytes());
+        let mut section = vec![1, 0x50, 1, Processor::Intel.code()];
+        section.extend(serialise(&params, Processor::Intel));
+        section.resize(512, 0);
+        file.extend(section);
+        file.extend(40000u16.to_le_bytes());
+        file.extend(30000u16.to_le_bytes());
+        file.resize(3 * 512, 0);
+        let c = C3d::from_bytes(&file).unwrap();
+        assert_eq!(c.analogs.samples, 2);
+        assert_eq!(c.analogs.value(0, 0), (40000.0 - 32768.0) * 0.5);
+        assert_eq!(c.analogs.value(1, 0), (30000.0 - 32768.0) * 0.5);
+        assert!(c.warnings.iter().all(|w| !w.contains("ANALOG")), "{:?}", c.warnings);
+    }
+}
