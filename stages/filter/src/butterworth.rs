@@ -6,9 +6,11 @@
 //! fixtures written by `tests/reference/butterworth.py`):
 //!
 //! 1. analog prototype: poles `p_k = −exp(iπm/2N)`, `m = −N+1, −N+3, …, N−1`;
-//! 2. pre-warp the cutoff, `ω = 4·tan(π·f_c/f_s)` (bilinear transform with
-//!    the sample rate normalised to 2), and scale to low-pass (`p·ω`) or
-//!    transform to high-pass (`ω/p`, zeros at 0);
+//! 2. pre-warp each edge, `ω = 4·tan(π·f_c/f_s)` (bilinear transform with
+//!    the sample rate normalised to 2), and transform: low-pass `p·ω`;
+//!    high-pass `ω/p` with zeros at 0; band-pass and band-stop around
+//!    `ω0 = √(ω1·ω2)` with bandwidth `ω2 − ω1` (each prototype pole becomes
+//!    two, so a band filter of order N has 2N poles, as in SciPy);
 //! 3. bilinear transform `z = (4 + s)/(4 − s)`, zeros at −1 for what the
 //!    analog filter lacked;
 //! 4. pair poles and zeros into sections, the poles nearest the unit circle
@@ -25,10 +27,43 @@
 
 use num_complex::Complex64 as C;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Band {
-    Lowpass,
-    Highpass,
+    Lowpass(f64),
+    Highpass(f64),
+    /// Pass between the two edges (Hz).
+    Bandpass(f64, f64),
+    /// Stop between the two edges (Hz).
+    Bandstop(f64, f64),
+}
+
+impl Band {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Band::Lowpass(_) => "lowpass",
+            Band::Highpass(_) => "highpass",
+            Band::Bandpass(..) => "bandpass",
+            Band::Bandstop(..) => "bandstop",
+        }
+    }
+
+    /// The edge frequencies (one or two), Hz.
+    pub fn edges(&self) -> Vec<f64> {
+        match *self {
+            Band::Lowpass(f) | Band::Highpass(f) => vec![f],
+            Band::Bandpass(a, b) | Band::Bandstop(a, b) => vec![a, b],
+        }
+    }
+
+    /// The same band with every edge replaced by `f(edge)`.
+    pub fn map(&self, f: impl Fn(f64) -> f64) -> Band {
+        match *self {
+            Band::Lowpass(a) => Band::Lowpass(f(a)),
+            Band::Highpass(a) => Band::Highpass(f(a)),
+            Band::Bandpass(a, b) => Band::Bandpass(f(a), f(b)),
+            Band::Bandstop(a, b) => Band::Bandstop(f(a), f(b)),
+        }
+    }
 }
 
 /// A cascade of biquads: each row is `[b0, b1, b2, a0, a1, a2]`, `a0 = 1`.
@@ -47,6 +82,8 @@ pub enum DesignError {
         nyquist_hz: f64,
         fs_hz: f64,
     },
+    #[error("band edges {low_hz} and {high_hz} Hz: the lower edge must be below the upper")]
+    Edges { low_hz: f64, high_hz: f64 },
 }
 
 /// Design cutoff that puts the −3 dB point of a filter of `order` applied
@@ -58,48 +95,74 @@ pub fn corrected_cutoff(cutoff_hz: f64, fs_hz: f64, order: usize, passes: usize)
     warped.atan() * fs_hz / std::f64::consts::PI
 }
 
-pub fn design(order: usize, cutoff_hz: f64, fs_hz: f64, band: Band) -> Result<Sos, DesignError> {
+pub fn design(order: usize, band: Band, fs_hz: f64) -> Result<Sos, DesignError> {
     if order == 0 {
         return Err(DesignError::Order(order));
     }
     let nyquist = fs_hz / 2.0;
-    if !(cutoff_hz > 0.0 && cutoff_hz < nyquist && fs_hz.is_finite()) {
-        return Err(DesignError::Cutoff {
-            cutoff_hz,
-            nyquist_hz: nyquist,
-            fs_hz,
-        });
+    for cutoff_hz in band.edges() {
+        if !(cutoff_hz > 0.0 && cutoff_hz < nyquist && fs_hz.is_finite()) {
+            return Err(DesignError::Cutoff {
+                cutoff_hz,
+                nyquist_hz: nyquist,
+                fs_hz,
+            });
+        }
+    }
+    if let Band::Bandpass(a, b) | Band::Bandstop(a, b) = band
+        && a >= b
+    {
+        return Err(DesignError::Edges { low_hz: a, high_hz: b });
     }
     let n = order as i64;
-    // 1. Analog prototype.
+    let one = C::new(1.0, 0.0);
+    // 1. Analog prototype (no zeros, gain 1).
     let proto: Vec<C> = (0..n)
         .map(|k| {
             let m = (-n + 1 + 2 * k) as f64;
             -C::from_polar(1.0, std::f64::consts::PI * m / (2.0 * n as f64))
         })
         .collect();
-    // 2. Pre-warp (fs normalised to 2, so 2·fs = 4) and transform.
-    let wn = cutoff_hz / nyquist;
+    // 2. Pre-warp each edge (fs normalised to 2, so 2·fs = 4) and transform
+    //    (SciPy's lp2lp_zpk, lp2hp_zpk, lp2bp_zpk, lp2bs_zpk).
     let fs2 = 4.0;
-    let warped = fs2 * (std::f64::consts::PI * wn / 2.0).tan();
+    let warp = |f: f64| fs2 * (std::f64::consts::PI * (f / nyquist) / 2.0).tan();
+    let degree = order;
     let (zeros, poles, gain): (Vec<C>, Vec<C>, f64) = match band {
-        Band::Lowpass => (
-            Vec::new(),
-            proto.iter().map(|p| p * warped).collect(),
-            warped.powi(order as i32),
-        ),
-        Band::Highpass => {
-            let prod_neg_p = proto.iter().fold(C::new(1.0, 0.0), |acc, p| acc * -p);
-            (
-                vec![C::new(0.0, 0.0); order],
-                proto.iter().map(|p| warped / p).collect(),
-                (C::new(1.0, 0.0) / prod_neg_p).re,
-            )
+        Band::Lowpass(f) => {
+            let w = warp(f);
+            (Vec::new(), proto.iter().map(|p| p * w).collect(), w.powi(order as i32))
+        }
+        Band::Highpass(f) => {
+            let w = warp(f);
+            let prod_neg_p = proto.iter().fold(one, |acc, p| acc * -p);
+            (vec![C::new(0.0, 0.0); degree], proto.iter().map(|p| w / p).collect(), (one / prod_neg_p).re)
+        }
+        Band::Bandpass(a, b) => {
+            let (wa, wb) = (warp(a), warp(b));
+            let (bw, wo) = (wb - wa, (wa * wb).sqrt());
+            let scaled: Vec<C> = proto.iter().map(|p| p * (bw / 2.0)).collect();
+            let root = |p: &C| (p * p - wo * wo).sqrt();
+            let mut poles: Vec<C> = scaled.iter().map(|p| p + root(p)).collect();
+            poles.extend(scaled.iter().map(|p| p - root(p)));
+            (vec![C::new(0.0, 0.0); degree], poles, bw.powi(degree as i32))
+        }
+        Band::Bandstop(a, b) => {
+            let (wa, wb) = (warp(a), warp(b));
+            let (bw, wo) = (wb - wa, (wa * wb).sqrt());
+            let inverted: Vec<C> = proto.iter().map(|p| (bw / 2.0) / p).collect();
+            let root = |p: &C| (p * p - wo * wo).sqrt();
+            let mut poles: Vec<C> = inverted.iter().map(|p| p + root(p)).collect();
+            poles.extend(inverted.iter().map(|p| p - root(p)));
+            let mut zeros = vec![C::new(0.0, wo); degree];
+            zeros.extend(vec![C::new(0.0, -wo); degree]);
+            let prod_neg_p = proto.iter().fold(one, |acc, p| acc * -p);
+            (zeros, poles, (one / prod_neg_p).re)
         }
     };
     // 3. Bilinear transform.
-    let num = zeros.iter().fold(C::new(1.0, 0.0), |acc, z| acc * (fs2 - z));
-    let den = poles.iter().fold(C::new(1.0, 0.0), |acc, p| acc * (fs2 - p));
+    let num = zeros.iter().fold(one, |acc, z| acc * (fs2 - z));
+    let den = poles.iter().fold(one, |acc, p| acc * (fs2 - p));
     let gain = gain * (num / den).re;
     let mut zd: Vec<C> = zeros.iter().map(|z| (fs2 + z) / (fs2 - z)).collect();
     zd.extend(std::iter::repeat_n(C::new(-1.0, 0.0), poles.len() - zeros.len()));
@@ -239,6 +302,19 @@ pub struct TooShort {
     pub padlen: usize,
 }
 
+/// 2×2 solve by LU with partial pivoting, the operations LAPACK's `gesv`
+/// performs, so the steady state matches SciPy's `lfilter_zi` to the last
+/// bit (it matters for high-order filters with poles near the unit circle).
+fn solve_like_lapack(m: [[f64; 2]; 2], r: [f64; 2]) -> [f64; 2] {
+    let (rows, rhs) = if m[0][0].abs() >= m[1][0].abs() { (m, r) } else { ([m[1], m[0]], [r[1], r[0]]) };
+    let l = rows[1][0] / rows[0][0];
+    let u22 = rows[1][1] - l * rows[0][1];
+    let y2 = rhs[1] - l * rhs[0];
+    let x2 = y2 / u22;
+    let x1 = (rhs[0] - rows[0][1] * x2) / rows[0][0];
+    [x1, x2]
+}
+
 impl Sos {
     /// SciPy's default `padlen` for `sosfiltfilt`.
     pub fn padlen(&self) -> usize {
@@ -256,10 +332,9 @@ impl Sos {
             .iter()
             .map(|s| {
                 let (b0, b1, b2, a1, a2) = (s[0], s[1], s[2], s[4], s[5]);
-                let r0 = b1 - a1 * b0;
-                let r1 = b2 - a2 * b0;
-                let det = 1.0 + a1 + a2;
-                let zi = [scale * (r0 + r1) / det, scale * ((1.0 + a1) * r1 - a2 * r0) / det];
+                let r = [b1 - a1 * b0, b2 - a2 * b0];
+                let z = solve_like_lapack([[1.0 + a1, -1.0], [a2, 1.0]], r);
+                let zi = [scale * z[0], scale * z[1]];
                 scale *= (b0 + b1 + b2) / (1.0 + a1 + a2);
                 zi
             })

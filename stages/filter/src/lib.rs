@@ -26,7 +26,6 @@ pub use butterworth::{Band, Sos, corrected_cutoff, design};
 #[derive(Debug, Clone, PartialEq)]
 pub struct FilterSpec {
     pub band: Band,
-    pub cutoff_hz: f64,
     /// Order of the design; the zero-lag result has twice this order.
     pub order: usize,
     /// Winter's cutoff correction for the two passes.
@@ -130,7 +129,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         .map(|c| table.f64(c).map(|a| a.iter().collect()))
         .collect::<Result<_, _>>()?;
     let mut rates: Vec<f64> = Vec::new();
-    let mut design_cutoff = spec.cutoff_hz;
+    let mut design_band = spec.band;
     for s in &series {
         let label = describe_series(s);
         let fs = match spec.sample_rate_hz {
@@ -140,12 +139,12 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         if !rates.iter().any(|r| (r - fs).abs() < 1e-9 * fs) {
             rates.push(fs);
         }
-        design_cutoff = if spec.correct_passes {
-            corrected_cutoff(spec.cutoff_hz, fs, spec.order, 2)
+        design_band = if spec.correct_passes {
+            spec.band.map(|f| corrected_cutoff(f, fs, spec.order, 2))
         } else {
-            spec.cutoff_hz
+            spec.band
         };
-        let sos = design(spec.order, design_cutoff, fs, spec.band).map_err(|e| FilterError::Series {
+        let sos = design(spec.order, design_band, fs).map_err(|e| FilterError::Series {
             path: table.path.clone(),
             series: label.clone(),
             message: e.to_string(),
@@ -197,9 +196,9 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         message: e.to_string(),
     })?;
     let report = serde_json::json!({
-        "band": match spec.band { Band::Lowpass => "lowpass", Band::Highpass => "highpass" },
-        "cutoff_hz": spec.cutoff_hz,
-        "design_cutoff_hz": design_cutoff,
+        "band": spec.band.name(),
+        "cutoff_hz": spec.band.edges(),
+        "design_cutoff_hz": design_band.edges(),
         "order": spec.order,
         "passes": 2,
         "zero_lag": true,
@@ -225,9 +224,9 @@ mod tests {
         let n = 4000;
         let x: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * fc * i as f64 / fs).sin()).collect();
         let amp = |y: &[f64]| y[1000..3000].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let plain = design(2, fc, fs, Band::Lowpass).unwrap().filtfilt(&x).unwrap();
+        let plain = design(2, Band::Lowpass(fc), fs).unwrap().filtfilt(&x).unwrap();
         assert!((amp(&plain) - 0.5).abs() < 2e-3, "{}", amp(&plain));
-        let corrected = design(2, corrected_cutoff(fc, fs, 2, 2), fs, Band::Lowpass)
+        let corrected = design(2, Band::Lowpass(corrected_cutoff(fc, fs, 2, 2)), fs)
             .unwrap()
             .filtfilt(&x)
             .unwrap();
@@ -236,9 +235,10 @@ mod tests {
 
     #[test]
     fn bad_designs_and_short_signals_are_errors() {
-        assert!(design(0, 10.0, 100.0, Band::Lowpass).is_err());
-        assert!(design(2, 60.0, 100.0, Band::Lowpass).is_err());
-        let sos = design(2, 10.0, 100.0, Band::Lowpass).unwrap();
+        assert!(design(0, Band::Lowpass(10.0), 100.0).is_err());
+        assert!(design(2, Band::Lowpass(60.0), 100.0).is_err());
+        assert!(design(2, Band::Bandpass(20.0, 10.0), 100.0).is_err());
+        let sos = design(2, Band::Lowpass(10.0), 100.0).unwrap();
         assert_eq!(sos.padlen(), 9);
         assert_eq!(sos.filtfilt(&[1.0; 9]), Err(butterworth::TooShort { len: 9, padlen: 9 }));
         assert!(sos.filtfilt(&[1.0; 10]).is_ok());

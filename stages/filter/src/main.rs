@@ -26,11 +26,17 @@ struct Args {
     #[arg(long)]
     out: PathBuf,
     /// Low-pass cutoff in Hz.
-    #[arg(long, conflicts_with = "highpass")]
+    #[arg(long, group = "band")]
     lowpass: Option<f64>,
     /// High-pass cutoff in Hz.
-    #[arg(long)]
+    #[arg(long, group = "band")]
     highpass: Option<f64>,
+    /// Band-pass edges in Hz.
+    #[arg(long, num_args = 2, value_names = ["F1", "F2"], group = "band")]
+    bandpass: Option<Vec<f64>>,
+    /// Band-stop edges in Hz.
+    #[arg(long, num_args = 2, value_names = ["F1", "F2"], group = "band")]
+    bandstop: Option<Vec<f64>>,
     /// Order of the Butterworth design (the two passes double it).
     #[arg(long, default_value_t = 2)]
     order: usize,
@@ -47,14 +53,15 @@ struct Args {
 
 fn main() -> Result<()> {
     let args = Args::parse();
-    let (band, cutoff_hz) = match (args.lowpass, args.highpass) {
-        (Some(f), None) => (Band::Lowpass, f),
-        (None, Some(f)) => (Band::Highpass, f),
-        _ => bail!("give one of --lowpass F or --highpass F"),
+    let band = match (args.lowpass, args.highpass, args.bandpass, args.bandstop) {
+        (Some(f), None, None, None) => Band::Lowpass(f),
+        (None, Some(f), None, None) => Band::Highpass(f),
+        (None, None, Some(e), None) => Band::Bandpass(e[0], e[1]),
+        (None, None, None, Some(e)) => Band::Bandstop(e[0], e[1]),
+        _ => bail!("give one of --lowpass F, --highpass F, --bandpass F1 F2 or --bandstop F1 F2"),
     };
     let spec = FilterSpec {
         band,
-        cutoff_hz,
         order: args.order,
         correct_passes: args.winter_correction,
         columns: args.columns,
