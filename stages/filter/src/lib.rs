@@ -4,16 +4,18 @@
 //! named) is filtered separately within each series — each combination of
 //! key values, so each marker, channel or plate of each trial. The sample
 //! rate comes from the series' `time_s` (which must be uniform) unless given.
-//! Missing samples (null or NaN, as an unseen marker leaves) split a series
-//! into runs that are filtered separately, and stay missing: a gap never
-//! smears over its neighbours. Gap filling and residual analysis are not in
-//! this stage yet.
+//! Missing samples (null or NaN, as an unseen marker leaves): interior gaps
+//! up to `--fill-gaps N` samples are filled by cubic spline first
+//! ([`gaps`]); what is left missing splits a series into runs that are
+//! filtered separately, and stays missing — a gap never smears over its
+//! neighbours. Every filled gap is listed in the output's provenance.
 //!
 //! The default pipeline follows seed `001_…`: the "fourth-order zero-lag"
 //! Butterworth — a second-order design run forward and backward — at 10 Hz
 //! for marker kinematics and 20 Hz for kinetics.
 
 pub mod butterworth;
+pub mod gaps;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -34,6 +36,9 @@ pub struct FilterSpec {
     pub columns: Option<Vec<String>>,
     /// Sample rate, if not to be taken from `time_s`.
     pub sample_rate_hz: Option<f64>,
+    /// Fill interior gaps of at most this many samples (cubic spline) before
+    /// filtering; 0 fills nothing.
+    pub max_gap: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -130,6 +135,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         .collect::<Result<_, _>>()?;
     let mut rates: Vec<f64> = Vec::new();
     let mut design_band = spec.band;
+    let mut filled_report: Vec<serde_json::Value> = Vec::new();
     for s in &series {
         let label = describe_series(s);
         let fs = match spec.sample_rate_hz {
@@ -149,8 +155,24 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
             series: label.clone(),
             message: e.to_string(),
         })?;
+        let times: Vec<f64> = match &time_col {
+            Some(c) => {
+                let t = table.f64(c)?;
+                s.rows.iter().map(|&r| t.value(r)).collect()
+            }
+            None => (0..s.rows.len()).map(|k| k as f64 / fs).collect(),
+        };
         for (ci, column) in targets.iter().enumerate() {
             let col = &mut out[ci];
+            if spec.max_gap > 0 {
+                let mut series: Vec<Option<f64>> = s.rows.iter().map(|&r| col[r]).collect();
+                for g in gaps::fill_gaps(&mut series, &times, spec.max_gap) {
+                    filled_report.push(serde_json::json!({"series": label, "column": column, "start": g.start, "samples": g.len}));
+                }
+                for (k, &r) in s.rows.iter().enumerate() {
+                    col[r] = series[k];
+                }
+            }
             // Runs of finite samples, filtered separately.
             let mut start = 0;
             while start < s.rows.len() {
@@ -206,6 +228,9 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         "winter_correction": spec.correct_passes,
         "columns": targets,
         "sample_rates_hz": rates,
+        "max_gap_samples": spec.max_gap,
+        "gap_fill": "natural cubic spline through the valid samples of the segment",
+        "gaps_filled": filled_report,
     });
     Ok((batch, report))
 }

@@ -49,6 +49,9 @@ struct Args {
     /// Sample rate in Hz, instead of reading it from time_s.
     #[arg(long)]
     sample_rate: Option<f64>,
+    /// Fill interior gaps of at most N samples by cubic spline before filtering (0: none).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    fill_gaps: usize,
 }
 
 fn main() -> Result<()> {
@@ -66,6 +69,7 @@ fn main() -> Result<()> {
         correct_passes: args.winter_correction,
         columns: args.columns,
         sample_rate_hz: args.sample_rate,
+        max_gap: args.fill_gaps,
     };
     let table = read_table(&args.input)?;
     let name = table
