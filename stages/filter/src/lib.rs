@@ -16,6 +16,7 @@
 
 pub mod butterworth;
 pub mod gaps;
+pub mod residual;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -39,6 +40,26 @@ pub struct FilterSpec {
     /// Fill interior gaps of at most this many samples (cubic spline) before
     /// filtering; 0 fills nothing.
     pub max_gap: usize,
+    /// Low-pass each series and column at the cutoff Winter's residual
+    /// analysis chooses for it (`band` must be a low-pass; its cutoff is
+    /// ignored).
+    pub auto_cutoff: bool,
+    /// Run the residual analysis (also without `auto_cutoff`), for the report.
+    pub residual_report: bool,
+}
+
+/// One row of the residual-analysis table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResidualRow {
+    pub subject: String,
+    pub trial: String,
+    pub series: Option<String>,
+    pub column: String,
+    pub unit: String,
+    pub chosen_cutoff_hz: Option<f64>,
+    pub noise_rms: f64,
+    pub noise_slope: f64,
+    pub sample_rate_hz: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -97,7 +118,15 @@ fn sample_rate(table: &Table, time: &Float64Array, rows: &[usize], series: &str)
 
 /// Filter a table; returns the batch with the same schema and the effective
 /// design parameters (for provenance).
-pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, serde_json::Value), FilterError> {
+pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, serde_json::Value, Vec<ResidualRow>), FilterError> {
+    if spec.auto_cutoff && !matches!(spec.band, Band::Lowpass(_)) {
+        return Err(FilterError::Column {
+            path: table.path.clone(),
+            column: "*".into(),
+            message: "an automatic cutoff applies to low-pass filtering only".into(),
+        });
+    }
+    let mut residual_rows = Vec::new();
     let values = table.columns_with_role(Role::Value);
     let targets: Vec<String> = match &spec.columns {
         Some(cols) => {
@@ -150,11 +179,16 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         } else {
             spec.band
         };
-        let sos = design(spec.order, design_band, fs).map_err(|e| FilterError::Series {
-            path: table.path.clone(),
-            series: label.clone(),
-            message: e.to_string(),
-        })?;
+        // With an automatic cutoff each column gets its own design below.
+        let sos = if spec.auto_cutoff {
+            None
+        } else {
+            Some(design(spec.order, design_band, fs).map_err(|e| FilterError::Series {
+                path: table.path.clone(),
+                series: label.clone(),
+                message: e.to_string(),
+            })?)
+        };
         let times: Vec<f64> = match &time_col {
             Some(c) => {
                 let t = table.f64(c)?;
@@ -164,6 +198,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         };
         for (ci, column) in targets.iter().enumerate() {
             let col = &mut out[ci];
+            let mut sos = sos.clone();
             if spec.max_gap > 0 {
                 let mut series: Vec<Option<f64>> = s.rows.iter().map(|&r| col[r]).collect();
                 for g in gaps::fill_gaps(&mut series, &times, spec.max_gap) {
@@ -171,6 +206,49 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
                 }
                 for (k, &r) in s.rows.iter().enumerate() {
                     col[r] = series[k];
+                }
+            }
+            if spec.auto_cutoff || spec.residual_report {
+                // The analysis runs on the longest run without gaps.
+                let finite: Vec<bool> = s.rows.iter().map(|&r| col[r].is_some_and(f64::is_finite)).collect();
+                let (mut best, mut at, mut k) = ((0, 0), 0, 0);
+                while k <= finite.len() {
+                    if k == finite.len() || !finite[k] {
+                        if k - at > best.1 - best.0 {
+                            best = (at, k);
+                        }
+                        at = k + 1;
+                    }
+                    k += 1;
+                }
+                let x: Vec<f64> = s.rows[best.0..best.1].iter().map(|&r| col[r].unwrap()).collect();
+                let analysis = residual::residual_analysis(&x, fs, spec.order).map_err(|e| FilterError::Series {
+                    path: table.path.clone(),
+                    series: label.clone(),
+                    message: format!("column `{column}`: residual analysis on its longest run without gaps: {e}"),
+                })?;
+                residual_rows.push(ResidualRow {
+                    subject: s.key("subject").unwrap_or_default().to_string(),
+                    trial: s.key("trial").unwrap_or_default().to_string(),
+                    series: (!s.label().is_empty()).then(|| s.label()),
+                    column: column.clone(),
+                    unit: table.unit(column),
+                    chosen_cutoff_hz: analysis.chosen_hz,
+                    noise_rms: analysis.noise_rms,
+                    noise_slope: analysis.noise_slope,
+                    sample_rate_hz: fs,
+                });
+                if spec.auto_cutoff {
+                    let chosen = analysis.chosen_hz.ok_or_else(|| FilterError::Series {
+                        path: table.path.clone(),
+                        series: label.clone(),
+                        message: format!("column `{column}`: the residual never falls to the noise level; give --lowpass F"),
+                    })?;
+                    sos = Some(design(spec.order, Band::Lowpass(chosen), fs).map_err(|e| FilterError::Series {
+                        path: table.path.clone(),
+                        series: label.clone(),
+                        message: e.to_string(),
+                    })?);
                 }
             }
             // Runs of finite samples, filtered separately.
@@ -187,7 +265,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
                     end += 1;
                 }
                 let x: Vec<f64> = s.rows[start..end].iter().map(|&r| col[r].unwrap()).collect();
-                let y = sos.filtfilt(&x).map_err(|e| FilterError::Series {
+                let y = sos.as_ref().expect("designed above").filtfilt(&x).map_err(|e| FilterError::Series {
                     path: table.path.clone(),
                     series: label.clone(),
                     message: format!(
@@ -231,8 +309,34 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         "max_gap_samples": spec.max_gap,
         "gap_fill": "natural cubic spline through the valid samples of the segment",
         "gaps_filled": filled_report,
+        "automatic_cutoff": spec.auto_cutoff,
+        "chosen_cutoffs_hz": residual_rows.iter().filter(|_| spec.auto_cutoff).map(|r| serde_json::json!({"series": r.series, "column": r.column, "cutoff_hz": r.chosen_cutoff_hz})).collect::<Vec<_>>(),
     });
-    Ok((batch, report))
+    Ok((batch, report, residual_rows))
+}
+
+/// The residual rows as a `residual_analysis` table.
+pub fn residual_batch(table_name: &str, order: usize, rows: &[ResidualRow]) -> RecordBatch {
+    use arrow_array::{Int64Array, StringArray};
+    let s = |f: &dyn Fn(&ResidualRow) -> String| -> ArrayRef { Arc::new(StringArray::from(rows.iter().map(f).collect::<Vec<_>>())) };
+    let x = |f: &dyn Fn(&ResidualRow) -> Option<f64>| -> ArrayRef { Arc::new(Float64Array::from(rows.iter().map(f).collect::<Vec<_>>())) };
+    RecordBatch::try_new(
+        Arc::new(stance_table::schema::RESIDUALS.arrow_schema()),
+        vec![
+            s(&|r| r.subject.clone()),
+            s(&|r| r.trial.clone()),
+            s(&|_| table_name.to_string()),
+            Arc::new(StringArray::from(rows.iter().map(|r| r.series.clone()).collect::<Vec<_>>())),
+            s(&|r| r.column.clone()),
+            s(&|r| r.unit.clone()),
+            x(&|r| r.chosen_cutoff_hz),
+            x(&|r| Some(r.noise_rms)),
+            x(&|r| Some(r.noise_slope)),
+            x(&|r| Some(r.sample_rate_hz)),
+            Arc::new(Int64Array::from(vec![order as i64; rows.len()])),
+        ],
+    )
+    .expect("residual schema")
 }
 
 #[cfg(test)]

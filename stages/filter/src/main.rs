@@ -25,9 +25,9 @@ struct Args {
     /// Output table (Parquet), written atomically.
     #[arg(long)]
     out: PathBuf,
-    /// Low-pass cutoff in Hz.
+    /// Low-pass cutoff in Hz, or `auto` for Winter's residual analysis per series and column.
     #[arg(long, group = "band")]
-    lowpass: Option<f64>,
+    lowpass: Option<String>,
     /// High-pass cutoff in Hz.
     #[arg(long, group = "band")]
     highpass: Option<f64>,
@@ -52,11 +52,20 @@ struct Args {
     /// Fill interior gaps of at most N samples by cubic spline before filtering (0: none).
     #[arg(long, value_name = "N", default_value_t = 0)]
     fill_gaps: usize,
+    /// Also write Winter's residual analysis of every series and column to this table.
+    #[arg(long, value_name = "FILE")]
+    residuals: Option<PathBuf>,
 }
 
 fn main() -> Result<()> {
     let args = Args::parse();
-    let band = match (args.lowpass, args.highpass, args.bandpass, args.bandstop) {
+    let auto_cutoff = args.lowpass.as_deref() == Some("auto");
+    let lowpass = match args.lowpass.as_deref() {
+        None => None,
+        Some("auto") => Some(f64::NAN),
+        Some(f) => Some(f.parse::<f64>().map_err(|_| anyhow::anyhow!("--lowpass: `{f}` is neither a frequency in Hz nor `auto`"))?),
+    };
+    let band = match (lowpass, args.highpass, args.bandpass, args.bandstop) {
         (Some(f), None, None, None) => Band::Lowpass(f),
         (None, Some(f), None, None) => Band::Highpass(f),
         (None, None, Some(e), None) => Band::Bandpass(e[0], e[1]),
@@ -70,17 +79,23 @@ fn main() -> Result<()> {
         columns: args.columns,
         sample_rate_hz: args.sample_rate,
         max_gap: args.fill_gaps,
+        auto_cutoff,
+        residual_report: args.residuals.is_some(),
     };
     let table = read_table(&args.input)?;
     let name = table
         .table_name
         .clone()
         .with_context(|| format!("{}: metadata `stance.table` is missing; not a stance table", args.input.display()))?;
-    let (batch, report) = filter_table(&table, &spec)?;
+    let (batch, report, residual_rows) = filter_table(&table, &spec)?;
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
     let provenance = Provenance::new("stance-filter", env!("CARGO_PKG_VERSION"), report)
         .synthetic(synthetic)
         .with_input(&args.input)?;
+    if let Some(path) = &args.residuals {
+        let rows = stance_filter::residual_batch(&name, spec.order, &residual_rows);
+        stance_table::write_table(path, &stance_table::schema::RESIDUALS, &rows, &provenance)?;
+    }
     write_named(&args.out, &name, &batch, &provenance)?;
     Ok(())
 }

@@ -333,9 +333,46 @@ pub static DESCRIBE: TableSchema = TableSchema {
     open: false,
 };
 
+pub static RESIDUALS: TableSchema = TableSchema {
+    name: "residual_analysis",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Winter's residual analysis: the low-pass cutoff chosen for each series and column \
+                  (`stance-filter --residuals`, used by `--lowpass auto`).",
+    conventions: "noise_rms is the intercept at 0 Hz of the line fitted to the residual at cutoffs \
+                  ≥ 0.25·fs (the noise amplitude, in the column's unit, see `unit`); \
+                  chosen_cutoff_hz is where the residual first falls to it (null if never). \
+                  Grid 0.5 Hz to 0.45·fs in 0.5 Hz steps; zero-lag Butterworth of `order`.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("table", "Schema name of the filtered table"),
+        Column {
+            nullable: true,
+            ..key("series", "Other key values of the series (e.g. marker), `k=v;...`")
+        },
+        key("column", "The filtered column"),
+        Column {
+            unit: "",
+            ..key("unit", "Unit of the column")
+        },
+        value("chosen_cutoff_hz", "Hz", "Cutoff where the residual meets the noise level"),
+        value("noise_rms", "(unit)", "Noise amplitude: intercept of the noise line"),
+        value("noise_slope", "(unit)/Hz", "Slope of the noise line"),
+        value("sample_rate_hz", "Hz", "Sample rate of the series"),
+        Column {
+            ty: ColumnType::Int64,
+            unit: "1",
+            role: Role::Value,
+            ..key("order", "Order of the Butterworth design (run both ways)")
+        },
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 6] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &DESCRIBE];
+    static ALL: [&TableSchema; 7] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 
