@@ -341,18 +341,28 @@ impl Sos {
             .collect()
     }
 
-    /// Direct form II transposed, in place, from state `zi·x0`.
-    fn pass(&self, x: &mut [f64], zi: &[[f64; 2]]) {
-        let x0 = x[0];
-        for (s, z) in self.sections.iter().zip(zi) {
-            let (mut z0, mut z1) = (z[0] * x0, z[1] * x0);
-            for v in x.iter_mut() {
-                let xi = *v;
-                let y = s[0] * xi + z0;
-                z0 = s[1] * xi - s[4] * y + z1;
-                z1 = s[2] * xi - s[5] * y;
-                *v = y;
+    /// Direct form II transposed through every section, in place, from
+    /// state `zi·x0` where x0 is the first sample visited; backwards when
+    /// `reverse` (the second pass of filtfilt, without copying). One sweep
+    /// over the samples carries all sections: the arithmetic per section is
+    /// SciPy's `sosfilt`, the memory traffic one pass.
+    fn pass(&self, x: &mut [f64], zi: &[[f64; 2]], reverse: bool) {
+        let x0 = if reverse { x[x.len() - 1] } else { x[0] };
+        let mut state: Vec<[f64; 2]> = zi.iter().map(|z| [z[0] * x0, z[1] * x0]).collect();
+        let mut step = |v: &mut f64| {
+            let mut xi = *v;
+            for (s, z) in self.sections.iter().zip(state.iter_mut()) {
+                let y = s[0] * xi + z[0];
+                z[0] = s[1] * xi - s[4] * y + z[1];
+                z[1] = s[2] * xi - s[5] * y;
+                xi = y;
             }
+            *v = xi;
+        };
+        if reverse {
+            x.iter_mut().rev().for_each(&mut step);
+        } else {
+            x.iter_mut().for_each(&mut step);
         }
     }
 
@@ -371,10 +381,10 @@ impl Sos {
         ext.extend_from_slice(x);
         ext.extend((1..=edge).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
         let zi = self.zi();
-        self.pass(&mut ext, &zi);
-        ext.reverse();
-        self.pass(&mut ext, &zi);
-        ext.reverse();
-        Ok(ext[edge..edge + n].to_vec())
+        self.pass(&mut ext, &zi, false);
+        self.pass(&mut ext, &zi, true);
+        ext.truncate(edge + n);
+        ext.drain(..edge);
+        Ok(ext)
     }
 }
