@@ -16,6 +16,7 @@
 
 pub mod butterworth;
 pub mod gaps;
+pub mod normalise;
 pub mod residual;
 
 use std::path::PathBuf;

@@ -370,9 +370,59 @@ pub static RESIDUALS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static EMG: TableSchema = TableSchema {
+    name: "emg",
+    version: 1,
+    layout: Layout::Long,
+    description: "EMG-driven muscle activation per muscle and analog sample (`stance-emg`).",
+    conventions: "`envelope` is the linear envelope in the channel's unit (`unit`); `excitation` \
+                  is the envelope divided by the muscle's MVC reference (dimensionless, 1 = MVC); \
+                  `neural_activation` is u(t) of seed 001 eq. 1 and `activation` a(t) of eq. 2. \
+                  Time as in the source analogs table.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("muscle", "Muscle name, as mapped in pipeline.toml"),
+        key("channel", "The analog channel it was recorded on"),
+        Column {
+            unit: "",
+            ..key("unit", "Unit of the channel (and of `envelope`)")
+        },
+        index("sample", "Analog sample number, 0-based"),
+        TIME,
+        value("envelope", "(unit)", "Linear envelope: band-passed, rectified, low-passed"),
+        value("excitation", "1", "Envelope normalised by the MVC reference, e(t)"),
+        value("neural_activation", "1", "Neural activation u(t), seed 001 eq. 1"),
+        value("activation", "1", "Muscle activation a(t), seed 001 eq. 2"),
+    ],
+    open: false,
+};
+
+pub static EMG_PHASE: TableSchema = TableSchema {
+    name: "emg_phase",
+    version: 1,
+    layout: Layout::Long,
+    description: "The `emg` signals time-normalised to 101 points (0–100 %) of a phase between two events.",
+    conventions: "Linear interpolation at 0, 1, …, 100 % of the phase; `from_event` and `to_event` \
+                  name the events (label, and context when given) that bound it.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("muscle", "Muscle name"),
+        key("from_event", "Event starting the phase"),
+        key("to_event", "Event ending the phase"),
+        index("percent", "Percent of the phase, 0–100"),
+        value("envelope", "(unit)", "Linear envelope"),
+        value("excitation", "1", "Normalised excitation e"),
+        value("neural_activation", "1", "Neural activation u"),
+        value("activation", "1", "Muscle activation a"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 7] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 9] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 
