@@ -38,7 +38,7 @@ fn writes_the_five_tables() {
     let z = markers.f64("z_m").unwrap();
     assert!((0.5..1.6).contains(&z.value(0)), "{}", z.value(0));
     let analogs = read_table(&out.join("analogs.parquet")).unwrap();
-    assert_eq!(analogs.num_rows(), 6 * 1000);
+    assert_eq!(analogs.num_rows(), 8 * 1000);
     assert_eq!(analogs.str("unit").unwrap().value(5000), "Nmm");
     let forces = read_table(&out.join("forces.parquet")).unwrap();
     let fz = forces.f64("fz_n").unwrap();

@@ -16,6 +16,9 @@
 //!   pressure drifting forward, a free moment, and white noise of 1.5 N;
 //! * four markers (pelvis, knee, ankle, toe) falling under gravity until
 //!   contact, then sinking as the knee flexes, with 1 mm white noise;
+//! * two EMG channels (vastus lateralis `RVL`, gastrocnemius `RGAS`, volts):
+//!   white noise whose amplitude follows a pre-activation before contact and
+//!   a burst after it;
 //! * a `Foot Strike` event at initial contact.
 //!
 //! Randomness is a SplitMix64 stream seeded per subject and trial (our own
@@ -184,10 +187,10 @@ impl Landing {
     }
 
     fn recording(&self, rng: &mut SplitMix64, name: &str) -> C3d {
-        // Analog: six plate channels.
+        // Analog: six plate channels and two EMG channels.
         let samples = FRAMES * ANALOG_PER_FRAME;
         let analog_hz = VIDEO_HZ * ANALOG_PER_FRAME as f64;
-        let mut values = Vec::with_capacity(samples * 6);
+        let mut values = Vec::with_capacity(samples * 8);
         for i in 0..samples {
             let t = i as f64 / analog_hz;
             let v = self.vertical(t);
@@ -196,6 +199,13 @@ impl Landing {
             let cop = [380.0 + 50.0 * tau + 2.0 * rng.normal(), 210.0 - 10.0 * tau + 2.0 * rng.normal(), 0.0];
             let tz = 0.002 * v + 0.2 * rng.normal();
             values.extend(Self::channels(f, cop, tz));
+            // EMG (V): noise whose amplitude follows an activation profile —
+            // pre-activation in the 100 ms before contact, a burst peaking
+            // 40 ms (vastus) or 20 ms (gastrocnemius) after it.
+            let burst = |peak_s: f64, width_s: f64| (-((t - self.contact_s - peak_s) / width_s).powi(2)).exp();
+            let pre = if (self.contact_s - 0.1..self.contact_s).contains(&t) { 0.3 } else { 0.0 };
+            values.push(1e-3 * (0.02 + pre + burst(0.04, 0.06)) * rng.normal());
+            values.push(1e-3 * (0.02 + pre + 0.8 * burst(0.02, 0.04)) * rng.normal());
         }
         // Markers, mm.
         let set = [
@@ -244,7 +254,7 @@ impl Landing {
                 parameter_block: 2,
                 key: 0x50,
                 points: set.len() as u16,
-                analog_values_per_frame: (6 * ANALOG_PER_FRAME) as u16,
+                analog_values_per_frame: (8 * ANALOG_PER_FRAME) as u16,
                 first_frame: 1,
                 last_frame: FRAMES as u16,
                 max_interpolation_gap: 0,
@@ -270,12 +280,12 @@ impl Landing {
                 cameras: vec![0b111; n],
             },
             analogs: Analogs {
-                labels: ["Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1"].map(String::from).to_vec(),
-                descriptions: vec![String::new(); 6],
-                units: ["N", "N", "N", "Nmm", "Nmm", "Nmm"].map(String::from).to_vec(),
+                labels: ["Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1", "RVL", "RGAS"].map(String::from).to_vec(),
+                descriptions: vec![String::new(); 8],
+                units: ["N", "N", "N", "Nmm", "Nmm", "Nmm", "V", "V"].map(String::from).to_vec(),
                 rate_hz: analog_hz,
                 samples_per_frame: ANALOG_PER_FRAME,
-                channels: 6,
+                channels: 8,
                 samples,
                 values,
             },
