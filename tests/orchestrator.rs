@@ -63,7 +63,7 @@ fn comments_and_reordering_in_pipeline_toml_change_nothing() {
 fn changing_a_param_reruns_that_stage_and_its_dependents_only() {
     let p = demo_project("param", 2, 2);
     p.stance(&["run"]);
-    let text = p.read("pipeline.toml").replace("params = { cutoff_hz = 10.0, order = 2 }", "params = { cutoff_hz = 8.0, order = 2 }");
+    let text = p.read("pipeline.toml").replace("params = { cutoff_hz = 10.0, order = 2, fill_gaps = 10 }", "params = { cutoff_hz = 8.0, order = 2, fill_gaps = 10 }");
     p.write("pipeline.toml", &text);
     let s = p.stance(&["status"]);
     assert!(s.stdout.contains("filter_kinematics/S01/T01") && s.stdout.contains("param `cutoff_hz` changed"), "{s:?}");

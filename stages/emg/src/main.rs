@@ -85,8 +85,24 @@ struct Args {
     out_phase: Option<PathBuf>,
 }
 
-/// Samples of one channel: (time, value) in sample order.
-fn channel(table: &Table, name: &str) -> Result<Option<(String, Vec<f64>, Vec<f64>)>> {
+/// One analog channel, in sample order.
+struct Channel {
+    unit: String,
+    time: Vec<f64>,
+    values: Vec<f64>,
+}
+
+/// Rows of the `emg` table other than the signals.
+#[derive(Default)]
+struct Rows {
+    muscle: Vec<String>,
+    channel: Vec<String>,
+    unit: Vec<String>,
+    sample: Vec<i64>,
+    time: Vec<f64>,
+}
+
+fn channel(table: &Table, name: &str) -> Result<Option<Channel>> {
     let ch = table.str("channel")?;
     let sample = table.i64("sample")?;
     let time = table.f64("time_s")?;
@@ -101,7 +117,11 @@ fn channel(table: &Table, name: &str) -> Result<Option<(String, Vec<f64>, Vec<f6
         .iter()
         .map(|&r| if arrow_array::Array::is_valid(value, r) { value.value(r) } else { f64::NAN })
         .collect();
-    Ok(Some((unit.value(rows[0]).to_string(), rows.iter().map(|&r| time.value(r)).collect(), values)))
+    Ok(Some(Channel {
+        unit: unit.value(rows[0]).to_string(),
+        time: rows.iter().map(|&r| time.value(r)).collect(),
+        values,
+    }))
 }
 
 fn rate(path: &Path, t: &[f64]) -> Result<f64> {
@@ -157,19 +177,19 @@ fn main() -> Result<()> {
         }
         _ => None,
     };
-    let mut cols: (Vec<String>, Vec<String>, Vec<String>, Vec<i64>, Vec<f64>) = Default::default();
+    let mut cols = Rows::default();
     let mut signals: [Vec<f64>; 4] = Default::default();
     let mut phase_rows: (Vec<String>, Vec<i64>, [Vec<Option<f64>>; 4]) = Default::default();
     let mut references = serde_json::Map::new();
     for (muscle, ch) in &muscles {
-        let (unit, t, raw) = channel(&table, ch)?
+        let Channel { unit, time: t, values: raw } = channel(&table, ch)?
             .with_context(|| format!("{}: muscle `{muscle}`: no analog channel `{ch}`", args.input.display()))?;
         let fs = rate(&args.input, &t)?;
         // The MVC reference: the largest over the MVC tables that hold the channel.
         let mut reference: Option<(f64, String)> = None;
         for m in &mvcs {
-            if let Some((_, mt, mraw)) = channel(m, ch)? {
-                let v = stance_emg::mvc_reference(&mraw, rate(&m.path, &mt)?, &params)
+            if let Some(mvc_channel) = channel(m, ch)? {
+                let v = stance_emg::mvc_reference(&mvc_channel.values, rate(&m.path, &mvc_channel.time)?, &params)
                     .with_context(|| format!("{}: MVC of `{muscle}` (channel `{ch}`)", m.path.display()))?;
                 if reference.as_ref().is_none_or(|(r, _)| v > *r) {
                     reference = Some((v, m.path.display().to_string()));
@@ -191,11 +211,11 @@ fn main() -> Result<()> {
         references.insert(muscle.clone(), serde_json::json!({"channel": ch, "mvc_reference": mvc, "unit": unit, "source": source}));
         let a = process(&raw, fs, mvc, &params).with_context(|| format!("{}: muscle `{muscle}` (channel `{ch}`)", args.input.display()))?;
         for (k, ti) in t.iter().enumerate() {
-            cols.0.push(muscle.clone());
-            cols.1.push(ch.clone());
-            cols.2.push(unit.clone());
-            cols.3.push(k as i64);
-            cols.4.push(*ti);
+            cols.muscle.push(muscle.clone());
+            cols.channel.push(ch.clone());
+            cols.unit.push(unit.clone());
+            cols.sample.push(k as i64);
+            cols.time.push(*ti);
         }
         if let Some((t0, t1, ..)) = &phase {
             for (slot, series) in [&a.envelope, &a.excitation, &a.neural, &a.activation].iter().enumerate() {
@@ -212,14 +232,26 @@ fn main() -> Result<()> {
         signals[2].extend(a.neural);
         signals[3].extend(a.activation);
     }
-    let n = cols.0.len();
+    let n = cols.muscle.len();
     let s = |v: Vec<String>| Arc::new(StringArray::from(v)) as ArrayRef;
     let rep = |v: &str, n: usize| Arc::new(StringArray::from(vec![v; n])) as ArrayRef;
     let f = |v: Vec<f64>| Arc::new(Float64Array::from(v)) as ArrayRef;
     let [env, exc, neu, act] = signals;
     let batch = RecordBatch::try_new(
         Arc::new(EMG.arrow_schema()),
-        vec![rep(&subject, n), rep(&trial, n), s(cols.0), s(cols.1), s(cols.2), Arc::new(Int64Array::from(cols.3)), f(cols.4), f(env), f(exc), f(neu), f(act)],
+        vec![
+            rep(&subject, n),
+            rep(&trial, n),
+            s(cols.muscle),
+            s(cols.channel),
+            s(cols.unit),
+            Arc::new(Int64Array::from(cols.sample)),
+            f(cols.time),
+            f(env),
+            f(exc),
+            f(neu),
+            f(act),
+        ],
     )?;
     let settings = serde_json::json!({
         "bandpass_hz": [params.bandpass_hz.0, params.bandpass_hz.1],

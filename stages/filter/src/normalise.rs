@@ -14,7 +14,7 @@ pub enum NormaliseError {
 /// Resample `(t, y)` (t increasing) at `points` instants evenly spaced from
 /// `from_s` to `to_s` inclusive.
 pub fn normalise(t: &[f64], y: &[Option<f64>], from_s: f64, to_s: f64, points: usize) -> Result<Vec<Option<f64>>, NormaliseError> {
-    if !(to_s > from_s) {
+    if to_s.is_nan() || from_s.is_nan() || to_s <= from_s {
         return Err(NormaliseError::Empty { from_s, to_s });
     }
     let (first, last) = (t.first().copied().unwrap_or(f64::NAN), t.last().copied().unwrap_or(f64::NAN));
