@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The floor for a no-op rerun: GNU make over the same 961-task graph as the
+# The floor for a no-op rerun: GNU make over the same 1261-task graph as the
 # noop_rerun benchmark (mtime comparisons only: no content hashing, no
 # parameter or executable tracking). Usage: bash tests/benches/noop_make.sh
 # PROJECT_DIR (the folder the benchmark prints; it holds data/ and out/).
@@ -17,6 +17,9 @@ mk="$(mktemp)"
       imp="out/import/${s}_${t}"
       echo "$imp/trial.parquet $imp/markers.parquet $imp/analogs.parquet $imp/forces.parquet $imp/events.parquet &: data/trials/${s}_${t}.c3d"
       printf '\t@echo would import $@\n'
+      echo "out/emg/${s}_${t}_emg.parquet: $imp/analogs.parquet"
+      printf '\t@echo would run emg $@\n'
+      deps="$deps out/emg/${s}_${t}_emg.parquet"
       for kind in forces markers; do
         echo "out/filtered/${s}_${t}_${kind}.parquet: $imp/${kind}.parquet"
         printf '\t@echo would filter $@\n'
