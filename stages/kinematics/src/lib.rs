@@ -1,15 +1,19 @@
 //! `stance-kinematics`: segment poses from marker clusters and joint angles.
 //!
-//! The first pieces of issue 5 (kinematics on the real drop jumps):
-//! [`pose`] fits each segment's cluster per frame (Söderkvist & Wedin 1993)
-//! and [`jcs`] turns two segment frames into clinical joint angles (Grood &
-//! Suntay 1983 with ISB axes). Marker sets, static calibration, joint centres
-//! and the stage binary are not here yet.
+//! Issue 5, in progress: [`markerset`] reads marker sets (TOML data),
+//! [`model`] calibrates a subject from the static trial (CAST landmarks,
+//! Harrington hip centres) and computes ISB anatomical frames and joint
+//! angles per frame, [`pose`] fits each cluster (Söderkvist & Wedin 1993),
+//! [`jcs`] gives clinical angles (Grood & Suntay 1983, ISB axes). Not here
+//! yet: the stage binary and tables, angular velocities, events, the
+//! inverse dynamics.
 //!
 //! Linear algebra is nalgebra's (its 3×3 SVD and rotations are well tested;
 //! the later inverse and forward dynamics need the same types).
 
 pub mod jcs;
+pub mod markerset;
+pub mod model;
 pub mod pose;
 
 pub use nalgebra::{Matrix3, Vector3};
