@@ -47,6 +47,20 @@ pub struct FilterSpec {
     pub auto_cutoff: bool,
     /// Run the residual analysis (also without `auto_cutoff`), for the report.
     pub residual_report: bool,
+    /// What to do with a run of samples too short to filter.
+    pub short_runs: ShortRuns,
+}
+
+/// A run between gaps shorter than the filter's padding cannot be filtered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ShortRuns {
+    /// Stop with an error naming the series, column and samples (default).
+    #[default]
+    Error,
+    /// Make those samples missing (listed in the provenance).
+    Drop,
+    /// Keep them unfiltered (listed in the provenance).
+    Keep,
 }
 
 /// One row of the residual-analysis table.
@@ -166,6 +180,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
     let mut rates: Vec<f64> = Vec::new();
     let mut design_band = spec.band;
     let mut filled_report: Vec<serde_json::Value> = Vec::new();
+    let mut short_report: Vec<serde_json::Value> = Vec::new();
     for s in &series {
         let label = describe_series(s);
         let fs = match spec.sample_rate_hz {
@@ -266,16 +281,30 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
                     end += 1;
                 }
                 let x: Vec<f64> = s.rows[start..end].iter().map(|&r| col[r].unwrap()).collect();
-                let y = sos.as_ref().expect("designed above").filtfilt(&x).map_err(|e| FilterError::Series {
-                    path: table.path.clone(),
-                    series: label.clone(),
-                    message: format!(
-                        "column `{column}`: the run of samples {start}–{} between gaps: {e}; fill the gap or lower the order",
-                        end - 1
-                    ),
-                })?;
-                for (k, &r) in s.rows[start..end].iter().enumerate() {
-                    col[r] = Some(y[k]);
+                match sos.as_ref().expect("designed above").filtfilt(&x) {
+                    Ok(y) => {
+                        for (k, &r) in s.rows[start..end].iter().enumerate() {
+                            col[r] = Some(y[k]);
+                        }
+                    }
+                    Err(e) if spec.short_runs == ShortRuns::Error => {
+                        return Err(FilterError::Series {
+                            path: table.path.clone(),
+                            series: label.clone(),
+                            message: format!(
+                                "column `{column}`: the run of samples {start}–{} between gaps: {e}; fill the gap, lower the order or pass --short-runs drop|keep",
+                                end - 1
+                            ),
+                        });
+                    }
+                    Err(_) => {
+                        short_report.push(serde_json::json!({"series": label, "column": column, "start": start, "samples": end - start}));
+                        if spec.short_runs == ShortRuns::Drop {
+                            for &r in &s.rows[start..end] {
+                                col[r] = None;
+                            }
+                        }
+                    }
                 }
                 start = end;
             }
@@ -310,6 +339,8 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         "max_gap_samples": spec.max_gap,
         "gap_fill": "natural cubic spline through the valid samples of the segment",
         "gaps_filled": filled_report,
+        "short_runs": match spec.short_runs { ShortRuns::Error => "error", ShortRuns::Drop => "drop", ShortRuns::Keep => "keep" },
+        "short_runs_unfiltered": short_report,
         "automatic_cutoff": spec.auto_cutoff,
         "chosen_cutoffs_hz": residual_rows.iter().filter(|_| spec.auto_cutoff).map(|r| serde_json::json!({"series": r.series, "column": r.column, "cutoff_hz": r.chosen_cutoff_hz})).collect::<Vec<_>>(),
     });

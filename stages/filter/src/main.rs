@@ -52,6 +52,9 @@ struct Args {
     /// Fill interior gaps of at most N samples by cubic spline before filtering (0: none).
     #[arg(long, value_name = "N", default_value_t = 0)]
     fill_gaps: usize,
+    /// A run between gaps too short to filter: `error` (default), `drop` (make it missing) or `keep` (unfiltered).
+    #[arg(long, default_value = "error", value_parser = ["error", "drop", "keep"])]
+    short_runs: String,
     /// Also write Winter's residual analysis of every series and column to this table.
     #[arg(long, value_name = "FILE")]
     residuals: Option<PathBuf>,
@@ -81,6 +84,11 @@ fn main() -> Result<()> {
         max_gap: args.fill_gaps,
         auto_cutoff,
         residual_report: args.residuals.is_some(),
+        short_runs: match args.short_runs.as_str() {
+            "drop" => stance_filter::ShortRuns::Drop,
+            "keep" => stance_filter::ShortRuns::Keep,
+            _ => stance_filter::ShortRuns::Error,
+        },
     };
     let table = read_table(&args.input)?;
     let name = table

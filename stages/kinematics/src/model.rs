@@ -40,12 +40,49 @@ pub struct Trajectories {
     pub markers: BTreeMap<String, Vec<Option<Vector3<f64>>>>,
 }
 
+impl Trajectories {
+    /// From a `markers` table (metres, long layout).
+    pub fn from_table(table: &stance_table::Table) -> Result<Trajectories, stance_table::TableError> {
+        let (marker, frame, time) = (table.str("marker")?, table.i64("frame")?, table.f64("time_s")?);
+        let (x, y, z) = (table.f64("x_m")?, table.f64("y_m")?, table.f64("z_m")?);
+        use arrow_array::Array;
+        let frames = (0..table.num_rows()).map(|r| frame.value(r) + 1).max().unwrap_or(0).max(0) as usize;
+        let mut t = Trajectories { frames, ..Default::default() };
+        let (mut t0, mut t1) = (None::<(i64, f64)>, None::<(i64, f64)>);
+        for r in 0..table.num_rows() {
+            let f = frame.value(r);
+            if f < 0 {
+                continue;
+            }
+            let track = t.markers.entry(marker.value(r).to_string()).or_insert_with(|| vec![None; frames]);
+            if x.is_valid(r) && y.is_valid(r) && z.is_valid(r) {
+                track[f as usize] = Some(Vector3::new(x.value(r), y.value(r), z.value(r)));
+            }
+            let tv = (f, time.value(r));
+            if t0.is_none_or(|a| f < a.0) {
+                t0 = Some(tv);
+            }
+            if t1.is_none_or(|a| f > a.0) {
+                t1 = Some(tv);
+            }
+        }
+        if let (Some(a), Some(b)) = (t0, t1)
+            && b.0 > a.0
+        {
+            t.rate_hz = (b.0 - a.0) as f64 / (b.1 - a.1);
+        }
+        Ok(t)
+    }
+}
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ModelError {
     #[error("{trial}: segment `{segment}`: marker `{marker}` ({role}) is not in the trial")]
     Missing { trial: String, segment: String, marker: String, role: String },
     #[error("{trial}: segment `{segment}`: marker `{marker}` ({role}) is never visible")]
     NeverVisible { trial: String, segment: String, marker: String, role: String },
+    #[error("{trial}: segment `{segment}` is not tracked in any frame (fewer than 3 of its markers {markers:?} visible at once; absent from the trial: {absent:?})")]
+    Untracked { trial: String, segment: String, markers: Vec<String>, absent: Vec<String> },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -208,6 +245,34 @@ fn landmarks_at(seg: &SegmentModel, t: &Trajectories, frame: usize) -> Option<BT
         .collect();
     let (pose, _) = fit(&seg.local_tracking, &lab).ok()?;
     Some(seg.local_landmarks.iter().map(|(k, v)| (k.clone(), pose.apply(v))).collect())
+}
+
+/// Check that every segment of the sides is tracked in at least one frame.
+pub fn check_tracked(model: &SubjectModel, sides: &[Side], t: &Trajectories, trial: &str) -> Result<(), ModelError> {
+    let mut segments = vec![&model.pelvis];
+    for (side, limb) in &model.limbs {
+        if sides.contains(side) {
+            segments.extend(limb.iter());
+        }
+    }
+    for seg in segments {
+        let tracked = (0..t.frames).any(|f| {
+            seg.tracking
+                .iter()
+                .filter(|m| t.markers.get(*m).and_then(|tr| tr.get(f).copied().flatten()).is_some())
+                .count()
+                >= 3
+        });
+        if !tracked {
+            return Err(ModelError::Untracked {
+                trial: trial.into(),
+                segment: seg.name.clone(),
+                markers: seg.tracking.clone(),
+                absent: seg.tracking.iter().filter(|m| !t.markers.contains_key(*m)).cloned().collect(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Per-frame joint angles (degrees) of one side: hip, knee, ankle ×

@@ -6,7 +6,9 @@
 //! Checked on load: required columns present, (subject, trial) unique, no
 //! empty identifiers, `sex` one of F/M (or female/male), and the numbers
 //! numeric and plausible for humans — a manifest in pounds or centimetres is
-//! an error, not a silent factor of 2.2 or 100.
+//! an error, not a silent factor of 2.2 or 100. `sex`, `mass_kg`, `height_m`
+//! and `age_y` may be left empty where a data set does not publish them;
+//! stages that need them say so.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -103,7 +105,7 @@ impl Cohort {
                 }
             }
             let sex = row.get("sex").unwrap();
-            if !["F", "M", "f", "m", "female", "male"].contains(&sex) {
+            if !sex.is_empty() && !["F", "M", "f", "m", "female", "male"].contains(&sex) {
                 bail!("{file}: line {line}: column `sex`: expected F or M, found `{sex}`");
             }
             check_number(&row, "mass_kg", 10.0, 300.0, "kilograms", file.to_string(), line)?;
@@ -151,6 +153,9 @@ fn check_number(
     line: usize,
 ) -> Result<()> {
     let v = row.get(column).unwrap();
+    if v.is_empty() {
+        return Ok(());
+    }
     let x: f64 = v
         .parse()
         .ok()
@@ -183,11 +188,18 @@ mod tests {
     }
 
     #[test]
+    fn demographics_may_be_unknown() {
+        let c = Cohort::parse(&format!("{HEAD}S1,T1,a,,,,,x\n"), Path::new("m.csv")).unwrap();
+        assert_eq!(c.rows[0].get("mass_kg"), Some(""));
+    }
+
+    #[test]
     fn errors_name_file_line_and_column() {
         let cases = [
             (format!("{HEAD}S1,T1,a,F,600,1.7,20,x\n"), "line 2: column `mass_kg`"),
             (format!("{HEAD}S1,T1,a,F,60,170,20,x\n"), "column `height_m`"),
             (format!("{HEAD}S1,T1,a,X,60,1.7,20,x\n"), "column `sex`"),
+            (format!("{HEAD}S1,T1,a,F,sixty,1.7,20,x\n"), "is not a number"),
             (format!("{HEAD}S1,T1,a,F,60,1.7,20,x\nS1,T1,b,F,60,1.7,20,x\n"), "already appears on line 2"),
             ("subject,trial,file\nS1,T1,a\n".to_string(), "column `sex` is missing"),
             (format!("{HEAD}S1,,a,F,60,1.7,20,x\n"), "column `trial` is empty"),

@@ -264,7 +264,7 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
             stage: name,
             cohort_columns: &cohort.columns,
         };
-        for scope in scopes(stage.for_each, cohort) {
+        for scope in scopes(stage, cohort) {
             let mut outputs = Vec::new();
             for (key, spec) in &stage.outputs {
                 for tpl in spec.templates() {
@@ -327,7 +327,7 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
             stage: name,
             cohort_columns: &cohort.columns,
         };
-        for scope in scopes(stage.for_each, cohort) {
+        for scope in scopes(stage, cohort) {
             let i = t_index;
             t_index += 1;
             let mut inputs: Vec<(String, PathBuf)> = Vec::new();
@@ -409,15 +409,19 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
     Ok(Graph { root, tasks, order })
 }
 
-fn scopes<'a>(for_each: ForEach, cohort: &'a Cohort) -> Vec<Scope<'a>> {
-    match for_each {
-        ForEach::Trial => cohort.rows.iter().map(Scope::Trial).collect(),
+fn scopes<'a>(stage: &StageSpec, cohort: &'a Cohort) -> Vec<Scope<'a>> {
+    let rows: Vec<&Row> = cohort.rows.iter().filter(|r| stage.includes(r)).collect();
+    match stage.for_each {
+        ForEach::Trial => rows.into_iter().map(Scope::Trial).collect(),
         ForEach::Subject => cohort
             .subjects()
             .into_iter()
-            .map(|s| Scope::Subject(s, cohort.rows_of(s)))
+            .map(|s| (s, rows.iter().copied().filter(|r| r.subject() == s).collect::<Vec<_>>()))
+            .filter(|(_, rows)| !rows.is_empty())
+            .map(|(s, rows)| Scope::Subject(s, rows))
             .collect(),
-        ForEach::Cohort => vec![Scope::Cohort(cohort.rows.iter().collect())],
+        ForEach::Cohort if rows.is_empty() => Vec::new(),
+        ForEach::Cohort => vec![Scope::Cohort(rows)],
     }
 }
 

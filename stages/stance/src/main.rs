@@ -31,6 +31,9 @@ struct Cli {
     /// The pipeline file.
     #[arg(short, long, global = true, default_value = "pipeline.toml")]
     pipeline: PathBuf,
+    /// Put outputs and run state here instead of the pipeline's output_dir.
+    #[arg(long, global = true)]
+    out_dir: Option<PathBuf>,
     #[command(subcommand)]
     command: Cmd,
 }
@@ -87,8 +90,11 @@ enum Cmd {
     },
 }
 
-fn load(pipeline_path: &Path) -> Result<(Pipeline, Graph)> {
-    let pipeline = Pipeline::load(pipeline_path)?;
+fn load(pipeline_path: &Path, out_dir: &Option<PathBuf>) -> Result<(Pipeline, Graph)> {
+    let mut pipeline = Pipeline::load(pipeline_path)?;
+    if let Some(dir) = out_dir {
+        pipeline.output_dir = dir.to_string_lossy().into_owned();
+    }
     let manifest = pipeline.root.join(&pipeline.manifest);
     let cohort = Cohort::load(&manifest)?;
     let graph = graph::build(&pipeline, &cohort)
@@ -133,7 +139,7 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
             dry_run,
             verbose,
         } => {
-            let (pipeline, graph) = load(&cli.pipeline)?;
+            let (pipeline, graph) = load(&cli.pipeline, &cli.out_dir)?;
             let selected = select(&graph, &targets)?;
             let state = StateDir::new(&pipeline);
             let _lock = if dry_run { None } else { Some(Lock::acquire(&state.dir)?) };
@@ -179,7 +185,7 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
             })
         }
         Cmd::Status { targets, stale } => {
-            let (pipeline, graph) = load(&cli.pipeline)?;
+            let (pipeline, graph) = load(&cli.pipeline, &cli.out_dir)?;
             let selected = select(&graph, &targets)?;
             let state = StateDir::new(&pipeline);
             let mut cache = HashCache::load(&state.dir);
@@ -202,7 +208,7 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Dag { stages } => {
-            let (pipeline, graph) = load(&cli.pipeline)?;
+            let (pipeline, graph) = load(&cli.pipeline, &cli.out_dir)?;
             print!(
                 "{}",
                 if stages {
@@ -214,7 +220,7 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Clean { targets } => {
-            let (pipeline, graph) = load(&cli.pipeline)?;
+            let (pipeline, graph) = load(&cli.pipeline, &cli.out_dir)?;
             let state = StateDir::new(&pipeline);
             let _lock = Lock::acquire(&state.dir)?;
             let mut removed = 0;

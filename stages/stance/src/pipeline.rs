@@ -83,6 +83,19 @@ pub struct StageSpec {
     pub outputs: BTreeMap<String, PathSpec>,
     #[serde(default)]
     pub params: toml::Table,
+    /// Only the manifest rows whose columns have these values (a value or a
+    /// list of values), e.g. `only = { kind = "dynamic" }`.
+    #[serde(default)]
+    pub only: BTreeMap<String, PathSpec>,
+}
+
+impl StageSpec {
+    /// Whether a manifest row takes part in this stage.
+    pub fn includes(&self, row: &crate::cohort::Row) -> bool {
+        self.only
+            .iter()
+            .all(|(column, allowed)| row.get(column).is_some_and(|v| allowed.templates().contains(&v)))
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]

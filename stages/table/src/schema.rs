@@ -420,9 +420,41 @@ pub static EMG_PHASE: TableSchema = TableSchema {
     open: false,
 };
 
+pub static JOINT_ANGLES: TableSchema = TableSchema {
+    name: "joint_angles",
+    version: 1,
+    layout: Layout::Wide,
+    description: "Hip, knee and ankle angles per side and frame, by the joint coordinate system \
+                  (`stance-kinematics`).",
+    conventions: "Grood & Suntay (1983) joint coordinate system on ISB segment axes (Wu et al. \
+                  2002): flexion about the proximal segment's medio-lateral axis, adduction about \
+                  the floating axis, internal rotation about the distal segment's long axis. \
+                  Positive: hip flexion, adduction, internal rotation; knee flexion, adduction \
+                  (varus), internal rotation; ankle dorsiflexion, inversion, internal rotation — \
+                  on both sides (the left side's frontal and transverse angles are mirrored). \
+                  Null where a segment is not tracked in that frame.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "`R` or `L`"),
+        index("frame", "Video frame number, 0-based"),
+        TIME,
+        value("hip_flexion_deg", "deg", "Hip flexion (+) / extension (−)"),
+        value("hip_adduction_deg", "deg", "Hip adduction (+) / abduction (−)"),
+        value("hip_internal_rotation_deg", "deg", "Hip internal (+) / external (−) rotation"),
+        value("knee_flexion_deg", "deg", "Knee flexion (+) / extension (−)"),
+        value("knee_adduction_deg", "deg", "Knee adduction, varus (+) / abduction, valgus (−)"),
+        value("knee_internal_rotation_deg", "deg", "Knee (tibial) internal (+) / external (−) rotation"),
+        value("ankle_dorsiflexion_deg", "deg", "Ankle dorsiflexion (+) / plantarflexion (−)"),
+        value("ankle_inversion_deg", "deg", "Ankle inversion (+) / eversion (−)"),
+        value("ankle_internal_rotation_deg", "deg", "Ankle internal rotation, adduction (+) / external (−)"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 9] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 10] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 

@@ -1,0 +1,64 @@
+//! `stance-kinematics` bad input: each a clear message naming what is missing.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Arc;
+
+use arrow_array::{Array, ArrayRef, BooleanArray, RecordBatch};
+use stance_table::{Provenance, schema::MARKERS, write_table};
+
+fn shared() -> Option<PathBuf> {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline");
+    if d.is_dir() {
+        return Some(d);
+    }
+    assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", d.display());
+    eprintln!("\n*** SKIPPED: {} is absent ***\n", d.display());
+    None
+}
+
+/// A recording's markers table (through the import library, as the
+/// pipeline's import stage builds it), without the labels in `drop`.
+fn markers(c3d: &Path, out: &Path, drop: &[&str]) {
+    let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: "t".into(), wrench: Default::default() };
+    let batch = stance_import::import(c3d, &opts).unwrap().markers;
+    let label = batch.column_by_name("marker").unwrap().as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
+    let keep = BooleanArray::from((0..batch.num_rows()).map(|i| !drop.contains(&label.value(i))).collect::<Vec<_>>());
+    let cols: Vec<ArrayRef> = batch.columns().iter().map(|c| arrow_select::filter::filter(c.as_ref(), &keep).unwrap()).collect();
+    let kept = RecordBatch::try_new(Arc::new(MARKERS.arrow_schema()), cols).unwrap();
+    assert!(drop.is_empty() || kept.column(0).len() < batch.num_rows());
+    write_table(out, &MARKERS, &kept, &Provenance::new("test", "0", serde_json::json!({}))).unwrap();
+}
+
+#[test]
+fn missing_markers_are_named() {
+    let Some(d) = shared() else { return };
+    let tmp = std::env::temp_dir().join(format!("stance-kin-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    let run = |stat: &Path, dynamic: &Path| {
+        let o = Command::new(env!("CARGO_BIN_EXE_stance-kinematics"))
+            .arg(dynamic)
+            .arg("--static")
+            .arg(stat)
+            .arg("--marker-set")
+            .arg(&set)
+            .arg("--out")
+            .arg(tmp.join("angles.parquet"))
+            .output()
+            .unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (stat, stat_no_mepi, dynamic, dynamic_no_thigh) =
+        (tmp.join("static.parquet"), tmp.join("static-nomepi.parquet"), tmp.join("dj.parquet"), tmp.join("dj-nothigh.parquet"));
+    markers(&d.join("FAILT01_static02.c3d"), &stat, &[]);
+    markers(&d.join("FAILT01_static02.c3d"), &stat_no_mepi, &["RMEPI"]);
+    markers(&d.join("FAILT01_SLDJ01.c3d"), &dynamic, &[]);
+    markers(&d.join("FAILT01_SLDJ01.c3d"), &dynamic_no_thigh, &["RTHLP", "RTHLD"]);
+    assert!(run(&stat, &dynamic).0);
+    let (ok, err) = run(&stat_no_mepi, &dynamic);
+    assert!(!ok && err.contains("right_thigh") && err.contains("RMEPI") && err.contains("medial_epicondyle"), "{err}");
+    let (ok, err) = run(&stat, &dynamic_no_thigh);
+    assert!(!ok && err.contains("right_thigh") && err.contains("not tracked") && err.contains("RTHLP"), "{err}");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
