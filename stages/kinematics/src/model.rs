@@ -275,9 +275,24 @@ pub fn check_tracked(model: &SubjectModel, sides: &[Side], t: &Trajectories, tri
     Ok(())
 }
 
-/// Per-frame joint angles (degrees) of one side: hip, knee, ankle ×
-/// [sagittal, frontal, transverse]; `None` where a segment is not tracked.
-pub fn joint_angles(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Option<[[f64; 3]; 3]>> {
+/// The anatomical frames and joint centres of one limb (and the pelvis) in
+/// one frame, lab coordinates, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimbFrames {
+    pub pelvis: AnatomicalFrame,
+    pub thigh: AnatomicalFrame,
+    pub shank: AnatomicalFrame,
+    pub foot: AnatomicalFrame,
+    pub hip_centre: Vector3<f64>,
+    pub knee_centre: Vector3<f64>,
+    pub ankle_centre: Vector3<f64>,
+    pub heel: Vector3<f64>,
+    pub toe: Vector3<f64>,
+}
+
+/// Per-frame anatomical frames of one side; `None` where a segment is not
+/// tracked.
+pub fn limb_frames(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Option<LimbFrames>> {
     let Some((_, [thigh, shank, foot])) = model.limbs.iter().find(|(s, _)| *s == side) else {
         return vec![None; t.frames];
     };
@@ -288,17 +303,39 @@ pub fn joint_angles(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<O
             let th = landmarks_at(thigh, t, f)?;
             let sh = landmarks_at(shank, t, f)?;
             let ft = landmarks_at(foot, t, f)?;
-            let (_, pelvis) = pelvis_frame(pl["right_asis"], pl["left_asis"], pl["sacrum"]);
+            let (pelvis_origin, pelvis) = pelvis_frame(pl["right_asis"], pl["left_asis"], pl["sacrum"]);
             // Z hints point right on both sides: lateral minus medial on the
             // right, medial minus lateral on the left.
             let femur = frame_y(th["hip_centre"] - th["knee_centre"], (th["lateral_epicondyle"] - th["medial_epicondyle"]) * right);
             let tibia = frame_y(sh["knee_centre"] - sh["ankle_centre"], (sh["lateral_malleolus"] - sh["medial_malleolus"]) * right);
             let heads = (ft["first_metatarsal"] + ft["fifth_metatarsal"]) / 2.0;
             let foot_axes = frame_x(heads - ft["heel"], (ft["fifth_metatarsal"] - ft["first_metatarsal"]) * right);
+            Some(LimbFrames {
+                pelvis: AnatomicalFrame { origin: pelvis_origin, axes: pelvis },
+                thigh: AnatomicalFrame { origin: th["hip_centre"], axes: femur },
+                shank: AnatomicalFrame { origin: sh["ankle_centre"], axes: tibia },
+                foot: AnatomicalFrame { origin: ft["heel"], axes: foot_axes },
+                hip_centre: th["hip_centre"],
+                knee_centre: th["knee_centre"],
+                ankle_centre: sh["ankle_centre"],
+                heel: ft["heel"],
+                toe: ft["toe"],
+            })
+        })
+        .collect()
+}
+
+/// Per-frame joint angles (degrees) of one side: hip, knee, ankle ×
+/// [sagittal, frontal, transverse]; `None` where a segment is not tracked.
+pub fn joint_angles(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Option<[[f64; 3]; 3]>> {
+    limb_frames(model, side, t)
+        .into_iter()
+        .map(|l| {
+            let l = l?;
             Some([
-                joint_angles_deg(Joint::Hip, side, &pelvis, &femur),
-                joint_angles_deg(Joint::Knee, side, &femur, &tibia),
-                joint_angles_deg(Joint::Ankle, side, &tibia, &foot_axes),
+                joint_angles_deg(Joint::Hip, side, &l.pelvis.axes, &l.thigh.axes),
+                joint_angles_deg(Joint::Knee, side, &l.thigh.axes, &l.shank.axes),
+                joint_angles_deg(Joint::Ankle, side, &l.shank.axes, &l.foot.axes),
             ])
         })
         .collect()
