@@ -9,4 +9,6 @@
 
 pub mod derivatives;
 pub mod inertia;
+pub mod landing;
+pub mod limb;
 pub mod newton_euler;

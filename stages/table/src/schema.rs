@@ -452,9 +452,90 @@ pub static JOINT_ANGLES: TableSchema = TableSchema {
     open: false,
 };
 
+pub static JOINT_KINETICS: TableSchema = TableSchema {
+    name: "joint_kinetics",
+    version: 1,
+    layout: Layout::Wide,
+    description: "Inverse dynamics of the landing leg per frame (`stance-id`): internal joint \
+                  moments and forces and joint powers, per kg of body mass.",
+    conventions: "Internal loads: what the proximal segment applies on the distal one, moments \
+                  about the joint centre, resolved in the distal segment's ISB axes (X anterior, \
+                  Y proximal, Z to the right; hip → thigh, knee → shank, ankle → foot). Newton–Euler \
+                  from the ground reaction up, de Leva 1996 segment parameters. Sagittal support \
+                  moments: ankle plantarflexor = −ankle_moment_z, knee extensor = +knee_moment_z, \
+                  hip extensor = −hip_moment_z. Power positive when the joint generates energy.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "`R` or `L`"),
+        index("frame", "Video frame number, 0-based"),
+        TIME,
+        value("hip_moment_x_nm_kg", "N m/kg", "Hip internal moment, distal segment X axis, per kg"),
+        value("hip_moment_y_nm_kg", "N m/kg", "Hip internal moment, distal segment Y axis, per kg"),
+        value("hip_moment_z_nm_kg", "N m/kg", "Hip internal moment, distal segment Z axis, per kg"),
+        value("hip_force_x_n_kg", "N/kg", "Hip internal force, distal segment X axis, per kg"),
+        value("hip_force_y_n_kg", "N/kg", "Hip internal force, distal segment Y axis, per kg"),
+        value("hip_force_z_n_kg", "N/kg", "Hip internal force, distal segment Z axis, per kg"),
+        value("hip_power_w_kg", "W/kg", "Hip power M·(ω_distal − ω_proximal), per kg"),
+        value("hip_sagittal_power_w_kg", "W/kg", "Hip power about the flexion axis, per kg"),
+        value("knee_moment_x_nm_kg", "N m/kg", "Knee internal moment, distal segment X axis, per kg"),
+        value("knee_moment_y_nm_kg", "N m/kg", "Knee internal moment, distal segment Y axis, per kg"),
+        value("knee_moment_z_nm_kg", "N m/kg", "Knee internal moment, distal segment Z axis, per kg"),
+        value("knee_force_x_n_kg", "N/kg", "Knee internal force, distal segment X axis, per kg"),
+        value("knee_force_y_n_kg", "N/kg", "Knee internal force, distal segment Y axis, per kg"),
+        value("knee_force_z_n_kg", "N/kg", "Knee internal force, distal segment Z axis, per kg"),
+        value("knee_power_w_kg", "W/kg", "Knee power M·(ω_distal − ω_proximal), per kg"),
+        value("knee_sagittal_power_w_kg", "W/kg", "Knee power about the flexion axis, per kg"),
+        value("ankle_moment_x_nm_kg", "N m/kg", "Ankle internal moment, distal segment X axis, per kg"),
+        value("ankle_moment_y_nm_kg", "N m/kg", "Ankle internal moment, distal segment Y axis, per kg"),
+        value("ankle_moment_z_nm_kg", "N m/kg", "Ankle internal moment, distal segment Z axis, per kg"),
+        value("ankle_force_x_n_kg", "N/kg", "Ankle internal force, distal segment X axis, per kg"),
+        value("ankle_force_y_n_kg", "N/kg", "Ankle internal force, distal segment Y axis, per kg"),
+        value("ankle_force_z_n_kg", "N/kg", "Ankle internal force, distal segment Z axis, per kg"),
+        value("ankle_power_w_kg", "W/kg", "Ankle power M·(ω_distal − ω_proximal), per kg"),
+        value("ankle_sagittal_power_w_kg", "W/kg", "Ankle power about the flexion axis, per kg"),
+    ],
+    open: false,
+};
+
+pub static LANDING_METRICS: TableSchema = TableSchema {
+    name: "landing_metrics",
+    version: 1,
+    layout: Layout::Summary,
+    description: "One row per landing: seed 001's outcome variables (`stance-id`).",
+    conventions: "Landing phase from initial contact (landing plate vertical force > 10 N) to the \
+                  maximum knee flexion within 1 s. Energies are the negative sagittal work, \
+                  reported positive. Moments are internal, per kg; the knee valgus moment is the \
+                  external valgus moment, i.e. the internal adduction (varus) moment.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "Landing side, `R` or `L`"),
+        value("ic_time_s", "s", "Initial contact: landing plate vertical force first above 10 N"),
+        value("landing_end_time_s", "s", "End of the landing phase: maximum knee flexion"),
+        value("aica_deg", "deg", "Ankle plantarflexion at initial contact (plantarflexion positive)"),
+        value("arom_deg", "deg", "Ankle sagittal range of motion over the landing phase"),
+        value("pvgrf_n_kg", "N/kg", "Peak vertical ground reaction force, per kg"),
+        value("ted_j_kg", "J/kg", "Total energy dissipation: ankle + knee + hip"),
+        value("ankle_energy_j_kg", "J/kg", "Ankle energy dissipation (negative sagittal work, as a positive number)"),
+        value("knee_energy_j_kg", "J/kg", "Knee energy dissipation"),
+        value("hip_energy_j_kg", "J/kg", "Hip energy dissipation"),
+        value("positive_work_j_kg", "J/kg", "Positive sagittal work of the three joints"),
+        value("peak_ankle_sagittal_moment_nm_kg", "N m/kg", "Peak ankle plantarflexor moment (internal)"),
+        value("peak_knee_sagittal_moment_nm_kg", "N m/kg", "Peak knee extensor moment (internal)"),
+        value("peak_hip_sagittal_moment_nm_kg", "N m/kg", "Peak hip extensor moment (internal)"),
+        value("paia_deg", "deg", "Peak ankle inversion angle"),
+        value("paim_nm_kg", "N m/kg", "Peak ankle inversion moment (internal)"),
+        value("peak_knee_valgus_moment_nm_kg", "N m/kg", "Peak external knee valgus moment (= internal adduction moment)"),
+        value("peak_knee_flexion_deg", "deg", "Peak knee flexion"),
+        value("body_mass_kg", "kg", "Body mass used for normalisation"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 10] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 12] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 

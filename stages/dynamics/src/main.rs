@@ -1,0 +1,196 @@
+//! `stance-id`: thin command-line shell around [`stance_dynamics`] (and
+//! [`stance_kinematics`], called in-process for the segment frames).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{Context, Result, bail};
+use arrow_array::{Array, ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
+use clap::Parser;
+use stance_dynamics::inertia::Sex;
+use stance_dynamics::landing::{initial_contact, landing_metrics};
+use stance_dynamics::limb::{GroundLoad, leg_kinetics};
+use stance_kinematics::Vector3;
+use stance_kinematics::jcs::Side;
+use stance_kinematics::markerset::MarkerSet;
+use stance_kinematics::model::{Trajectories, calibrate, check_tracked, joint_angles, limb_frames};
+use stance_table::schema::{JOINT_KINETICS, LANDING_METRICS};
+use stance_table::{Provenance, Table, read_table, write_table};
+
+#[derive(Parser)]
+#[command(
+    name = "stance-id",
+    version,
+    about = "Inverse dynamics, joint power and energy, and the landing metrics of a single-leg landing",
+    long_about = "Computes the landing leg's segment kinematics from the markers (as \
+stance-kinematics does), assigns each loaded force plate to the foot over its centre of pressure, \
+and runs Newton-Euler inverse dynamics from the ground reaction up (de Leva 1996 segments). \
+Writes a `joint_kinetics` table (internal moments and forces in the distal segment's axes, \
+powers, per kg) and a one-row `landing_metrics` table (seed 001's outcome variables)."
+)]
+struct Args {
+    /// The trial's (filtered) markers table.
+    markers: PathBuf,
+    #[arg(long = "static")]
+    static_markers: PathBuf,
+    #[arg(long)]
+    marker_set: PathBuf,
+    /// The trial's (filtered) forces table.
+    #[arg(long)]
+    forces: PathBuf,
+    /// Body mass (kg).
+    #[arg(long)]
+    mass_kg: Option<String>,
+    /// F or M, for the segment parameters.
+    #[arg(long)]
+    sex: Option<String>,
+    /// Vertical force above which a plate counts as loaded (N).
+    #[arg(long, default_value_t = 10.0)]
+    contact_threshold: f64,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long)]
+    out_metrics: PathBuf,
+}
+
+struct Plate {
+    time: Vec<f64>,
+    force: Vec<Vector3<f64>>,
+    cop: Vec<Option<Vector3<f64>>>,
+    tz: Vec<f64>,
+}
+
+fn plates(t: &Table) -> Result<BTreeMap<i64, Plate>> {
+    let plate = t.i64("plate")?;
+    let (time, fx, fy, fz) = (t.f64("time_s")?, t.f64("fx_n")?, t.f64("fy_n")?, t.f64("fz_n")?);
+    let (cx, cy, cz, tz) = (t.f64("cop_x_m")?, t.f64("cop_y_m")?, t.f64("cop_z_m")?, t.f64("tz_nm")?);
+    let mut out: BTreeMap<i64, Plate> = BTreeMap::new();
+    for r in 0..t.num_rows() {
+        let p = out.entry(plate.value(r)).or_insert(Plate { time: vec![], force: vec![], cop: vec![], tz: vec![] });
+        p.time.push(time.value(r));
+        p.force.push(Vector3::new(fx.value(r), fy.value(r), fz.value(r)));
+        p.cop.push((cx.is_valid(r) && cy.is_valid(r) && cz.is_valid(r)).then(|| Vector3::new(cx.value(r), cy.value(r), cz.value(r))));
+        p.tz.push(if tz.is_valid(r) { tz.value(r) } else { 0.0 });
+    }
+    Ok(out)
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let mass: f64 = match args.mass_kg.as_deref().map(str::trim) {
+        None | Some("") => bail!("{}: body mass is not known (empty mass_kg in the manifest); inverse dynamics needs --mass-kg", args.markers.display()),
+        Some(m) => m.parse().with_context(|| format!("--mass-kg: `{m}` is not a number"))?,
+    };
+    let sex = match args.sex.as_deref().map(str::trim) {
+        Some("F" | "f" | "female") => Sex::Female,
+        Some("M" | "m" | "male") => Sex::Male,
+        other => bail!("{}: sex is {other:?}; the segment parameters need --sex F or M", args.markers.display()),
+    };
+    let set = MarkerSet::load(&args.marker_set)?;
+    let trial_name = args.markers.display().to_string();
+    let model = calibrate(&Trajectories::from_table(&read_table(&args.static_markers)?)?, &args.static_markers.display().to_string(), &set, &[Side::Right, Side::Left])?;
+    let table = read_table(&args.markers)?;
+    let t = Trajectories::from_table(&table)?;
+    check_tracked(&model, &[Side::Right, Side::Left], &t, &trial_name)?;
+    let frame_time: Vec<f64> = (0..t.frames).map(|f| f as f64 / t.rate_hz).collect();
+    let frames = [Side::Right, Side::Left].map(|s| limb_frames(&model, s, &t));
+    let forces = read_table(&args.forces)?;
+    let plates = plates(&forces)?;
+    // Which foot is over each loaded plate: at the plate's peak, the foot
+    // whose heel-to-toe midpoint is nearest the centre of pressure.
+    let mut assigned: Vec<(i64, Side, f64)> = Vec::new();
+    for (&n, p) in &plates {
+        let (k, peak) = p.force.iter().enumerate().map(|(k, f)| (k, f.z)).fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        if peak <= args.contact_threshold {
+            continue;
+        }
+        let Some(cop) = p.cop[k] else { continue };
+        let frame = ((p.time[k] * t.rate_hz).round() as usize).min(t.frames.saturating_sub(1));
+        let dist = |s: usize| frames[s][frame].map(|l| {
+            let mid = (l.heel + l.toe) / 2.0;
+            ((mid.x - cop.x).powi(2) + (mid.y - cop.y).powi(2)).sqrt()
+        });
+        let (dr, dl) = (dist(0).unwrap_or(f64::INFINITY), dist(1).unwrap_or(f64::INFINITY));
+        if dr < 0.12 && dl < 0.12 {
+            bail!("{}: plate {n}: both feet are over its centre of pressure at {:.3} s; a landing needs one foot per plate", args.forces.display(), p.time[k]);
+        }
+        let side = if dr <= dl { Side::Right } else { Side::Left };
+        if dr.min(dl) > 0.25 {
+            bail!("{}: plate {n} is loaded ({peak:.0} N at {:.3} s) but neither foot is over it", args.forces.display(), p.time[k]);
+        }
+        assigned.push((n, side, peak));
+    }
+    let Some(&(landing_plate, side, _)) = assigned.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
+        bail!("{}: no force plate is loaded above {} N: no contact to analyse", args.forces.display(), args.contact_threshold);
+    };
+    let p = &plates[&landing_plate];
+    let nearest = |time: f64| -> usize { p.time.partition_point(|&s| s < time).min(p.time.len() - 1) };
+    let ground: Vec<Option<GroundLoad>> = frame_time
+        .iter()
+        .map(|&ft| {
+            let k = nearest(ft);
+            let f = p.force[k];
+            (f.z > args.contact_threshold).then_some(())?;
+            Some(GroundLoad { force: f, cop: p.cop[k]?, free_moment_z: p.tz[k] })
+        })
+        .collect();
+    let vgrf: Vec<f64> = frame_time.iter().map(|&ft| p.force[nearest(ft)].z).collect();
+    let s_idx = if side == Side::Right { 0 } else { 1 };
+    let kinetics = leg_kinetics(&frames[s_idx], &ground, t.rate_hz, mass, sex);
+    let angles = joint_angles(&model, side, &t);
+    let fz: Vec<f64> = p.force.iter().map(|f| f.z).collect();
+    let ic = initial_contact(&fz, &p.time, args.contact_threshold).expect("the plate is loaded");
+    let metrics = landing_metrics(side, &frame_time, &angles, &kinetics, &vgrf, ic, mass).with_context(|| trial_name.clone())?;
+
+    let subject = table.str("subject")?.value(0).to_string();
+    let trial = table.str("trial")?.value(0).to_string();
+    let side_s = if side == Side::Right { "R" } else { "L" };
+    let n = t.frames;
+    let rep = |v: &str, n: usize| Arc::new(StringArray::from(vec![v; n])) as ArrayRef;
+    let mut columns: Vec<ArrayRef> = vec![rep(&subject, n), rep(&trial, n), rep(side_s, n), Arc::new(Int64Array::from((0..n as i64).collect::<Vec<_>>())), Arc::new(Float64Array::from(frame_time.clone()))];
+    for j in 0..3 {
+        let joint = |k: &stance_dynamics::limb::LegKinetics| match j {
+            0 => k.hip,
+            1 => k.knee,
+            _ => k.ankle,
+        };
+        for c in 0..3 {
+            columns.push(Arc::new(Float64Array::from(kinetics.iter().map(|k| k.map(|k| joint(&k).moment_distal[c] / mass)).collect::<Vec<_>>())));
+        }
+        for c in 0..3 {
+            columns.push(Arc::new(Float64Array::from(kinetics.iter().map(|k| k.map(|k| joint(&k).force_distal[c] / mass)).collect::<Vec<_>>())));
+        }
+        columns.push(Arc::new(Float64Array::from(kinetics.iter().map(|k| k.map(|k| joint(&k).power / mass)).collect::<Vec<_>>())));
+        columns.push(Arc::new(Float64Array::from(kinetics.iter().map(|k| k.map(|k| joint(&k).sagittal_power / mass)).collect::<Vec<_>>())));
+    }
+    let batch = RecordBatch::try_new(Arc::new(JOINT_KINETICS.arrow_schema()), columns)?;
+    let m = metrics;
+    let values = [
+        m.ic_time_s, m.landing_end_time_s, m.aica_deg, m.arom_deg, m.pvgrf_n_kg, m.ted_j_kg, m.ankle_energy_j_kg, m.knee_energy_j_kg,
+        m.hip_energy_j_kg, m.positive_work_j_kg, m.peak_ankle_sagittal_moment_nm_kg, m.peak_knee_sagittal_moment_nm_kg,
+        m.peak_hip_sagittal_moment_nm_kg, m.paia_deg, m.paim_nm_kg, m.peak_knee_valgus_moment_nm_kg, m.peak_knee_flexion_deg, mass,
+    ];
+    let mut mcols: Vec<ArrayRef> = vec![rep(&subject, 1), rep(&trial, 1), rep(side_s, 1)];
+    mcols.extend(values.iter().map(|v| Arc::new(Float64Array::from(vec![v.is_finite().then_some(*v)])) as ArrayRef));
+    let metrics_batch = RecordBatch::try_new(Arc::new(LANDING_METRICS.arrow_schema()), mcols)?;
+    let params = serde_json::json!({
+        "body_mass_kg": mass,
+        "sex": if sex == Sex::Female { "F" } else { "M" },
+        "segment_parameters": "de Leva 1996 (thigh HJC-KJC, shank KJC-AJC, foot HEEL-TOE)",
+        "contact_threshold_n": args.contact_threshold,
+        "landing_plate": landing_plate,
+        "landing_side": side_s,
+        "marker_set": set.name,
+    });
+    let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
+    let provenance = Provenance::new("stance-id", env!("CARGO_PKG_VERSION"), params)
+        .synthetic(synthetic)
+        .with_input(&args.markers)?
+        .with_input(&args.static_markers)?
+        .with_input(&args.forces)?
+        .with_input(&args.marker_set)?;
+    write_table(&args.out, &JOINT_KINETICS, &batch, &provenance)?;
+    write_table(&args.out_metrics, &LANDING_METRICS, &metrics_batch, &provenance)?;
+    Ok(())
+}

@@ -1,0 +1,93 @@
+//! `stance-id` on a real single-leg drop jump (LASEM SLDJ01), and its bad input.
+//!
+//! The data set does not publish the subject's mass: 75 kg is **assumed**
+//! here, so per-kg values are indicative only; energies scale with 1/mass.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use stance_filter::{Band, FilterSpec, ShortRuns, filter_table};
+use stance_table::{Provenance, read_table, schema, write_named, write_table};
+
+fn prepare(dir: &Path, name: &str, c3d: &Path) -> (PathBuf, PathBuf) {
+    let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: name.into(), wrench: Default::default() };
+    let imp = stance_import::import(c3d, &opts).unwrap();
+    let prov = Provenance::new("test", "0", serde_json::json!({}));
+    let (m, f) = (dir.join(format!("{name}_markers_raw.parquet")), dir.join(format!("{name}_forces_raw.parquet")));
+    write_table(&m, &schema::MARKERS, &imp.markers, &prov).unwrap();
+    write_table(&f, &schema::FORCES, &imp.forces, &prov).unwrap();
+    let spec = |hz: f64, columns: Option<Vec<String>>| FilterSpec {
+        band: Band::Lowpass(hz),
+        order: 2,
+        correct_passes: false,
+        columns,
+        sample_rate_hz: None,
+        max_gap: 10,
+        auto_cutoff: false,
+        residual_report: false,
+        short_runs: ShortRuns::Drop,
+    };
+    let out = |raw: &Path, s: &FilterSpec, name: &str| {
+        let t = read_table(raw).unwrap();
+        let (batch, _, _) = filter_table(&t, s).unwrap();
+        let p = raw.with_file_name(name);
+        write_named(&p, t.table_name.as_deref().unwrap(), &batch, &prov).unwrap();
+        p
+    };
+    let xyz = Some(vec!["x_m".into(), "y_m".into(), "z_m".into()]);
+    (out(&m, &spec(10.0, xyz), &format!("{name}_markers.parquet")), out(&f, &spec(20.0, None), &format!("{name}_forces.parquet")))
+}
+
+#[test]
+fn real_drop_jump_metrics_and_bad_input() {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline");
+    if !base.is_dir() {
+        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", base.display());
+        eprintln!("\n*** SKIPPED: {} is absent ***\n", base.display());
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("stance-id-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (sm, sf) = prepare(&dir, "static02", &base.join("FAILT01_static02.c3d"));
+    let (dm, df) = prepare(&dir, "SLDJ01", &base.join("FAILT01_SLDJ01.c3d"));
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    let id = |forces: &Path, mass: &str| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_stance-id"));
+        c.arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(forces).arg("--sex").arg("M");
+        if !mass.is_empty() {
+            c.args(["--mass-kg", mass]);
+        }
+        c.arg("--out").arg(dir.join("kin.parquet")).arg("--out-metrics").arg(dir.join("metrics.parquet"));
+        let o = c.output().unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (ok, err) = id(&df, "75");
+    assert!(ok, "{err}");
+    let m = read_table(&dir.join("metrics.parquet")).unwrap();
+    let v = |c: &str| m.f64(c).unwrap().value(0);
+    assert_eq!(m.str("side").unwrap().value(0), "R", "the right foot lands on plate 1");
+    // Physiological ranges for a drop landing (Zhang et al. 2000 at 0.32 m:
+    // eccentric work ankle 0.52, knee 1.21, hip 0.94 J/kg; seed 001: TED
+    // 6.0 ± 0.8 J/kg over its own phase definition).
+    for (c, lo, hi) in [
+        ("aica_deg", 5.0, 45.0),
+        ("arom_deg", 20.0, 80.0),
+        ("peak_knee_flexion_deg", 40.0, 120.0),
+        ("ankle_energy_j_kg", 0.1, 2.0),
+        ("knee_energy_j_kg", 0.2, 3.0),
+        ("hip_energy_j_kg", 0.1, 3.0),
+        ("peak_knee_sagittal_moment_nm_kg", 0.5, 4.0),
+    ] {
+        assert!((lo..hi).contains(&v(c)), "{c} = {} outside {lo}..{hi}", v(c));
+    }
+    let ic = v("ic_time_s");
+    assert!((4.0..4.3).contains(&ic) && v("landing_end_time_s") > ic, "{ic}");
+    let k = read_table(&dir.join("kin.parquet")).unwrap();
+    assert_eq!(k.num_rows(), 693);
+    // Bad input: unknown mass; a trial without plate contact (the static).
+    let (ok, err) = id(&df, "");
+    assert!(!ok && err.contains("body mass is not known"), "{err}");
+    let (ok, err) = id(&sf, "75");
+    assert!(!ok && err.contains("no force plate is loaded"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
