@@ -15,7 +15,7 @@ use stance_kinematics::Vector3;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
 use stance_kinematics::model::{Trajectories, calibrate, check_tracked, joint_angles, limb_frames};
-use stance_table::schema::{JOINT_KINETICS, LANDING_METRICS};
+use stance_table::schema::{JOINT_KINETICS, LANDING_CURVES, LANDING_METRICS};
 use stance_table::{Provenance, Table, read_table, write_table};
 
 #[derive(Parser)]
@@ -52,6 +52,9 @@ struct Args {
     out: PathBuf,
     #[arg(long)]
     out_metrics: PathBuf,
+    /// Also write the landing phase time-normalised to 101 points.
+    #[arg(long)]
+    out_curves: Option<PathBuf>,
 }
 
 struct Plate {
@@ -190,6 +193,36 @@ fn main() -> Result<()> {
         .with_input(&args.static_markers)?
         .with_input(&args.forces)?
         .with_input(&args.marker_set)?;
+    if let Some(path) = &args.out_curves {
+        // Angles, moments and powers between initial contact and the end.
+        let mut series: Vec<Vec<Option<f64>>> = Vec::new();
+        for j in 0..3 {
+            for k in 0..3 {
+                series.push(angles.iter().map(|a| a.map(|a| a[j][k])).collect());
+            }
+        }
+        let joint = |k: &stance_dynamics::limb::LegKinetics, j: usize| match j {
+            0 => k.hip,
+            1 => k.knee,
+            _ => k.ankle,
+        };
+        for j in 0..3 {
+            for c in 0..3 {
+                series.push(kinetics.iter().map(|k| k.map(|k| joint(&k, j).moment_distal[c] / mass)).collect());
+            }
+        }
+        for j in 0..3 {
+            series.push(kinetics.iter().map(|k| k.map(|k| joint(&k, j).sagittal_power / mass)).collect());
+        }
+        let mut cols: Vec<ArrayRef> = vec![rep(&subject, 101), rep(&trial, 101), rep(side_s, 101), Arc::new(Int64Array::from((0..=100).collect::<Vec<i64>>()))];
+        for y in series {
+            let r = stance_filter::normalise::normalise(&frame_time, &y, metrics.ic_time_s.max(frame_time[0]), metrics.landing_end_time_s, 101)
+                .with_context(|| format!("{trial_name}: time normalisation"))?;
+            cols.push(Arc::new(Float64Array::from(r)));
+        }
+        let curves = RecordBatch::try_new(Arc::new(LANDING_CURVES.arrow_schema()), cols)?;
+        write_table(path, &LANDING_CURVES, &curves, &provenance)?;
+    }
     write_table(&args.out, &JOINT_KINETICS, &batch, &provenance)?;
     write_table(&args.out_metrics, &LANDING_METRICS, &metrics_batch, &provenance)?;
     Ok(())

@@ -57,7 +57,7 @@ fn real_drop_jump_metrics_and_bad_input() {
         if !mass.is_empty() {
             c.args(["--mass-kg", mass]);
         }
-        c.arg("--out").arg(dir.join("kin.parquet")).arg("--out-metrics").arg(dir.join("metrics.parquet"));
+        c.arg("--out").arg(dir.join("kin.parquet")).arg("--out-metrics").arg(dir.join("metrics.parquet")).arg("--out-curves").arg(dir.join("curves.parquet"));
         let o = c.output().unwrap();
         (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
@@ -84,6 +84,10 @@ fn real_drop_jump_metrics_and_bad_input() {
     assert!((4.0..4.3).contains(&ic) && v("landing_end_time_s") > ic, "{ic}");
     let k = read_table(&dir.join("kin.parquet")).unwrap();
     assert_eq!(k.num_rows(), 693);
+    let c = read_table(&dir.join("curves.parquet")).unwrap();
+    assert_eq!(c.num_rows(), 101);
+    // 100 % is the maximum knee flexion of the phase.
+    assert!((c.f64("knee_flexion_deg").unwrap().value(100) - v("peak_knee_flexion_deg")).abs() < 1e-9);
     // Bad input: unknown mass; a trial without plate contact (the static).
     let (ok, err) = id(&df, "");
     assert!(!ok && err.contains("body mass is not known"), "{err}");

@@ -533,9 +533,47 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static LANDING_CURVES: TableSchema = TableSchema {
+    name: "landing_curves",
+    version: 1,
+    layout: Layout::Wide,
+    description: "The landing phase time-normalised to 101 points (0–100 %): joint angles, \
+                  internal moments and sagittal powers (`stance-id --out-curves`).",
+    conventions: "As `joint_angles` and `joint_kinetics`; linear interpolation at 0, 1, …, 100 % \
+                  of the landing phase (initial contact to maximum knee flexion).",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "Landing side"),
+        index("percent", "Percent of the landing phase, 0–100"),
+        value("hip_flexion_deg", "deg", "Hip flexion"),
+        value("hip_adduction_deg", "deg", "Hip adduction"),
+        value("hip_internal_rotation_deg", "deg", "Hip internal rotation"),
+        value("knee_flexion_deg", "deg", "Knee flexion"),
+        value("knee_adduction_deg", "deg", "Knee adduction"),
+        value("knee_internal_rotation_deg", "deg", "Knee internal rotation"),
+        value("ankle_dorsiflexion_deg", "deg", "Ankle dorsiflexion"),
+        value("ankle_inversion_deg", "deg", "Ankle inversion"),
+        value("ankle_internal_rotation_deg", "deg", "Ankle internal rotation"),
+        value("hip_moment_x_nm_kg", "N m/kg", "Hip internal moment, distal X axis"),
+        value("hip_moment_y_nm_kg", "N m/kg", "Hip internal moment, distal Y axis"),
+        value("hip_moment_z_nm_kg", "N m/kg", "Hip internal moment, distal Z axis"),
+        value("knee_moment_x_nm_kg", "N m/kg", "Knee internal moment, distal X axis"),
+        value("knee_moment_y_nm_kg", "N m/kg", "Knee internal moment, distal Y axis"),
+        value("knee_moment_z_nm_kg", "N m/kg", "Knee internal moment, distal Z axis"),
+        value("ankle_moment_x_nm_kg", "N m/kg", "Ankle internal moment, distal X axis"),
+        value("ankle_moment_y_nm_kg", "N m/kg", "Ankle internal moment, distal Y axis"),
+        value("ankle_moment_z_nm_kg", "N m/kg", "Ankle internal moment, distal Z axis"),
+        value("hip_sagittal_power_w_kg", "W/kg", "Hip sagittal power"),
+        value("knee_sagittal_power_w_kg", "W/kg", "Knee sagittal power"),
+        value("ankle_sagittal_power_w_kg", "W/kg", "Ankle sagittal power"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 12] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 13] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 
