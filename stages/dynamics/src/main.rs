@@ -168,11 +168,24 @@ fn main() -> Result<()> {
         columns.push(Arc::new(Float64Array::from(kinetics.iter().map(|k| k.map(|k| joint(&k).sagittal_power / mass)).collect::<Vec<_>>())));
     }
     let batch = RecordBatch::try_new(Arc::new(JOINT_KINETICS.arrow_schema()), columns)?;
+    // Energy balance: what the body loses over the landing phase, with the
+    // pelvis centre (mid-ASIS) standing in for the centre of mass.
+    let pelvis: Vec<Option<Vector3<f64>>> = frames[s_idx].iter().map(|l| l.map(|l| l.pelvis.origin)).collect();
+    let at = |time: f64| frame_time.iter().position(|t| *t >= time).unwrap_or(frame_time.len() - 1);
+    let (f0, f1) = (at(metrics.ic_time_s), at(metrics.landing_end_time_s));
+    let com_loss = match (f0.checked_sub(1).and_then(|a| pelvis[a]), pelvis.get(f0 + 1).copied().flatten(), pelvis[f0], pelvis[f1]) {
+        (Some(before), Some(after), Some(p0), Some(p1)) => {
+            let v = (after - before) * t.rate_hz / 2.0;
+            9.81 * (p0.z - p1.z) + 0.5 * v.norm_squared()
+        }
+        _ => f64::NAN,
+    };
     let m = metrics;
     let values = [
         m.ic_time_s, m.landing_end_time_s, m.aica_deg, m.arom_deg, m.pvgrf_n_kg, m.ted_j_kg, m.ankle_energy_j_kg, m.knee_energy_j_kg,
         m.hip_energy_j_kg, m.positive_work_j_kg, m.peak_ankle_sagittal_moment_nm_kg, m.peak_knee_sagittal_moment_nm_kg,
         m.peak_hip_sagittal_moment_nm_kg, m.paia_deg, m.paim_nm_kg, m.peak_knee_valgus_moment_nm_kg, m.peak_knee_flexion_deg, mass,
+        com_loss, m.ted_j_kg / com_loss,
     ];
     let mut mcols: Vec<ArrayRef> = vec![rep(&subject, 1), rep(&trial, 1), rep(side_s, 1)];
     mcols.extend(values.iter().map(|v| Arc::new(Float64Array::from(vec![v.is_finite().then_some(*v)])) as ArrayRef));

@@ -80,6 +80,10 @@ fn real_drop_jump_metrics_and_bad_input() {
     ] {
         assert!((lo..hi).contains(&v(c)), "{c} = {} outside {lo}..{hi}", v(c));
     }
+    // The leg's joints absorb part of what the body loses: reported, not hidden.
+    let ratio = v("energy_balance_ratio");
+    eprintln!("energy balance: body loses {:.2} J/kg, TED {:.2} J/kg, ratio {ratio:.2}", v("com_energy_loss_j_kg"), v("ted_j_kg"));
+    assert!(v("com_energy_loss_j_kg") > 1.0 && (0.1..1.5).contains(&ratio), "{ratio}");
     let ic = v("ic_time_s");
     assert!((4.0..4.3).contains(&ic) && v("landing_end_time_s") > ic, "{ic}");
     let k = read_table(&dir.join("kin.parquet")).unwrap();

@@ -529,6 +529,8 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
         value("peak_knee_valgus_moment_nm_kg", "N m/kg", "Peak external knee valgus moment (= internal adduction moment)"),
         value("peak_knee_flexion_deg", "deg", "Peak knee flexion"),
         value("body_mass_kg", "kg", "Body mass used for normalisation"),
+        value("com_energy_loss_j_kg", "J/kg", "Loss of potential + kinetic energy of the pelvis centre (proxy for the body's centre of mass) over the landing phase"),
+        value("energy_balance_ratio", "1", "TED / com_energy_loss: the share of the body's energy loss the leg's joints absorb"),
     ],
     open: false,
 };
