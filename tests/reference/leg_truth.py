@@ -14,7 +14,7 @@ repository root:
 
     python3 tests/reference/leg_truth.py
 
-Deterministic (no randomness). Self-checks (each asserted, numbers in truth.json "self_check"):
+Deterministic (no randomness; about 6 s). Self-checks (each asserted, numbers in truth.json "self_check"):
 * the joint centres and frames rebuilt from the markers as stance does (calibration on the
   static trial, Söderkvist–Wedin cluster fits in the dynamic trial) equal the model's;
 * Pinocchio's poses equal the analytic kinematics, and its v and a equal central differences
@@ -23,6 +23,11 @@ Deterministic (no randomness). Self-checks (each asserted, numbers in truth.json
   equals pin.rnea's joint moments and forces;
 * landing.c3d read back by ezc3d (and by a numpy port of stance's type-2 reader) gives the
   prescribed ground reaction, centre of pressure and free moment.
+Informative, not asserted: "stance_chain_unfiltered_from_c3d", a numpy port of limb.rs and
+derivatives.rs run on the C3D as read (100 Hz central differences, no filter), against the truth.
+
+Only the right leg exists (RASI, LASI, SACR and the R* markers); there is no left leg.
+Needs pin==4.1.0 (Pinocchio) and ezc3d==1.7.2, see requirements.txt.
 """
 import hashlib
 import json
@@ -110,12 +115,12 @@ PLATE_ORIGIN_MM = np.array([0.0, 0.0, -40.0])
 # proximal one (stance's jcs.rs); clinical: hip flexion = alpha, knee flexion = -alpha, ankle
 # dorsiflexion = alpha; adduction / inversion = beta, internal rotation = gamma (right side).
 PROFILE = {
-    "pelvis": [(0.0, 5.0, 0.0), (0.0, 2.0, 1.0), (0.0, 3.0, 2.0)],  # posterior tilt (+Z), obliquity, rotation
+    "pelvis": [(0.0, -5.0, 0.0), (0.0, 2.0, 1.0), (0.0, 3.0, 2.0)],  # anterior tilt (-alpha), obliquity, rotation
     "hip": [(20.0, 30.0, 0.0), (2.0, 4.0, 1.5), (-3.0, 7.0, 2.0)],  # flexion 20->50, adduction, internal rot.
     "knee": [(-10.0, -60.0, 0.0), (1.0, -3.0, 1.0), (2.0, 6.0, -1.5)],  # flexion 10->70 (alpha = -flexion)
     "ankle": [(-25.0, 40.0, 0.0), (6.0, -5.0, 2.0), (3.0, -5.0, 1.5)],  # 25 plantarflexion -> 15 dorsiflexion
 }
-PELVIS_TRANSLATION = [(0.0, 0.05, 0.0), (0.0, 0.0, -0.01), (0.0, -0.15, 0.0)]  # forward 5 cm, sway, down 15 cm
+PELVIS_TRANSLATION = [(0.0, 0.08, 0.0), (0.0, 0.0, -0.01), (0.0, -0.15, 0.0)]  # forward 8 cm, sway, down 15 cm
 
 
 # ---------------------------------------------------------------- time profiles (exact derivatives)
@@ -415,18 +420,20 @@ def markers_at(k):
     return {m: point(k[b], loc)[0] for m, (b, loc) in MARKER_LOCAL.items()}
 
 
-# Place the trial: at the end of the motion the heel marker is at its standing height (30 mm) and
-# 120 mm behind the plate centre.
-_end = markers_at(kinematics(T0 + DUR + 1.0))
-SHIFT = np.round((np.array([PLATE_CENTRE_MM[0] - 120.0, PLATE_CENTRE_MM[1], 30.0]) / 1000.0 - _end["RHEEL"]) * 1000.0) / 1000.0
+# Place the trial (a shift rounded to mm): the heel-toe midpoint, averaged over the frames, over the
+# plate centre, and the lowest foot marker of the whole trial 20 mm above the plate surface (z = 0).
+_mk = [markers_at(kinematics(f / RATE)) for f in range(N_FRAMES)]
+_mid = np.mean([(m["RHEEL"] + m["RTOE"]) / 2.0 for m in _mk], axis=0)
+_low = min(m[k][2] for m in _mk for k in BODY_OF["foot"])
+SHIFT = np.round(np.array([PLATE_CENTRE_MM[0] / 1000.0 - _mid[0], PLATE_CENTRE_MM[1] / 1000.0 - _mid[1], 0.020 - _low]) * 1000.0) / 1000.0
 
 
 # ---------------------------------------------------------------- ground reaction (analytic in t)
 def ground(t):
     """Lab-frame reaction on the foot: force (N), centre of pressure (m, on z = 0), free moment
-    about lab Z (N m). None before contact (t < T0), where it is exactly zero."""
+    about lab Z (N m). None up to contact (t <= T0), where it is exactly zero."""
     tau = t - T0
-    if tau < 0.0:
+    if tau <= 0.0:
         return None
     tp = 0.06
     ramp_u = min(tau / 0.05, 1.0)
@@ -564,10 +571,10 @@ def main():
     # ---- check: COM accelerations by finite differences of positions (the analytic point() chain)
     com_err = 0.0
     for t in times[1:-1]:
-        ks = [kinematics(t + e) for e in (-1e-4, 0.0, 1e-4)]
+        ks = [kinematics(t + e) for e in (-1e-5, 0.0, 1e-5)]
         for b in ["thigh", "shank", "foot"]:
             p = [point(kk[b], SEG[b]["com_local"]) for kk in ks]
-            fd = (p[2][0] - 2 * p[1][0] + p[0][0]) / 1e-8
+            fd = (p[2][0] - 2 * p[1][0] + p[0][0]) / 1e-10
             com_err = max(com_err, np.abs(fd - p[1][2]).max())
     checks["com_acceleration_vs_second_difference_max"] = com_err
     assert com_err < 1e-3, com_err
@@ -697,10 +704,73 @@ def main():
     checks["plate_stance_type2_port_all_samples"] = {"force_max_n": sf, "cop_max_m": sc, "tz_max_nm": stz}
     assert ef < 1e-3 and ec < 1e-4 and et < 1e-3 and sf < 1e-3 and sc < 1e-4 and stz < 1e-3, checks
 
+    # ---- informative: stance's chain (limb.rs, derivatives.rs) on the C3D as read, no filtering
+    checks["stance_chain_unfiltered_from_c3d"] = stance_chain(stance, dyn, dlabels, truth)
+
     # ---- truth.json
     write_truth(times, per, truth, checks, static_path, landing_path)
     for key, v in checks.items():
         print(f"{key}: {v}")
+
+
+def stance_chain(stance, dyn, dlabels, truth):
+    """A numpy port of stages/dynamics/src/limb.rs + derivatives.rs run on landing.c3d as ezc3d
+    reads it (float32 markers, the plate by the type-2 port at sample 10 f), without filtering:
+    what an unfiltered Rust chain should reproduce, and how far 100 Hz differences are from the
+    truth. Returns the largest differences from the truth over frames 2..117."""
+    pts, an = dyn["data"]["points"], dyn["data"]["analogs"][0]
+    lf = [stance.frame({m: pts[:3, dlabels.index(m), f] / 1000.0 for m in DYNAMIC_MARKERS}) for f in range(N_FRAMES)]
+    corners = np.array(dyn["parameters"]["FORCE_PLATFORM"]["CORNERS"]["value"])[:, :, 0].T
+    origin = np.array(dyn["parameters"]["FORCE_PLATFORM"]["ORIGIN"]["value"])[:, 0]
+
+    def median(v):
+        return sorted(v)[len(v) // 2]
+
+    lengths = {"thigh": median([np.linalg.norm(f["hip_centre"] - f["knee_centre"]) for f in lf]),
+               "shank": median([np.linalg.norm(f["knee_centre"] - f["ankle_centre"]) for f in lf]),
+               "foot": median([np.linalg.norm(f["toe"] - f["heel"]) for f in lf])}
+    ends = {"thigh": ("hip_centre", "knee_centre"), "shank": ("knee_centre", "ankle_centre"), "foot": ("heel", "toe")}
+    h = 1.0 / RATE
+
+    def vee(m):
+        return np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]]) / 2.0
+
+    state = {}
+    for b in BODIES:
+        ax = [f[b][1] for f in lf]
+        w = [None] + [vee((ax[t + 1] - ax[t - 1]) / (2 * h) @ ax[t].T) for t in range(1, N_FRAMES - 1)] + [None]
+        al = [None, None] + [(w[t + 1] - w[t - 1]) / (2 * h) for t in range(2, N_FRAMES - 2)] + [None, None]
+        state[b] = {"axes": ax, "w": w, "al": al}
+        if b in ends:
+            mf, cf, rg_sag, rg_tr, rg_long = DE_LEVA[b]
+            m, length = mf * BODY_MASS, lengths[b]
+            a, e = ends[b]
+            com = [f[a] + cf * (f[e] - f[a]) for f in lf]
+            acc = [None] + [(com[t + 1] - 2 * com[t] + com[t - 1]) / h**2 for t in range(1, N_FRAMES - 1)] + [None]
+            state[b].update(mass=m, com=com, acc=acc,
+                            inertia=np.diag([m * (rg_tr * length) ** 2, m * (rg_long * length) ** 2, m * (rg_sag * length) ** 2]))
+    err = {j: {"moment_lab_max_nm": 0.0, "force_lab_max_n": 0.0, "power_max_w": 0.0} for j in ("hip", "knee", "ankle")}
+    for t in range(2, N_FRAMES - 2):
+        f, cop, tz = stance_type2(an[:6, t * SPF].astype(float), corners, origin)
+        dist = (f, np.array([0.0, 0.0, tz]), cop) if f[2] > 10.0 else (np.zeros(3), np.zeros(3), lf[t]["heel"])
+        for b, j, point_key in (("foot", "ankle", "ankle_centre"), ("shank", "knee", "knee_centre"), ("thigh", "hip", "hip_centre")):
+            s = state[b]
+            r = s["axes"][t]
+            inertia = r @ s["inertia"] @ r.T
+            rp = lf[t][point_key]
+            fd, md, rd = dist
+            force = s["mass"] * s["acc"][t] - s["mass"] * GRAVITY - fd
+            moment = (inertia @ s["al"][t] + np.cross(s["w"][t], inertia @ s["w"][t]) - np.cross(rp - s["com"][t], force)
+                      - md - np.cross(rd - s["com"][t], fd))
+            power = moment @ (s["w"][t] - state[PARENT[b]]["w"][t])
+            e = err[j]
+            e["moment_lab_max_nm"] = max(e["moment_lab_max_nm"], float(np.abs(moment - truth["moment_lab_nm"][j][t]).max()))
+            e["force_lab_max_n"] = max(e["force_lab_max_n"], float(np.abs(force - truth["force_lab_n"][j][t]).max()))
+            e["power_max_w"] = max(e["power_max_w"], abs(float(power) - truth["power_w"][j][t]))
+            dist = (-force, -moment, rp)
+    for j in err:
+        err[j]["moment_lab_peak_nm"] = float(np.abs(np.array(truth["moment_lab_nm"][j])).max())
+    return err
 
 
 def write_c3d(path, labels, frames, analog):
@@ -715,19 +785,22 @@ def write_c3d(path, labels, frames, analog):
     c["data"]["points"] = pts
     c.add_parameter("MANUFACTURER", "COMPANY", ["stance"])
     c.add_parameter("MANUFACTURER", "SOFTWARE", ["tests/reference/leg_truth.py (SYNTHETIC)"])
-    c.add_parameter("STANCE", "SYNTHETIC", [1])
+    c.add_parameter("STANCE", "SYNTHETIC", 1)
     c.add_parameter("SUBJECTS", "NAMES", ["LEG_TRUTH"])
     if analog is not None:
         c["parameters"]["ANALOG"]["RATE"]["value"] = [ANALOG_RATE]
         c["parameters"]["ANALOG"]["LABELS"]["value"] = ("Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1")
         c["parameters"]["ANALOG"]["UNITS"]["value"] = ["N", "N", "N", "Nmm", "Nmm", "Nmm"]
         c["data"]["analogs"] = analog.T[np.newaxis, :, :]
-        c.add_parameter("FORCE_PLATFORM", "USED", [1])
-        c.add_parameter("FORCE_PLATFORM", "TYPE", [2])
-        c.add_parameter("FORCE_PLATFORM", "ZERO", [1, 10])
-        c.add_parameter("FORCE_PLATFORM", "CHANNEL", np.arange(1, 7).reshape(6, 1))
-        c.add_parameter("FORCE_PLATFORM", "CORNERS", CORNERS_MM.T.reshape(3, 4, 1))
-        c.add_parameter("FORCE_PLATFORM", "ORIGIN", PLATE_ORIGIN_MM.reshape(3, 1))
+        # Set the FORCE_PLATFORM parameters ezc3d pre-creates, so they keep their C3D types
+        # (add_parameter would store integer lists as FLOAT). Arrays are written first index fastest.
+        fp = c["parameters"]["FORCE_PLATFORM"]
+        fp["USED"]["value"] = np.array([1])
+        fp["TYPE"]["value"] = np.array([2])
+        fp["ZERO"]["value"] = np.array([1, 10])
+        fp["CHANNEL"]["value"] = np.arange(1, 7).reshape(6, 1)
+        fp["CORNERS"]["value"] = CORNERS_MM.T.reshape(3, 4, 1)
+        fp["ORIGIN"]["value"] = PLATE_ORIGIN_MM.reshape(3, 1)  # CAL_MATRIX stays ezc3d's empty default
     c.write(str(path))
 
 
@@ -783,7 +856,7 @@ def write_truth(times, per, truth, checks, static_path, landing_path):
     doc = {
         "description": "SYNTHETIC known-truth single-leg landing (right leg) for stance's inverse dynamics; "
                        "joint loads by pinocchio.rnea. Generated by tests/reference/leg_truth.py.",
-        "versions": {"pinocchio": pin.__version__, "ezc3d": getattr(ezc3d, "__version__", "1.7.2"), "numpy": np.__version__},
+        "versions": {"pinocchio": pin.__version__, "ezc3d": getattr(ezc3d, "__version__", "unknown"), "numpy": np.__version__},
         "files": {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in (static_path, landing_path)},
         "conventions": {
             "lab": "metres, X forward (direction of progression), Y left, Z up; gravity (0, 0, -9.81) m/s^2",

@@ -92,10 +92,22 @@ fn main() -> Result<()> {
     };
     let set = MarkerSet::load(&args.marker_set)?;
     let trial_name = args.markers.display().to_string();
-    let model = calibrate(&Trajectories::from_table(&read_table(&args.static_markers)?)?, &args.static_markers.display().to_string(), &set, &[Side::Right, Side::Left])?;
+    let static_t = Trajectories::from_table(&read_table(&args.static_markers)?)?;
+    let static_name = args.static_markers.display().to_string();
+    // The legs the recording has: a side whose markers are all in the static
+    // trial (a recording may instrument one leg only).
+    let sides: Vec<Side> = [Side::Right, Side::Left]
+        .into_iter()
+        .filter(|&s| calibrate(&static_t, &static_name, &set, &[s]).is_ok())
+        .collect();
+    if sides.is_empty() {
+        // Report why the right side fails, naming the missing marker.
+        calibrate(&static_t, &static_name, &set, &[Side::Right])?;
+    }
+    let model = calibrate(&static_t, &static_name, &set, &sides)?;
     let table = read_table(&args.markers)?;
     let t = Trajectories::from_table(&table)?;
-    check_tracked(&model, &[Side::Right, Side::Left], &t, &trial_name)?;
+    check_tracked(&model, &sides, &t, &trial_name)?;
     let frame_time: Vec<f64> = (0..t.frames).map(|f| f as f64 / t.rate_hz).collect();
     let frames = [Side::Right, Side::Left].map(|s| limb_frames(&model, s, &t));
     let forces = read_table(&args.forces)?;

@@ -1,0 +1,156 @@
+//! Known truth: a Pinocchio-driven leg (tests/reference/leg_truth.py, pin
+//! 4.1.0) with markers rigidly attached and a known ground reaction, written
+//! as C3D. Our chain — import, static calibration, cluster tracking, frames,
+//! angles, derivatives, Newton–Euler — must recover the true angles to
+//! 0.5°, moments and powers to 2 % of their peaks. (No filtering: the
+//! motion is smooth; 100 Hz central differences.)
+
+use std::path::Path;
+
+use stance_dynamics::inertia::Sex;
+use stance_dynamics::limb::{GroundLoad, leg_kinetics};
+use stance_kinematics::Vector3;
+use stance_kinematics::jcs::Side;
+use stance_kinematics::markerset::MarkerSet;
+use stance_kinematics::model::{Trajectories, calibrate, joint_angles, limb_frames};
+use stance_table::Table;
+
+fn dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/reference/fixtures/leg_truth")
+}
+
+fn imported(name: &str) -> stance_import::Imported {
+    let opts = stance_import::ImportOptions { subject: "truth".into(), trial: name.into(), wrench: Default::default() };
+    stance_import::import(&dir().join(format!("{name}.c3d")), &opts).unwrap()
+}
+
+fn trajectories(i: &stance_import::Imported) -> Trajectories {
+    let table = Table { path: "truth".into(), batch: i.markers.clone(), table_name: Some("markers".into()), provenance: None };
+    Trajectories::from_table(&table).unwrap()
+}
+
+fn vec3(v: &serde_json::Value) -> Option<Vector3<f64>> {
+    let a = v.as_array()?;
+    Some(Vector3::new(a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?))
+}
+
+#[test]
+fn recovers_pinocchios_angles_moments_and_powers() {
+    let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir().join("truth.json")).unwrap()).unwrap();
+    let pf = &truth["per_frame"];
+    let set = MarkerSet::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml")).unwrap();
+    let model = calibrate(&trajectories(&imported("static")), "static", &set, &[Side::Right]).unwrap();
+    let landing = imported("landing");
+    let t = trajectories(&landing);
+    assert_eq!(t.frames, 120);
+    let frames = limb_frames(&model, Side::Right, &t);
+    let angles = joint_angles(&model, Side::Right, &t);
+    // The ground reaction as imported from the plate, at analog sample 10·f.
+    let forces = Table { path: "truth".into(), batch: landing.forces.clone(), table_name: Some("forces".into()), provenance: None };
+    let (fx, fy, fz) = (forces.f64("fx_n").unwrap(), forces.f64("fy_n").unwrap(), forces.f64("fz_n").unwrap());
+    let (cx, cy, cz, tz) = (forces.f64("cop_x_m").unwrap(), forces.f64("cop_y_m").unwrap(), forces.f64("cop_z_m").unwrap(), forces.f64("tz_nm").unwrap());
+    use arrow_array::Array;
+    let ground: Vec<Option<GroundLoad>> = (0..t.frames)
+        .map(|f| {
+            let s = 10 * f;
+            (fz.value(s) > 10.0 && cx.is_valid(s)).then(|| GroundLoad {
+                force: Vector3::new(fx.value(s), fy.value(s), fz.value(s)),
+                cop: Vector3::new(cx.value(s), cy.value(s), cz.value(s)),
+                free_moment_z: tz.value(s),
+            })
+        })
+        .collect();
+    // The imported ground reaction is the true one.
+    for (f, g) in ground.iter().enumerate() {
+        if let (Some(g), Some(true_f)) = (g, vec3(&pf["grf"]["force_n"][f])) {
+            assert!((g.force - true_f).norm() < 1e-3, "frame {f}: GRF {:?} vs {:?}", g.force, true_f);
+            let true_cop = vec3(&pf["grf"]["cop_m"][f]).unwrap();
+            assert!((g.cop - true_cop).norm() < 1e-5, "frame {f}: COP");
+        }
+    }
+    let kinetics = leg_kinetics(&frames, &ground, t.rate_hz, 75.0, Sex::Male);
+    let joints = ["hip", "knee", "ankle"];
+    let mut worst_angle = 0.0f64;
+    let mut compared = 0;
+    for f in 0..t.frames {
+        let a = angles[f].expect("every frame tracked");
+        for (j, name) in joints.iter().enumerate() {
+            for k in 0..3 {
+                let want = pf["angles_deg"][name][f][k].as_f64().unwrap();
+                worst_angle = worst_angle.max((a[j][k] - want).abs());
+            }
+        }
+    }
+    assert!(worst_angle <= 0.5, "angles off by {worst_angle}°");
+    let mut report = Vec::new();
+    for (j, name) in joints.iter().enumerate() {
+        let truth_m: Vec<Vector3<f64>> = (0..t.frames).map(|f| vec3(&pf["moment_distal_nm"][name][f]).unwrap()).collect();
+        let truth_p: Vec<f64> = (0..t.frames).map(|f| pf["power_w"][name][f].as_f64().unwrap()).collect();
+        let peak_m = truth_m.iter().map(|m| m.norm()).fold(0.0, f64::max);
+        let peak_p = truth_p.iter().map(|p| p.abs()).fold(0.0, f64::max);
+        let (mut worst_m, mut worst_p) = (0.0f64, 0.0f64);
+        for f in 0..t.frames {
+            let Some(k) = kinetics[f] else { continue };
+            let jk = match j {
+                0 => k.hip,
+                1 => k.knee,
+                _ => k.ankle,
+            };
+            worst_m = worst_m.max((jk.moment_distal - truth_m[f]).norm());
+            worst_p = worst_p.max((jk.power - truth_p[f]).abs());
+            compared += 1;
+        }
+        report.push(format!("{name}: moment {:.2} % of its {peak_m:.0} N·m peak, power {:.2} % of its {peak_p:.0} W peak", 100.0 * worst_m / peak_m, 100.0 * worst_p / peak_p));
+        assert!(worst_m <= 0.02 * peak_m, "{name}: moment off by {worst_m} N·m (peak {peak_m})");
+        assert!(worst_p <= 0.02 * peak_p, "{name}: power off by {worst_p} W (peak {peak_p})");
+    }
+    assert!(compared > 3 * 100, "{compared}");
+    // Energies over the landing phase (initial contact to maximum knee
+    // flexion), ours against the truth's sagittal powers on the same frames.
+    let frame_time: Vec<f64> = (0..t.frames).map(|f| f as f64 / t.rate_hz).collect();
+    let fzv: Vec<f64> = (0..fz.len()).map(|s| fz.value(s)).collect();
+    let times: Vec<f64> = (0..fz.len()).map(|s| s as f64 / 1000.0).collect();
+    let ic = stance_dynamics::landing::initial_contact(&fzv, &times, 10.0).unwrap();
+    let vgrf: Vec<f64> = (0..t.frames).map(|f| fz.value(10 * f)).collect();
+    let m = stance_dynamics::landing::landing_metrics(Side::Right, &frame_time, &angles, &kinetics, &vgrf, ic, 75.0).unwrap();
+    let (f0, f1) = (frame_time.iter().position(|x| *x >= ic).unwrap(), frame_time.iter().position(|x| *x >= m.landing_end_time_s).unwrap());
+    let dissipated = |name: &str| -> f64 {
+        let p: Vec<f64> = (f0..=f1).map(|f| pf["sagittal_power_w"][name][f].as_f64().unwrap().min(0.0)).collect();
+        -p.windows(2).map(|w| 0.5 * (w[0] + w[1]) / t.rate_hz).sum::<f64>() / 75.0
+    };
+    for (name, ours) in [("hip", m.hip_energy_j_kg), ("knee", m.knee_energy_j_kg), ("ankle", m.ankle_energy_j_kg)] {
+        let want = dissipated(name);
+        eprintln!("{name} energy dissipation: ours {ours:.4} J/kg, truth {want:.4} J/kg");
+        assert!((ours - want).abs() <= 0.02 * want.max(0.01), "{name}: {ours} vs {want}");
+    }
+    eprintln!("angles within {worst_angle:.2e}°; {}", report.join("; "));
+}
+
+/// The stage itself on the same recording: one instrumented leg is enough.
+#[test]
+fn stance_id_runs_on_a_one_legged_recording() {
+    let tmp = std::env::temp_dir().join(format!("stance-truth-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
+    let (st, la) = (imported("static"), imported("landing"));
+    let w = |name: &str, schema: &stance_table::TableSchema, b: &arrow_array::RecordBatch| {
+        let p = tmp.join(name);
+        stance_table::write_table(&p, schema, b, &prov).unwrap();
+        p
+    };
+    let sm = w("static_markers.parquet", &stance_table::schema::MARKERS, &st.markers);
+    let dm = w("markers.parquet", &stance_table::schema::MARKERS, &la.markers);
+    let df = w("forces.parquet", &stance_table::schema::FORCES, &la.forces);
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
+        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
+        .args(["--mass-kg", "75", "--sex", "M"])
+        .arg("--out").arg(tmp.join("k.parquet")).arg("--out-metrics").arg(tmp.join("m.parquet"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = stance_table::read_table(&tmp.join("m.parquet")).unwrap();
+    assert_eq!(m.str("side").unwrap().value(0), "R");
+    assert!((m.f64("ic_time_s").unwrap().value(0) - 0.1).abs() < 0.01);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
