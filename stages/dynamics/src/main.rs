@@ -42,6 +42,13 @@ struct Args {
     /// Body mass (kg).
     #[arg(long)]
     mass_kg: Option<String>,
+    /// Estimate the body mass from the landing by impulse–momentum when
+    /// --mass-kg is empty: m = ∫ΣFz dt / (g·T + v_end − v_ic) from initial
+    /// contact to the pelvis's lowest point, the pelvis centre standing in
+    /// for the centre of mass. An estimate (a few % on real data), recorded
+    /// in the provenance and the metrics' body_mass_kg.
+    #[arg(long)]
+    mass_from_landing: bool,
     /// F or M, for the segment parameters.
     #[arg(long)]
     sex: Option<String>,
@@ -79,11 +86,47 @@ fn plates(t: &Table) -> Result<BTreeMap<i64, Plate>> {
     Ok(out)
 }
 
+/// Impulse–momentum body mass: from initial contact to the pelvis's lowest
+/// point within 0.6 s, m = ∫ΣFz dt / (g·T + v_end − v_ic), with the pelvis
+/// centre's vertical velocity (central differences) standing in for the
+/// centre of mass's.
+fn impulse_mass(frames: &[Option<stance_kinematics::model::LimbFrames>], frame_time: &[f64], plates: &BTreeMap<i64, Plate>, ic: f64) -> Result<f64> {
+    let z: Vec<Option<f64>> = frames.iter().map(|l| l.map(|l| l.pelvis.origin.z)).collect();
+    let f_ic = frame_time.iter().position(|t| *t >= ic).context("initial contact after the last frame")?;
+    let last = frame_time.iter().position(|t| *t > ic + 0.6).unwrap_or(frame_time.len() - 1);
+    let f_end = (f_ic..=last)
+        .filter_map(|f| z[f].map(|v| (f, v)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(f, _)| f)
+        .context("the pelvis is not tracked after contact")?;
+    let h = frame_time[1] - frame_time[0];
+    let velocity = |f: usize| -> Option<f64> { Some((z.get(f + 1).copied().flatten()? - z.get(f.checked_sub(1)?).copied().flatten()?) / (2.0 * h)) };
+    let (v_ic, v_end) = (velocity(f_ic).context("pelvis velocity at contact")?, velocity(f_end).context("pelvis velocity at the lowest point")?);
+    let (t0, t1) = (frame_time[f_ic], frame_time[f_end]);
+    let mut impulse = 0.0;
+    for p in plates.values() {
+        for k in 1..p.time.len() {
+            if p.time[k - 1] >= t0 && p.time[k] <= t1 {
+                impulse += 0.5 * (p.force[k - 1].z + p.force[k].z) * (p.time[k] - p.time[k - 1]);
+            }
+        }
+    }
+    let denominator = 9.81 * (t1 - t0) + v_end - v_ic;
+    if !(denominator > 0.0) || !(impulse > 0.0) {
+        bail!("the landing gives no usable impulse (∫Fz dt = {impulse:.1} N·s, g·T + Δv = {denominator:.3} m/s)");
+    }
+    Ok(impulse / denominator)
+}
+
 fn main() -> Result<()> {
     let args = Args::parse();
-    let mass: f64 = match args.mass_kg.as_deref().map(str::trim) {
-        None | Some("") => bail!("{}: body mass is not known (empty mass_kg in the manifest); inverse dynamics needs --mass-kg", args.markers.display()),
-        Some(m) => m.parse().with_context(|| format!("--mass-kg: `{m}` is not a number"))?,
+    let given_mass: Option<f64> = match args.mass_kg.as_deref().map(str::trim) {
+        None | Some("") if args.mass_from_landing => None,
+        None | Some("") => bail!(
+            "{}: body mass is not known (empty mass_kg in the manifest); inverse dynamics needs --mass-kg, or --mass-from-landing for an estimate",
+            args.markers.display()
+        ),
+        Some(m) => Some(m.parse().with_context(|| format!("--mass-kg: `{m}` is not a number"))?),
     };
     let sex = match args.sex.as_deref().map(str::trim) {
         Some("F" | "f" | "female") => Sex::Female,
@@ -152,10 +195,18 @@ fn main() -> Result<()> {
         .collect();
     let vgrf: Vec<f64> = frame_time.iter().map(|&ft| p.force[nearest(ft)].z).collect();
     let s_idx = if side == Side::Right { 0 } else { 1 };
-    let kinetics = leg_kinetics(&frames[s_idx], &ground, t.rate_hz, mass, sex);
-    let angles = joint_angles(&model, side, &t);
     let fz: Vec<f64> = p.force.iter().map(|f| f.z).collect();
     let ic = initial_contact(&fz, &p.time, args.contact_threshold).expect("the plate is loaded");
+    let (mass, mass_source) = match given_mass {
+        Some(m) => (m, "given".to_string()),
+        None => {
+            let m = impulse_mass(&frames[s_idx], &frame_time, &plates, ic)
+                .with_context(|| format!("{trial_name}: estimating the body mass from the landing"))?;
+            (m, format!("impulse-momentum estimate from this landing: {m:.1} kg"))
+        }
+    };
+    let kinetics = leg_kinetics(&frames[s_idx], &ground, t.rate_hz, mass, sex);
+    let angles = joint_angles(&model, side, &t);
     let metrics = landing_metrics(side, &frame_time, &angles, &kinetics, &vgrf, ic, mass).with_context(|| trial_name.clone())?;
 
     let subject = table.str("subject")?.value(0).to_string();
@@ -204,6 +255,7 @@ fn main() -> Result<()> {
     let metrics_batch = RecordBatch::try_new(Arc::new(LANDING_METRICS.arrow_schema()), mcols)?;
     let params = serde_json::json!({
         "body_mass_kg": mass,
+        "body_mass_source": mass_source,
         "sex": if sex == Sex::Female { "F" } else { "M" },
         "segment_parameters": "de Leva 1996 (thigh HJC-KJC, shank KJC-AJC, foot HEEL-TOE)",
         "contact_threshold_n": args.contact_threshold,
