@@ -112,7 +112,7 @@ fn impulse_mass(frames: &[Option<stance_kinematics::model::LimbFrames>], frame_t
         }
     }
     let denominator = 9.81 * (t1 - t0) + v_end - v_ic;
-    if !(denominator > 0.0) || !(impulse > 0.0) {
+    if denominator.is_nan() || impulse.is_nan() || denominator <= 0.0 || impulse <= 0.0 {
         bail!("the landing gives no usable impulse (∫Fz dt = {impulse:.1} N·s, g·T + Δv = {denominator:.3} m/s)");
     }
     Ok(impulse / denominator)
