@@ -52,6 +52,12 @@ struct Args {
     /// F or M, for the segment parameters.
     #[arg(long)]
     sex: Option<String>,
+    /// The landing plate (1-based), instead of finding it from the loads.
+    #[arg(long)]
+    plate: Option<i64>,
+    /// The landing side, R or L, instead of the foot over the plate.
+    #[arg(long)]
+    side: Option<String>,
     /// Vertical force above which a plate counts as loaded (N).
     #[arg(long, default_value_t = 10.0)]
     contact_threshold: f64,
@@ -179,9 +185,25 @@ fn main() -> Result<()> {
         }
         assigned.push((n, side, peak));
     }
-    let Some(&(landing_plate, side, _)) = assigned.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
+    let Some(&(mut landing_plate, mut side, _)) = assigned.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
         bail!("{}: no force plate is loaded above {} N: no contact to analyse", args.forces.display(), args.contact_threshold);
     };
+    // Per-trial overrides of the automatic assignment.
+    if let Some(n) = args.plate {
+        if !plates.contains_key(&n) {
+            bail!("{}: --plate {n}: the forces table has plates {:?}", args.forces.display(), plates.keys().collect::<Vec<_>>());
+        }
+        landing_plate = n;
+    }
+    match args.side.as_deref() {
+        None => {}
+        Some("R") => side = Side::Right,
+        Some("L") => side = Side::Left,
+        Some(other) => bail!("--side: `{other}` is neither R nor L"),
+    }
+    if !sides.contains(&side) {
+        bail!("{trial_name}: the landing side has no markers in the static trial");
+    }
     let p = &plates[&landing_plate];
     let nearest = |time: f64| -> usize { p.time.partition_point(|&s| s < time).min(p.time.len() - 1) };
     let ground: Vec<Option<GroundLoad>> = frame_time
@@ -196,7 +218,8 @@ fn main() -> Result<()> {
     let vgrf: Vec<f64> = frame_time.iter().map(|&ft| p.force[nearest(ft)].z).collect();
     let s_idx = if side == Side::Right { 0 } else { 1 };
     let fz: Vec<f64> = p.force.iter().map(|f| f.z).collect();
-    let ic = initial_contact(&fz, &p.time, args.contact_threshold).expect("the plate is loaded");
+    let ic = initial_contact(&fz, &p.time, args.contact_threshold)
+        .with_context(|| format!("{}: plate {landing_plate} is never loaded above {} N", args.forces.display(), args.contact_threshold))?;
     let (mass, mass_source) = match given_mass {
         Some(m) => (m, "given".to_string()),
         None => {

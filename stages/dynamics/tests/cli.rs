@@ -51,8 +51,9 @@ fn real_drop_jump_metrics_and_bad_input() {
     let (sm, sf) = prepare(&dir, "static02", &base.join("FAILT01_static02.c3d"));
     let (dm, df) = prepare(&dir, "SLDJ01", &base.join("FAILT01_SLDJ01.c3d"));
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
-    let id = |forces: &Path, mass: &str| {
+    let id_with = |forces: &Path, mass: &str, extra: &[&str]| {
         let mut c = Command::new(env!("CARGO_BIN_EXE_stance-id"));
+        c.args(extra);
         c.arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(forces).arg("--sex").arg("M");
         if !mass.is_empty() {
             c.args(["--mass-kg", mass]);
@@ -61,6 +62,7 @@ fn real_drop_jump_metrics_and_bad_input() {
         let o = c.output().unwrap();
         (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
+    let id = |forces: &Path, mass: &str| id_with(forces, mass, &[]);
     let (ok, err) = id(&df, "75");
     assert!(ok, "{err}");
     let m = read_table(&dir.join("metrics.parquet")).unwrap();
@@ -97,5 +99,12 @@ fn real_drop_jump_metrics_and_bad_input() {
     assert!(!ok && err.contains("body mass is not known"), "{err}");
     let (ok, err) = id(&sf, "75");
     assert!(!ok && err.contains("no force plate is loaded"), "{err}");
+    // Overrides: plate 2 carries nothing in this trial; plate 9 does not exist.
+    let (ok, err) = id_with(&df, "75", &["--plate", "2"]);
+    assert!(!ok && err.contains("plate 2 is never loaded"), "{err}");
+    let (ok, err) = id_with(&df, "75", &["--plate", "9"]);
+    assert!(!ok && err.contains("--plate 9"), "{err}");
+    let (ok, err) = id_with(&df, "75", &["--plate", "1", "--side", "R"]);
+    assert!(ok, "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
