@@ -154,3 +154,48 @@ fn stance_id_runs_on_a_one_legged_recording() {
     assert!((m.f64("ic_time_s").unwrap().value(0) - 0.1).abs() < 0.01);
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+/// The same recording with a mirrored left leg standing 8 cm beside the
+/// right one, on the same plate: stance-id refuses to guess which foot loads it.
+#[test]
+fn two_feet_on_one_plate_is_an_error() {
+    use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, StringArray};
+    use std::sync::Arc;
+    let tmp = std::env::temp_dir().join(format!("stance-twofeet-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
+    // Mirror every right-leg marker about the plane y = y_heel + 0.04 m.
+    let with_left = |b: &RecordBatch| -> RecordBatch {
+        let t = Table { path: "x".into(), batch: b.clone(), table_name: Some("markers".into()), provenance: None };
+        let (label, y) = (t.str("marker").unwrap(), t.f64("y_m").unwrap());
+        let heel = (0..t.num_rows()).find(|&i| label.value(i) == "RHEEL" && y.is_valid(i)).unwrap();
+        let plane = y.value(heel) + 0.04;
+        let rows: Vec<usize> = (0..t.num_rows()).filter(|&i| label.value(i).starts_with('R') && label.value(i) != "RASI").collect();
+        let idx = arrow_array::UInt32Array::from(rows.iter().map(|&i| i as u32).collect::<Vec<_>>());
+        let mut cols: Vec<ArrayRef> = b.columns().iter().map(|c| arrow_select::take::take(c.as_ref(), &idx, None).unwrap()).collect();
+        cols[2] = Arc::new(StringArray::from(rows.iter().map(|&i| format!("L{}", &label.value(i)[1..])).collect::<Vec<_>>()));
+        cols[6] = Arc::new(Float64Array::from(rows.iter().map(|&i| y.is_valid(i).then(|| 2.0 * plane - y.value(i))).collect::<Vec<_>>()));
+        let extra = RecordBatch::try_new(b.schema(), cols).unwrap();
+        arrow_select::concat::concat_batches(&b.schema(), [b, &extra]).unwrap()
+    };
+    let (st, la) = (imported("static"), imported("landing"));
+    let w = |name: &str, schema: &stance_table::TableSchema, b: &RecordBatch| {
+        let p = tmp.join(name);
+        stance_table::write_table(&p, schema, b, &prov).unwrap();
+        p
+    };
+    let sm = w("static_markers.parquet", &stance_table::schema::MARKERS, &with_left(&st.markers));
+    let dm = w("markers.parquet", &stance_table::schema::MARKERS, &with_left(&la.markers));
+    let df = w("forces.parquet", &stance_table::schema::FORCES, &la.forces);
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
+        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
+        .args(["--mass-kg", "75", "--sex", "M"])
+        .arg("--out").arg(tmp.join("k.parquet")).arg("--out-metrics").arg(tmp.join("m.parquet"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("both feet are over its centre of pressure"), "{err}");
+    assert!(!tmp.join("m.parquet").exists());
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
