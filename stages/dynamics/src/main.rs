@@ -14,7 +14,7 @@ use stance_dynamics::limb::{GroundLoad, leg_kinetics};
 use stance_kinematics::Vector3;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, calibrate, check_tracked, joint_angles, limb_frames};
+use stance_kinematics::model::{Trajectories, angles_of, calibrate, check_tracked, limb_frames};
 use stance_table::schema::{JOINT_KINETICS, LANDING_CURVES, LANDING_METRICS};
 use stance_table::{Provenance, Table, read_table, write_table};
 
@@ -229,7 +229,7 @@ fn main() -> Result<()> {
         }
     };
     let kinetics = leg_kinetics(&frames[s_idx], &ground, t.rate_hz, mass, sex);
-    let angles = joint_angles(&model, side, &t);
+    let angles = angles_of(side, &frames[s_idx]);
     let metrics = landing_metrics(side, &frame_time, &angles, &kinetics, &vgrf, ic, mass).with_context(|| trial_name.clone())?;
 
     let subject = table.str("subject")?.value(0).to_string();

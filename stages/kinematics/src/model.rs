@@ -328,10 +328,15 @@ pub fn limb_frames(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Op
 /// Per-frame joint angles (degrees) of one side: hip, knee, ankle ×
 /// [sagittal, frontal, transverse]; `None` where a segment is not tracked.
 pub fn joint_angles(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Option<[[f64; 3]; 3]>> {
-    limb_frames(model, side, t)
-        .into_iter()
+    angles_of(side, &limb_frames(model, side, t))
+}
+
+/// Joint angles of already computed limb frames.
+pub fn angles_of(side: Side, frames: &[Option<LimbFrames>]) -> Vec<Option<[[f64; 3]; 3]>> {
+    frames
+        .iter()
         .map(|l| {
-            let l = l?;
+            let l = l.as_ref()?;
             Some([
                 joint_angles_deg(Joint::Hip, side, &l.pelvis.axes, &l.thigh.axes),
                 joint_angles_deg(Joint::Knee, side, &l.thigh.axes, &l.shank.axes),
