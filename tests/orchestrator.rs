@@ -24,16 +24,17 @@ fn first_run_runs_everything_second_run_nothing() {
     let p = demo_project("first", 2, 2);
     let r = p.stance(&["run"]);
     assert_eq!(r.code, Some(0), "{r:?}");
-    // 4 imports, 4 + 4 trial filters, 4 EMG, 2 subject summaries, 1 cohort summary.
-    assert_eq!(r.counts(), (19, 0, 0));
+    // 6 imports (2 static, 4 landings), 6 marker and 4 force filters, 4 EMG,
+    // 4 kinematics, 4 inverse dynamics, 2 subject summaries, 1 cohort summary.
+    assert_eq!(r.counts(), (31, 0, 0));
     let r = p.stance(&["run"]);
-    assert_eq!(r.summary(), "0 run, 19 up to date, 0 failed");
+    assert_eq!(r.summary(), "0 run, 31 up to date, 0 failed");
     let s = p.stance(&["status"]);
-    assert!(s.stdout.contains("0 stale, 19 up to date"), "{s:?}");
+    assert!(s.stdout.contains("0 stale, 31 up to date"), "{s:?}");
     // The outputs are real tables with provenance naming their inputs.
     let t = stance_table::read_table(&p.path("out/describe_cohort.parquet")).unwrap();
     assert_eq!(t.table_name.as_deref(), Some("describe"));
-    assert_eq!(t.provenance.as_ref().unwrap().inputs.len(), 12);
+    assert_eq!(t.provenance.as_ref().unwrap().inputs.len(), 14);
     assert!(t.provenance.unwrap().synthetic);
 }
 
@@ -56,7 +57,7 @@ fn comments_and_reordering_in_pipeline_toml_change_nothing() {
     assert_ne!(edited, text);
     p.write("pipeline.toml", &edited);
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (0, 10, 0), "{r:?}");
+    assert_eq!(r.counts(), (0, 16, 0), "{r:?}");
 }
 
 #[test]
@@ -70,9 +71,17 @@ fn changing_a_param_reruns_that_stage_and_its_dependents_only() {
     assert!(s.stdout.contains("up to date  filter_kinetics/S01/T01"), "{s:?}");
     let r = p.stance(&["run"]);
     let mut expected = trial_tasks("filter_kinematics", 2, 2);
-    expected.extend(["describe_cohort".to_string(), "describe_subject/S01".into(), "describe_subject/S02".into()]);
+    expected.extend(trial_tasks("kinematics", 2, 2));
+    expected.extend(trial_tasks("id", 2, 2));
+    expected.extend([
+        "describe_cohort".to_string(),
+        "describe_subject/S01".into(),
+        "describe_subject/S02".into(),
+        "filter_kinematics/S01/static".into(),
+        "filter_kinematics/S02/static".into(),
+    ]);
     assert_eq!(r.ran(), sorted(expected), "{r:?}");
-    assert_eq!(r.counts(), (7, 12, 0));
+    assert_eq!(r.counts(), (17, 14, 0));
     // The new cutoff is in the output's provenance.
     let t = stance_table::read_table(&p.path("out/filtered/S01_T01_markers.parquet")).unwrap();
     assert_eq!(t.provenance.unwrap().params["cutoff_hz"], serde_json::json!([8.0]));
@@ -87,7 +96,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
     let bytes = std::fs::read(&f).unwrap();
     std::thread::sleep(std::time::Duration::from_millis(20));
     std::fs::write(&f, &bytes).unwrap();
-    assert_eq!(p.stance(&["run"]).counts(), (0, 19, 0));
+    assert_eq!(p.stance(&["run"]).counts(), (0, 31, 0));
     // New content (another synthetic trial in its place): its chain reruns.
     std::fs::copy(p.path("data/trials/S01_T01.c3d"), &f).unwrap();
     let s = p.stance(&["status"]);
@@ -101,11 +110,13 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
             "emg/S02/T01".into(),
             "filter_kinematics/S02/T01".into(),
             "filter_kinetics/S02/T01".into(),
-            "import/S02/T01".into()
+            "id/S02/T01".into(),
+            "import/S02/T01".into(),
+            "kinematics/S02/T01".into(),
         ]),
         "{r:?}"
     );
-    assert_eq!(r.counts(), (6, 13, 0));
+    assert_eq!(r.counts(), (8, 23, 0));
 }
 
 #[test]
@@ -118,7 +129,7 @@ fn deleting_or_altering_an_output_reruns_its_task() {
     let r = p.stance(&["run"]);
     // The rerun writes identical bytes, so its dependents stay up to date.
     assert_eq!(r.ran(), vec!["filter_kinetics/S01/T02".to_string()], "{r:?}");
-    assert_eq!(r.counts(), (1, 9, 0));
+    assert_eq!(r.counts(), (1, 15, 0));
     // Altering an output by hand is detected too.
     let f = p.path("out/describe/S01.parquet");
     let mut bytes = std::fs::read(&f).unwrap();
@@ -148,7 +159,7 @@ fn a_stage_killed_mid_write_leaves_nothing_valid_and_the_rerun_matches_a_clean_r
     assert!(s.stdout.contains("never run (or interrupted)"), "{s:?}");
     // The next run completes and matches the clean run byte for byte.
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (10, 0, 0), "{r:?}");
+    assert_eq!(r.counts(), (16, 0, 0), "{r:?}");
     assert_eq!(p.snapshot("out"), clean.snapshot("out"));
 }
 
@@ -375,7 +386,7 @@ fn the_bundled_demo_cohort_is_what_stance_generates() {
     for (name, _) in &fresh {
         bundled.push((name.clone(), std::fs::read(repo.join("data").join(name)).unwrap_or_default()));
     }
-    assert_eq!(fresh.len(), 7);
+    assert_eq!(fresh.len(), 10, "cohort.csv and 9 recordings");
     assert!(fresh == bundled, "data/ differs from `stance demo-cohort --out data`; regenerate it");
 }
 

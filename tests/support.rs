@@ -177,5 +177,8 @@ pub fn demo_project(name: &str, subjects: usize, trials: usize) -> Project {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let pipeline = std::fs::read_to_string(repo_root().join("pipeline.toml")).unwrap();
     p.write("pipeline.toml", &pipeline);
+    // The marker sets are part of the bundled data the pipeline reads.
+    let set = std::fs::read_to_string(repo_root().join("data/markersets/lasem.toml")).unwrap();
+    p.write("data/markersets/lasem.toml", &set);
     p
 }

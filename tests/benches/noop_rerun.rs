@@ -1,6 +1,6 @@
 //! Benchmark: how long a no-op `stance run` (and `stance status`) takes on a
 //! 300-trial synthetic cohort (60 subjects × 5 trials) with the default
-//! pipeline — 1261 tasks. Run with
+//! pipeline — 1981 tasks. Run with
 //!
 //!     cargo bench -p stance-e2e --bench noop_rerun
 //!
@@ -47,22 +47,22 @@ fn main() {
     // Let every output age past the hash cache's 2 s racy window, then warm
     // the cache once, as any second run of a real project would.
     std::thread::sleep(Duration::from_millis(2100));
-    assert_eq!(p.stance(&["run"]).summary(), "0 run, 1261 up to date, 0 failed");
+    assert_eq!(p.stance(&["run"]).summary(), "0 run, 1981 up to date, 0 failed");
     let runs = time(10, || {
         let r = p.stance(&["run"]);
-        assert_eq!(r.summary(), "0 run, 1261 up to date, 0 failed");
+        assert_eq!(r.summary(), "0 run, 1981 up to date, 0 failed");
     });
-    report("no-op `stance run` (1261 tasks)", &runs);
+    report("no-op `stance run` (1981 tasks)", &runs);
     let status = time(10, || {
         let r = p.stance(&["status"]);
-        assert!(r.stdout.ends_with("0 stale, 1261 up to date\n"));
+        assert!(r.stdout.ends_with("0 stale, 1981 up to date\n"));
     });
-    report("`stance status` (1261 tasks)", &status);
+    report("`stance status` (1981 tasks)", &status);
     // Cold hash cache: every input and output is hashed again.
     let cold = time(5, || {
         std::fs::remove_file(p.path("out/.stance/hashes.json")).unwrap();
         let r = p.stance(&["run"]);
-        assert_eq!(r.summary(), "0 run, 1261 up to date, 0 failed");
+        assert_eq!(r.summary(), "0 run, 1981 up to date, 0 failed");
     });
     report("no-op run, cold hash cache", &cold);
     let bytes: u64 = p.snapshot("").iter().map(|(_, b)| b.len() as u64).sum();

@@ -33,7 +33,7 @@ fn writes_the_five_tables() {
     assert_eq!(trial.i64("n_warnings").unwrap().value(0), 0);
     assert!(trial.provenance.as_ref().unwrap().synthetic);
     let markers = read_table(&out.join("markers.parquet")).unwrap();
-    assert_eq!(markers.num_rows(), 4 * 100);
+    assert_eq!(markers.num_rows(), 20 * 100);
     // Metres: the pelvis marker stands about half a stature high.
     let z = markers.f64("z_m").unwrap();
     assert!((0.5..1.6).contains(&z.value(0)), "{}", z.value(0));

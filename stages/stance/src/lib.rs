@@ -16,5 +16,6 @@ pub mod dot;
 pub mod exec;
 pub mod graph;
 pub mod pipeline;
+pub mod skeleton;
 pub mod state;
 pub mod template;
