@@ -3,22 +3,13 @@
 //! sampled frames of `tests/reference/fixtures/c3d_ezc3d.json` (written by
 //! `tests/reference/c3d_ezc3d.py`, ezc3d pinned in requirements.txt).
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+
 
 use serde_json::Value;
 use stance_c3d::forceplate::WrenchOptions;
 
-fn corpus() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d");
-    if dir.is_dir() {
-        return Some(dir.canonicalize().unwrap());
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("CI=true but the shared corpus {} is missing", dir.display());
-    }
-    eprintln!("\n*** SKIPPED: the public C3D corpus {} is absent ***\n", dir.display());
-    None
-}
 
 fn fixture() -> Value {
     let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/c3d_ezc3d.json");

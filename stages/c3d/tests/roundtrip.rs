@@ -2,38 +2,14 @@
 //! read, and for a synthetic file with 300 points, so LABELS2 is used), and
 //! ezc3d reads what we write (fixture from `tests/reference/c3d_written.py`).
 
+mod common;
+use common::*;
+
 use std::path::{Path, PathBuf};
 
 use stance_c3d::{Analogs, C3d, Event, Header, Parameters, Points, Processor};
 
-fn corpus() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("CI=true but the shared corpus {} is missing", dir.display());
-    }
-    eprintln!("\n*** SKIPPED: the public C3D corpus {} is absent ***\n", dir.display());
-    None
-}
 
-fn c3d_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("c3d")) {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 fn assert_same_data(a: &C3d, b: &C3d, what: &str) {
     assert_eq!(a.points.count, b.points.count, "{what}: points");
