@@ -247,16 +247,18 @@ fn changing_a_stage_script_reruns_its_tasks() {
     assert_eq!(r.counts(), (3, 3, 0), "{r:?}");
 }
 
-#[test]
-fn an_orchestrator_killed_mid_task_redoes_exactly_that_task() {
-    let p = script_project("sigkill");
+/// The script pipeline with its cohort gather replaced by the slow writer,
+/// run by `stance run -j 1` in the background until that stage has written
+/// half its output.
+fn run_until_the_slow_stage_writes(name: &str) -> (Project, std::process::Child) {
+    let p = script_project(name);
     p.write("in/b.txt", "raw b ok\n");
     p.write("pipeline.toml", &SCRIPT_PIPELINE.replace("[stages.everything]\nfor_each = \"cohort\"\ncommand = [\"./gather.sh\"", "[stages.everything]\nfor_each = \"cohort\"\ncommand = [\"./slow.sh\""));
-    let mut child = std::process::Command::new(stance_e2e::stance_bin())
+    let child = std::process::Command::new(stance_e2e::stance_bin())
         .args(["run", "-j", "1"])
         .current_dir(&p.dir)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let started = p.path("build/all.txt.started");
@@ -265,6 +267,12 @@ fn an_orchestrator_killed_mid_task_redoes_exactly_that_task() {
         assert!(t0.elapsed().as_secs() < 60, "the slow stage never started");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
+    (p, child)
+}
+
+#[test]
+fn an_orchestrator_killed_mid_task_redoes_exactly_that_task() {
+    let (p, mut child) = run_until_the_slow_stage_writes("sigkill");
     // kill -9 the orchestrator: no cleanup runs; the stage's partial output stays.
     child.kill().unwrap();
     child.wait().unwrap();
@@ -348,22 +356,7 @@ fn parallel_and_serial_runs_give_identical_outputs() {
 
 #[test]
 fn ctrl_c_stops_the_run_removes_partial_outputs_and_exits_130() {
-    let p = script_project("sigint");
-    p.write("in/b.txt", "raw b ok\n");
-    p.write("pipeline.toml", &SCRIPT_PIPELINE.replace("[stages.everything]\nfor_each = \"cohort\"\ncommand = [\"./gather.sh\"", "[stages.everything]\nfor_each = \"cohort\"\ncommand = [\"./slow.sh\""));
-    let child = std::process::Command::new(stance_e2e::stance_bin())
-        .args(["run", "-j", "1"])
-        .current_dir(&p.dir)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let started = p.path("build/all.txt.started");
-    let t0 = std::time::Instant::now();
-    while !started.exists() {
-        assert!(t0.elapsed().as_secs() < 60, "the slow stage never started");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let (p, child) = run_until_the_slow_stage_writes("sigint");
     let status = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let r = stance_e2e::Run::from_output(child.wait_with_output().unwrap());

@@ -126,28 +126,33 @@ fn recovers_pinocchios_angles_moments_and_powers() {
     eprintln!("angles within {worst_angle:.2e}°; {}", report.join("; "));
 }
 
+/// Write the tables to `dir` and run `stance-id` on them (75 kg, male).
+fn run_stance_id(dir: &Path, static_markers: &arrow_array::RecordBatch, markers: &arrow_array::RecordBatch, forces: &arrow_array::RecordBatch) -> std::process::Output {
+    let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
+    let write = |name: &str, schema: &stance_table::TableSchema, b: &arrow_array::RecordBatch| {
+        let p = dir.join(name);
+        stance_table::write_table(&p, schema, b, &prov).unwrap();
+        p
+    };
+    let sm = write("static_markers.parquet", &stance_table::schema::MARKERS, static_markers);
+    let dm = write("markers.parquet", &stance_table::schema::MARKERS, markers);
+    let df = write("forces.parquet", &stance_table::schema::FORCES, forces);
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
+        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
+        .args(["--mass-kg", "75", "--sex", "M"])
+        .arg("--out").arg(dir.join("k.parquet")).arg("--out-metrics").arg(dir.join("m.parquet"))
+        .output()
+        .unwrap()
+}
+
 /// The stage itself on the same recording: one instrumented leg is enough.
 #[test]
 fn stance_id_runs_on_a_one_legged_recording() {
     let tmp = std::env::temp_dir().join(format!("stance-truth-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
-    let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
     let (st, la) = (imported("static"), imported("landing"));
-    let w = |name: &str, schema: &stance_table::TableSchema, b: &arrow_array::RecordBatch| {
-        let p = tmp.join(name);
-        stance_table::write_table(&p, schema, b, &prov).unwrap();
-        p
-    };
-    let sm = w("static_markers.parquet", &stance_table::schema::MARKERS, &st.markers);
-    let dm = w("markers.parquet", &stance_table::schema::MARKERS, &la.markers);
-    let df = w("forces.parquet", &stance_table::schema::FORCES, &la.forces);
-    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
-        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
-        .args(["--mass-kg", "75", "--sex", "M"])
-        .arg("--out").arg(tmp.join("k.parquet")).arg("--out-metrics").arg(tmp.join("m.parquet"))
-        .output()
-        .unwrap();
+    let o = run_stance_id(&tmp, &st.markers, &la.markers, &la.forces);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m = stance_table::read_table(&tmp.join("m.parquet")).unwrap();
     assert_eq!(m.str("side").unwrap().value(0), "R");
@@ -163,7 +168,6 @@ fn two_feet_on_one_plate_is_an_error() {
     use std::sync::Arc;
     let tmp = std::env::temp_dir().join(format!("stance-twofeet-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
-    let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
     // Mirror every right-leg marker about the plane y = y_heel + 0.04 m.
     let with_left = |b: &RecordBatch| -> RecordBatch {
         let t = Table { path: "x".into(), batch: b.clone(), table_name: Some("markers".into()), provenance: None };
@@ -179,21 +183,7 @@ fn two_feet_on_one_plate_is_an_error() {
         arrow_select::concat::concat_batches(&b.schema(), [b, &extra]).unwrap()
     };
     let (st, la) = (imported("static"), imported("landing"));
-    let w = |name: &str, schema: &stance_table::TableSchema, b: &RecordBatch| {
-        let p = tmp.join(name);
-        stance_table::write_table(&p, schema, b, &prov).unwrap();
-        p
-    };
-    let sm = w("static_markers.parquet", &stance_table::schema::MARKERS, &with_left(&st.markers));
-    let dm = w("markers.parquet", &stance_table::schema::MARKERS, &with_left(&la.markers));
-    let df = w("forces.parquet", &stance_table::schema::FORCES, &la.forces);
-    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
-        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
-        .args(["--mass-kg", "75", "--sex", "M"])
-        .arg("--out").arg(tmp.join("k.parquet")).arg("--out-metrics").arg(tmp.join("m.parquet"))
-        .output()
-        .unwrap();
+    let o = run_stance_id(&tmp, &with_left(&st.markers), &with_left(&la.markers), &la.forces);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("both feet are over its centre of pressure"), "{err}");
     assert!(!tmp.join("m.parquet").exists());
