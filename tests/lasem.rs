@@ -5,10 +5,7 @@ use stance_e2e::{Run, repo_root, stance_bin};
 
 #[test]
 fn lasem_pipeline_runs_on_the_real_drop_jumps() {
-    let shared = repo_root().join("../shared/data/c3d/psbiomech_lasem");
-    if !shared.is_dir() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", shared.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", shared.display());
+    if stance_table::testdata::shared_data("c3d/psbiomech_lasem").is_none() {
         return;
     }
     let out = std::env::temp_dir().join(format!("stance-lasem-{}", std::process::id()));

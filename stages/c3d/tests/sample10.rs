@@ -7,18 +7,15 @@
 //! channel, so the type-2 file also lacks CAL_MATRIX's cross-talk terms.
 //! This test measures that, rather than assuming it.
 
-use std::path::Path;
+mod common;
+use common::corpus;
 
 use stance_c3d::forceplate::WrenchOptions;
 
 #[test]
 fn type2_and_type4_give_the_same_wrench_up_to_the_files_gains() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/BTKData/C3DSamples/c3d.org/sample10");
-    if !dir.is_dir() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", dir.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", dir.display());
-        return;
-    }
+    let Some(corpus) = corpus() else { return };
+    let dir = corpus.join("BTKData/C3DSamples/c3d.org/sample10");
     let t2 = stance_c3d::read_file(&dir.join("TYPE-2.C3D")).unwrap();
     let t4 = stance_c3d::read_file(&dir.join("TYPE-4.C3D")).unwrap();
     assert_eq!(t2.points.xyz, t4.points.xyz, "the same trial");

@@ -2,16 +2,12 @@
 //! read SGI/MIPS files, so these are checked against their Intel twins: the
 //! same trial must give the same numbers in every format.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 fn dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/BTKData/C3DSamples/c3d.org");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", dir.display());
-    eprintln!("\n*** SKIPPED: {} is absent ***\n", dir.display());
-    None
+    Some(common::corpus()?.join("BTKData/C3DSamples/c3d.org"))
 }
 
 fn same_trial(a: &Path, b: &Path) {

@@ -71,12 +71,9 @@ mod tests {
     /// The table agrees with the BMClab files it was taken from.
     #[test]
     fn matches_the_shared_tables() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/anthropometry");
-        if !dir.is_dir() {
-            assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", dir.display());
-            eprintln!("\n*** SKIPPED: {} is absent ***\n", dir.display());
+        let Some(dir) = stance_table::testdata::shared_data("anthropometry") else {
             return;
-        }
+        };
         for (file, sex) in [("BSPmale_ZdeLeva.txt", Sex::Male), ("BSPfemale_ZdeLeva.txt", Sex::Female)] {
             let text = std::fs::read_to_string(dir.join(file)).unwrap();
             for (name, segment) in [("Thigh", Segment::Thigh), ("Shank", Segment::Shank), ("Foot", Segment::Foot)] {

@@ -40,12 +40,9 @@ fn prepare(dir: &Path, name: &str, c3d: &Path) -> (PathBuf, PathBuf) {
 
 #[test]
 fn real_drop_jump_metrics_and_bad_input() {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline");
-    if !base.is_dir() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", base.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", base.display());
+    let Some(base) = stance_table::testdata::shared_data("c3d/psbiomech_lasem/Baseline") else {
         return;
-    }
+    };
     let dir = std::env::temp_dir().join(format!("stance-id-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (sm, sf) = prepare(&dir, "static02", &base.join("FAILT01_static02.c3d"));

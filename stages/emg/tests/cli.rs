@@ -1,6 +1,6 @@
 //! `stance-emg` end to end on the real EMG of BMClab/Gait.c3d.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Arc;
 
@@ -8,12 +8,7 @@ use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
 use stance_table::{Provenance, read_table, schema, write_table, write_table_with_metadata};
 
 fn setup(name: &str) -> Option<(PathBuf, PathBuf)> {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/BMClab/Gait.c3d");
-    if !file.exists() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", file.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", file.display());
-        return None;
-    }
+    let file = stance_table::testdata::shared_data("c3d/BMClab/Gait.c3d")?;
     let d = std::env::temp_dir().join(format!("stance-emg-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();

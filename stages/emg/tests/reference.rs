@@ -2,7 +2,6 @@
 //! (fixtures from `tests/reference/emg.py`): envelope, MVC references,
 //! excitation, neural activation and activation to 1e-9.
 
-use std::path::Path;
 
 use stance_emg::{EmgParams, MvcMethod, envelope, mvc_reference, process};
 
@@ -12,12 +11,9 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
 
 #[test]
 fn matches_scipy_on_real_emg() {
-    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d");
-    if !corpus.is_dir() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", corpus.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", corpus.display());
+    let Some(corpus) = stance_table::testdata::shared_data("c3d") else {
         return;
-    }
+    };
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/emg.json");
     let fx: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let mut worst = 0.0f64;

@@ -98,12 +98,9 @@ fn a_truncated_file_is_read_as_far_as_it_goes_with_a_warning() {
 
 #[test]
 fn real_single_leg_drop_jump() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline/FAILT01_SLDJ01.c3d");
-    if !file.exists() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", file.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", file.display());
+    let Some(file) = stance_table::testdata::shared_data("c3d/psbiomech_lasem/Baseline/FAILT01_SLDJ01.c3d") else {
         return;
-    }
+    };
     let out = tmp("sldj");
     let r = Command::new(bin()).arg(&file).arg("--out").arg(&out).output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));

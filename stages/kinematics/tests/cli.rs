@@ -8,13 +8,7 @@ use arrow_array::{Array, ArrayRef, BooleanArray, RecordBatch};
 use stance_table::{Provenance, schema::MARKERS, write_table};
 
 fn shared() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline");
-    if d.is_dir() {
-        return Some(d);
-    }
-    assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", d.display());
-    eprintln!("\n*** SKIPPED: {} is absent ***\n", d.display());
-    None
+    stance_table::testdata::shared_data("c3d/psbiomech_lasem/Baseline")
 }
 
 /// A recording's markers table (through the import library, as the

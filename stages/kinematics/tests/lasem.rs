@@ -37,12 +37,9 @@ fn pearson(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn drop_jump_angles_follow_vicons() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/c3d/psbiomech_lasem/Baseline");
-    if !dir.is_dir() {
-        assert_ne!(std::env::var("CI").as_deref(), Ok("true"), "CI=true but {} is missing", dir.display());
-        eprintln!("\n*** SKIPPED: {} is absent ***\n", dir.display());
+    let Some(dir) = stance_table::testdata::shared_data("c3d/psbiomech_lasem/Baseline") else {
         return;
-    }
+    };
     let set = MarkerSet::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml")).unwrap();
     let stat = stance_c3d::read_file(&dir.join("FAILT01_static02.c3d")).unwrap();
     let model = calibrate(&trajectories(&stat), "static02", &set, &[Side::Right, Side::Left]).unwrap();

@@ -24,6 +24,7 @@ pub mod io;
 pub mod provenance;
 pub mod schema;
 pub mod series;
+pub mod testdata;
 
 pub use hash::{hash_bytes, hash_file};
 pub use io::{Table, read_table, write_named, write_table, write_table_with_metadata};
