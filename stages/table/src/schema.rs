@@ -131,6 +131,30 @@ const fn index(name: &'static str, description: &'static str) -> Column {
     }
 }
 
+/// A count (int64, dimensionless, a value).
+const fn count(name: &'static str, description: &'static str) -> Column {
+    Column {
+        name,
+        ty: ColumnType::Int64,
+        unit: "1",
+        role: Role::Value,
+        nullable: false,
+        description,
+    }
+}
+
+/// A non-null float64 value that describes a whole table (a rate, say).
+const fn scalar(name: &'static str, unit: &'static str, description: &'static str) -> Column {
+    Column {
+        name,
+        ty: ColumnType::Float64,
+        unit,
+        role: Role::Value,
+        nullable: false,
+        description,
+    }
+}
+
 const TIME: Column = Column {
     name: "time_s",
     ty: ColumnType::Float64,
@@ -275,16 +299,16 @@ pub static TRIAL_INFO: TableSchema = TableSchema {
         key("storage", "`integer` or `float`"),
         key("manufacturer", "MANUFACTURER:COMPANY, SOFTWARE and VERSION_LABEL"),
         key("point_units", "POINT:UNITS as stored (coordinates are converted to metres)"),
-        Column { ty: ColumnType::Float64, unit: "Hz", role: Role::Value, ..key("point_rate_hz", "Marker frame rate") },
-        Column { ty: ColumnType::Float64, unit: "Hz", role: Role::Value, ..key("analog_rate_hz", "Analog sample rate") },
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("first_frame", "First frame number (1-based, header)") },
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("frames", "Frames read") },
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("markers", "Points per frame") },
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("analog_channels", "Analog channels") },
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("analog_samples", "Samples per analog channel") },
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("force_plates", "Force platforms") },
+        scalar("point_rate_hz", "Hz", "Marker frame rate"),
+        scalar("analog_rate_hz", "Hz", "Analog sample rate"),
+        count("first_frame", "First frame number (1-based, header)"),
+        count("frames", "Frames read"),
+        count("markers", "Points per frame"),
+        count("analog_channels", "Analog channels"),
+        count("analog_samples", "Samples per analog channel"),
+        count("force_plates", "Force platforms"),
         key("plate_types", "FORCE_PLATFORM:TYPE of each plate, space-separated"),
-        Column { ty: ColumnType::Int64, unit: "1", role: Role::Value, ..key("n_warnings", "Number of warnings") },
+        count("n_warnings", "Number of warnings"),
         key("warnings", "Every warning, one per line"),
     ],
     open: false,
@@ -312,18 +336,8 @@ pub static DESCRIBE: TableSchema = TableSchema {
             unit: "",
             ..key("unit", "Unit of the source column")
         },
-        Column {
-            ty: ColumnType::Int64,
-            unit: "1",
-            role: Role::Value,
-            ..key("n", "Number of non-null samples")
-        },
-        Column {
-            ty: ColumnType::Int64,
-            unit: "1",
-            role: Role::Value,
-            ..key("n_missing", "Number of null samples")
-        },
+        count("n", "Number of non-null samples"),
+        count("n_missing", "Number of null samples"),
         value("mean", "(unit)", "Mean"),
         value("sd", "(unit)", "Sample standard deviation"),
         value("min", "(unit)", "Minimum"),
@@ -360,12 +374,7 @@ pub static RESIDUALS: TableSchema = TableSchema {
         value("noise_rms", "(unit)", "Noise amplitude: intercept of the noise line"),
         value("noise_slope", "(unit)/Hz", "Slope of the noise line"),
         value("sample_rate_hz", "Hz", "Sample rate of the series"),
-        Column {
-            ty: ColumnType::Int64,
-            unit: "1",
-            role: Role::Value,
-            ..key("order", "Order of the Butterworth design (run both ways)")
-        },
+        count("order", "Order of the Butterworth design (run both ways)"),
     ],
     open: false,
 };
