@@ -14,7 +14,7 @@ use stance_dynamics::limb::{GroundLoad, leg_kinetics};
 use stance_kinematics::Vector3;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, angles_of, calibrate, check_tracked, limb_frames};
+use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, parse_measurements, check_tracked, limb_frames};
 use stance_table::schema::{JOINT_KINETICS, LANDING_CURVES, LANDING_METRICS};
 use stance_table::{Provenance, Table, read_table, write_table};
 
@@ -36,6 +36,10 @@ struct Args {
     static_markers: PathBuf,
     #[arg(long)]
     marker_set: PathBuf,
+    /// A subject measurement the marker set needs, NAME=METRES (repeatable):
+    /// e.g. `knee_width=0.105`, `right_ankle_width=0.055` (Plug-in Gait).
+    #[arg(long = "measurement", value_name = "NAME=METRES")]
+    measurements: Vec<String>,
     /// The trial's (filtered) forces table.
     #[arg(long)]
     forces: PathBuf,
@@ -140,6 +144,7 @@ fn main() -> Result<()> {
         other => bail!("{}: sex is {other:?}; the segment parameters need --sex F or M", args.markers.display()),
     };
     let set = MarkerSet::load(&args.marker_set)?;
+    let measurements = parse_measurements(&args.measurements).map_err(anyhow::Error::msg)?;
     let trial_name = args.markers.display().to_string();
     let static_t = Trajectories::from_table(&read_table(&args.static_markers)?)?;
     let static_name = args.static_markers.display().to_string();
@@ -147,13 +152,13 @@ fn main() -> Result<()> {
     // trial (a recording may instrument one leg only).
     let sides: Vec<Side> = [Side::Right, Side::Left]
         .into_iter()
-        .filter(|&s| calibrate(&static_t, &static_name, &set, &[s]).is_ok())
+        .filter(|&s| calibrate_with(&static_t, &static_name, &set, &[s], &measurements).is_ok())
         .collect();
     if sides.is_empty() {
         // Report why the right side fails, naming the missing marker.
-        calibrate(&static_t, &static_name, &set, &[Side::Right])?;
+        calibrate_with(&static_t, &static_name, &set, &[Side::Right], &measurements)?;
     }
-    let model = calibrate(&static_t, &static_name, &set, &sides)?;
+    let model = calibrate_with(&static_t, &static_name, &set, &sides, &measurements)?;
     let table = read_table(&args.markers)?;
     let t = Trajectories::from_table(&table)?;
     check_tracked(&model, &sides, &t, &trial_name)?;
@@ -285,6 +290,7 @@ fn main() -> Result<()> {
         "landing_plate": landing_plate,
         "landing_side": side_s,
         "marker_set": set.name,
+        "measurements_m": measurements,
     });
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
     let provenance = Provenance::new("stance-id", env!("CARGO_PKG_VERSION"), params)

@@ -8,7 +8,7 @@ use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use clap::Parser;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, calibrate, check_tracked, joint_angles};
+use stance_kinematics::model::{Trajectories, calibrate_with, parse_measurements, check_tracked, joint_angles};
 use stance_table::schema::JOINT_ANGLES;
 use stance_table::{Provenance, read_table, write_table};
 
@@ -31,6 +31,10 @@ struct Args {
     /// Marker set (TOML), e.g. data/markersets/lasem.toml.
     #[arg(long)]
     marker_set: PathBuf,
+    /// A subject measurement the marker set needs, NAME=METRES (repeatable):
+    /// e.g. `knee_width=0.105`, `right_ankle_width=0.055` (Plug-in Gait).
+    #[arg(long = "measurement", value_name = "NAME=METRES")]
+    measurements: Vec<String>,
     /// Sides to compute.
     #[arg(long, value_delimiter = ',', default_values_t = ["R".to_string(), "L".to_string()])]
     sides: Vec<String>,
@@ -41,6 +45,7 @@ struct Args {
 fn main() -> Result<()> {
     let args = Args::parse();
     let set = MarkerSet::load(&args.marker_set)?;
+    let measurements = parse_measurements(&args.measurements).map_err(anyhow::Error::msg)?;
     let sides: Vec<Side> = args
         .sides
         .iter()
@@ -54,7 +59,7 @@ fn main() -> Result<()> {
     let table = read_table(&args.markers)?;
     let static_name = args.static_markers.display().to_string();
     let trial_name = args.markers.display().to_string();
-    let model = calibrate(&Trajectories::from_table(&static_table)?, &static_name, &set, &sides)?;
+    let model = calibrate_with(&Trajectories::from_table(&static_table)?, &static_name, &set, &sides, &measurements)?;
     let t = Trajectories::from_table(&table)?;
     check_tracked(&model, &sides, &t, &trial_name)?;
     let subject = table.str("subject")?.value(0).to_string();
@@ -97,6 +102,7 @@ fn main() -> Result<()> {
     .context("building the joint_angles table")?;
     let params = serde_json::json!({
         "marker_set": set.name,
+        "measurements_m": measurements,
         "sides": args.sides,
         "hip_centre": "Harrington et al. 2007 (PD, PW, LL)",
         "pelvic_width_m": model.pelvic_width_m,

@@ -20,7 +20,9 @@
 //! * shank: origin ankle centre, Y from ankle to knee centre, Z in the plane
 //!   of Y and the malleoli pointing right;
 //! * foot: origin heel, X from heel towards the metatarsal heads' midpoint,
-//!   Z in the plane of X and the metatarsal heads pointing right.
+//!   Z in the plane of X and the metatarsal heads pointing right (or, with
+//!   the marker set's `mediolateral = "shank"`, in the plane of X and the
+//!   shank's Z axis, as Plug-in Gait).
 //!
 //! Joint angles are then [`crate::jcs`]'s.
 
@@ -29,7 +31,7 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::jcs::{Joint, Side, joint_angles_deg};
-use crate::markerset::{MarkerSet, label};
+use crate::markerset::{Landmark, MarkerSet, SegmentMarkers, label};
 use crate::pose::fit;
 
 /// Marker trajectories: label → position per frame (metres, lab).
@@ -83,6 +85,10 @@ pub enum ModelError {
     NeverVisible { trial: String, segment: String, marker: String, role: String },
     #[error("{trial}: segment `{segment}` is not tracked in any frame (fewer than 3 of its markers {markers:?} visible at once; absent from the trial: {absent:?})")]
     Untracked { trial: String, segment: String, markers: Vec<String>, absent: Vec<String> },
+    #[error("{trial}: segment `{segment}`: the marker set's chord needs the subject measurement `{name}` (or `{sided}`), in metres: pass --measurement {name}=VALUE")]
+    Measurement { trial: String, segment: String, name: String, sided: String },
+    #[error("{trial}: segment `{segment}`: the chord function has no solution (width {width} m, offset {offset} m from the lateral marker): check the width's units (metres) and the wand marker")]
+    Chord { trial: String, segment: String, width: f64, offset: f64 },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -100,6 +106,8 @@ pub struct SubjectModel {
     pub limbs: Vec<(Side, [SegmentModel; 3])>,
     pub pelvic_width_m: f64,
     pub pelvic_depth_m: f64,
+    /// The foot's medio-lateral axis comes from the shank (Plug-in Gait).
+    pub foot_axis_from_shank: bool,
 }
 
 fn side_char(side: Side) -> char {
@@ -163,26 +171,62 @@ pub fn harrington_hip(pelvic_depth_m: f64, pelvic_width_m: f64, leg_length_m: f6
     Vector3::new(-0.24 * pd - 9.9, -0.16 * pw - 0.04 * ll - 7.1, sign * (0.28 * pd + 0.16 * pw + 7.9)) * 1e-3
 }
 
+/// Mean static position of a landmark (a marker or the midpoint of several).
+fn landmark_position(t: &Trajectories, trial: &str, segment: &str, spec: &Landmark, side: char, role: &str) -> Result<Vector3<f64>, ModelError> {
+    let labels = spec.labels(side);
+    let mut sum = Vector3::zeros();
+    for m in &labels {
+        sum += mean_position(t, trial, segment, m, role)?;
+    }
+    Ok(sum / labels.len() as f64)
+}
+
+/// Plug-in Gait's chord function: the joint centre `J` in the plane of the
+/// proximal joint centre `p`, the wand `w` and the lateral marker `m`, at
+/// `offset` from `m`, with `(p − J) ⟂ (m − J)`, on the side of the line
+/// `m p` away from the wand (the wand sits lateral of that line).
+///
+/// With `L = |p − m|` and `u = (p − m)/L`, the right angle at `J` puts it at
+/// angle `θ = acos(offset/L)` from `u`: `J = m + offset·(cos θ·u + sin θ·v)`,
+/// `v` the in-plane unit normal to `u` pointing away from the wand.
+pub fn chord_centre(p: Vector3<f64>, w: Vector3<f64>, m: Vector3<f64>, offset: f64) -> Option<Vector3<f64>> {
+    let l = (p - m).norm();
+    if !(offset > 0.0 && offset < l) {
+        return None;
+    }
+    let u = (p - m) / l;
+    let to_wand = w - m;
+    let perp = to_wand - u * to_wand.dot(&u);
+    if perp.norm() < 1e-9 {
+        return None;
+    }
+    let v = -perp / perp.norm();
+    let cos = offset / l;
+    let sin = (1.0 - cos * cos).sqrt();
+    Some(m + (u * cos + v * sin) * offset)
+}
+
 fn segment_model(
     t: &Trajectories,
     trial: &str,
     name: &str,
     tracking: &[String],
-    landmarks: &[(String, String)],
-    extra: &[(&str, Vector3<f64>)],
+    landmarks: &[(String, Vector3<f64>)],
+    chain: &[(&str, Vector3<f64>)],
 ) -> Result<SegmentModel, ModelError> {
     let mut means = Vec::new();
     for m in tracking {
-        means.push(mean_position(t, trial, name, m, "tracking")?);
+        if let Some(point) = m.strip_prefix('@') {
+            let Some((_, p)) = chain.iter().find(|(k, _)| *k == point) else {
+                return Err(ModelError::Missing { trial: trial.into(), segment: name.into(), marker: m.clone(), role: "chain point".into() });
+            };
+            means.push(*p);
+        } else {
+            means.push(mean_position(t, trial, name, m, "tracking")?);
+        }
     }
     let centroid = means.iter().fold(Vector3::zeros(), |s, v| s + v) / means.len() as f64;
-    let mut local_landmarks = BTreeMap::new();
-    for (role, marker) in landmarks {
-        local_landmarks.insert(role.clone(), mean_position(t, trial, name, marker, role)? - centroid);
-    }
-    for (role, p) in extra {
-        local_landmarks.insert(role.to_string(), p - centroid);
-    }
+    let local_landmarks = landmarks.iter().map(|(role, p)| (role.clone(), p - centroid)).collect();
     Ok(SegmentModel {
         name: name.to_string(),
         tracking: tracking.to_vec(),
@@ -191,15 +235,49 @@ fn segment_model(
     })
 }
 
-/// Calibrate a subject from the static trial.
+/// Subject measurements (metres) by name: `knee_width` applies to both
+/// sides, `right_knee_width` / `left_knee_width` to one and take precedence.
+pub type Measurements = BTreeMap<String, f64>;
+
+/// Parses `NAME=VALUE` command-line measurements (metres).
+pub fn parse_measurements(items: &[String]) -> Result<Measurements, String> {
+    let mut m = Measurements::new();
+    for item in items {
+        let (name, value) = item.split_once('=').ok_or_else(|| format!("--measurement `{item}`: expected NAME=VALUE (metres), e.g. knee_width=0.105"))?;
+        let v: f64 = value.trim().parse().map_err(|_| format!("--measurement `{item}`: `{value}` is not a number"))?;
+        if !(v.is_finite() && v > 0.0 && v < 3.0) {
+            return Err(format!("--measurement `{item}`: {v} is not a length in metres (expected 0–3 m; millimetres must be converted)"));
+        }
+        m.insert(name.trim().to_string(), v);
+    }
+    Ok(m)
+}
+
+fn measurement(m: &Measurements, name: &str, side: Side, trial: &str, segment: &str) -> Result<f64, ModelError> {
+    let sided = format!("{}_{name}", side_name(side));
+    m.get(&sided).or_else(|| m.get(name)).copied().ok_or_else(|| ModelError::Measurement {
+        trial: trial.into(),
+        segment: segment.into(),
+        name: name.into(),
+        sided,
+    })
+}
+
+/// Calibrate a subject from the static trial (no subject measurements).
 pub fn calibrate(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[Side]) -> Result<SubjectModel, ModelError> {
-    let lm = |seg: &crate::markerset::SegmentMarkers, s: char| -> Vec<(String, String)> {
-        seg.landmarks.iter().map(|(k, v)| (k.clone(), label(v, s))).collect()
+    calibrate_with(t, trial, set, sides, &Measurements::new())
+}
+
+/// Calibrate a subject from the static trial and the subject measurements
+/// the marker set's chords need.
+pub fn calibrate_with(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[Side], measurements: &Measurements) -> Result<SubjectModel, ModelError> {
+    let all = |seg: &SegmentMarkers, segment: &str, s: char| -> Result<Vec<(String, Vector3<f64>)>, ModelError> {
+        seg.landmarks.iter().map(|(k, v)| Ok((k.clone(), landmark_position(t, trial, segment, v, s, k)?))).collect()
     };
     let p = &set.pelvis;
-    let rasi = mean_position(t, trial, "pelvis", &label(&p.landmarks["right_asis"], 'R'), "right_asis")?;
-    let lasi = mean_position(t, trial, "pelvis", &label(&p.landmarks["left_asis"], 'L'), "left_asis")?;
-    let sacrum = mean_position(t, trial, "pelvis", &label(&p.landmarks["sacrum"], 'R'), "sacrum")?;
+    let rasi = landmark_position(t, trial, "pelvis", &p.landmarks["right_asis"], 'R', "right_asis")?;
+    let lasi = landmark_position(t, trial, "pelvis", &p.landmarks["left_asis"], 'L', "left_asis")?;
+    let sacrum = landmark_position(t, trial, "pelvis", &p.landmarks["sacrum"], 'R', "sacrum")?;
     let (origin, rot) = pelvis_frame(rasi, lasi, sacrum);
     let (pw, pd) = ((rasi - lasi).norm(), (origin - sacrum).norm());
     let mut hips = Vec::new();
@@ -207,27 +285,56 @@ pub fn calibrate(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[Side])
     for &side in sides {
         let s = side_char(side);
         let segment = |kind: &str| format!("{}_{kind}", side_name(side));
-        let mmal = mean_position(t, trial, &segment("shank"), &label(&set.shank.landmarks["medial_malleolus"], s), "medial_malleolus")?;
-        let lmal = mean_position(t, trial, &segment("shank"), &label(&set.shank.landmarks["lateral_malleolus"], s), "lateral_malleolus")?;
-        let mepi = mean_position(t, trial, &segment("thigh"), &label(&set.thigh.landmarks["medial_epicondyle"], s), "medial_epicondyle")?;
-        let lepi = mean_position(t, trial, &segment("thigh"), &label(&set.thigh.landmarks["lateral_epicondyle"], s), "lateral_epicondyle")?;
+        let mut thigh_lm = all(&set.thigh, &segment("thigh"), s)?;
+        let mut shank_lm = all(&set.shank, &segment("shank"), s)?;
+        let mut foot_lm = all(&set.foot, &segment("foot"), s)?;
+        let get = |lm: &[(String, Vector3<f64>)], k: &str| lm.iter().find(|(n, _)| n == k).map(|(_, v)| *v);
+        let lepi = get(&thigh_lm, "lateral_epicondyle").expect("required by the marker set");
+        let lmal = get(&shank_lm, "lateral_malleolus").expect("required by the marker set");
+        // Leg length for Harrington: ASIS to medial malleolus, or to the
+        // lateral malleolus where the set has no medial one (Plug-in Gait).
         let asis = if side == Side::Right { rasi } else { lasi };
-        let hjc = origin + rot * harrington_hip(pd, pw, (asis - mmal).norm(), side);
-        let kjc = (mepi + lepi) / 2.0;
-        let ajc = (mmal + lmal) / 2.0;
+        let leg_length = (asis - get(&shank_lm, "medial_malleolus").unwrap_or(lmal)).norm();
+        let hjc = origin + rot * harrington_hip(pd, pw, leg_length, side);
+        let centre = |seg: &SegmentMarkers, name: &str, proximal: Vector3<f64>, lateral: Vector3<f64>, lm: &mut Vec<(String, Vector3<f64>)>, medial: &str| -> Result<Vector3<f64>, ModelError> {
+            match &seg.chord {
+                None => Ok((lateral + get(lm, medial).expect("required without a chord")) / 2.0),
+                Some(c) => {
+                    let width = measurement(measurements, &c.width, side, trial, name)?;
+                    let wand = mean_position(t, trial, name, &label(&c.wand, s), "chord wand")?;
+                    let offset = width / 2.0 + set.marker_diameter_m / 2.0;
+                    let j = chord_centre(proximal, wand, lateral, offset).ok_or_else(|| ModelError::Chord { trial: trial.into(), segment: name.into(), width, offset })?;
+                    lm.retain(|(k, _)| k != medial);
+                    lm.push((medial.to_string(), 2.0 * j - lateral));
+                    Ok(j)
+                }
+            }
+        };
+        let kjc = centre(&set.thigh, &segment("thigh"), hjc, lepi, &mut thigh_lm, "medial_epicondyle")?;
+        let ajc = centre(&set.shank, &segment("shank"), kjc, lmal, &mut shank_lm, "medial_malleolus")?;
+        let mepi = get(&thigh_lm, "medial_epicondyle").expect("set above");
+        if get(&foot_lm, "first_metatarsal").is_none() || get(&foot_lm, "fifth_metatarsal").is_none() {
+            let toe = get(&foot_lm, "toe").expect("required by the marker set");
+            foot_lm.retain(|(k, _)| k != "first_metatarsal" && k != "fifth_metatarsal");
+            foot_lm.push(("first_metatarsal".into(), toe - (lmal - ajc)));
+            foot_lm.push(("fifth_metatarsal".into(), toe + (lmal - ajc)));
+        }
         hips.push((side, hjc));
-        let tracking = |seg: &crate::markerset::SegmentMarkers| -> Vec<String> { seg.tracking.iter().map(|m| label(m, s)).collect() };
-        let thigh = segment_model(t, trial, &segment("thigh"), &tracking(&set.thigh), &lm(&set.thigh, s), &[("hip_centre", hjc), ("knee_centre", kjc)])?;
-        let shank = segment_model(t, trial, &segment("shank"), &tracking(&set.shank), &lm(&set.shank, s), &[("knee_centre", kjc), ("ankle_centre", ajc), ("lateral_epicondyle", lepi), ("medial_epicondyle", mepi)])?;
-        let foot = segment_model(t, trial, &segment("foot"), &tracking(&set.foot), &lm(&set.foot, s), &[("ankle_centre", ajc)])?;
+        thigh_lm.extend([("hip_centre".to_string(), hjc), ("knee_centre".to_string(), kjc)]);
+        shank_lm.extend([("knee_centre".to_string(), kjc), ("ankle_centre".to_string(), ajc), ("lateral_epicondyle".to_string(), lepi), ("medial_epicondyle".to_string(), mepi)]);
+        foot_lm.push(("ankle_centre".to_string(), ajc));
+        let tracking = |seg: &SegmentMarkers| -> Vec<String> { seg.tracking.iter().map(|m| label(m, s)).collect() };
+        let thigh = segment_model(t, trial, &segment("thigh"), &tracking(&set.thigh), &thigh_lm, &[("hip_centre", hjc)])?;
+        let shank = segment_model(t, trial, &segment("shank"), &tracking(&set.shank), &shank_lm, &[("knee_centre", kjc)])?;
+        let foot = segment_model(t, trial, &segment("foot"), &tracking(&set.foot), &foot_lm, &[("ankle_centre", ajc)])?;
         limbs.push((side, [thigh, shank, foot]));
     }
-    let extra: Vec<(String, Vector3<f64>)> = hips.iter().map(|(side, h)| (format!("{}_hip_centre", side_name(*side)), *h)).collect();
-    let extra_ref: Vec<(&str, Vector3<f64>)> = extra.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+    let mut pelvis_lm = vec![("right_asis".to_string(), rasi), ("left_asis".to_string(), lasi), ("sacrum".to_string(), sacrum)];
+    pelvis_lm.extend(hips.iter().map(|(side, h)| (format!("{}_hip_centre", side_name(*side)), *h)));
     let pelvis_tracking: Vec<String> = p.tracking.iter().map(|m| label(m, 'R')).collect();
-    let pelvis_landmarks: Vec<(String, String)> = p.landmarks.iter().map(|(k, v)| (k.clone(), label(v, if k.starts_with("left") { 'L' } else { 'R' }))).collect();
-    let pelvis = segment_model(t, trial, "pelvis", &pelvis_tracking, &pelvis_landmarks, &extra_ref)?;
-    Ok(SubjectModel { pelvis, limbs, pelvic_width_m: pw, pelvic_depth_m: pd })
+    let pelvis = segment_model(t, trial, "pelvis", &pelvis_tracking, &pelvis_lm, &[])?;
+    let foot_axis_from_shank = set.foot.mediolateral == Some(crate::markerset::Mediolateral::Shank);
+    Ok(SubjectModel { pelvis, limbs, pelvic_width_m: pw, pelvic_depth_m: pd, foot_axis_from_shank })
 }
 
 /// Anatomical frames of one frame of a trial.
@@ -237,11 +344,13 @@ pub struct AnatomicalFrame {
     pub axes: Matrix3<f64>,
 }
 
-fn landmarks_at(seg: &SegmentModel, t: &Trajectories, frame: usize) -> Option<BTreeMap<String, Vector3<f64>>> {
+/// A segment's landmarks in the lab in one frame; `chain` is the proximal
+/// joint centre (`@…` tracking point) in that frame, where the set uses it.
+fn landmarks_at(seg: &SegmentModel, t: &Trajectories, frame: usize, chain: Option<Vector3<f64>>) -> Option<BTreeMap<String, Vector3<f64>>> {
     let lab: Vec<Option<Vector3<f64>>> = seg
         .tracking
         .iter()
-        .map(|m| t.markers.get(m).and_then(|track| track.get(frame).copied().flatten()))
+        .map(|m| if m.starts_with('@') { chain } else { t.markers.get(m).and_then(|track| track.get(frame).copied().flatten()) })
         .collect();
     let (pose, _) = fit(&seg.local_tracking, &lab).ok()?;
     Some(seg.local_landmarks.iter().map(|(k, v)| (k.clone(), pose.apply(v))).collect())
@@ -259,7 +368,7 @@ pub fn check_tracked(model: &SubjectModel, sides: &[Side], t: &Trajectories, tri
         let tracked = (0..t.frames).any(|f| {
             seg.tracking
                 .iter()
-                .filter(|m| t.markers.get(*m).and_then(|tr| tr.get(f).copied().flatten()).is_some())
+                .filter(|m| m.starts_with('@') || t.markers.get(*m).and_then(|tr| tr.get(f).copied().flatten()).is_some())
                 .count()
                 >= 3
         });
@@ -268,7 +377,7 @@ pub fn check_tracked(model: &SubjectModel, sides: &[Side], t: &Trajectories, tri
                 trial: trial.into(),
                 segment: seg.name.clone(),
                 markers: seg.tracking.clone(),
-                absent: seg.tracking.iter().filter(|m| !t.markers.contains_key(*m)).cloned().collect(),
+                absent: seg.tracking.iter().filter(|m| !m.starts_with('@') && !t.markers.contains_key(*m)).cloned().collect(),
             });
         }
     }
@@ -299,17 +408,18 @@ pub fn limb_frames(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Op
     let right = if side == Side::Right { 1.0 } else { -1.0 };
     (0..t.frames)
         .map(|f| {
-            let pl = landmarks_at(&model.pelvis, t, f)?;
-            let th = landmarks_at(thigh, t, f)?;
-            let sh = landmarks_at(shank, t, f)?;
-            let ft = landmarks_at(foot, t, f)?;
+            let pl = landmarks_at(&model.pelvis, t, f, None)?;
+            let th = landmarks_at(thigh, t, f, pl.get(&format!("{}_hip_centre", side_name(side))).copied())?;
+            let sh = landmarks_at(shank, t, f, Some(th["knee_centre"]))?;
+            let ft = landmarks_at(foot, t, f, Some(sh["ankle_centre"]))?;
             let (pelvis_origin, pelvis) = pelvis_frame(pl["right_asis"], pl["left_asis"], pl["sacrum"]);
             // Z hints point right on both sides: lateral minus medial on the
             // right, medial minus lateral on the left.
             let femur = frame_y(th["hip_centre"] - th["knee_centre"], (th["lateral_epicondyle"] - th["medial_epicondyle"]) * right);
             let tibia = frame_y(sh["knee_centre"] - sh["ankle_centre"], (sh["lateral_malleolus"] - sh["medial_malleolus"]) * right);
             let heads = (ft["first_metatarsal"] + ft["fifth_metatarsal"]) / 2.0;
-            let foot_axes = frame_x(heads - ft["heel"], (ft["fifth_metatarsal"] - ft["first_metatarsal"]) * right);
+            let foot_z = if model.foot_axis_from_shank { tibia.column(2).into_owned() } else { (ft["fifth_metatarsal"] - ft["first_metatarsal"]) * right };
+            let foot_axes = frame_x(heads - ft["heel"], foot_z);
             Some(LimbFrames {
                 pelvis: AnatomicalFrame { origin: pelvis_origin, axes: pelvis },
                 thigh: AnatomicalFrame { origin: th["hip_centre"], axes: femur },
@@ -358,5 +468,38 @@ mod tests {
         assert!((r.x - (-0.24 * 150.0 - 9.9) * 1e-3).abs() < 1e-15);
         // Typical adult: about 7–9 cm from mid-ASIS laterally.
         assert!((0.07..0.1).contains(&r.z), "{}", r.z);
+    }
+
+    #[test]
+    fn chord_centre_is_at_the_offset_with_a_right_angle_away_from_the_wand() {
+        // Right thigh, lab X forward, Y left, Z up: hip centre above, lateral
+        // knee marker to the right (−Y), wand on the lateral thigh.
+        let hip = Vector3::new(0.0, 0.0, 0.9);
+        let kne = Vector3::new(0.01, -0.06, 0.5);
+        let thi = Vector3::new(0.02, -0.12, 0.7);
+        let offset = 0.0595;
+        let j = chord_centre(hip, thi, kne, offset).unwrap();
+        assert!(((j - kne).norm() - offset).abs() < 1e-12);
+        assert!((hip - j).dot(&(kne - j)).abs() < 1e-12);
+        // In the plane of the three points, medial of the knee marker.
+        let n = (thi - kne).cross(&(hip - kne));
+        assert!((j - kne).dot(&n).abs() < 1e-12);
+        assert!(j.y > kne.y);
+        // No solution when the offset exceeds the hip–knee distance (a width
+        // given in millimetres, say).
+        assert!(chord_centre(hip, thi, kne, 105.0).is_none());
+        // Collinear wand: the plane is undefined.
+        assert!(chord_centre(hip, (hip + kne) / 2.0, kne, offset).is_none());
+    }
+
+    #[test]
+    fn measurements_parse_and_reject_millimetres() {
+        let m = parse_measurements(&["knee_width=0.105".into(), "right_ankle_width=0.055".into()]).unwrap();
+        assert_eq!(m["knee_width"], 0.105);
+        assert!(parse_measurements(&["knee_width=105".into()]).unwrap_err().contains("millimetres"));
+        assert!(parse_measurements(&["knee_width".into()]).unwrap_err().contains("NAME=VALUE"));
+        assert_eq!(measurement(&m, "ankle_width", Side::Right, "t", "s").unwrap(), 0.055);
+        let err = measurement(&m, "ankle_width", Side::Left, "t", "left_shank").unwrap_err().to_string();
+        assert!(err.contains("ankle_width") && err.contains("left_shank"), "{err}");
     }
 }
