@@ -6,37 +6,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use stance_filter::{Band, FilterSpec, ShortRuns, filter_table};
-use stance_table::{Provenance, read_table, schema, write_named, write_table};
+use stance_table::read_table;
 
-fn prepare(dir: &Path, name: &str, c3d: &Path) -> (PathBuf, PathBuf) {
-    let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: name.into(), wrench: Default::default() };
-    let imp = stance_import::import(c3d, &opts).unwrap();
-    let prov = Provenance::new("test", "0", serde_json::json!({}));
-    let (m, f) = (dir.join(format!("{name}_markers_raw.parquet")), dir.join(format!("{name}_forces_raw.parquet")));
-    write_table(&m, &schema::MARKERS, &imp.markers, &prov).unwrap();
-    write_table(&f, &schema::FORCES, &imp.forces, &prov).unwrap();
-    let spec = |hz: f64, columns: Option<Vec<String>>| FilterSpec {
-        band: Band::Lowpass(hz),
-        order: 2,
-        correct_passes: false,
-        columns,
-        sample_rate_hz: None,
-        max_gap: 10,
-        auto_cutoff: false,
-        residual_report: false,
-        short_runs: ShortRuns::Drop,
-    };
-    let out = |raw: &Path, s: &FilterSpec, name: &str| {
-        let t = read_table(raw).unwrap();
-        let (batch, _, _) = filter_table(&t, s).unwrap();
-        let p = raw.with_file_name(name);
-        write_named(&p, t.table_name.as_deref().unwrap(), &batch, &prov).unwrap();
-        p
-    };
-    let xyz = Some(vec!["x_m".into(), "y_m".into(), "z_m".into()]);
-    (out(&m, &spec(10.0, xyz), &format!("{name}_markers.parquet")), out(&f, &spec(20.0, None), &format!("{name}_forces.parquet")))
-}
+mod common;
+use common::prepare;
 
 #[test]
 fn real_drop_jump_metrics_and_bad_input() {
@@ -45,8 +18,8 @@ fn real_drop_jump_metrics_and_bad_input() {
     };
     let dir = std::env::temp_dir().join(format!("stance-id-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let (sm, sf) = prepare(&dir, "static02", &base.join("FAILT01_static02.c3d"));
-    let (dm, df) = prepare(&dir, "SLDJ01", &base.join("FAILT01_SLDJ01.c3d"));
+    let (sm, sf) = prepare(&dir, "FAILT01", "static02", &base.join("FAILT01_static02.c3d"));
+    let (dm, df) = prepare(&dir, "FAILT01", "SLDJ01", &base.join("FAILT01_SLDJ01.c3d"));
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
     let id_with = |forces: &Path, mass: &str, extra: &[&str]| {
         let mut c = Command::new(env!("CARGO_BIN_EXE_stance-id"));
