@@ -83,6 +83,7 @@ pub fn fill_gaps(x: &mut [Option<f64>], t: &[f64], max_gap: usize) -> Vec<Filled
 }
 
 /// A natural cubic spline through (t_i, y_i), t strictly increasing.
+#[derive(Debug, Clone)]
 pub struct NaturalSpline {
     t: Vec<f64>,
     y: Vec<f64>,

@@ -393,7 +393,11 @@ pub struct LimbFrames {
     pub shank: AnatomicalFrame,
     pub foot: AnatomicalFrame,
     pub hip_centre: Vector3<f64>,
+    /// The knee centre as the thigh carries it (femoral).
     pub knee_centre: Vector3<f64>,
+    /// The knee centre as the shank carries it (tibial); it differs from
+    /// `knee_centre` by the apparent tibiofemoral translation.
+    pub tibial_knee_centre: Vector3<f64>,
     pub ankle_centre: Vector3<f64>,
     pub heel: Vector3<f64>,
     pub toe: Vector3<f64>,
@@ -427,6 +431,7 @@ pub fn limb_frames(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Op
                 foot: AnatomicalFrame { origin: ft["heel"], axes: foot_axes },
                 hip_centre: th["hip_centre"],
                 knee_centre: th["knee_centre"],
+                tibial_knee_centre: sh["knee_centre"],
                 ankle_centre: sh["ankle_centre"],
                 heel: ft["heel"],
                 toe: ft["toe"],
