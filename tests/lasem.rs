@@ -1,5 +1,6 @@
 //! The LASEM pipeline (tests/pipelines/lasem) on the real drop jumps in
-//! ../shared/data: import, filtering and joint angles for both exports.
+//! ../shared/data: import, filtering, joint angles, inverse dynamics, landing
+//! metrics and the ACL stage for both exports.
 
 use stance_e2e::{Run, repo_root, stance_bin};
 
@@ -25,9 +26,10 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     };
     let r = run();
     // 8 recordings imported and their markers filtered; for the 6 dynamic
-    // trials angles, filtered forces and inverse dynamics.
-    assert_eq!(r.counts(), (34, 0, 0), "{r:?}");
-    assert_eq!(run().counts(), (0, 34, 0));
+    // trials angles, filtered forces, inverse dynamics and the ACL in both
+    // scalings.
+    assert_eq!(r.counts(), (46, 0, 0), "{r:?}");
+    assert_eq!(run().counts(), (0, 46, 0));
     for trial in ["SLDJ01", "SLDJ02", "SLDJ03", "SLDJ04", "SLDJ02b", "SLDJ06b"] {
         let t = stance_table::read_table(&out.join(format!("kinematics/FAILT01_{trial}_angles.parquet"))).unwrap();
         let side = t.str("side").unwrap();
@@ -58,6 +60,26 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
         eprintln!(
             "{trial}: mass {:.1} kg, AICA {:.1}°, AROM {:.1}°, PVGRF {:.1} N/kg, TED {:.2} J/kg (ankle {:.2}, knee {:.2}, hip {:.2}), energy balance {:.2}",
             v("body_mass_kg"), v("aica_deg"), v("arom_deg"), v("pvgrf_n_kg"), v("ted_j_kg"), v("ankle_energy_j_kg"), v("knee_energy_j_kg"), v("hip_energy_j_kg"), v("energy_balance_ratio")
+        );
+        // The ACL, scaled (F_max at 15 % strain) and absolute: the same
+        // strains, forces in the ratio of the scalings; the landing metrics
+        // carried over unchanged.
+        let scaled = stance_table::read_table(&out.join(format!("acl/FAILT01_{trial}_metrics.parquet"))).unwrap();
+        let absolute = stance_table::read_table(&out.join(format!("acl_absolute/FAILT01_{trial}_metrics.parquet"))).unwrap();
+        let s = |c: &str| scaled.f64(c).unwrap().value(0);
+        let a = |c: &str| absolute.f64(c).unwrap().value(0);
+        assert_eq!(s("ted_j_kg"), v("ted_j_kg"));
+        assert_eq!(s("peak_am_strain"), a("peak_am_strain"));
+        // Skin-marker knee rotations about the condyles' centre strain the
+        // bundles by a few per cent at most (the posterolateral slackens
+        // with flexion); shear and valgus well under seed 000's thresholds.
+        assert!((-0.05..0.08).contains(&s("peak_am_strain")) && (-0.15..0.08).contains(&s("peak_pl_strain")), "{trial}: strains {} {}", s("peak_am_strain"), s("peak_pl_strain"));
+        assert!(s("paf_n") >= 0.0 && a("paf_n") >= 0.0 && a("paf_n") <= s("paf_n"));
+        assert!(s("peak_anterior_shear_n").abs() < 2000.0 && s("peak_valgus_moment_nm").abs() < 125.0);
+        assert!(!scaled.bool("acl_injury_anterior_shear").unwrap().value(0) && !scaled.bool("acl_injury_valgus").unwrap().value(0));
+        eprintln!(
+            "{trial}: ACL peak strain AM {:.4}, PL {:.4}; PAF {:.3} N scaled ({:.4} N/kg), {:.2e} N absolute; peak anterior shear {:.0} N, valgus {:.1} N m in the first 100 ms",
+            s("peak_am_strain"), s("peak_pl_strain"), s("paf_n"), s("paf_n_kg"), a("paf_n"), s("peak_anterior_shear_n"), s("peak_valgus_moment_nm")
         );
     }
     std::fs::remove_dir_all(&out).unwrap();

@@ -9,7 +9,13 @@
 //! (they coincide when the knee's six coordinates are zero). So a femoral
 //! point p_f is at `K + R_thigh·(s·p_f)` in the lab and a tibial point p_t at
 //! `K_t + R_shank·(s·p_t)`, with K the knee centre carried by the thigh and
-//! K_t the tibia's knee centre (see [`Translation`]). On the left knee the
+//! K_t the tibia's knee centre (see [`Translation`]).
+//!
+//! Why no coupled translation (such as the Delp 1990 knee's tibia path in
+//! Gait2392): that path moves a tibial origin at the plateau, while
+//! Lenhart's frames sit at the condyles' centre ~21 mm above it; applying one
+//! model's translation to the other's frames stretches the ACL by some 30 %
+//! at 75° flexion, an artefact of the mismatch, not a strain. On the left knee the
 //! points are mirrored (z → −z), since our Z points right on both legs.
 //!
 //! **Scaling.** s = the subject's femur length (hip to knee centre in the
@@ -25,14 +31,12 @@
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
-use stance_filter::gaps::NaturalSpline;
 use stance_kinematics::jcs::Side;
 
 /// Lenhart's femur length (m): |femur_r → femur_distal_r offset|.
 pub const LENHART_FEMUR_LENGTH_M: f64 = 0.374_231;
 
 const LENHART_CSV: &str = include_str!("../../../data/knee/acl_lenhart2015.csv");
-const DELP_CSV: &str = include_str!("../../../data/knee/knee_translation_delp1990.csv");
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BundleId {
@@ -121,41 +125,14 @@ pub fn load_fibres(path: &Path) -> Result<Vec<Fibre>, GeometryError> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Translation {
-    /// The two coincide: rotations only.
+    /// The two coincide: rotations about the knee centre only. Lenhart's
+    /// frames sit at the femoral condyles' centre, near the flexion axis, so
+    /// this is a knee rolling without translating.
     None,
-    /// The Delp et al. (1990) knee: anterior and vertical translation as a
-    /// function of knee flexion (Gait2392's splines), from full extension.
-    Delp1990,
     /// As the marker clusters give it: the shank's knee centre against the
     /// thigh's. Skin-marker tibiofemoral translations are mostly soft-tissue
     /// artefact (errors as large as the motion itself), so use with care.
     Measured,
-}
-
-/// The Delp 1990 coupled knee translation.
-#[derive(Debug, Clone)]
-pub struct DelpKnee {
-    x: NaturalSpline,
-    y: NaturalSpline,
-}
-
-impl Default for DelpKnee {
-    fn default() -> Self {
-        let recs = records(DELP_CSV, "data/knee/knee_translation_delp1990.csv", &["axis", "knee_angle_r_rad", "translation_m"]).expect("committed table");
-        let knots = |axis: &str| -> (Vec<f64>, Vec<f64>) { recs.iter().filter(|r| &r[0] == axis).map(|r| (r[1].parse::<f64>().unwrap(), r[2].parse::<f64>().unwrap())).unzip() };
-        let (xa, xv) = knots("x");
-        let (ya, yv) = knots("y");
-        DelpKnee { x: NaturalSpline::new(&xa, &xv), y: NaturalSpline::new(&ya, &yv) }
-    }
-}
-
-impl DelpKnee {
-    /// The tibia's translation from full extension at a knee flexion
-    /// (degrees, flexion positive), femoral axes, metres (unscaled).
-    pub fn translation(&self, flexion_deg: f64) -> Vector3<f64> {
-        let q = -flexion_deg.to_radians();
-        Vector3::new(self.x.eval(q) - self.x.eval(0.0), self.y.eval(q) - self.y.eval(0.0), 0.0)
-    }
 }
 
 /// The knee's relative pose: the tibia's axes in the femur's, and the
@@ -238,15 +215,6 @@ mod tests {
         let [l, _] = bundle_lengths(&fibre(pf), &pose(valgus), Side::Right, 1.0);
         let pt = Vector3::new(a, -d * beta.cos(), d * beta.sin());
         assert!((l - (pt - pf).norm()).abs() < 1e-15);
-    }
-
-    #[test]
-    fn delp_translation_is_zero_at_extension_and_anterior_in_flexion() {
-        let k = DelpKnee::default();
-        assert!(k.translation(0.0).norm() < 1e-15);
-        let t90 = k.translation(90.0);
-        // Gait2392: the tibia 7.8 mm anterior and 18 mm lower at 90°.
-        assert!((0.006..0.010).contains(&t90.x) && (-0.022..-0.014).contains(&t90.y), "{t90:?}");
     }
 
     #[test]

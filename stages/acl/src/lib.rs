@@ -20,7 +20,7 @@ use serde::Serialize;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::model::LimbFrames;
 
-use geometry::{BundleId, DelpKnee, Fibre, KneePose, Translation, bundle_lengths};
+use geometry::{BundleId, Fibre, KneePose, Translation, bundle_lengths};
 use law::{BundleParameters, Law, Scaling};
 
 /// Where a bundle's rest length comes from.
@@ -48,7 +48,7 @@ impl Default for Options {
         Options {
             law: Law::default(),
             scaling: Scaling::MaxIsometricAtReferenceStrain { reference_strain: 0.15, reference_strain_rate_per_s: 0.0 },
-            translation: Translation::Delp1990,
+            translation: Translation::None,
             rest_length: RestLength::Static,
             bundles: [law::ANTEROMEDIAL, law::POSTEROLATERAL],
         }
@@ -66,18 +66,15 @@ pub struct BundleState {
 }
 
 /// The knee's relative pose in each frame (see [`Translation`]).
-pub fn knee_poses(frames: &[Option<LimbFrames>], flexion_deg: &[Option<f64>], translation: Translation, scale: f64) -> Vec<Option<KneePose>> {
-    let delp = DelpKnee::default();
+pub fn knee_poses(frames: &[Option<LimbFrames>], translation: Translation) -> Vec<Option<KneePose>> {
     frames
         .iter()
-        .zip(flexion_deg)
-        .map(|(l, flex)| {
+        .map(|l| {
             let l = l.as_ref()?;
             let rt = l.thigh.axes;
             let rotation = rt.transpose() * l.shank.axes;
             let translation = match translation {
                 Translation::None => Vector3::zeros(),
-                Translation::Delp1990 => delp.translation((*flex)?) * scale,
                 Translation::Measured => rt.transpose() * (l.tibial_knee_centre - l.knee_centre),
             };
             Some(KneePose { rotation, translation })

@@ -1,1 +1,387 @@
-fn main() {}
+//! `stance-acl`: thin command-line shell around [`stance_acl`].
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{Context, Result, bail};
+use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+use clap::{Parser, Subcommand, ValueEnum};
+use stance_acl::geometry::{self, Translation};
+use stance_acl::law::{self, Law, Scaling};
+use stance_acl::loads::{KneeLoads, Thresholds, injury_check, knee_loads};
+use stance_acl::{Options, RestLength, bundle_states, femur_scale, knee_poses, mean_lengths};
+use stance_kinematics::jcs::Side;
+use stance_kinematics::markerset::MarkerSet;
+use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames, parse_measurements};
+use stance_table::schema::{ACL, LANDING_METRICS};
+use stance_table::{Provenance, read_table, write_table};
+
+#[derive(Parser)]
+#[command(name = "stance-acl", version, about = "ACL bundle strain and force (seed 001's strain-rate-dependent law), knee loads and injury thresholds")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ScalingArg {
+    /// F = σ·A with the literal constants.
+    Absolute,
+    /// F = F_max·σ(ε, ε̇)/σ(ε_ref, ε̇_ref).
+    MaxIsometricAtReferenceStrain,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BundleArg {
+    Am,
+    Pl,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TranslationArg {
+    None,
+    Measured,
+}
+
+#[derive(clap::Args, Clone)]
+struct LawArgs {
+    /// Fibre stiffness K (Pa).
+    #[arg(long, default_value_t = 70e6)]
+    k_pa: f64,
+    /// Fibre viscosity η (Pa·s).
+    #[arg(long, default_value_t = 20e6)]
+    eta_pa_s: f64,
+    /// Weibull shape α.
+    #[arg(long, default_value_t = 4.5)]
+    alpha: f64,
+    /// Weibull scale β (strain).
+    #[arg(long, default_value_t = 0.3)]
+    beta: f64,
+    /// How stress becomes force.
+    #[arg(long, value_enum, default_value = "max-isometric-at-reference-strain")]
+    scaling: ScalingArg,
+    /// Reference strain at which a bundle carries its maximum isometric force.
+    #[arg(long, default_value_t = 0.15)]
+    reference_strain: f64,
+    /// Reference strain rate (1/s) for the scaling.
+    #[arg(long, default_value_t = 0.0)]
+    reference_strain_rate: f64,
+}
+
+impl LawArgs {
+    fn law(&self) -> Result<(Law, Scaling)> {
+        let law = Law { k_pa: self.k_pa, eta_pa_s: self.eta_pa_s, alpha: self.alpha, beta: self.beta };
+        for (name, v) in [("--k-pa", law.k_pa), ("--eta-pa-s", law.eta_pa_s), ("--alpha", law.alpha), ("--beta", law.beta)] {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("{name} = {v}: expected a positive number");
+            }
+        }
+        let scaling = match self.scaling {
+            ScalingArg::Absolute => Scaling::Absolute,
+            ScalingArg::MaxIsometricAtReferenceStrain => {
+                if !(self.reference_strain > 0.0 && self.reference_strain < 1.0) {
+                    bail!("--reference-strain = {}: expected a strain between 0 and 1 (15 % is 0.15)", self.reference_strain);
+                }
+                Scaling::MaxIsometricAtReferenceStrain { reference_strain: self.reference_strain, reference_strain_rate_per_s: self.reference_strain_rate }
+            }
+        };
+        Ok((law, scaling))
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate the law alone; prints JSON {"stress_pa", "force_n", …}.
+    Law {
+        /// Strain ε (dimensionless; 10 % is 0.1).
+        #[arg(long, allow_hyphen_values = true)]
+        strain: f64,
+        /// Strain rate ε̇ (1/s).
+        #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+        strain_rate: f64,
+        #[arg(long, value_enum, default_value = "am")]
+        bundle: BundleArg,
+        #[command(flatten)]
+        law: LawArgs,
+    },
+    /// One landing: bundle strain, rate, stress and force per frame, knee
+    /// loads, and the ACL columns of the landing metrics.
+    Run(RunArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The trial's (filtered) markers table.
+    markers: PathBuf,
+    /// The static trial's markers table (rest lengths, femur length).
+    #[arg(long = "static")]
+    static_markers: PathBuf,
+    #[arg(long)]
+    marker_set: PathBuf,
+    /// A subject measurement the marker set needs, NAME=METRES (repeatable).
+    #[arg(long = "measurement", value_name = "NAME=METRES")]
+    measurements: Vec<String>,
+    /// `stance-id`'s joint_kinetics table of the trial.
+    #[arg(long)]
+    kinetics: PathBuf,
+    /// `stance-id`'s landing_metrics table of the trial (side, initial
+    /// contact, landing end, body mass).
+    #[arg(long)]
+    metrics: PathBuf,
+    #[command(flatten)]
+    law: LawArgs,
+    /// Rest lengths: `static` (mean bundle length in the static trial),
+    /// `seed` (30 and 23.36 mm), or `AM_MM,PL_MM`.
+    #[arg(long, default_value = "static")]
+    rest_length: String,
+    /// Tibiofemoral translation: none (rotations about the knee centre), or
+    /// measured (the shank's knee centre against the thigh's; skin-marker
+    /// translations are mostly soft-tissue artefact).
+    #[arg(long, value_enum, default_value = "none")]
+    knee_translation: TranslationArg,
+    /// ACL fibre table instead of the bundled Lenhart 2015 one.
+    #[arg(long)]
+    fibres: Option<PathBuf>,
+    /// Injury window from initial contact (ms).
+    #[arg(long, default_value_t = 100.0)]
+    window_ms: f64,
+    /// Anterior drawer threshold (N).
+    #[arg(long, default_value_t = 2000.0)]
+    shear_threshold_n: f64,
+    /// External valgus moment threshold (N m).
+    #[arg(long, default_value_t = 125.0)]
+    valgus_threshold_nm: f64,
+    /// The per-frame `acl` table.
+    #[arg(long)]
+    out: PathBuf,
+    /// The landing metrics with the ACL columns filled in.
+    #[arg(long)]
+    out_metrics: PathBuf,
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Command::Law { strain, strain_rate, bundle, law } => {
+            let (l, scaling) = law.law()?;
+            let b = match bundle {
+                BundleArg::Am => law::ANTEROMEDIAL,
+                BundleArg::Pl => law::POSTEROLATERAL,
+            };
+            if !strain.is_finite() || !strain_rate.is_finite() {
+                bail!("--strain and --strain-rate must be finite numbers");
+            }
+            let force = law::force(&l, &b, &scaling, strain, strain_rate);
+            let out = serde_json::json!({
+                "stress_pa": force / b.area_m2,
+                "force_n": force,
+                "law_stress_pa": l.stress(strain, strain_rate),
+                "bundle": b.name,
+                "scaling": scaling,
+            });
+            println!("{}", serde_json::to_string_pretty(&out)?);
+            Ok(())
+        }
+        Command::Run(args) => run(args),
+    }
+}
+
+fn rest_length(s: &str) -> Result<RestLength> {
+    Ok(match s.trim() {
+        "static" => RestLength::Static,
+        "seed" => RestLength::Given { am_m: law::ANTEROMEDIAL.seed_rest_length_m, pl_m: law::POSTEROLATERAL.seed_rest_length_m },
+        other => {
+            let v: Vec<f64> = other.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--rest-length `{other}`: expected `static`, `seed` or AM_MM,PL_MM"))?;
+            if v.len() != 2 || v.iter().any(|x| !(5.0..80.0).contains(x)) {
+                bail!("--rest-length `{other}`: expected two lengths in millimetres (5–80 mm), e.g. 30,23.36");
+            }
+            RestLength::Given { am_m: v[0] / 1e3, pl_m: v[1] / 1e3 }
+        }
+    })
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let (law, scaling) = args.law.law()?;
+    let opts = Options {
+        law,
+        scaling,
+        translation: match args.knee_translation {
+            TranslationArg::None => Translation::None,
+            TranslationArg::Measured => Translation::Measured,
+        },
+        rest_length: rest_length(&args.rest_length)?,
+        ..Options::default()
+    };
+    let thresholds = Thresholds { anterior_shear_n: args.shear_threshold_n, valgus_moment_nm: args.valgus_threshold_nm, window_s: args.window_ms / 1e3 };
+    if !(thresholds.window_s > 0.0 && thresholds.window_s.is_finite()) {
+        bail!("--window-ms = {}: expected a positive duration in milliseconds", args.window_ms);
+    }
+    let fibres = match &args.fibres {
+        Some(p) => geometry::load_fibres(p)?,
+        None => geometry::lenhart2015(),
+    };
+
+    // The landing this is about.
+    let metrics = read_table(&args.metrics)?;
+    let mname = args.metrics.display().to_string();
+    if metrics.num_rows() != 1 {
+        bail!("{mname}: expected one landing_metrics row, found {}", metrics.num_rows());
+    }
+    let mval = |c: &str| -> Result<f64> {
+        let col = metrics.f64(c)?;
+        if col.is_null(0) || !col.value(0).is_finite() {
+            bail!("{mname}: `{c}` is empty; stance-acl needs it");
+        }
+        Ok(col.value(0))
+    };
+    let side = match metrics.str("side")?.value(0) {
+        "R" => Side::Right,
+        "L" => Side::Left,
+        other => bail!("{mname}: side `{other}` is neither R nor L"),
+    };
+    let (ic, end, mass) = (mval("ic_time_s")?, mval("landing_end_time_s")?, mval("body_mass_kg")?);
+
+    // Kinematics of the landing leg, static and dynamic.
+    let set = MarkerSet::load(&args.marker_set)?;
+    let measurements = parse_measurements(&args.measurements).map_err(anyhow::Error::msg)?;
+    let static_name = args.static_markers.display().to_string();
+    let static_t = Trajectories::from_table(&read_table(&args.static_markers)?)?;
+    let model = calibrate_with(&static_t, &static_name, &set, &[side], &measurements)?;
+    let table = read_table(&args.markers)?;
+    let trial_name = args.markers.display().to_string();
+    let t = Trajectories::from_table(&table)?;
+    check_tracked(&model, &[side], &t, &trial_name)?;
+    if !(t.rate_hz > 0.0 && t.rate_hz.is_finite()) {
+        bail!("{trial_name}: cannot tell the frame rate from time_s");
+    }
+    let flexion = |frames: &[Option<stance_kinematics::model::LimbFrames>]| -> Vec<Option<f64>> { angles_of(side, frames).iter().map(|a| a.map(|a| a[1][0])).collect() };
+    let static_frames = limb_frames(&model, side, &static_t);
+    let scale = femur_scale(&static_frames).with_context(|| format!("{static_name}: the static trial has no frame with the whole leg tracked"))?;
+    let rest_m = match opts.rest_length {
+        RestLength::Given { am_m, pl_m } => [am_m, pl_m],
+        RestLength::Static => {
+            let poses = knee_poses(&static_frames, opts.translation);
+            mean_lengths(&fibres, &poses, side, scale).with_context(|| format!("{static_name}: no static frame gives the knee's pose"))?
+        }
+    };
+    let frames = limb_frames(&model, side, &t);
+    let knee_flexion = flexion(&frames);
+    let poses = knee_poses(&frames, opts.translation);
+    let states = bundle_states(&fibres, &poses, side, scale, rest_m, t.rate_hz, &opts);
+
+    // Knee loads from the inverse dynamics, by frame.
+    let kin = read_table(&args.kinetics)?;
+    let kname = args.kinetics.display().to_string();
+    let side_s = if side == Side::Right { "R" } else { "L" };
+    let (kside, kframe) = (kin.str("side")?, kin.i64("frame")?);
+    let cols: Vec<&Float64Array> = ["knee_force_x_n_kg", "knee_force_y_n_kg", "knee_force_z_n_kg", "knee_moment_x_nm_kg", "knee_moment_y_nm_kg", "knee_moment_z_nm_kg"]
+        .iter()
+        .map(|c| kin.f64(c))
+        .collect::<Result<_, _>>()?;
+    let mut loads: Vec<Option<KneeLoads>> = vec![None; t.frames];
+    let mut matched = 0;
+    for r in 0..kin.num_rows() {
+        let f = kframe.value(r);
+        if kside.value(r) != side_s || f < 0 || f as usize >= t.frames || cols.iter().any(|c| c.is_null(r)) {
+            continue;
+        }
+        let v: Vec<f64> = cols.iter().map(|c| c.value(r)).collect();
+        loads[f as usize] = Some(knee_loads(side, [v[0], v[1], v[2]], [v[3], v[4], v[5]], mass));
+        matched += 1;
+    }
+    if matched == 0 {
+        bail!("{kname}: no knee loads of the {side_s} side for the frames of {trial_name}");
+    }
+
+    // Per-frame table.
+    let n = t.frames;
+    let time: Vec<f64> = (0..n).map(|f| f as f64 / t.rate_hz).collect();
+    let subject = table.str("subject")?.value(0).to_string();
+    let trial = table.str("trial")?.value(0).to_string();
+    let rep = |v: &str| Arc::new(StringArray::from(vec![v; n])) as ArrayRef;
+    let col = |f: &dyn Fn(usize) -> Option<f64>| Arc::new(Float64Array::from((0..n).map(|k| f(k).filter(|v| v.is_finite())).collect::<Vec<_>>())) as ArrayRef;
+    let mut columns: Vec<ArrayRef> = vec![rep(&subject), rep(&trial), rep(side_s), Arc::new(Int64Array::from((0..n as i64).collect::<Vec<_>>())), Arc::new(Float64Array::from(time.clone()))];
+    columns.push(col(&|k| knee_flexion[k]));
+    for b in 0..2 {
+        columns.push(col(&|k| states[k].map(|s| s[b].length_m)));
+        columns.push(col(&|k| states[k].map(|s| s[b].strain)));
+        columns.push(col(&|k| states[k].map(|s| s[b].length_m / rest_m[b])));
+        columns.push(col(&|k| states[k].map(|s| s[b].strain_rate_per_s)));
+        columns.push(col(&|k| states[k].map(|s| s[b].stress_pa)));
+        columns.push(col(&|k| states[k].map(|s| s[b].force_n)));
+    }
+    columns.push(col(&|k| states[k].map(|s| s[0].force_n + s[1].force_n)));
+    columns.push(col(&|k| loads[k].map(|l| l.anterior_shear_n)));
+    columns.push(col(&|k| loads[k].map(|l| l.extension_moment_nm)));
+    columns.push(col(&|k| loads[k].map(|l| l.valgus_moment_nm)));
+    columns.push(col(&|k| loads[k].map(|l| l.external_rotation_moment_nm)));
+    let batch = RecordBatch::try_new(Arc::new(ACL.arrow_schema()), columns).context("building the acl table")?;
+
+    // Peaks: force and strain over the landing phase, loads over the window.
+    let in_landing: Vec<[stance_acl::BundleState; 2]> = (0..n).filter(|&k| time[k] >= ic - 1e-9 && time[k] <= end + 1e-9).filter_map(|k| states[k]).collect();
+    if in_landing.is_empty() {
+        bail!("{trial_name}: no frame of the landing phase ({ic:.3}–{end:.3} s) has the knee's pose");
+    }
+    let peak = |f: &dyn Fn(&[stance_acl::BundleState; 2]) -> f64| in_landing.iter().map(f).fold(f64::MIN, f64::max);
+    let paf = peak(&|s| s[0].force_n + s[1].force_n);
+    let (peak_am, peak_pl) = (peak(&|s| s[0].strain), peak(&|s| s[1].strain));
+    let check = injury_check(&time, &loads, ic, &thresholds).with_context(|| format!("{kname}: no knee loads in the {} ms after initial contact", args.window_ms))?;
+    let acl_values: BTreeMap<&str, f64> = [
+        ("paf_n", paf),
+        ("paf_n_kg", paf / mass),
+        ("peak_acl_strain", peak_am.max(peak_pl)),
+        ("peak_am_strain", peak_am),
+        ("peak_pl_strain", peak_pl),
+        ("peak_anterior_shear_n", check.peak_anterior_shear_n),
+        ("peak_valgus_moment_nm", check.peak_valgus_moment_nm),
+    ]
+    .into_iter()
+    .collect();
+    let mut mcols: Vec<ArrayRef> = Vec::new();
+    for c in LANDING_METRICS.columns {
+        let array: ArrayRef = if let Some(v) = acl_values.get(c.name) {
+            Arc::new(Float64Array::from(vec![v.is_finite().then_some(*v)]))
+        } else if c.name == "acl_injury_anterior_shear" {
+            Arc::new(BooleanArray::from(vec![Some(check.anterior_shear_injury)]))
+        } else if c.name == "acl_injury_valgus" {
+            Arc::new(BooleanArray::from(vec![Some(check.valgus_injury)]))
+        } else {
+            metrics.batch.column_by_name(c.name).cloned().with_context(|| format!("{mname}: column `{}` is missing; is it stance-id's landing_metrics?", c.name))?
+        };
+        mcols.push(array);
+    }
+    let metrics_batch = RecordBatch::try_new(Arc::new(LANDING_METRICS.arrow_schema()), mcols).with_context(|| format!("{mname}: columns of unexpected types"))?;
+
+    let params = serde_json::json!({
+        "law": opts.law,
+        "scaling": opts.scaling,
+        "scaling_name": opts.scaling.name(),
+        "knee_translation": opts.translation,
+        "rest_length": opts.rest_length,
+        "rest_length_m": {"am": rest_m[0], "pl": rest_m[1]},
+        "femur_scale": scale,
+        "bundles": opts.bundles,
+        "fibres": args.fibres.as_ref().map_or("Lenhart et al. 2015 (data/knee/acl_lenhart2015.csv)".to_string(), |p| p.display().to_string()),
+        "thresholds": thresholds,
+        "side": side_s,
+        "body_mass_kg": mass,
+        "marker_set": set.name,
+        "measurements_m": measurements,
+        "muscle_contributions": "none (no muscle-force table)",
+    });
+    let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
+    let provenance = Provenance::new("stance-acl", env!("CARGO_PKG_VERSION"), params)
+        .synthetic(synthetic)
+        .with_input(&args.markers)?
+        .with_input(&args.static_markers)?
+        .with_input(&args.kinetics)?
+        .with_input(&args.metrics)?
+        .with_input(&args.marker_set)?;
+    let provenance = match &args.fibres {
+        Some(p) => provenance.with_input(p)?,
+        None => provenance,
+    };
+    write_table(&args.out, &ACL, &batch, &provenance)?;
+    write_table(&args.out_metrics, &LANDING_METRICS, &metrics_batch, &provenance)?;
+    Ok(())
+}

@@ -280,6 +280,10 @@ fn main() -> Result<()> {
     ];
     let mut mcols: Vec<ArrayRef> = vec![rep(&subject, 1), rep(&trial, 1), rep(side_s, 1)];
     mcols.extend(values.iter().map(|v| Arc::new(Float64Array::from(vec![v.is_finite().then_some(*v)])) as ArrayRef));
+    // The ACL columns are stance-acl's: null here.
+    for c in &LANDING_METRICS.columns[mcols.len()..] {
+        mcols.push(arrow_array::new_null_array(&c.ty.data_type(), 1));
+    }
     let metrics_batch = RecordBatch::try_new(Arc::new(LANDING_METRICS.arrow_schema()), mcols)?;
     let params = serde_json::json!({
         "body_mass_kg": mass,

@@ -155,6 +155,18 @@ const fn scalar(name: &'static str, unit: &'static str, description: &'static st
     }
 }
 
+/// A nullable boolean flag (a value).
+const fn flag(name: &'static str, description: &'static str) -> Column {
+    Column {
+        name,
+        ty: ColumnType::Bool,
+        unit: "",
+        role: Role::Value,
+        nullable: true,
+        description,
+    }
+}
+
 const TIME: Column = Column {
     name: "time_s",
     ty: ColumnType::Float64,
@@ -509,9 +521,10 @@ pub static JOINT_KINETICS: TableSchema = TableSchema {
 
 pub static LANDING_METRICS: TableSchema = TableSchema {
     name: "landing_metrics",
-    version: 1,
+    version: 2,
     layout: Layout::Summary,
-    description: "One row per landing: seed 001's outcome variables (`stance-id`).",
+    description: "One row per landing: seed 001's outcome variables (`stance-id`), with the ACL \
+                  columns filled in by `stance-acl`.",
     conventions: "Landing phase from initial contact (landing plate vertical force > 10 N) to the \
                   maximum knee flexion within 1 s. Energies are the negative sagittal work, \
                   reported positive. Moments are internal, per kg; the knee valgus moment is the \
@@ -540,6 +553,57 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
         value("body_mass_kg", "kg", "Body mass used for normalisation"),
         value("com_energy_loss_j_kg", "J/kg", "Loss of potential + kinetic energy of the pelvis centre (proxy for the body's centre of mass) over the landing phase"),
         value("energy_balance_ratio", "1", "TED / com_energy_loss: the share of the body's energy loss the leg's joints absorb"),
+        value("paf_n", "N", "Peak ACL force (both bundles) over the landing phase (`stance-acl`; null from `stance-id`)"),
+        value("paf_n_kg", "N/kg", "Peak ACL force per kg (`stance-acl`)"),
+        value("peak_acl_strain", "1", "Peak strain of either ACL bundle over the landing phase (`stance-acl`)"),
+        value("peak_am_strain", "1", "Peak anteromedial bundle strain over the landing phase (`stance-acl`)"),
+        value("peak_pl_strain", "1", "Peak posterolateral bundle strain over the landing phase (`stance-acl`)"),
+        value("peak_anterior_shear_n", "N", "Peak anterior tibial shear (drawer) over the injury window from initial contact (`stance-acl`)"),
+        value("peak_valgus_moment_nm", "N m", "Peak external knee valgus moment over the injury window (`stance-acl`)"),
+        flag("acl_injury_anterior_shear", "Peak anterior shear above its threshold (seed 000: 2000 N) (`stance-acl`)"),
+        flag("acl_injury_valgus", "Peak valgus moment above its threshold (seed 000: 125 N m) (`stance-acl`)"),
+    ],
+    open: false,
+};
+
+pub static ACL: TableSchema = TableSchema {
+    name: "acl",
+    version: 1,
+    layout: Layout::Wide,
+    description: "ACL bundles and knee loads per frame of the landing leg (`stance-acl`): bundle \
+                  length, strain, strain rate, stress and force by seed 001's strain-rate-dependent \
+                  law, and the external knee loads in the tibial frame.",
+    conventions: "Bundles: Lenhart 2015 ACL fibres (anteromedial `am`, posterolateral `pl`), bundle \
+                  length the mean of six fibres; strain ε = (L − Lr)/Lr, stretch λ = L/Lr, strain \
+                  rate the central difference of ε. Stress is σ(ε, ε̇) of eq. 13, or force/area when \
+                  the law is scaled to the maximum isometric force (the provenance names the \
+                  scaling). Knee loads are external, in the shank's ISB axes, with seed 000's \
+                  signs: anterior tibial shear (drawer), extension, valgus and external rotation \
+                  positive.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "Landing side, `R` or `L`"),
+        index("frame", "Video frame number, 0-based"),
+        TIME,
+        value("knee_flexion_deg", "deg", "Knee flexion (JCS), for reference"),
+        value("am_length_m", "m", "Anteromedial bundle length"),
+        value("am_strain", "1", "Anteromedial strain (L − Lr)/Lr"),
+        value("am_stretch", "1", "Anteromedial stretch L/Lr"),
+        value("am_strain_rate_per_s", "1/s", "Anteromedial strain rate"),
+        value("am_stress_pa", "Pa", "Anteromedial nominal stress"),
+        value("am_force_n", "N", "Anteromedial force"),
+        value("pl_length_m", "m", "Posterolateral bundle length"),
+        value("pl_strain", "1", "Posterolateral strain (L − Lr)/Lr"),
+        value("pl_stretch", "1", "Posterolateral stretch L/Lr"),
+        value("pl_strain_rate_per_s", "1/s", "Posterolateral strain rate"),
+        value("pl_stress_pa", "Pa", "Posterolateral nominal stress"),
+        value("pl_force_n", "N", "Posterolateral force"),
+        value("acl_force_n", "N", "ACL force: anteromedial + posterolateral"),
+        value("anterior_shear_n", "N", "External anterior tibial shear (drawer): intersegmental, plus muscle contributions when given"),
+        value("knee_extension_moment_nm", "N m", "External knee extension moment"),
+        value("knee_valgus_moment_nm", "N m", "External knee valgus moment"),
+        value("knee_external_rotation_moment_nm", "N m", "External knee external-rotation moment"),
     ],
     open: false,
 };
@@ -584,7 +648,7 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 13] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 14] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 

@@ -1,0 +1,98 @@
+//! `stance-acl` in the default pipeline on a generated cohort, the law on
+//! its own, and its bad input.
+
+use std::process::Command;
+
+use stance_e2e::{bin_dir, demo_project};
+
+fn acl(args: &[&str], dir: &std::path::Path) -> (bool, String, String) {
+    let o = Command::new(bin_dir().join("stance-acl")).args(args).current_dir(dir).output().unwrap();
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn law_alone_prints_json() {
+    let dir = std::env::temp_dir();
+    let (ok, out, err) = acl(&["law", "--strain", "0.1", "--scaling", "absolute"], &dir);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // σ(0.1, 0) with the seed's constants, as SciPy's quadrature gives it
+    // (tests/reference/fixtures/acl_law.json): 9053.97 Pa; × 20.7 mm².
+    assert!((v["stress_pa"].as_f64().unwrap() - 9053.968656431458).abs() < 1e-6, "{out}");
+    assert!((v["force_n"].as_f64().unwrap() - 9053.968656431458 * 20.7e-6).abs() < 1e-9);
+    let (ok, out, _) = acl(&["law", "--strain", "0.15", "--bundle", "pl"], &dir);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["force_n"].as_f64().unwrap() - 1600.0).abs() < 1e-9, "{out}");
+    assert_eq!(v["scaling"]["scaling"], "max_isometric_at_reference_strain");
+    let (ok, out, _) = acl(&["law", "--strain", "-0.02", "--strain-rate", "5"], &dir);
+    assert!(ok && serde_json::from_str::<serde_json::Value>(&out).unwrap()["force_n"] == 0.0);
+    let (ok, _, err) = acl(&["law", "--strain", "0.1", "--reference-strain", "15"], &dir);
+    assert!(!ok && err.contains("--reference-strain") && err.contains("0.15"), "{err}");
+}
+
+#[test]
+fn acl_stage_in_the_default_pipeline_and_bad_input() {
+    let p = demo_project("acl", 1, 1);
+    let r = p.stance(&["run"]);
+    assert_eq!(r.code, Some(0), "{r:?}");
+    let m = stance_table::read_table(&p.path("out/acl/S01_T01_metrics.parquet")).unwrap();
+    let id = stance_table::read_table(&p.path("out/id/S01_T01_metrics.parquet")).unwrap();
+    use arrow_array::Array;
+    // stance-id leaves the ACL columns empty; stance-acl fills them and keeps
+    // the rest.
+    assert!(id.f64("paf_n").unwrap().is_null(0) && id.bool("acl_injury_valgus").unwrap().is_null(0));
+    assert_eq!(m.f64("ted_j_kg").unwrap().value(0), id.f64("ted_j_kg").unwrap().value(0));
+    let paf = m.f64("paf_n").unwrap().value(0);
+    let mass = m.f64("body_mass_kg").unwrap().value(0);
+    assert!(paf >= 0.0 && (m.f64("paf_n_kg").unwrap().value(0) - paf / mass).abs() < 1e-9);
+    assert!(!m.bool("acl_injury_anterior_shear").unwrap().is_null(0));
+    let prov = m.provenance.as_ref().unwrap();
+    assert_eq!(prov.params["scaling_name"], "max_isometric_at_reference_strain");
+    // The per-frame table: strain is (L − Lr)/Lr and stretch L/Lr, the total
+    // force the sum of the bundles.
+    let t = stance_table::read_table(&p.path("out/acl/S01_T01_acl.parquet")).unwrap();
+    let (l, e, lam) = (t.f64("am_length_m").unwrap(), t.f64("am_strain").unwrap(), t.f64("am_stretch").unwrap());
+    let (fa, fp, f) = (t.f64("am_force_n").unwrap(), t.f64("pl_force_n").unwrap(), t.f64("acl_force_n").unwrap());
+    let rest = prov.params["rest_length_m"]["am"].as_f64().unwrap();
+    let mut rows = 0;
+    for i in 0..t.num_rows() {
+        if e.is_null(i) {
+            continue;
+        }
+        rows += 1;
+        assert!(((l.value(i) - rest) / rest - e.value(i)).abs() < 1e-12);
+        assert!((lam.value(i) - 1.0 - e.value(i)).abs() < 1e-12);
+        assert!((fa.value(i) + fp.value(i) - f.value(i)).abs() < 1e-9);
+    }
+    assert!(rows > 50);
+
+    // Bad input, each named.
+    let base = |extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = ["run", "out/filtered/S01_T01_markers.parquet", "--static", "out/filtered/S01_static_markers.parquet", "--marker-set", "data/markersets/lasem.toml", "--kinetics", "out/id/S01_T01_kinetics.parquet", "--metrics", "out/id/S01_T01_metrics.parquet", "--out", "out/x_acl.parquet", "--out-metrics", "out/x_metrics.parquet"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |extra: &[&str]| {
+        let args = base(extra);
+        acl(&args.iter().map(String::as_str).collect::<Vec<_>>(), &p.path("."))
+    };
+    let (ok, _, err) = run(&[]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = run(&["--rest-length", "0.03,0.023"]);
+    assert!(!ok && err.contains("--rest-length") && err.contains("millimetres"), "{err}");
+    let (ok, _, err) = run(&["--window-ms=0"]);
+    assert!(!ok && err.contains("--window-ms"), "{err}");
+    // Metrics of another table kind: the column it needs is named.
+    let mut wrong = base(&[]);
+    wrong[10] = "out/id/S01_T01_kinetics.parquet".into();
+    let (ok, _, err) = acl(&wrong.iter().map(String::as_str).collect::<Vec<_>>(), &p.path("."));
+    assert!(!ok && err.contains("S01_T01_kinetics.parquet"), "{err}");
+    // No output is left behind by a failed run.
+    std::fs::remove_file(p.path("out/x_acl.parquet")).unwrap();
+    let (ok, _, _) = run(&["--rest-length", "3"]);
+    assert!(!ok && !p.path("out/x_acl.parquet").exists());
+}
