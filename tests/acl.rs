@@ -91,6 +91,41 @@ fn acl_stage_in_the_default_pipeline_and_bad_input() {
     wrong[10] = "out/id/S01_T01_kinetics.parquet".into();
     let (ok, _, err) = acl(&wrong.iter().map(String::as_str).collect::<Vec<_>>(), &p.path("."));
     assert!(!ok && err.contains("S01_T01_kinetics.parquet"), "{err}");
+    // Muscle forces: a constant 1000 N quadriceps pull at a constant 20°
+    // patellar-tendon angle adds 1000·sin 20° to the drawer in every frame.
+    let base_acl = stance_table::read_table(&p.path("out/x_acl.parquet")).unwrap();
+    let n = base_acl.num_rows();
+    use std::sync::Arc;
+    let frames: Vec<i64> = (0..n as i64).collect();
+    let batch = arrow_array::RecordBatch::try_new(
+        Arc::new(stance_table::schema::KNEE_MUSCLE_FORCES.arrow_schema()),
+        vec![
+            Arc::new(arrow_array::StringArray::from(vec!["S01"; n])),
+            Arc::new(arrow_array::StringArray::from(vec!["T01"; n])),
+            Arc::new(arrow_array::StringArray::from(vec!["R"; n])),
+            Arc::new(arrow_array::Int64Array::from(frames)),
+            Arc::new(arrow_array::Float64Array::from(base_acl.f64("time_s").unwrap().values().to_vec())),
+            Arc::new(arrow_array::Float64Array::from(vec![1000.0; n])),
+            Arc::new(arrow_array::Float64Array::from(vec![0.0; n])),
+        ],
+    )
+    .unwrap();
+    stance_table::write_table(&p.path("out/muscles.parquet"), &stance_table::schema::KNEE_MUSCLE_FORCES, &batch, &stance_table::Provenance::new("test", "0", serde_json::json!({}))).unwrap();
+    p.write("angles.csv", "# constant, for the test\nknee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg\n0,20,0\n150,20,0\n");
+    let (ok, _, err) = run(&["--muscle-forces", "out/muscles.parquet"]);
+    assert!(!ok && err.contains("--tendon-angles"), "{err}");
+    let (ok, _, err) = run(&["--muscle-forces", "out/muscles.parquet", "--tendon-angles", "angles.csv"]);
+    assert!(ok, "{err}");
+    let with = stance_table::read_table(&p.path("out/x_acl.parquet")).unwrap();
+    let (a, b) = (base_acl.f64("anterior_shear_n").unwrap(), with.f64("anterior_shear_n").unwrap());
+    let mut compared = 0;
+    for i in 0..n {
+        if !a.is_null(i) {
+            assert!((b.value(i) - a.value(i) - 1000.0 * 20f64.to_radians().sin()).abs() < 1e-9);
+            compared += 1;
+        }
+    }
+    assert!(compared > 50);
     // No output is left behind by a failed run.
     std::fs::remove_file(p.path("out/x_acl.parquet")).unwrap();
     let (ok, _, _) = run(&["--rest-length", "3"]);

@@ -143,6 +143,16 @@ struct RunArgs {
     /// ACL fibre table instead of the bundled Lenhart 2015 one.
     #[arg(long)]
     fibres: Option<PathBuf>,
+    /// Quadriceps and hamstring forces per frame (a `knee_muscle_forces`
+    /// table, from simulation): their anterior components join the drawer.
+    /// Needs --tendon-angles.
+    #[arg(long, requires = "tendon_angles")]
+    muscle_forces: Option<PathBuf>,
+    /// Patellar-tendon and hamstring angles to the tibial long axis against
+    /// knee flexion (CSV: knee_flexion_deg,patellar_tendon_angle_deg,
+    /// hamstring_angle_deg; e.g. Herzog & Read 1993). None is bundled.
+    #[arg(long, requires = "muscle_forces")]
+    tendon_angles: Option<PathBuf>,
     /// Injury window from initial contact (ms).
     #[arg(long, default_value_t = 100.0)]
     window_ms: f64,
@@ -292,6 +302,33 @@ fn run(args: RunArgs) -> Result<()> {
     if matched == 0 {
         bail!("{kname}: no knee loads of the {side_s} side for the frames of {trial_name}");
     }
+    // Muscle contributions to the drawer, where given.
+    let mut muscle_source = "none (no muscle-force table)".to_string();
+    if let (Some(mf), Some(ta)) = (&args.muscle_forces, &args.tendon_angles) {
+        let text = std::fs::read_to_string(ta).with_context(|| format!("reading {}", ta.display()))?;
+        let angles = stance_acl::loads::TendonAngles::parse(&text, &ta.display().to_string()).map_err(anyhow::Error::msg)?;
+        let forces = read_table(mf)?;
+        let fname = mf.display().to_string();
+        let (fs, ff, q, h) = (forces.str("side")?, forces.i64("frame")?, forces.f64("quadriceps_force_n")?, forces.f64("hamstrings_force_n")?);
+        let mut added = 0;
+        for r in 0..forces.num_rows() {
+            let f = ff.value(r);
+            if fs.value(r) != side_s || f < 0 || f as usize >= loads.len() || q.is_null(r) || h.is_null(r) {
+                continue;
+            }
+            if q.value(r) < 0.0 || h.value(r) < 0.0 {
+                bail!("{fname}: frame {f}: muscle forces must be tensile (≥ 0 N), found quadriceps {} N, hamstrings {} N", q.value(r), h.value(r));
+            }
+            if let (Some(l), Some(flex)) = (loads[f as usize].as_mut(), knee_flexion[f as usize]) {
+                l.anterior_shear_n += angles.muscle_shear_n(flex, q.value(r), h.value(r));
+                added += 1;
+            }
+        }
+        if added == 0 {
+            bail!("{fname}: no {side_s}-side frame matches a frame with knee loads in {trial_name}");
+        }
+        muscle_source = format!("{fname} with tendon angles {}", angles.source);
+    }
 
     // Per-frame table.
     let n = t.frames;
@@ -367,7 +404,7 @@ fn run(args: RunArgs) -> Result<()> {
         "body_mass_kg": mass,
         "marker_set": set.name,
         "measurements_m": measurements,
-        "muscle_contributions": "none (no muscle-force table)",
+        "muscle_contributions": muscle_source,
     });
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
     let provenance = Provenance::new("stance-acl", env!("CARGO_PKG_VERSION"), params)
@@ -377,10 +414,10 @@ fn run(args: RunArgs) -> Result<()> {
         .with_input(&args.kinetics)?
         .with_input(&args.metrics)?
         .with_input(&args.marker_set)?;
-    let provenance = match &args.fibres {
-        Some(p) => provenance.with_input(p)?,
-        None => provenance,
-    };
+    let mut provenance = provenance;
+    for p in [&args.fibres, &args.muscle_forces, &args.tendon_angles].into_iter().flatten() {
+        provenance = provenance.with_input(p)?;
+    }
     write_table(&args.out, &ACL, &batch, &provenance)?;
     write_table(&args.out_metrics, &LANDING_METRICS, &metrics_batch, &provenance)?;
     Ok(())

@@ -566,6 +566,25 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static KNEE_MUSCLE_FORCES: TableSchema = TableSchema {
+    name: "knee_muscle_forces",
+    version: 1,
+    layout: Layout::Wide,
+    description: "Quadriceps and hamstring forces per frame (from simulation), for the anterior \
+                  drawer of `stance-acl --muscle-forces`.",
+    conventions: "Tensile forces, positive; frames as the trial's video frames.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "`R` or `L`"),
+        index("frame", "Video frame number, 0-based"),
+        TIME,
+        value("quadriceps_force_n", "N", "Quadriceps (patellar tendon) force"),
+        value("hamstrings_force_n", "N", "Hamstrings force"),
+    ],
+    open: false,
+};
+
 pub static ACL: TableSchema = TableSchema {
     name: "acl",
     version: 1,
@@ -648,7 +667,7 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 14] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 15] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL, &KNEE_MUSCLE_FORCES, &DESCRIBE, &RESIDUALS];
     &ALL
 }
 
