@@ -1,9 +1,16 @@
 //! `stance-stats`: statistics over stance tables.
 //!
-//! Today: `describe` — n, missing, mean, sample SD, min, max and time of the
-//! maximum of every value column of every series of a set of tables (the
-//! per-trial summary a lab looks at first). The inferential statistics of the
-//! seeds (correlations, ANOVA, Friedman, normalised risk) are not here yet.
+//! * `describe` (here) — n, missing, mean, sample SD, min, max and time of
+//!   the maximum of every value column of every series of a set of tables
+//!   (the per-trial summary a lab looks at first);
+//! * [`inference`] — the seeds' statistics on samples (Pearson, normality,
+//!   ANOVA and effect sizes, Friedman, Wilcoxon, Holm), [`dist`] their
+//!   P-values, [`risk`] seed 001's normalised injury risk.
+
+pub mod dist;
+pub mod inference;
+pub mod risk;
+pub mod analysis;
 
 use std::sync::Arc;
 

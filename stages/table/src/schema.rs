@@ -566,6 +566,167 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static NORMALITY: TableSchema = TableSchema {
+    name: "normality",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Normality of each numeric variable (`stance-stats normality`): Shapiro–Wilk and \
+                  Kolmogorov–Smirnov with the Lilliefors correction, as SPSS reports them.",
+    conventions: "Missing values dropped per variable. Shapiro–Wilk by algorithm AS R94 (Royston \
+                  1995). Lilliefors P by the Dallal & Wilkinson (1986) approximation, calibrated \
+                  for P ≤ 0.1: above it P is reported as 0.1 with `lilliefors_p_is_lower_bound`. \
+                  Skewness and kurtosis (excess) are the bias-corrected G1 and G2 (SPSS).",
+    columns: &[
+        key("variable", "The variable tested"),
+        key("unit", "Its unit"),
+        count("n", "Values used"),
+        value("mean", "", "Mean, in the variable's unit"),
+        value("sd", "", "Standard deviation (n − 1), in the variable's unit"),
+        value("skewness", "1", "Skewness G1"),
+        value("kurtosis", "1", "Excess kurtosis G2"),
+        value("shapiro_w", "1", "Shapiro–Wilk W"),
+        value("shapiro_p", "1", "Shapiro–Wilk P"),
+        value("ks_d", "1", "Kolmogorov–Smirnov D against the fitted normal"),
+        value("lilliefors_p", "1", "Lilliefors-corrected P of D"),
+        flag("lilliefors_p_is_lower_bound", "P is at least `lilliefors_p` (the approximation's limit)"),
+    ],
+    open: false,
+};
+
+pub static CORRELATIONS: TableSchema = TableSchema {
+    name: "correlations",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Pearson correlation of every numeric variable with each predictor \
+                  (`stance-stats correlate`): seed 001's Table.",
+    conventions: "Complete pairs only (n per row). P two-sided from Student's t with n − 2 df; 95 % \
+                  CI by Fisher's z, tanh(atanh r ± 1.95996/√(n − 3)); the least-squares line \
+                  variable = intercept + slope·predictor, in the variables' units.",
+    columns: &[
+        key("variable", "The outcome variable"),
+        key("variable_unit", "Its unit (of slope's numerator, intercept, mean, SD)"),
+        key("predictor", "The predictor"),
+        key("predictor_unit", "Its unit"),
+        count("n", "Complete pairs"),
+        value("r", "1", "Pearson's r"),
+        value("r2", "1", "r²"),
+        value("p", "1", "Two-sided P"),
+        value("ci_low", "1", "95 % CI of r, lower"),
+        value("ci_high", "1", "95 % CI of r, upper"),
+        value("slope", "", "Slope of the line (variable unit per predictor unit)"),
+        value("intercept", "", "Intercept of the line (variable unit)"),
+        value("variable_mean", "", "Mean of the variable over the pairs"),
+        value("variable_sd", "", "SD (n − 1) of the variable over the pairs"),
+        value("predictor_mean", "", "Mean of the predictor over the pairs"),
+        value("predictor_sd", "", "SD (n − 1) of the predictor over the pairs"),
+    ],
+    open: false,
+};
+
+pub static GROUP_COMPARISON: TableSchema = TableSchema {
+    name: "group_comparison",
+    version: 1,
+    layout: Layout::Long,
+    description: "One-way ANOVA of every numeric variable across the groups of a column \
+                  (`stance-stats compare`), one row per variable and group: seed 000's Table 2.",
+    conventions: "Missing values dropped per variable. The test columns repeat on each group's \
+                  row. Bonferroni alpha = 0.05 / (variables tested). For two groups: Cohen's d = \
+                  (mean₁ − mean₂)/s_pooled, Hedges' g = d·(1 − 3/(4N − 9)), and the effect size r = \
+                  t/√(t² + N − 2) of the pooled two-sample t (Rosenthal 1991); groups in sorted order.",
+    columns: &[
+        key("variable", "The variable compared"),
+        key("unit", "Its unit (of mean and SD)"),
+        key("group", "The group's value of the grouping column"),
+        count("n", "Values in the group"),
+        value("mean", "", "Group mean, in the variable's unit"),
+        value("sd", "", "Group SD (n − 1)"),
+        value("f", "1", "F statistic"),
+        value("df_between", "1", "Degrees of freedom between groups"),
+        value("df_within", "1", "Degrees of freedom within groups"),
+        value("p", "1", "P of F"),
+        value("alpha_bonferroni", "1", "0.05 divided by the number of variables tested"),
+        flag("significant", "p < alpha_bonferroni"),
+        value("eta2", "1", "η² = SS_between / SS_total"),
+        value("cohen_d", "1", "Cohen's d (two groups)"),
+        value("hedges_g", "1", "Hedges' g (two groups)"),
+        value("effect_r", "1", "Effect size r (two groups)"),
+    ],
+    open: false,
+};
+
+pub static FRIEDMAN: TableSchema = TableSchema {
+    name: "friedman",
+    version: 1,
+    layout: Layout::Long,
+    description: "Friedman test of a value across conditions within blocks (`stance-stats \
+                  friedman`), one row per condition: seed 000's Fig. 4.",
+    conventions: "Blocks with a missing condition are dropped (listwise). Ranks within each block, \
+                  ties averaged; χ² tie-corrected, df = k − 1; Kendall's W = χ²/(n(k − 1)).",
+    columns: &[
+        key("condition", "The condition"),
+        value("mean_rank", "1", "Mean rank of the condition over the blocks"),
+        count("n_blocks", "Complete blocks"),
+        value("chi2", "1", "Friedman χ²"),
+        value("df", "1", "Degrees of freedom"),
+        value("p", "1", "P of χ²"),
+        value("kendall_w", "1", "Kendall's coefficient of concordance W"),
+    ],
+    open: false,
+};
+
+pub static PAIRWISE: TableSchema = TableSchema {
+    name: "pairwise_wilcoxon",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Wilcoxon signed-rank follow-up of every pair of conditions with Holm's \
+                  correction (`stance-stats friedman --out-pairwise`).",
+    conventions: "Pairs of conditions within complete blocks; zero differences dropped; the exact \
+                  null distribution for at most 50 pairs without a zero difference (SciPy's rule, \
+                  tied ranks rounded conservatively), else the normal approximation with the \
+                  tie-corrected variance and no continuity correction.",
+    columns: &[
+        key("condition_a", "First condition"),
+        key("condition_b", "Second condition"),
+        count("n", "Pairs with a non-zero difference"),
+        value("statistic", "1", "min(W₊, W₋)"),
+        value("p", "1", "Two-sided P"),
+        value("p_holm", "1", "Holm-adjusted P across the pairs"),
+        key("method", "`exact` or `normal`"),
+    ],
+    open: false,
+};
+
+pub static RISK: TableSchema = TableSchema {
+    name: "injury_risk",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Seed 001's normalised injury risk against a predictor and the balanced value \
+                  where two risks cross (`stance-stats risk`), one row per risk variable.",
+    conventions: "Risk = (value − min)/(max − min) over the complete cases, fitted linearly \
+                  against the predictor. Balanced value: where the first two risks' lines cross \
+                  (an error when they do not cross in the predictor's range); balanced range: \
+                  where the lines differ by at most `tolerance`, clipped to the data range.",
+    columns: &[
+        key("variable", "The risk variable"),
+        key("variable_unit", "Its unit (of min and max)"),
+        key("predictor", "The predictor"),
+        key("predictor_unit", "Its unit (of the balanced value and range; slope per this unit)"),
+        count("n", "Complete cases"),
+        value("min", "", "Minimum of the variable (risk 0)"),
+        value("max", "", "Maximum of the variable (risk 1)"),
+        value("slope", "", "Slope of the normalised risk per predictor unit"),
+        value("intercept", "1", "Intercept of the normalised risk"),
+        value("r", "1", "Pearson's r of risk and predictor"),
+        value("p", "1", "Two-sided P of r"),
+        value("balanced_value", "", "Predictor value where the two risks cross"),
+        value("balanced_risk", "1", "The normalised risk there"),
+        value("balanced_low", "", "Balanced range, lower end"),
+        value("balanced_high", "", "Balanced range, upper end"),
+        value("tolerance", "1", "Tolerance on the normalised scale for the balanced range"),
+    ],
+    open: false,
+};
+
 pub static KNEE_MUSCLE_FORCES: TableSchema = TableSchema {
     name: "knee_muscle_forces",
     version: 1,
@@ -667,7 +828,10 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 15] = [&TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL, &KNEE_MUSCLE_FORCES, &DESCRIBE, &RESIDUALS];
+    static ALL: [&TableSchema; 21] = [
+        &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL,
+        &KNEE_MUSCLE_FORCES, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
+    ];
     &ALL
 }
 
