@@ -33,7 +33,7 @@ fn law_alone_prints_json() {
 
 #[test]
 fn acl_stage_in_the_default_pipeline_and_bad_input() {
-    let p = demo_project("acl", 1, 1);
+    let p = demo_project("acl", 2, 1);
     let r = p.stance(&["run"]);
     assert_eq!(r.code, Some(0), "{r:?}");
     let m = stance_table::read_table(&p.path("out/acl/S01_T01_metrics.parquet")).unwrap();

@@ -27,9 +27,16 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     let r = run();
     // 8 recordings imported and their markers filtered; for the 6 dynamic
     // trials angles, filtered forces, inverse dynamics and the ACL in both
-    // scalings.
-    assert_eq!(r.counts(), (46, 0, 0), "{r:?}");
-    assert_eq!(run().counts(), (0, 46, 0));
+    // scalings; the correlations and their SPSS export.
+    assert_eq!(r.counts(), (48, 0, 0), "{r:?}");
+    assert_eq!(run().counts(), (0, 48, 0));
+    let corr = stance_table::read_table(&out.join("stats/correlations.parquet")).unwrap();
+    let (var, pred, n, rr) = (corr.str("variable").unwrap(), corr.str("predictor").unwrap(), corr.i64("n").unwrap(), corr.f64("r").unwrap());
+    let row = (0..corr.num_rows()).find(|&i| var.value(i) == "ted_j_kg" && pred.value(i) == "arom_deg").unwrap();
+    assert_eq!(n.value(row), 6);
+    eprintln!("TED vs AROM over the six drop jumps: r = {:.3}, P = {:.3}", rr.value(row), corr.f64("p").unwrap().value(row));
+    let sav = std::fs::read(out.join("export/correlations.sav")).unwrap();
+    assert!(sav.starts_with(b"$FL2"));
     for trial in ["SLDJ01", "SLDJ02", "SLDJ03", "SLDJ04", "SLDJ02b", "SLDJ06b"] {
         let t = stance_table::read_table(&out.join(format!("kinematics/FAILT01_{trial}_angles.parquet"))).unwrap();
         let side = t.str("side").unwrap();

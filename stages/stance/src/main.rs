@@ -71,6 +71,26 @@ enum Cmd {
     },
     /// Remove the outputs of the named stages (default: all) and their state.
     Clean { targets: Vec<String> },
+    /// Export a table for SPSS (.sav), Stata (.dta), R/Python (Parquet,
+    /// Feather) or anything (CSV with a data dictionary): variable labels
+    /// with units, value labels for categories, missing values.
+    Export {
+        /// The table (Parquet), e.g. out/acl/S01_T01_metrics.parquet; more
+        /// tables of the same kind are appended as rows, in the order given.
+        #[arg(required = true)]
+        tables: Vec<PathBuf>,
+        /// csv, parquet, feather, sav or dta.
+        #[arg(long)]
+        format: String,
+        /// The file to write (CSV also writes <stem>.dictionary.csv).
+        #[arg(long)]
+        out: PathBuf,
+        /// Wide layout: spread the value columns over the levels of this
+        /// index column, e.g. `percent` for 101-point curves
+        /// (knee_flexion_deg_000 … _100).
+        #[arg(long)]
+        wide: Option<String>,
+    },
     /// Print the table schema reference (Markdown).
     Schemas {
         /// Write it to this file instead of stdout.
@@ -244,6 +264,23 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
                 let _ = std::fs::remove_dir_all(&state.dir);
             }
             println!("removed {removed} output files");
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Export { tables, format, out, wide } => {
+            let Some(fmt) = stance_export::Format::parse(&format) else {
+                anyhow::bail!("--format `{format}`: expected csv, parquet, feather, sav or dta");
+            };
+            let (table, more) = tables.split_first().expect("clap requires one");
+            let mut t = stance_table::read_table(table)?;
+            for extra in more {
+                let u = stance_table::read_table(extra)?;
+                if u.batch.schema().fields() != t.batch.schema().fields() {
+                    anyhow::bail!("{}: its columns differ from {}'s; export tables of one kind together", extra.display(), table.display());
+                }
+                t.batch = arrow_select::concat::concat_batches(&t.batch.schema(), [&t.batch, &u.batch])?;
+            }
+            let w = stance_export::export(&t, fmt, &out, wide.as_deref())?;
+            println!("wrote {} ({} rows, {} variables)", w.files.join(", "), w.rows, w.variables);
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Schemas { out } => {

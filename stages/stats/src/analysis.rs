@@ -105,7 +105,7 @@ impl Dataset {
     /// `trial` too where both have one.
     pub fn join_manifest(&mut self, path: &Path) -> Result<(), StatsError> {
         let text = std::fs::read_to_string(path).map_err(|e| input(format!("{}: {e}", path.display())))?;
-        let mut rdr = csv::Reader::from_reader(text.as_bytes());
+        let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
         let header: Vec<String> = rdr.headers().map_err(|e| input(format!("{}: {e}", path.display())))?.iter().map(str::to_string).collect();
         let col = |n: &str| header.iter().position(|h| h == n);
         let si = col("subject").ok_or_else(|| input(format!("{}: the manifest has no `subject` column", path.display())))?;
@@ -266,8 +266,12 @@ pub fn correlation_table(ds: &Dataset, predictors: &[String], variables: &[Strin
 pub fn comparison_table(ds: &Dataset, group: &str, variables: &[String]) -> Result<RecordBatch, StatsError> {
     let g = ds.key(group)?;
     let levels: BTreeSet<&str> = g.iter().flatten().map(String::as_str).collect();
+    if levels.is_empty() {
+        return Err(input(format!("{}: `{group}` has no values to group by", ds.source)));
+    }
     if levels.len() < 2 {
-        return Err(input(format!("{}: `{group}` has {} group(s) ({:?}); comparing needs at least 2", ds.source, levels.len(), levels)));
+        // As SPSS's ONEWAY: the group's descriptives, no test.
+        eprintln!("warning: {}: `{group}` has one group ({:?}): descriptives only, no test", ds.source, levels);
     }
     let levels: Vec<&str> = levels.into_iter().collect();
     let results: Vec<_> = variables
