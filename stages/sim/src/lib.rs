@@ -1,0 +1,13 @@
+//! `stance-sim`: the forward-dynamics engine (issue 8).
+//!
+//! * [`spatial`] — spatial algebra (motions, forces, transforms, inertias);
+//! * [`model`] — the immutable tree of joints and bodies;
+//! * [`algorithms`] — forward kinematics, RNEA, CRBA, ABA, point Jacobians,
+//!   on a reusable [`algorithms::Data`] workspace;
+//! * [`urdf`], [`toml_model`] — models from URDF and our TOML format.
+
+pub mod algorithms;
+pub mod model;
+pub mod spatial;
+pub mod toml_model;
+pub mod urdf;
