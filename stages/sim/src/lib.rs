@@ -7,7 +7,12 @@
 //! * [`urdf`], [`toml_model`] — models from URDF and our TOML format.
 
 pub mod algorithms;
+pub mod contact;
+pub mod integrate;
 pub mod model;
+pub mod muscle;
 pub mod spatial;
+pub mod system;
 pub mod toml_model;
 pub mod urdf;
+pub mod wobbling;

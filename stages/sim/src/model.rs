@@ -210,3 +210,37 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], dt: f64, out: &mut [f64]) 
         }
     }
 }
+
+/// q̇ from v: v itself for revolute and prismatic joints; for a free joint
+/// the translation rate R·v_lin and the quaternion rate ½·q⊗(0, ω_local).
+pub fn configuration_rate(model: &Model, q: &[f64], v: &[f64], dq: &mut [f64]) {
+    for j in &model.joints {
+        let (iq, iv) = (j.idx_q, j.idx_v);
+        match j.kind {
+            JointKind::Free => {
+                let quat = Quaternion::new(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
+                let unit = UnitQuaternion::from_quaternion(quat);
+                let lin = unit.to_rotation_matrix() * V3::new(v[iv], v[iv + 1], v[iv + 2]);
+                let w = Quaternion::new(0.0, v[iv + 3], v[iv + 4], v[iv + 5]);
+                let qd = quat * w * 0.5;
+                dq[iq..iq + 3].copy_from_slice(lin.as_slice());
+                dq[iq + 3] = qd.i;
+                dq[iq + 4] = qd.j;
+                dq[iq + 5] = qd.k;
+                dq[iq + 6] = qd.w;
+            }
+            _ => dq[iq] = v[iv],
+        }
+    }
+}
+
+/// Renormalise the free joints' quaternions in place.
+pub fn normalize(model: &Model, q: &mut [f64]) {
+    for j in &model.joints {
+        if j.kind == JointKind::Free {
+            let s = &mut q[j.idx_q + 3..j.idx_q + 7];
+            let n = s.iter().map(|x| x * x).sum::<f64>().sqrt();
+            s.iter_mut().for_each(|x| *x /= n);
+        }
+    }
+}

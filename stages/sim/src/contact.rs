@@ -1,0 +1,72 @@
+//! Foot–ground contact: point elements against the ground plane z = 0 with
+//! a nonlinear viscoelastic normal force (Hunt & Crossley 1975) and
+//! regularised Coulomb friction.
+//!
+//! For penetration δ = −z > 0 and its rate δ̇ = −ż:
+//! F_n = max(0, k·δⁿ·(1 + c·δ̇)), and the tangential force opposes the
+//! sliding velocity v_t: F_t = −μ·F_n·v_t/√(|v_t|² + v_ε²), so |F_t| ≤ μ·F_n
+//! always, with full Coulomb friction once sliding exceeds v_ε.
+
+use serde::Deserialize;
+
+use crate::spatial::V3;
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactParameters {
+    /// Stiffness k (N/mⁿ).
+    pub stiffness: f64,
+    /// Exponent n (1.5 for Hertzian contact).
+    pub exponent: f64,
+    /// Hunt–Crossley damping c (s/m).
+    pub damping: f64,
+    /// Friction coefficient μ.
+    pub friction: f64,
+    /// Regularisation velocity v_ε (m/s).
+    pub slip_velocity: f64,
+}
+
+impl Default for ContactParameters {
+    /// Per element, for 91 elements carrying a body's weight with a few
+    /// millimetres of penetration (shoe-sole-like).
+    fn default() -> Self {
+        ContactParameters { stiffness: 5.0e6, exponent: 1.5, damping: 1.0, friction: 0.8, slip_velocity: 0.01 }
+    }
+}
+
+/// The ground's force on a point at world position `p` moving at `v`.
+pub fn ground_force(c: &ContactParameters, p: &V3, v: &V3) -> V3 {
+    let depth = -p.z;
+    if depth <= 0.0 {
+        return V3::zeros();
+    }
+    let rate = -v.z;
+    let fn_ = (c.stiffness * depth.powf(c.exponent) * (1.0 + c.damping * rate)).max(0.0);
+    let vt = V3::new(v.x, v.y, 0.0);
+    let ft = -vt * (c.friction * fn_ / (vt.norm_squared() + c.slip_velocity * c.slip_velocity).sqrt());
+    V3::new(ft.x, ft.y, fn_)
+}
+
+/// Static penetration of a rigid body of weight W on N elements.
+pub fn static_penetration(c: &ContactParameters, weight_n: f64, elements: usize) -> f64 {
+    (weight_n / (elements as f64 * c.stiffness)).powf(1.0 / c.exponent)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn friction_is_bounded_and_normal_force_is_nonnegative() {
+        let c = ContactParameters::default();
+        for (z, vz, vx) in [(-0.002, -1.0, 3.0), (-0.001, 0.5, -0.001), (-0.003, 0.0, 0.0), (0.01, -1.0, 1.0), (-0.002, 5000.0, 1.0)] {
+            let f = ground_force(&c, &V3::new(0.0, 0.0, z), &V3::new(vx, 0.2, vz));
+            let ft = (f.x * f.x + f.y * f.y).sqrt();
+            assert!(f.z >= 0.0 && ft <= c.friction * f.z * (1.0 + 1e-12), "{f:?}");
+        }
+        // Penetrating faster gives more force; separating fast gives none.
+        let slow = ground_force(&c, &V3::new(0.0, 0.0, -0.002), &V3::zeros()).z;
+        let fast = ground_force(&c, &V3::new(0.0, 0.0, -0.002), &V3::new(0.0, 0.0, -1.0)).z;
+        assert!(fast > slow && ground_force(&c, &V3::new(0.0, 0.0, -0.002), &V3::new(0.0, 0.0, 2.0)).z == 0.0);
+    }
+}

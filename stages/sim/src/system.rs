@@ -1,0 +1,116 @@
+//! A simulated system: the multibody model with foot–ground contact
+//! elements, wobbling masses, joint torques and (optionally) muscles, as an
+//! ODE in the state y = [q (nq), v (nv), extra states].
+
+use crate::algorithms::{Data, aba, forward_kinematics, point_kinematics};
+use crate::contact::{ContactParameters, ground_force};
+use crate::integrate::Ode;
+use crate::model::{Model, configuration_rate, normalize};
+use crate::spatial::{Force, V3};
+use crate::wobbling::Wobble;
+
+/// A contact element: a point fixed to a body (local coordinates).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactPoint {
+    pub body: usize,
+    pub point: V3,
+}
+
+/// Generalized forces from outside the rigid bodies (muscles, controllers),
+/// with their own first-order states.
+pub trait Actuation {
+    /// Number of extra states.
+    fn states(&self) -> usize;
+    /// Add generalized forces to `tau` and fill the extra states' rates.
+    fn apply(&mut self, model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]);
+}
+
+pub struct System<'a> {
+    pub model: Model,
+    pub data: Data,
+    pub contacts: Vec<ContactPoint>,
+    pub contact: ContactParameters,
+    pub wobbles: Vec<Wobble>,
+    /// Viscous damping on every revolute/prismatic joint (N m s/rad), 0 by default.
+    pub joint_damping: f64,
+    pub actuation: Option<&'a mut dyn Actuation>,
+    tau: Vec<f64>,
+    f_ext: Vec<Force>,
+    zeros: Vec<f64>,
+    /// Total ground reaction force of the last evaluation (world, N).
+    pub grf: V3,
+    /// Centre of pressure of the last evaluation (world; NaN when unloaded).
+    pub cop: V3,
+}
+
+impl<'a> System<'a> {
+    pub fn new(model: Model) -> System<'a> {
+        let data = Data::new(&model);
+        let (n, nv) = (model.joints.len(), model.nv);
+        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros() }
+    }
+
+    pub fn nq(&self) -> usize {
+        self.model.nq
+    }
+    pub fn nv(&self) -> usize {
+        self.model.nv
+    }
+
+    /// Contact forces at the current q, v (fills f_ext, grf, cop).
+    fn contact_forces(&mut self, q: &[f64], v: &[f64]) {
+        forward_kinematics(&self.model, &mut self.data, q, v, &self.zeros);
+        self.f_ext.iter_mut().for_each(|f| *f = Force::zero());
+        let (mut total, mut moment_z) = (V3::zeros(), V3::zeros());
+        for c in &self.contacts {
+            let (p, vel, _) = point_kinematics(&self.data, c.body, &c.point);
+            let f = ground_force(&self.contact, &p, &vel);
+            if f == V3::zeros() {
+                continue;
+            }
+            total += f;
+            moment_z += V3::new(p.x * f.z, p.y * f.z, 0.0);
+            let rt = self.data.o_m_i[c.body].rot.transpose();
+            let fl = rt * f;
+            self.f_ext[c.body] += Force { lin: fl, ang: c.point.cross(&fl) };
+        }
+        self.grf = total;
+        self.cop = if total.z > 1e-9 { V3::new(moment_z.x / total.z, moment_z.y / total.z, 0.0) } else { V3::new(f64::NAN, f64::NAN, 0.0) };
+    }
+}
+
+impl Ode for System<'_> {
+    fn dim(&self) -> usize {
+        self.model.nq + self.model.nv + self.actuation.as_ref().map_or(0, |a| a.states())
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let (nq, nv) = (self.model.nq, self.model.nv);
+        let (q, rest) = y.split_at(nq);
+        let (v, x) = rest.split_at(nv);
+        self.contact_forces(q, v);
+        self.tau.iter_mut().for_each(|t| *t = 0.0);
+        for w in &self.wobbles {
+            w.apply(&self.model, q, v, &mut self.tau);
+        }
+        if self.joint_damping > 0.0 {
+            for j in &self.model.joints {
+                if j.kind != crate::model::JointKind::Free {
+                    self.tau[j.idx_v] -= self.joint_damping * v[j.idx_v];
+                }
+            }
+        }
+        let (dq, drest) = dy.split_at_mut(nq);
+        let (dv, dx) = drest.split_at_mut(nv);
+        if let Some(a) = self.actuation.as_mut() {
+            a.apply(&self.model, t, q, v, x, &mut self.tau, dx);
+        }
+        configuration_rate(&self.model, q, v, dq);
+        aba(&self.model, &mut self.data, q, v, &self.tau, Some(&self.f_ext));
+        dv.copy_from_slice(&self.data.ddq);
+    }
+
+    fn project(&self, y: &mut [f64]) {
+        normalize(&self.model, &mut y[..self.model.nq]);
+    }
+}

@@ -1,0 +1,90 @@
+//! Contact and wobbling masses in simulation: a dropped rigid body settles
+//! at the static penetration its stiffness predicts, friction never exceeds
+//! μ·F_n, and a wobbling mass rings at its frequency and decays at its rate.
+
+use stance_sim::contact::{ContactParameters, ground_force, static_penetration};
+use stance_sim::integrate::{Tolerances, Workspace, dopri5};
+use stance_sim::model::{JointKind, Model};
+use stance_sim::spatial::{Inertia, M3, Se3, V3};
+use stance_sim::system::{ContactPoint, System};
+use stance_sim::wobbling::add_wobbling_mass;
+
+fn block(mass: f64) -> Model {
+    let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
+    let i = Inertia { mass, com: V3::zeros(), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.08, 0.1)) };
+    m.add_joint("block", JointKind::Free, None, Se3::identity(), i).unwrap();
+    m
+}
+
+#[test]
+fn dropped_block_settles_at_the_static_penetration() {
+    let mass = 10.0;
+    let mut sys = System::new(block(mass));
+    for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
+        sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
+    }
+    sys.contact = ContactParameters { stiffness: 2.0e6, exponent: 1.5, damping: 5.0, friction: 0.8, slip_velocity: 0.01 };
+    let mut y = vec![0.0; 13];
+    // 2 cm above the ground, falling and sliding sideways.
+    y[2] = 0.07;
+    y[6] = 1.0;
+    y[7] = 0.3;
+    y[9] = -1.0;
+    let mut ws = Workspace::new(13);
+    let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 2_000_000 };
+    let mut worst_ratio: f64 = 0.0;
+    let params = sys.contact;
+    let mut last_grf;
+    let (t, stats) = dopri5(&mut sys, 0.0, &mut y, 1.5, &tol, &mut ws, |_, y| {
+        // Friction bound at the state's contact points.
+        let z = y[2] - 0.05;
+        let f = ground_force(&params, &V3::new(0.0, 0.0, z), &V3::new(y[7], 0.0, y[9]));
+        if f.z > 0.0 {
+            worst_ratio = worst_ratio.max((f.x * f.x + f.y * f.y).sqrt() / f.z);
+        }
+        true
+    })
+    .unwrap();
+    last_grf = sys.grf;
+    let expected = static_penetration(&params, mass * 9.81, 4);
+    let penetration = 0.05 - y[2];
+    eprintln!("settled after {t} s ({} steps, {} rejected): penetration {:.4} mm vs static {:.4} mm; GRF {:.3} N vs weight {:.3} N; friction ≤ {worst_ratio:.3}·F_n", stats.accepted, stats.rejected, penetration * 1e3, expected * 1e3, last_grf.z, mass * 9.81);
+    assert!((penetration - expected).abs() < 1e-3 * expected, "{penetration} vs {expected}");
+    assert!((last_grf.z - mass * 9.81).abs() < 1e-3 * mass * 9.81);
+    assert!(worst_ratio <= params.friction + 1e-12);
+    // Friction has stopped the slide.
+    assert!(y[7].abs() < 1e-3, "still sliding at {} m/s", y[7]);
+}
+
+#[test]
+fn wobbling_mass_rings_at_its_frequency_and_decays_at_its_rate() {
+    // A heavy fixed host (world) and a 10 kg wobbling mass, no gravity.
+    let mut m = Model::new(V3::zeros());
+    let host = m.add_joint("host", JointKind::Prismatic { axis: V3::z() }, None, Se3::identity(), Inertia { mass: 1e9, com: V3::zeros(), rot_inertia: M3::identity() }).unwrap();
+    let (f_n, sigma) = (15.0, 30.0);
+    let w = add_wobbling_mass(&mut m, "wob", host, V3::zeros(), 10.0, f_n, sigma).unwrap();
+    let mut sys = System::new(m);
+    sys.wobbles.push(w);
+    let n = sys.model.nq + sys.model.nv;
+    let mut y = vec![0.0; n];
+    y[1] = 0.01; // x displaced 1 cm
+    let mut ws = Workspace::new(n);
+    let tol = Tolerances { rtol: 1e-10, atol: 1e-13, h_init: 1e-5, h_max: 2e-4, max_steps: 1_000_000 };
+    let mut samples = Vec::new();
+    dopri5(&mut sys, 0.0, &mut y, 0.3, &tol, &mut ws, |t, y| {
+        samples.push((t, y[1]));
+        true
+    })
+    .unwrap();
+    // Zero crossings give the damped period; peaks the decay.
+    let crossings: Vec<f64> = samples.windows(2).filter(|w| w[0].1 > 0.0 && w[1].1 <= 0.0).map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1)).collect();
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let expected_period = 2.0 * std::f64::consts::PI / ((2.0 * std::f64::consts::PI * f_n).powi(2) - sigma * sigma).sqrt();
+    // Decay: the analytic free response x(t) = e^{−σt}(A cos ωd t + B sin ωd t).
+    let wd = 2.0 * std::f64::consts::PI / expected_period;
+    let exact = |t: f64| 0.01 * (-sigma * t).exp() * ((wd * t).cos() + sigma / wd * (wd * t).sin());
+    let worst = samples.iter().map(|(t, x)| (x - exact(*t)).abs()).fold(0.0f64, f64::max);
+    eprintln!("period {period:.6} s vs {expected_period:.6} s; worst deviation from the analytic response {worst:.2e} m");
+    assert!((period / expected_period - 1.0).abs() < 1e-4);
+    assert!(worst < 1e-7);
+}
