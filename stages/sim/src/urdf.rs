@@ -1,7 +1,8 @@
 //! Models from URDF: links with inertials; revolute, continuous, prismatic,
 //! fixed and floating joints. Bodies are ordered depth-first from the root
-//! link, children in the order their joints appear in the file, as
-//! Pinocchio's URDF parser orders them. Fixed joints are not joints: the
+//! link, a link's child joints in the byte order of their names — the order
+//! Pinocchio's URDF parser gives them (urdfdom keeps joints in a map keyed by
+//! name), whatever their order in the file. Fixed joints are not joints: the
 //! child link's inertia is merged into its parent body (and its children
 //! hang from the parent with the composed placement). The root link is the
 //! fixed world unless a free root joint is asked for (Pinocchio's
@@ -86,6 +87,9 @@ pub fn parse(text: &str, root: Root) -> Result<Model, ModelError> {
         }
         children.entry(p).or_default().push(*j);
     }
+    for list in children.values_mut() {
+        list.sort_by(|a, b| a.attribute("name").unwrap_or("").cmp(b.attribute("name").unwrap_or("")));
+    }
     let roots: Vec<&str> = links.keys().copied().filter(|l| !is_child.contains(l)).collect();
     let [root_link] = roots.as_slice() else {
         return Err(err(format!("expected one root link, found {roots:?}")));
@@ -103,7 +107,7 @@ pub fn parse(text: &str, root: Root) -> Result<Model, ModelError> {
     Ok(model)
 }
 
-/// Depth-first: each child joint in file order, then that child's subtree
+/// Depth-first: each child joint in name order, then that child's subtree
 /// (Pinocchio's order). `body` is the body the link belongs to and
 /// `in_body` the link's frame in that body's frame.
 fn visit<'a>(

@@ -34,7 +34,7 @@ fn dropped_block_settles_at_the_static_penetration() {
     let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 2_000_000 };
     let mut worst_ratio: f64 = 0.0;
     let params = sys.contact;
-    let mut last_grf;
+    let last_grf;
     let (t, stats) = dopri5(&mut sys, 0.0, &mut y, 1.5, &tol, &mut ws, |_, y| {
         // Friction bound at the state's contact points.
         let z = y[2] - 0.05;
