@@ -51,9 +51,10 @@ order is Pinocchio's order. No continuous joints: Pinocchio parses a URDF "conti
 JointModelRUBX/RUBY/RUBZ or JointModelRevoluteUnboundedUnaligned, with nq = 2 (q = [cos, sin])
 and nv = 1, so q would no longer be one number per DoF.
 Link inertials: mass uniform in [0.3, 8] kg; <inertial><origin xyz> the COM, uniform in a 0.2 m
-ball; principal moments 0.2 m (b+c, a+c, a+b) with a, b, c uniform in [0.01, 0.5] (triangle
-inequality holds); every second link (at random) writes them as ixx, iyy, izz with a random
-<origin rpy>, the others as the full tensor R diag R^T (ixy, ixz, iyz non-zero) with rpy = 0.
+ball; principal moments 0.2 (b+c, a+c, a+b) kg m^2 with a, b, c uniform in [0.01, 0.5] (the
+triangle inequality holds); about half the links (chosen at random) write them as ixx, iyy, izz
+with a random <origin rpy>, the others as the full tensor R diag R^T (ixy, ixz, iyz non-zero)
+with rpy = 0.
 Joint <origin>: xyz uniform in a 0.5 m ball, rpy uniform in [-pi, pi]^3. Limits: +-1000 (rad or
 m), effort and velocity 1e6; Pinocchio's algorithms never clamp anyway.
 

@@ -9,12 +9,17 @@ of them, reported in microseconds per state.
 
 * "pin.aba / pin.rnea, Python loop": one Python call per state. Includes the Python loop, the
   boost-python dispatch, the numpy -> Eigen argument conversion and the allocation of the
-  returned array, on top of the C++ algorithm.
-* "pin.abaInParallel / pin.rneaInParallel, 1 thread": the whole batch (nq x 10000, column per
+  returned array, on top of the C++ algorithm. pin.aba's default is Convention.LOCAL (the
+  classic local-frame ABA); Convention.WORLD (world-frame variant, same result to ~1e-12) is
+  timed too, because that is what abaInParallel runs (include/pinocchio/src/algorithm/parallel/
+  aba.hxx calls aba(..., Convention::WORLD)).
+* "pin.abaInParallel / pin.rneaInParallel, 1 thread" (ModelPool): the whole batch (nq x 10000, column per
   state, Fortran order) in one Python call, written into a preallocated output; the loop over
   states runs in Pinocchio's compiled C++ (libpinocchio, the same build pin.aba calls), so this
-  is close to the algorithm's own cost. The difference to the loop is the per-call overhead.
-* The same with 2 threads (the project's machines have 2 cores), when more than one CPU is there.
+  is close to the algorithm's own cost. Its difference to the loop of the same algorithm (aba
+  WORLD, rnea) is the per-call overhead.
+* The same with 2 threads (the project's machines have 2 cores), when more than one CPU is there;
+  noisy whenever anything else runs on the machine.
 Results of the batched calls are checked against the per-call ones.
 
     python3 stages/sim/benches/pinocchio_timing.py
@@ -64,6 +69,11 @@ def loop_aba():
         pin.aba(model, data, q, v, tau)
 
 
+def loop_aba_world():
+    for q, v, tau in zip(qs, vs, taus):
+        pin.aba(model, data, q, v, tau, pin.Convention.WORLD)
+
+
 def loop_rnea():
     for q, v, a in zip(qs, vs, accs):
         pin.rnea(model, data, q, v, a)
@@ -71,8 +81,9 @@ def loop_rnea():
 
 print(f"pinocchio {pin.__version__}, model m1: nq = nv = {model.nv}, {N_CALLS} states, "
       f"median of {REPEATS} repeats")
-print(f"pin.aba,  Python loop (call overhead included): {median_us(loop_aba):8.3f} us/call")
-print(f"pin.rnea, Python loop (call overhead included): {median_us(loop_rnea):8.3f} us/call")
+print(f"pin.aba (LOCAL, default), Python loop (call overhead included): {median_us(loop_aba):8.3f} us/call")
+print(f"pin.aba (WORLD),          Python loop (call overhead included): {median_us(loop_aba_world):8.3f} us/call")
+print(f"pin.rnea,                 Python loop (call overhead included): {median_us(loop_rnea):8.3f} us/call")
 
 # Batched: columns are states, column-major so Eigen reads and writes in place.
 Qb, Vb, TAUb, Ab = (np.asfortranarray(x.T) for x in (Q, V, TAU, A))
@@ -85,8 +96,8 @@ for n in threads:
     pin.abaInParallel(n, pool, Qb, Vb, TAUb, out)
     assert np.allclose(out, ref_aba, rtol=1e-12, atol=1e-9), "abaInParallel differs from pin.aba"
     us = median_us(lambda: pin.abaInParallel(n, pool, Qb, Vb, TAUb, out))
-    print(f"pin.abaInParallel,  {n} thread{'s' if n > 1 else ' '} (one call per batch): {us:8.3f} us/state")
+    print(f"pin.abaInParallel (WORLD), {n} thread{'s' if n > 1 else ' '}, one call per batch:   {us:8.3f} us/state")
     pin.rneaInParallel(n, pool, Qb, Vb, Ab, out)
     assert np.allclose(out, ref_rnea, rtol=1e-12, atol=1e-9), "rneaInParallel differs from pin.rnea"
     us = median_us(lambda: pin.rneaInParallel(n, pool, Qb, Vb, Ab, out))
-    print(f"pin.rneaInParallel, {n} thread{'s' if n > 1 else ' '} (one call per batch): {us:8.3f} us/state")
+    print(f"pin.rneaInParallel,        {n} thread{'s' if n > 1 else ' '}, one call per batch:   {us:8.3f} us/state")

@@ -9,6 +9,7 @@
 pub mod algorithms;
 pub mod contact;
 pub mod integrate;
+pub mod leg;
 pub mod model;
 pub mod muscle;
 pub mod spatial;

@@ -1,0 +1,86 @@
+//! Seed 000's right-leg model: Gait2392's pelvis and right leg (12 DoF,
+//! `data/models/gait2392_right_leg.toml`), wobbling masses on the pelvis and
+//! thigh, 91 foot–ground contact elements (`data/models/foot_contacts_91.csv`)
+//! and the 31 Gait2392 muscles in 12 groups ([`crate::muscles`]).
+
+use crate::model::{Model, ModelError};
+use crate::spatial::V3;
+use crate::system::ContactPoint;
+use crate::wobbling::{Wobble, add_wobbling_mass};
+
+const LEG_TOML: &str = include_str!("../../../data/models/gait2392_right_leg.toml");
+const CONTACTS_CSV: &str = include_str!("../../../data/models/foot_contacts_91.csv");
+
+/// The rigid 12-DoF model.
+pub fn rigid_model() -> Model {
+    crate::toml_model::parse(LEG_TOML, "data/models/gait2392_right_leg.toml").expect("committed model is valid")
+}
+
+/// The 91 contact points (calcaneus frame).
+pub fn contact_points() -> Vec<V3> {
+    CONTACTS_CSV
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("element"))
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').skip(1).map(|x| x.trim().parse().expect("committed table")).collect();
+            V3::new(v[0], v[1], v[2])
+        })
+        .collect()
+}
+
+/// Indices of the named joints in the rigid model.
+pub struct LegJoints {
+    pub pelvis: usize,
+    pub hip: [usize; 3],
+    pub knee: usize,
+    pub ankle: usize,
+    pub subtalar: usize,
+}
+
+pub fn joints(model: &Model) -> LegJoints {
+    let idx = |n: &str| model.joints.iter().position(|j| j.name == n).unwrap_or_else(|| panic!("joint {n}"));
+    LegJoints { pelvis: idx("pelvis"), hip: [idx("hip_r_1"), idx("hip_r_2"), idx("hip_r_3")], knee: idx("knee_r"), ankle: idx("ankle_r"), subtalar: idx("subtalar_r") }
+}
+
+/// Wobbling-mass settings (seed 000: 90 % of the pelvis mass, 15 Hz, 30 s⁻¹).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WobbleSpec {
+    pub pelvis_mass_kg: f64,
+    pub thigh_mass_kg: f64,
+    pub natural_frequency_hz: f64,
+    pub damping_rate: f64,
+}
+
+/// The model with its wobbling masses added, the contact elements on the
+/// calcaneus, and the wobbles' spring–dampers.
+pub fn model_with_soft_tissue(spec: &WobbleSpec) -> Result<(Model, Vec<ContactPoint>, Vec<Wobble>), ModelError> {
+    let mut m = rigid_model();
+    let j = joints(&m);
+    let pelvis_com = m.inertias[j.pelvis].com;
+    let thigh_com = m.inertias[j.hip[2]].com;
+    let mut wobbles = Vec::new();
+    if spec.pelvis_mass_kg > 0.0 {
+        wobbles.push(add_wobbling_mass(&mut m, "pelvis_wobble", j.pelvis, pelvis_com, spec.pelvis_mass_kg, spec.natural_frequency_hz, spec.damping_rate)?);
+    }
+    if spec.thigh_mass_kg > 0.0 {
+        wobbles.push(add_wobbling_mass(&mut m, "thigh_wobble", j.hip[2], thigh_com, spec.thigh_mass_kg, spec.natural_frequency_hz, spec.damping_rate)?);
+    }
+    let contacts = contact_points().into_iter().map(|p| ContactPoint { body: j.subtalar, point: p }).collect();
+    Ok((m, contacts, wobbles))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_leg_has_12_dof_and_91_contacts() {
+        let m = rigid_model();
+        assert_eq!(m.nv, 12);
+        assert_eq!(m.nq, 13);
+        assert_eq!(contact_points().len(), 91);
+        let (m2, c, w) = model_with_soft_tissue(&WobbleSpec { pelvis_mass_kg: 10.6, thigh_mass_kg: 4.65, natural_frequency_hz: 15.0, damping_rate: 30.0 }).unwrap();
+        assert_eq!((m2.nv, c.len(), w.len()), (18, 91, 2));
+        assert!((m2.total_mass() - m.total_mass() - 10.6 - 4.65).abs() < 1e-12);
+    }
+}
