@@ -26,8 +26,11 @@ Crossed coordinates: a muscle crosses a coordinate when max |r| over the trainin
 L(q) = sum_k c_k prod_i q_i**e_ki, and r_i(q) = -dL/dq_i analytically. The coefficients are a
 weighted least-squares fit to the lengths AND the moment arms of the training points jointly:
 minimise sum (L_poly - L)^2 + W^2 sum_i (r_poly_i - r_i)^2 with W = 0.3 (metres of length per metre
-of moment arm; a plain length-only fit, W = 0, gives 10-30 % larger maximum moment-arm errors for
-10 % smaller RMS length errors; its held-out errors are stored too, as "length_only_fit"). Columns
+of moment arm). A plain length-only fit (W = 0) gives, over the 31 muscles, maximum moment-arm
+errors 1.0-1.9 times as large (median 1.24) for RMS length errors 0.67-1.01 times as large (median
+0.90); its held-out errors are stored too, as "length_only_fit". (W = 0.3 was picked by comparing
+W in {0, 0.3, 1, 3} on the held-out errors; 0.3, 1 and 3 give nearly the same moment arms, 0.3 the
+smallest length errors.) Columns
 are scaled to unit norm and solved with numpy.linalg.lstsq. The degree d in 1..MAX_DEGREE (4),
 restricted to <= MAX_TERMS (70) monomials, is chosen by 5-fold cross-validation on the training set
 (fold = row index mod 5): the smallest d whose cross-validated objective (RMS length error
@@ -35,7 +38,16 @@ restricted to <= MAX_TERMS (70) monomials, is chosen by 5-fold cross-validation 
 
 Held-out errors (mm) of length and of each crossed moment arm, RMS and max, are reported per muscle.
 
-Writes (run from the repository root: python3 tests/reference/muscle_paths.py; about 1 min):
+Known limits (Gait2392 has no wrapping surfaces; its paths are fixed, conditional and moving via
+points). The conditional points switch on or off where the path passes through them, so L and r are
+continuous there. psoas_r and iliacus_r fit worst (held-out moment-arm RMS 5-7 mm, max 23-42 mm):
+once their pelvic via point turns off (hip_flexion_r > 0.785 rad) the straight path collapses onto
+the hip centre, and their flexion moment arm falls from about 40 mm at 1.3 rad to -23..-28 mm
+(extensor) at 1.9 rad, which a degree-4 polynomial cannot follow. tfl_r (moment arms up to 90 mm,
+strong interactions in deep hip flexion) is next (RMS 2.3 mm, max 16 mm). ext_dig_r and ext_hal_r
+also cross mtp_angle_r (max |r| 5.6 and 6.6 mm), which is not fitted: held at 0.
+
+Writes (run from the repository root: python3 tests/reference/muscle_paths.py; about 2 min):
   data/muscles/gait2392_right_leg_muscles.csv     muscle parameters read from the model;
   data/muscles/gait2392_length_polynomials.csv    one row per polynomial term;
   tests/reference/fixtures/muscle_paths_heldout.json

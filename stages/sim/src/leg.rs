@@ -84,3 +84,76 @@ mod tests {
         assert!((m2.total_mass() - m.total_mass() - 10.6 - 4.65).abs() < 1e-12);
     }
 }
+
+/// A ready-to-run stance simulation of the right leg: the model with soft
+/// tissue and contacts, the muscles, and an initial state (heel just above
+/// the ground, the given pelvis velocity in the world).
+pub struct LegSimulation {
+    pub model: Model,
+    pub contacts: Vec<ContactPoint>,
+    pub wobbles: Vec<Wobble>,
+    pub muscles: crate::muscles::MuscleSet,
+    pub initial_state: Vec<f64>,
+}
+
+/// Joint angles (rad) of the leg at heel strike, in the model's coordinates:
+/// hip flexion, adduction, rotation, knee (negative = flexion, Gait2392's
+/// sign), ankle, subtalar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Posture {
+    pub hip: [f64; 3],
+    pub knee: f64,
+    pub ankle: f64,
+    pub subtalar: f64,
+    /// Pelvis linear velocity in the world (m/s).
+    pub pelvis_velocity: V3,
+}
+
+impl Default for Posture {
+    fn default() -> Self {
+        Posture { hip: [0.35, 0.0, 0.0], knee: -0.35, ankle: 0.1, subtalar: 0.0, pelvis_velocity: V3::new(0.0, 0.0, -1.0) }
+    }
+}
+
+pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: crate::muscles::Stimulation) -> Result<LegSimulation, ModelError> {
+    use crate::algorithms::{Data, forward_kinematics, point_kinematics};
+    let (model, contacts, wobbles) = model_with_soft_tissue(spec)?;
+    let j = joints(&model);
+    let mut q = model.neutral();
+    // Upright: OpenSim's Y-up pelvis turned +90° about x into the Z-up world.
+    let upright = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2).into_inner();
+    let pq = model.joints[j.pelvis].idx_q;
+    q[pq + 3..pq + 7].copy_from_slice(&[upright.i, upright.j, upright.k, upright.w]);
+    let set = |q: &mut Vec<f64>, joint: usize, v: f64| q[model.joints[joint].idx_q] = v;
+    for k in 0..3 {
+        set(&mut q, j.hip[k], posture.hip[k]);
+    }
+    set(&mut q, j.knee, posture.knee);
+    set(&mut q, j.ankle, posture.ankle);
+    set(&mut q, j.subtalar, posture.subtalar);
+    // Lift the pelvis so the lowest contact element is 1 mm above ground.
+    let mut data = Data::new(&model);
+    forward_kinematics(&model, &mut data, &q, &vec![0.0; model.nv], &vec![0.0; model.nv]);
+    let lowest = contacts.iter().map(|c| point_kinematics(&data, c.body, &c.point).0.z).fold(f64::MAX, f64::min);
+    q[pq + 2] -= lowest - 0.001;
+    let mut v = vec![0.0; model.nv];
+    // The free joint's velocity is in the pelvis frame.
+    let r = data.o_m_i[j.pelvis].rot;
+    let local = r.transpose() * posture.pelvis_velocity;
+    let pv = model.joints[j.pelvis].idx_v;
+    v[pv..pv + 3].copy_from_slice(local.as_slice());
+    let names = ["hip_r_1", "hip_r_2", "hip_r_3", "knee_r", "ankle_r", "subtalar_r"];
+    let muscles = crate::muscles::MuscleSet::new(&model, names, stimulation);
+    let mut y = q.clone();
+    y.extend(&v);
+    y.extend(muscles.initial_states(&q));
+    Ok(LegSimulation { model, contacts, wobbles, muscles, initial_state: y })
+}
+
+/// Seed 000's wobbling masses for a model of this pelvis and thigh: 90 % of
+/// the pelvis mass on the pelvis, and on the thigh the same share of its
+/// mass (the seed gives no share for the thigh), 15 Hz, 30 s⁻¹.
+pub fn seed_wobbles(model: &Model) -> WobbleSpec {
+    let j = joints(model);
+    WobbleSpec { pelvis_mass_kg: 0.9 * model.inertias[j.pelvis].mass, thigh_mass_kg: 0.9 * model.inertias[j.hip[2]].mass, natural_frequency_hz: 15.0, damping_rate: 30.0 }
+}

@@ -12,6 +12,7 @@ pub mod integrate;
 pub mod leg;
 pub mod model;
 pub mod muscle;
+pub mod muscles;
 pub mod spatial;
 pub mod system;
 pub mod toml_model;

@@ -3,18 +3,20 @@
 //! tendon (compliant, or rigid as an option), with first-order activation
 //! dynamics and piecewise-linear stimulation.
 //!
-//! Curves, with l̃ = l_M/l_M0 and ṽ = v_M/(v_max·l_M0) (shortening < 0):
-//! * active force–length (Thelen 2003): f_L = exp(−(l̃ − 1)²/γ), γ = 0.45;
+//! Constants are Gait2392's Thelen2003Muscle properties (the same for all
+//! its muscles: `data/muscles/gait2392_right_leg_muscles.csv`). Curves, with
+//! l̃ = l_M/l_M0 and ṽ = v_M/(v_max·l_M0) (shortening < 0):
+//! * active force–length (Thelen 2003): f_L = exp(−(l̃ − 1)²/γ), γ = 0.5;
 //! * passive (Thelen 2003): f_PE = (exp(k_PE(l̃ − 1)/ε₀) − 1)/(exp(k_PE) − 1)
 //!   for l̃ > 1, else 0; k_PE = 4, ε₀ = 0.6;
 //! * force–velocity: Hill's hyperbola when shortening,
-//!   f_V = (1 + ṽ)/(1 − ṽ/A_f) (A_f = 0.25, f_V(−1) = 0), and when
+//!   f_V = (1 + ṽ)/(1 − ṽ/A_f) (A_f = 0.3, f_V(−1) = 0), and when
 //!   lengthening f_V = F_len − (F_len − 1)·c/(c + ṽ) with c = (F_len − 1)/
 //!   (1 + 1/A_f) so value and slope are continuous at ṽ = 0 (F_len = 1.8);
 //! * tendon (Thelen 2003): strain ε = (l_T − l_Ts)/l_Ts, f_T = 0 for ε ≤ 0,
 //!   F_toe·(exp(k_toe·ε/ε_toe) − 1)/(exp(k_toe) − 1) up to ε_toe = 0.609·ε₀T,
 //!   then linear k_lin(ε − ε_toe) + F_toe, F_toe = 0.33, k_toe = 3,
-//!   k_lin = 1.712/ε₀T, ε₀T = 0.04 (strain at F_max);
+//!   k_lin = 1.712/ε₀T, ε₀T = 0.033 (strain at F_max);
 //! * pennation at constant thickness: l_M sin α = l_M0 sin α₀.
 //!
 //! Contraction dynamics (compliant tendon): the state is the fibre length;
@@ -25,7 +27,7 @@
 //! from l_MT and the force is the fibre's at that length and velocity.
 //!
 //! Activation (Thelen 2003 / Winters 1995): ȧ = (u − a)/τ, τ = τ_a(0.5 + 1.5a)
-//! when u > a, τ_d/(0.5 + 1.5a) otherwise (τ_a = 15 ms, τ_d = 50 ms).
+//! when u > a, τ_d/(0.5 + 1.5a) otherwise (τ_a = 10 ms, τ_d = 40 ms).
 
 use serde::Deserialize;
 
@@ -41,15 +43,15 @@ pub struct MuscleParameters {
     pub max_contraction_velocity: f64,
 }
 
-pub const GAMMA: f64 = 0.45;
+pub const GAMMA: f64 = 0.5;
 pub const K_PE: f64 = 4.0;
 pub const EPS0_M: f64 = 0.6;
-pub const A_F: f64 = 0.25;
+pub const A_F: f64 = 0.3;
 pub const F_LEN: f64 = 1.8;
-pub const EPS0_T: f64 = 0.04;
+pub const EPS0_T: f64 = 0.033;
 pub const DAMPING: f64 = 0.1;
-pub const TAU_ACT: f64 = 0.015;
-pub const TAU_DEACT: f64 = 0.05;
+pub const TAU_ACT: f64 = 0.01;
+pub const TAU_DEACT: f64 = 0.04;
 /// The lowest activation (as OpenSim's Thelen model clamps it).
 pub const MIN_ACTIVATION: f64 = 0.01;
 
@@ -233,7 +235,7 @@ mod tests {
     #[test]
     fn curves_follow_their_equations() {
         assert_eq!(active_force_length(1.0), 1.0);
-        assert!((active_force_length(1.5) - (-0.25f64 / 0.45).exp()).abs() < 1e-15);
+        assert!((active_force_length(1.5) - (-0.25f64 / GAMMA).exp()).abs() < 1e-15);
         assert_eq!(passive_force_length(0.9), 0.0);
         assert!((passive_force_length(1.6) - 1.0).abs() < 1e-12, "f_PE(1 + ε₀) = 1");
         assert_eq!(force_velocity(0.0), 1.0);
@@ -242,7 +244,8 @@ mod tests {
         // Continuous slope at 0: 1 + 1/A_f from both sides.
         let h = 1e-7;
         let (left, right) = ((force_velocity(0.0) - force_velocity(-h)) / h, (force_velocity(h) - force_velocity(0.0)) / h);
-        assert!((left - 5.0).abs() < 1e-5 && (right - 5.0).abs() < 1e-5, "{left} {right}");
+        let slope = 1.0 + 1.0 / A_F;
+        assert!((left - slope).abs() < 1e-5 && (right - slope).abs() < 1e-5, "{left} {right}");
         for v in [-0.9, -0.5, -0.1, 0.0, 0.2, 1.0, 5.0] {
             assert!((inverse_force_velocity(force_velocity(v)) - v).abs() < 1e-9, "{v}");
         }

@@ -1,0 +1,70 @@
+//! Time per 200 ms of simulated stance of the full right-leg model: 12 DoF,
+//! 31 Hill muscles (compliant tendons, 62 states), 2 wobbling masses (6 DoF)
+//! and 91 contact elements; single thread. Two integrators: Dormand–Prince
+//! 5(4) adaptive (rtol 1e-4, atol 1e-6) and fixed-step symplectic Euler.
+//!
+//!     cargo bench -p stance-sim --bench leg
+
+use std::time::Instant;
+
+use stance_sim::integrate::{Ode, Tolerances, Workspace, dopri5, semi_implicit_euler};
+use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
+use stance_sim::model::configuration_rate;
+use stance_sim::muscles::Stimulation;
+use stance_sim::system::System;
+
+fn main() {
+    if std::env::args().any(|a| a == "--list") {
+        return;
+    }
+    let wob = seed_wobbles(&stance_sim::leg::rigid_model());
+    let mut results = Vec::new();
+    for (label, rtol) in [("dopri5 rtol 1e-4", 1e-4), ("dopri5 rtol 1e-6", 1e-6)] {
+        let mut times = Vec::new();
+        let mut info = String::new();
+        for _ in 0..5 {
+            let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+            let mut y = sim.initial_state.clone();
+            let mut sys = System::new(sim.model.clone());
+            sys.contacts = sim.contacts.clone();
+            sys.wobbles = sim.wobbles.clone();
+            sys.actuation = Some(&mut sim.muscles);
+            let mut ws = Workspace::new(sys.dim());
+            let tol = Tolerances { rtol, atol: rtol * 1e-2, h_init: 1e-5, h_max: 1e-3, max_steps: 10_000_000 };
+            let mut peak: f64 = 0.0;
+            let start = Instant::now();
+            let (_, stats) = dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
+            times.push(start.elapsed().as_secs_f64());
+            peak = peak.max(sys.grf.z);
+            info = format!("{} steps, {} rejected, {} evaluations", stats.accepted, stats.rejected, stats.evaluations);
+        }
+        times.sort_by(f64::total_cmp);
+        results.push(format!("{label}: {:.1} ms per 200 ms simulated ({info}; median of 5)", times[2] * 1e3));
+    }
+    for h in [2e-5, 5e-5] {
+        let mut times = Vec::new();
+        let mut ok = true;
+        for _ in 0..5 {
+            let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+            let mut y = sim.initial_state.clone();
+            let model = sim.model.clone();
+            let nq = model.nq;
+            let nv = model.nv;
+            let mut sys = System::new(sim.model.clone());
+            sys.contacts = sim.contacts.clone();
+            sys.wobbles = sim.wobbles.clone();
+            sys.actuation = Some(&mut sim.muscles);
+            let start = Instant::now();
+            let qdot = |y: &[f64], dq: &mut [f64]| configuration_rate(&model, &y[..nq], &y[nq..nq + nv], dq);
+            let proj = |y: &mut [f64]| stance_sim::model::normalize(&model, &mut y[..nq]);
+            semi_implicit_euler(nq, &mut y, 0.0, 0.2, h, &mut |t, y, dy| sys.rhs(t, y, dy), &qdot, &proj, |_, _| true);
+            times.push(start.elapsed().as_secs_f64());
+            ok &= y.iter().all(|v| v.is_finite());
+        }
+        times.sort_by(f64::total_cmp);
+        results.push(format!("symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {})", h * 1e6, times[2] * 1e3, (0.2 / h) as usize, if ok { "stable" } else { "BLEW UP" }));
+    }
+    for r in results {
+        println!("{r}");
+    }
+}
