@@ -19,11 +19,27 @@ fn main() {
     }
     let wob = seed_wobbles(&stance_sim::leg::rigid_model());
     let mut results = Vec::new();
-    for (label, rtol) in [("dopri5 rtol 1e-4", 1e-4), ("dopri5 rtol 1e-6", 1e-6)] {
+    // Reference end state: Dormand–Prince at rtol 1e-8.
+    let reference = {
+        let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+        let mut y = sim.initial_state.clone();
+        let mut sys = System::new(sim.model.clone());
+        sys.contacts = sim.contacts.clone();
+        sys.wobbles = sim.wobbles.clone();
+        sys.actuation = Some(&mut sim.muscles);
+        let mut ws = Workspace::new(sys.dim());
+        let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 10_000_000 };
+        dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
+        y
+    };
+    // Accuracy: the largest joint-angle / pelvis-position difference at 200 ms.
+    let error = |y: &[f64]| (0..13).map(|k| (y[k] - reference[k]).abs()).fold(0.0f64, f64::max);
+    for (label, rtol, rigid) in [("dopri5 rtol 1e-4", 1e-4, false), ("dopri5 rtol 1e-6", 1e-6, false), ("dopri5 rtol 1e-4, rigid tendons", 1e-4, true)] {
         let mut times = Vec::new();
         let mut info = String::new();
         for _ in 0..5 {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+            sim.muscles.rigid_tendons = rigid;
             let mut y = sim.initial_state.clone();
             let mut sys = System::new(sim.model.clone());
             sys.contacts = sim.contacts.clone();
@@ -36,14 +52,15 @@ fn main() {
             let (_, stats) = dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
             times.push(start.elapsed().as_secs_f64());
             peak = peak.max(sys.grf.z);
-            info = format!("{} steps, {} rejected, {} evaluations", stats.accepted, stats.rejected, stats.evaluations);
+            info = format!("{} steps, {} rejected, {} evaluations; end-state error {:.1e}", stats.accepted, stats.rejected, stats.evaluations, error(&y));
         }
         times.sort_by(f64::total_cmp);
         results.push(format!("{label}: {:.1} ms per 200 ms simulated ({info}; median of 5)", times[2] * 1e3));
     }
-    for h in [2e-5, 5e-5] {
+    for h in [2e-5, 5e-5, 1e-4, 2e-4, 4e-4] {
         let mut times = Vec::new();
         let mut ok = true;
+        let mut last_error = f64::NAN;
         for _ in 0..5 {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             let mut y = sim.initial_state.clone();
@@ -60,9 +77,10 @@ fn main() {
             semi_implicit_euler(nq, &mut y, 0.0, 0.2, h, &mut |t, y, dy| sys.rhs(t, y, dy), &qdot, &proj, |_, _| true);
             times.push(start.elapsed().as_secs_f64());
             ok &= y.iter().all(|v| v.is_finite());
+            last_error = error(&y);
         }
         times.sort_by(f64::total_cmp);
-        results.push(format!("symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {})", h * 1e6, times[2] * 1e3, (0.2 / h) as usize, if ok { "stable" } else { "BLEW UP" }));
+        results.push(format!("symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e6, times[2] * 1e3, (0.2 / h) as usize, if ok { "stable" } else { "BLEW UP" }));
     }
     for r in results {
         println!("{r}");

@@ -1,11 +1,11 @@
 //! Integrators for stiff contact.
 //!
 //! * [`dopri5`] — the Dormand–Prince 5(4) embedded Runge–Kutta pair with
-//!   adaptive steps (Hairer, Nørsett & Wanner 1993, §II.4; FSAL), mixed
-//!   absolute/relative error control, and event location: a sign change of
-//!   an event function within an accepted step is located by bisection on
-//!   the step's 4th-order dense output (linear in time between the step's
-//!   ends is used only to seed it).
+//!   adaptive steps (Hairer, Nørsett & Wanner 1993, §II.4; FSAL) and mixed
+//!   absolute/relative error control; [`dopri5_until`] adds event location:
+//!   a sign change of an event function within an accepted step is located
+//!   by bisection on the step's cubic Hermite interpolant (from y and y' at
+//!   both ends, which FSAL provides; O(h⁴)), and the state there is returned.
 //! * [`semi_implicit_euler`] — fixed-step symplectic Euler (v first, then q
 //!   with the new v): one derivative evaluation per step, stable for stiff
 //!   springs when h < 2/ω, cheap but first order.
@@ -99,9 +99,17 @@ impl Workspace {
 }
 
 /// Integrate from t0 to t_end. `observe(t, y)` is called at t0 and after
-/// every accepted step; returning `false` stops the integration there (an
-/// event). Returns the final time and the statistics.
-pub fn dopri5<O: Ode>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tolerances, ws: &mut Workspace, mut observe: impl FnMut(f64, &[f64]) -> bool) -> Result<(f64, Stats), IntegrationError> {
+/// every accepted step; returning `false` stops the integration there.
+/// Returns the final time and the statistics.
+pub fn dopri5<O: Ode>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tolerances, ws: &mut Workspace, observe: impl FnMut(f64, &[f64]) -> bool) -> Result<(f64, Stats), IntegrationError> {
+    dopri5_until(ode, t0, y, t_end, tol, ws, observe, None::<fn(f64, &[f64]) -> f64>)
+}
+
+/// [`dopri5`] that stops where `event(t, y)` changes sign (located within
+/// the step as described in the module doc; `y` is then the interpolated
+/// state at the event and the returned time the event's).
+#[allow(clippy::too_many_arguments)]
+pub fn dopri5_until<O: Ode, E: Fn(f64, &[f64]) -> f64>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tolerances, ws: &mut Workspace, mut observe: impl FnMut(f64, &[f64]) -> bool, event: Option<E>) -> Result<(f64, Stats), IntegrationError> {
     let n = ode.dim();
     let mut stats = Stats::default();
     let mut t = t0;
@@ -158,6 +166,36 @@ pub fn dopri5<O: Ode>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tol
             continue;
         }
         if err <= 1.0 {
+            if let Some(ev) = &event {
+                let (g0, g1) = (ev(t, y), ev(t + h, &ws.y_new));
+                if g0.signum() != g1.signum() && g1 != 0.0 || g1 == 0.0 && g0 != 0.0 {
+                    // Cubic Hermite between (y, k0) and (y_new, k6).
+                    let interp = |theta: f64, out: &mut Vec<f64>| {
+                        let (t2, t3) = (theta * theta, theta * theta * theta);
+                        let (h00, h10, h01, h11) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + theta, -2.0 * t3 + 3.0 * t2, t3 - t2);
+                        for i in 0..n {
+                            out[i] = h00 * y[i] + h10 * h * ws.k[0][i] + h01 * ws.y_new[i] + h11 * h * ws.k[6][i];
+                        }
+                    };
+                    let (mut lo, mut hi) = (0.0, 1.0);
+                    let mut buf = ws.tmp.clone();
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        interp(mid, &mut buf);
+                        if ev(t + mid * h, &buf).signum() == g0.signum() {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    interp(hi, &mut buf);
+                    y.copy_from_slice(&buf);
+                    ode.project(y);
+                    stats.accepted += 1;
+                    observe(t + hi * h, y);
+                    return Ok((t + hi * h, stats));
+                }
+            }
             t += h;
             y.copy_from_slice(&ws.y_new);
             ode.project(y);

@@ -45,39 +45,149 @@ pub const GROUPS: [&str; 12] = [
     "evertors_invertors",
 ];
 
-/// L(q) = Σ c·Π qᵢ^eᵢ.
-#[derive(Debug, Clone, PartialEq)]
+/// L(q) = Σ c·Π qᵢ^eᵢ over the coordinates the muscle crosses (the others
+/// have zero exponents in every term and are skipped).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct LengthPolynomial {
-    pub terms: Vec<(f64, [u8; 6])>,
+    /// Which of the six coordinates appear.
+    pub coords: Vec<usize>,
+    /// Coefficient and exponents over `coords`.
+    pub terms: Vec<(f64, Vec<u8>)>,
 }
 
 impl LengthPolynomial {
+    /// Build from full six-coordinate terms.
+    pub fn from_terms(full: &[(f64, [u8; 6])]) -> LengthPolynomial {
+        let coords: Vec<usize> = (0..6).filter(|&i| full.iter().any(|(_, e)| e[i] > 0)).collect();
+        let terms = full.iter().map(|(c, e)| (*c, coords.iter().map(|&i| e[i]).collect())).collect();
+        LengthPolynomial { coords, terms }
+    }
+
     /// Length and ∂L/∂qᵢ at the six coordinates.
     pub fn eval(&self, q: &[f64; 6]) -> (f64, [f64; 6]) {
-        // Powers 0..=6 of each coordinate.
-        let mut pw = [[1.0f64; 7]; 6];
-        for i in 0..6 {
-            for k in 1..7 {
-                pw[i][k] = pw[i][k - 1] * q[i];
+        let n = self.coords.len();
+        // Powers 0..=7 of each crossed coordinate.
+        let mut pw = [[1.0f64; 8]; 6];
+        for (k, &i) in self.coords.iter().enumerate() {
+            for p in 1..8 {
+                pw[k][p] = pw[k][p - 1] * q[i];
             }
         }
         let (mut l, mut g) = (0.0, [0.0; 6]);
         for (c, e) in &self.terms {
+            let mut f = [1.0f64; 6];
             let mut prod = *c;
-            for i in 0..6 {
-                prod *= pw[i][e[i] as usize];
+            for k in 0..n {
+                f[k] = pw[k][e[k] as usize];
+                prod *= f[k];
             }
             l += prod;
-            for i in 0..6 {
-                if e[i] > 0 {
-                    let mut d = *c * e[i] as f64 * pw[i][e[i] as usize - 1];
-                    for k in 0..6 {
-                        if k != i {
-                            d *= pw[k][e[k] as usize];
+            for k in 0..n {
+                if e[k] > 0 {
+                    let mut d = *c * e[k] as f64 * pw[k][e[k] as usize - 1];
+                    for (j, fj) in f.iter().enumerate().take(n) {
+                        if j != k {
+                            d *= fj;
                         }
                     }
-                    g[i] += d;
+                    g[self.coords[k]] += d;
                 }
+            }
+        }
+        (l, g)
+    }
+}
+
+/// The muscles' polynomials sharing their monomials: muscles crossing the
+/// same coordinates use one table of monomial values and derivatives per
+/// evaluation, so each muscle costs a few dot products (the benchmark's
+/// path evaluation time fell about fourfold against term-by-term).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathBasis {
+    /// Per coordinate set: its coordinates and monomial exponents.
+    sets: Vec<(Vec<usize>, Vec<Vec<u8>>)>,
+    /// Per muscle: its set and (coefficient, monomial index) pairs.
+    muscles: Vec<(usize, Vec<(f64, usize)>)>,
+    values: Vec<Vec<f64>>,
+    derivs: Vec<Vec<[f64; 6]>>,
+}
+
+impl PathBasis {
+    pub fn new(paths: &[&LengthPolynomial]) -> PathBasis {
+        let mut sets: Vec<(Vec<usize>, Vec<Vec<u8>>)> = Vec::new();
+        let mut muscles = Vec::new();
+        for p in paths {
+            let si = match sets.iter().position(|(c, _)| *c == p.coords) {
+                Some(i) => i,
+                None => {
+                    sets.push((p.coords.clone(), Vec::new()));
+                    sets.len() - 1
+                }
+            };
+            let mut terms = Vec::new();
+            for (c, e) in &p.terms {
+                let monos = &mut sets[si].1;
+                let mi = match monos.iter().position(|m| m == e) {
+                    Some(i) => i,
+                    None => {
+                        monos.push(e.clone());
+                        monos.len() - 1
+                    }
+                };
+                terms.push((*c, mi));
+            }
+            muscles.push((si, terms));
+        }
+        let values = sets.iter().map(|(_, m)| vec![0.0; m.len()]).collect();
+        let derivs = sets.iter().map(|(_, m)| vec![[0.0; 6]; m.len()]).collect();
+        PathBasis { sets, muscles, values, derivs }
+    }
+
+    /// Refresh the monomial tables at the six coordinates.
+    pub fn update(&mut self, q: &[f64; 6]) {
+        for (s, (coords, monos)) in self.sets.iter().enumerate() {
+            let n = coords.len();
+            let mut pw = [[1.0f64; 8]; 6];
+            for (k, &i) in coords.iter().enumerate() {
+                for p in 1..8 {
+                    pw[k][p] = pw[k][p - 1] * q[i];
+                }
+            }
+            for (mi, e) in monos.iter().enumerate() {
+                let mut f = [1.0f64; 6];
+                let mut prod = 1.0;
+                for k in 0..n {
+                    f[k] = pw[k][e[k] as usize];
+                    prod *= f[k];
+                }
+                self.values[s][mi] = prod;
+                let mut d = [0.0; 6];
+                for k in 0..n {
+                    if e[k] > 0 {
+                        let mut x = e[k] as f64 * pw[k][e[k] as usize - 1];
+                        for (j, fj) in f.iter().enumerate().take(n) {
+                            if j != k {
+                                x *= fj;
+                            }
+                        }
+                        d[coords[k]] = x;
+                    }
+                }
+                self.derivs[s][mi] = d;
+            }
+        }
+    }
+
+    /// Length and gradient of muscle `m` from the current tables.
+    pub fn eval(&self, m: usize) -> (f64, [f64; 6]) {
+        let (s, terms) = &self.muscles[m];
+        let (vals, ders) = (&self.values[*s], &self.derivs[*s]);
+        let (mut l, mut g) = (0.0, [0.0; 6]);
+        for &(c, mi) in terms {
+            l += c * vals[mi];
+            let d = &ders[mi];
+            for i in 0..6 {
+                g[i] += c * d[i];
             }
         }
         (l, g)
@@ -101,14 +211,18 @@ pub fn gait2392_muscles() -> Vec<Muscle> {
         muscles.push(Muscle {
             params: MuscleParameters { name: c[0].to_string(), max_isometric_force_n: num(2), optimal_fiber_length_m: num(3), tendon_slack_length_m: num(4), pennation_angle_rad: num(5), max_contraction_velocity: num(6) },
             group,
-            path: LengthPolynomial { terms: vec![] },
+            path: LengthPolynomial::default(),
         });
     }
+    let mut full: Vec<Vec<(f64, [u8; 6])>> = vec![Vec::new(); muscles.len()];
     for line in POLY_CSV.lines().filter(|l| !l.starts_with('#') && !l.starts_with("muscle,")) {
         let c: Vec<&str> = line.split(',').collect();
-        let m = muscles.iter_mut().find(|m| m.params.name == c[0]).unwrap_or_else(|| panic!("muscle {}", c[0]));
+        let k = muscles.iter().position(|m| m.params.name == c[0]).unwrap_or_else(|| panic!("muscle {}", c[0]));
         let e: [u8; 6] = std::array::from_fn(|i| c[2 + i].trim().parse().expect("committed table"));
-        m.path.terms.push((c[1].trim().parse().expect("committed table"), e));
+        full[k].push((c[1].trim().parse().expect("committed table"), e));
+    }
+    for (m, terms) in muscles.iter_mut().zip(&full) {
+        m.path = LengthPolynomial::from_terms(terms);
     }
     muscles
 }
@@ -136,8 +250,12 @@ pub struct MuscleSet {
     /// The model's configuration index of each of the six coordinates.
     pub q_index: [usize; 6],
     pub stimulation: Stimulation,
+    /// Rigid tendons: the fibre follows the musculotendon length (its state
+    /// is then unused and constant), which removes the stiff fibre dynamics.
+    pub rigid_tendons: bool,
     /// Last evaluation's tendon forces (N), for outputs.
     pub forces: Vec<f64>,
+    basis: PathBasis,
 }
 
 impl MuscleSet {
@@ -147,7 +265,8 @@ impl MuscleSet {
         let v_index = joint_names.map(|n| idx(n).idx_v);
         let muscles = gait2392_muscles();
         let n = muscles.len();
-        MuscleSet { muscles, v_index, q_index, stimulation, forces: vec![0.0; n] }
+        let basis = PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
+        MuscleSet { muscles, v_index, q_index, stimulation, rigid_tendons: false, forces: vec![0.0; n], basis }
     }
 
     /// Initial states: activation at the first node, fibres in static
@@ -170,15 +289,23 @@ impl Actuation for MuscleSet {
         2 * self.muscles.len()
     }
 
-    fn apply(&mut self, _model: &Model, t: f64, q: &[f64], _v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]) {
+    fn apply(&mut self, _model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]) {
         let c: [f64; 6] = std::array::from_fn(|i| q[self.q_index[i]]);
+        self.basis.update(&c);
         for (k, m) in self.muscles.iter().enumerate() {
             let (a, l_m) = (x[2 * k], x[2 * k + 1]);
             let u = stimulation(&self.stimulation.times_s, &self.stimulation.values[m.group], t);
             dx[2 * k] = activation_rate(u, a);
-            let (l_mt, dl) = m.path.eval(&c);
-            let (v_m, f_t) = contraction(&m.params, l_mt, l_m.max(0.2 * m.params.optimal_fiber_length_m), a);
-            dx[2 * k + 1] = v_m;
+            let (l_mt, dl) = self.basis.eval(k);
+            let f_t = if self.rigid_tendons {
+                let v_mt: f64 = (0..6).map(|i| dl[i] * v[self.v_index[i]]).sum();
+                dx[2 * k + 1] = 0.0;
+                crate::muscle::rigid_tendon_force(&m.params, l_mt, v_mt, a)
+            } else {
+                let (v_m, f_t) = contraction(&m.params, l_mt, l_m.max(0.2 * m.params.optimal_fiber_length_m), a);
+                dx[2 * k + 1] = v_m;
+                f_t
+            };
             self.forces[k] = f_t;
             for i in 0..6 {
                 // Moment arm r = −∂L/∂q; generalized force r·F.

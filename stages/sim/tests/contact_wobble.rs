@@ -88,3 +88,51 @@ fn wobbling_mass_rings_at_its_frequency_and_decays_at_its_rate() {
     assert!((period / expected_period - 1.0).abs() < 1e-4);
     assert!(worst < 1e-7);
 }
+
+#[test]
+fn first_contact_is_located_as_an_event() {
+    // A block falling from rest, its lowest point 0.1 m up: first contact at
+    // √(2·0.1/g), the event located on the step's interpolant.
+    use stance_sim::integrate::dopri5_until;
+    let mut sys = System::new(block(2.0));
+    sys.contacts.push(ContactPoint { body: 0, point: V3::new(0.0, 0.0, -0.05) });
+    let mut y = vec![0.0; 13];
+    y[2] = 0.15;
+    y[6] = 1.0;
+    let mut ws = Workspace::new(13);
+    let tol = Tolerances { rtol: 1e-9, atol: 1e-12, h_init: 1e-3, h_max: 0.05, max_steps: 100_000 };
+    let (t, _) = dopri5_until(&mut sys, 0.0, &mut y, 1.0, &tol, &mut ws, |_, _| true, Some(|_: f64, y: &[f64]| y[2] - 0.05)).unwrap();
+    let expected = (2.0 * 0.1 / 9.81f64).sqrt();
+    eprintln!("first contact at {t:.9} s (free fall {expected:.9} s)");
+    assert!((t - expected).abs() < 1e-7 && (y[2] - 0.05).abs() < 1e-9);
+}
+
+#[test]
+fn adaptive_integration_conserves_energy_without_damping() {
+    // The wobbling mass with no damping and the free block under gravity:
+    // Dormand–Prince at tight tolerances keeps kinetic + potential + spring
+    // energy to 1e-8 relative over 0.5 s.
+    let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
+    let host = m.add_joint("host", JointKind::Free, None, Se3::identity(), Inertia { mass: 5.0, com: V3::new(0.01, 0.0, 0.02), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.06, 0.07)) }).unwrap();
+    let w = add_wobbling_mass(&mut m, "wob", host, V3::new(0.05, 0.0, 0.0), 2.0, 10.0, 0.0).unwrap();
+    let mut sys = System::new(m);
+    sys.wobbles.push(w);
+    let (nq, nv) = (sys.model.nq, sys.model.nv);
+    let mut y = vec![0.0; nq + nv];
+    y[6] = 1.0;
+    y[7] = 0.01; // wobble x displaced
+    y[nq + 3] = 1.5; // spinning
+    y[nq + 1] = 0.3;
+    let energy = |sys: &mut System, y: &[f64]| {
+        stance_sim::algorithms::forward_kinematics(&sys.model, &mut sys.data, &y[..nq], &y[nq..], &vec![0.0; nv]);
+        let spring: f64 = (0..3).map(|k| 0.5 * w.stiffness * y[sys.model.joints[w.joints[k]].idx_q].powi(2)).sum();
+        stance_sim::algorithms::energy(&sys.model, &sys.data) + spring
+    };
+    let e0 = energy(&mut sys, &y);
+    let mut ws = Workspace::new(nq + nv);
+    let tol = Tolerances { rtol: 1e-11, atol: 1e-13, h_init: 1e-5, h_max: 1e-3, max_steps: 1_000_000 };
+    dopri5(&mut sys, 0.0, &mut y, 0.5, &tol, &mut ws, |_, _| true).unwrap();
+    let e1 = energy(&mut sys, &y);
+    eprintln!("energy {e0:.9} J → {e1:.9} J");
+    assert!(((e1 - e0) / e0.abs()).abs() < 1e-8);
+}

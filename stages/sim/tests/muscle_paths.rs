@@ -18,6 +18,16 @@ fn polynomials_against_opensim() {
         assert!(muscles.iter().any(|m| m.group == g), "group {} is empty", GROUPS[g]);
     }
     let (mut worst_poly, mut worst_len, mut worst_arm) = (0.0f64, 0.0f64, (0.0f64, String::new()));
+    // The shared-monomial evaluation used in simulation agrees with the
+    // term-by-term one.
+    let mut basis = stance_sim::muscles::PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
+    for qk in &q {
+        basis.update(qk);
+        for (k, m) in muscles.iter().enumerate() {
+            let ((l1, g1), (l2, g2)) = (m.path.eval(qk), basis.eval(k));
+            assert!((l1 - l2).abs() < 1e-14 && (0..6).all(|i| (g1[i] - g2[i]).abs() < 1e-13), "{}", m.params.name);
+        }
+    }
     for m in &muscles {
         let name = &m.params.name;
         let fm = &points["muscles"][name];

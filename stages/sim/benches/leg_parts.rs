@@ -1,0 +1,50 @@
+use std::hint::black_box;
+use std::time::Instant;
+use stance_sim::algorithms::{Data, aba, forward_kinematics, point_kinematics};
+use stance_sim::contact::ground_force;
+use stance_sim::integrate::Ode;
+use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
+use stance_sim::muscles::Stimulation;
+use stance_sim::system::{Actuation, System};
+fn main() {
+    if std::env::args().any(|a| a == "--list") { return; }
+    let wob = seed_wobbles(&stance_sim::leg::rigid_model());
+    let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+    let m = sim.model.clone();
+    let (nq, nv) = (m.nq, m.nv);
+    let mut y = sim.initial_state.clone();
+    y[2] -= 0.004; // in contact
+    let n = 20000;
+    let mut d = Data::new(&m);
+    let t = Instant::now();
+    for _ in 0..n { forward_kinematics(&m, &mut d, &y[..nq], &y[nq..nq+nv], &vec![0.0; nv]); }
+    println!("fk {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let t = Instant::now();
+    let tau = vec![0.0; nv];
+    for _ in 0..n { aba(&m, &mut d, &y[..nq], &y[nq..nq+nv], &tau, None); black_box(&d.ddq); }
+    println!("aba {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let t = Instant::now();
+    let c = stance_sim::contact::ContactParameters::default();
+    for _ in 0..n { for p in &sim.contacts { let (x, v, _) = point_kinematics(&d, p.body, &p.point); black_box(ground_force(&c, &x, &v)); } }
+    println!("contacts {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let mut tau = vec![0.0; nv];
+    let mut dx = vec![0.0; 62];
+    let t = Instant::now();
+    for _ in 0..n { sim.muscles.apply(&m, 0.01, &y[..nq], &y[nq..nq+nv], &y[nq+nv..], &mut tau, &mut dx); }
+    println!("muscles {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let c6: [f64; 6] = std::array::from_fn(|i| y[sim.muscles.q_index[i]]);
+    let t = Instant::now();
+    for _ in 0..n { for mm in &sim.muscles.muscles { black_box(mm.path.eval(black_box(&c6))); } }
+    println!("paths {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let t = Instant::now();
+    for _ in 0..n { for (k, mm) in sim.muscles.muscles.iter().enumerate() { let (l, _) = mm.path.eval(&c6); black_box(stance_sim::muscle::contraction(&mm.params, l, y[nq + nv + 2 * k + 1] * 1.001, 0.2)); } }
+    println!("paths+contraction {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let mut sys = System::new(m.clone());
+    sys.contacts = sim.contacts.clone();
+    sys.wobbles = sim.wobbles.clone();
+    sys.actuation = Some(&mut sim.muscles);
+    let mut dy = vec![0.0; y.len()];
+    let t = Instant::now();
+    for _ in 0..n { sys.rhs(0.01, &y, &mut dy); }
+    println!("rhs {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+}
