@@ -19,9 +19,26 @@ fn complete(v: &Value) -> Vec<f64> {
     nums(v).into_iter().flatten().collect()
 }
 
+thread_local! {
+    static WORST: std::cell::Cell<(f64, f64)> = const { std::cell::Cell::new((0.0, 0.0)) };
+}
+
+/// Print the worst relative differences seen by this test (statistics, P).
+fn report(test: &str) {
+    let (s, p) = WORST.with(|w| w.get());
+    eprintln!("{test}: worst relative difference {s:.1e} (statistics), {p:.1e} (P-values)");
+}
+
 #[track_caller]
 fn close(ours: f64, theirs: &Value, rel: f64, what: &str) {
     let t = theirs.as_f64().unwrap_or_else(|| panic!("{what}: expected a number, fixture has {theirs}"));
+    if t.abs() >= 1e-300 {
+        let r = ((ours - t) / t).abs();
+        WORST.with(|w| {
+            let (s, p) = w.get();
+            w.set(if rel == P { (s, p.max(r)) } else { (s.max(r), p) });
+        });
+    }
     let ok = if t.abs() < 1e-300 { ours.abs() < 1e-300 } else { ((ours - t) / t).abs() <= rel || (ours - t).abs() <= 1e-300 };
     assert!(ok, "{what}: ours {ours:e} vs reference {t:e} (relative {:e})", ((ours - t) / t).abs());
 }
@@ -52,6 +69,7 @@ fn pearson_matches_scipy() {
             close(r.ci_high, &e["ci_high"], STAT, &format!("{label} ci_high"));
         }
     }
+    report("pearson_matches_scipy");
 }
 
 #[test]
@@ -69,6 +87,7 @@ fn shapiro_wilk_matches_scipy() {
             close(p, &e["p"], P, &format!("{label} p"));
         }
     }
+    report("shapiro_wilk_matches_scipy");
 }
 
 #[test]
@@ -90,6 +109,7 @@ fn lilliefors_matches_statsmodels() {
             close(n.lilliefors_p, &e["p_approx"], P, &format!("{label} p"));
         }
     }
+    report("lilliefors_matches_statsmodels");
 }
 
 #[test]
@@ -116,6 +136,7 @@ fn anova_and_effect_sizes_match_scipy_and_pingouin() {
             assert!((a.effect_r.unwrap() - r).abs() <= STAT * r.abs(), "{label} r");
         }
     }
+    report("anova_and_effect_sizes_match_scipy_and_pingouin");
 }
 
 #[test]
@@ -133,6 +154,7 @@ fn friedman_matches_scipy_and_pingouin() {
             close(*m, &e["mean_ranks"][k], STAT, &format!("{label} rank {k}"));
         }
     }
+    report("friedman_matches_scipy_and_pingouin");
 }
 
 #[test]
@@ -148,6 +170,7 @@ fn wilcoxon_matches_scipy() {
         close(w.statistic, &e["statistic"], STAT, &format!("{label} statistic"));
         close(w.p, &e["p"], P, &format!("{label} p"));
     }
+    report("wilcoxon_matches_scipy");
 }
 
 #[test]
@@ -160,6 +183,7 @@ fn holm_and_bonferroni_match_statsmodels() {
             }
         }
     }
+    report("holm_and_bonferroni_match_statsmodels");
 }
 
 #[test]
@@ -176,4 +200,5 @@ fn descriptives_match_scipy() {
             None => assert!(e["kurtosis"].is_null(), "{label}"),
         }
     }
+    report("descriptives_match_scipy");
 }
