@@ -82,6 +82,30 @@ fn main() {
         times.sort_by(f64::total_cmp);
         results.push(format!("symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e6, times[2] * 1e3, (0.2 / h) as usize, if ok { "stable" } else { "BLEW UP" }));
     }
+    for (h, rigid) in [(2.5e-4f64, false), (5e-4, false), (1e-3, false), (1e-3, true), (2e-3, true)] {
+        let mut times = Vec::new();
+        let mut last_error = f64::NAN;
+        let mut ok = true;
+        for _ in 0..5 {
+            let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+            sim.muscles.rigid_tendons = rigid;
+            let mut y = sim.initial_state.clone();
+            let mut sys = System::new(sim.model.clone());
+            sys.contacts = sim.contacts.clone();
+            sys.wobbles = sim.wobbles.clone();
+            sys.actuation = Some(&mut sim.muscles);
+            let steps = (0.2 / h).round() as usize;
+            let start = Instant::now();
+            for k in 0..steps {
+                sys.step_linearly_implicit(k as f64 * h, &mut y, h);
+            }
+            times.push(start.elapsed().as_secs_f64());
+            ok &= y.iter().all(|v| v.is_finite());
+            last_error = error(&y);
+        }
+        times.sort_by(f64::total_cmp);
+        results.push(format!("linearly implicit Euler h = {:.2} ms{}: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e3, if rigid { ", rigid tendons" } else { "" }, times[2] * 1e3, (0.2 / h).round(), if ok { "stable" } else { "BLEW UP" }));
+    }
     for r in results {
         println!("{r}");
     }

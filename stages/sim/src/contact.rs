@@ -70,3 +70,64 @@ mod tests {
         assert!(fast > slow && ground_force(&c, &V3::new(0.0, 0.0, -0.002), &V3::new(0.0, 0.0, 2.0)).z == 0.0);
     }
 }
+
+/// [`ground_force`] and its derivatives with respect to the point's world
+/// position and velocity (∂F/∂p, ∂F/∂v), for linearly implicit steps.
+pub fn ground_force_jacobians(c: &ContactParameters, p: &V3, v: &V3) -> (V3, crate::spatial::M3, crate::spatial::M3) {
+    use crate::spatial::M3;
+    let zero = (V3::zeros(), M3::zeros(), M3::zeros());
+    let depth = -p.z;
+    if depth <= 0.0 {
+        return zero;
+    }
+    let rate = -v.z;
+    let s = 1.0 + c.damping * rate;
+    let kd = c.stiffness * depth.powf(c.exponent);
+    let fn_ = kd * s;
+    if fn_ <= 0.0 {
+        return zero;
+    }
+    // ∂Fn/∂z and ∂Fn/∂ż (δ = −z, δ̇ = −ż).
+    let dfn_dz = -c.stiffness * c.exponent * depth.powf(c.exponent - 1.0) * s;
+    let dfn_dvz = -kd * c.damping;
+    let (vx, vy) = (v.x, v.y);
+    let w = (vx * vx + vy * vy + c.slip_velocity * c.slip_velocity).sqrt();
+    let (ux, uy) = (vx / w, vy / w);
+    let f = V3::new(-c.friction * fn_ * ux, -c.friction * fn_ * uy, fn_);
+    let mut dp = M3::zeros();
+    dp[(0, 2)] = -c.friction * ux * dfn_dz;
+    dp[(1, 2)] = -c.friction * uy * dfn_dz;
+    dp[(2, 2)] = dfn_dz;
+    let mut dv = M3::zeros();
+    let g = -c.friction * fn_ / w;
+    dv[(0, 0)] = g * (1.0 - ux * ux);
+    dv[(0, 1)] = -g * ux * uy;
+    dv[(1, 0)] = -g * ux * uy;
+    dv[(1, 1)] = g * (1.0 - uy * uy);
+    dv[(0, 2)] = -c.friction * ux * dfn_dvz;
+    dv[(1, 2)] = -c.friction * uy * dfn_dvz;
+    dv[(2, 2)] = dfn_dvz;
+    (f, dp, dv)
+}
+
+#[cfg(test)]
+mod jacobian_tests {
+    use super::*;
+
+    #[test]
+    fn contact_jacobians_match_finite_differences() {
+        let c = ContactParameters::default();
+        let (p, v) = (V3::new(0.01, -0.02, -0.003), V3::new(0.05, -0.02, -0.4));
+        let (f, dp, dv) = ground_force_jacobians(&c, &p, &v);
+        assert!((f - ground_force(&c, &p, &v)).norm() < 1e-9 * f.norm());
+        let h = 1e-8;
+        for k in 0..3 {
+            let mut e = V3::zeros();
+            e[k] = h;
+            let fd_p = (ground_force(&c, &(p + e), &v) - ground_force(&c, &(p - e), &v)) / (2.0 * h);
+            let fd_v = (ground_force(&c, &p, &(v + e)) - ground_force(&c, &p, &(v - e))) / (2.0 * h);
+            assert!((fd_p - dp.column(k)).norm() < 1e-5 * dp.norm().max(1.0), "∂F/∂p col {k}: {fd_p:?} vs {:?}", dp.column(k));
+            assert!((fd_v - dv.column(k)).norm() < 1e-5 * dv.norm().max(1.0), "∂F/∂v col {k}");
+        }
+    }
+}

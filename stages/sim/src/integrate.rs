@@ -10,8 +10,9 @@
 //!   with the new v): one derivative evaluation per step, stable for stiff
 //!   springs when h < 2/ω, cheap but first order.
 //!
-//! Which one the scenarios use is chosen by benchmark (`cargo bench -p
-//! stance-sim`): see the crate's benchmark notes.
+//! A third, for systems with stiff contact, is
+//! [`crate::system::System::step_linearly_implicit`]. Which to use is chosen
+//! by benchmark (`cargo bench -p stance-sim --bench leg`): see the crate doc.
 
 /// An ODE y' = f(t, y).
 pub trait Ode {

@@ -21,14 +21,19 @@
 //!   symplectic Euler; [`leg`] — seed 000's right-leg model and a stance
 //!   simulation of it.
 //!
-//! **Integrator choice** (`cargo bench -p stance-sim --bench leg`, the full
-//! leg, 200 ms): stiff contact keeps any explicit method near 50–100 µs
-//! steps. Dormand–Prince at rtol 1e-4 takes ~2800 steps (≈ 250 ms here,
-//! end-state error 1e-5); symplectic Euler at 200 µs is stable and ~15×
-//! faster (≈ 17 ms) with a 1e-2 end-state error, at 50 µs ≈ 65 ms and 9e-4.
-//! Use Dormand–Prince for reference and calibration, symplectic Euler for
-//! Monte Carlo screening; a linearly implicit contact step (not here yet)
-//! is the way to the 2 ms target.
+//! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
+//! leg, 200 ms of stance; end-state error against Dormand–Prince at rtol
+//! 1e-8). Stiff contact holds explicit methods near 50–100 µs steps:
+//! Dormand–Prince at rtol 1e-4 takes ~2800 steps (≈ 250 ms, error 1e-5);
+//! symplectic Euler is stable at 200 µs (≈ 14 ms, error 1e-2). Taking the
+//! contact implicitly ([`system::System::step_linearly_implicit`]) allows
+//! millisecond steps: 0.5 ms ≈ 14 ms (error 7e-3), 1 ms ≈ 6.7 ms (3e-2),
+//! 2 ms with rigid tendons ≈ 2.9 ms (0.27, too coarse). So: Dormand–Prince
+//! for reference runs and calibration checks, linearly implicit Euler at
+//! 0.5–1 ms for Monte Carlo. The 2 ms target is not reached at a
+//! useful accuracy; the step costs ≈ 33 µs (right-hand side ≈ 14 µs, of
+//! which muscles ≈ 6 µs; contact linearisation, CRBA and the 18×18 solve
+//! the rest).
 
 pub mod algorithms;
 pub mod contact;

@@ -136,3 +136,29 @@ fn adaptive_integration_conserves_energy_without_damping() {
     eprintln!("energy {e0:.9} J → {e1:.9} J");
     assert!(((e1 - e0) / e0.abs()).abs() < 1e-8);
 }
+
+#[test]
+fn linearly_implicit_steps_hold_stiff_contact_at_millisecond_steps() {
+    // The dropped block again, with 1 ms linearly implicit steps: it settles
+    // at the static penetration and friction stops the slide.
+    let mass = 10.0;
+    let mut sys = System::new(block(mass));
+    for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
+        sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
+    }
+    sys.contact = ContactParameters { stiffness: 2.0e6, exponent: 1.5, damping: 5.0, friction: 0.8, slip_velocity: 0.01 };
+    let mut y = vec![0.0; 13];
+    y[2] = 0.07;
+    y[6] = 1.0;
+    y[7] = 0.3;
+    y[9] = -1.0;
+    let h = 1e-3;
+    for k in 0..1500 {
+        sys.step_linearly_implicit(k as f64 * h, &mut y, h);
+    }
+    let expected = static_penetration(&sys.contact, mass * 9.81, 4);
+    let penetration = 0.05 - y[2];
+    eprintln!("implicit 1 ms steps: penetration {:.4} mm vs static {:.4} mm, sliding {:.1e} m/s", penetration * 1e3, expected * 1e3, y[7]);
+    assert!((penetration - expected).abs() < 1e-3 * expected);
+    assert!(y[7].abs() < 1e-3 && y.iter().all(|v| v.is_finite()));
+}
