@@ -27,10 +27,11 @@ pub struct ContactParameters {
 }
 
 impl Default for ContactParameters {
-    /// Per element, for 91 elements carrying a body's weight with a few
-    /// millimetres of penetration (shoe-sole-like).
+    /// Per element: k = 1e5 N/m^1.5, so an 80 kg body standing on half of
+    /// the 91 elements sinks ≈ 3 mm (a shoe sole's compression), Hunt–Crossley
+    /// c = 1 s/m, μ = 0.8, v_ε = 1 cm/s. Scenario parameters may override.
     fn default() -> Self {
-        ContactParameters { stiffness: 5.0e6, exponent: 1.5, damping: 1.0, friction: 0.8, slip_velocity: 0.01 }
+        ContactParameters { stiffness: 1.0e5, exponent: 1.5, damping: 1.0, friction: 0.8, slip_velocity: 0.01 }
     }
 }
 

@@ -116,8 +116,17 @@ impl Default for Posture {
 }
 
 pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: crate::muscles::Stimulation) -> Result<LegSimulation, ModelError> {
-    use crate::algorithms::{Data, forward_kinematics, point_kinematics};
     let (model, contacts, wobbles) = model_with_soft_tissue(spec)?;
+    Ok(stance_from(model, contacts, wobbles, crate::muscles::gait2392_muscles(), posture, stimulation))
+}
+
+/// A stance simulation of a subject's leg ([`crate::subject::subject_leg`]).
+pub fn subject_stance(subject: crate::subject::SubjectLeg, posture: &Posture, stimulation: crate::muscles::Stimulation) -> LegSimulation {
+    stance_from(subject.model, subject.contacts, subject.wobbles, subject.muscles, posture, stimulation)
+}
+
+fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, muscles: Vec<crate::muscles::Muscle>, posture: &Posture, stimulation: crate::muscles::Stimulation) -> LegSimulation {
+    use crate::algorithms::{Data, forward_kinematics, point_kinematics};
     let j = joints(&model);
     let mut q = model.neutral();
     // Upright: OpenSim's Y-up pelvis turned +90° about x into the Z-up world.
@@ -143,11 +152,11 @@ pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: crat
     let pv = model.joints[j.pelvis].idx_v;
     v[pv..pv + 3].copy_from_slice(local.as_slice());
     let names = ["hip_r_1", "hip_r_2", "hip_r_3", "knee_r", "ankle_r", "subtalar_r"];
-    let muscles = crate::muscles::MuscleSet::new(&model, names, stimulation);
+    let muscles = crate::muscles::MuscleSet::with_muscles(&model, names, muscles, stimulation);
     let mut y = q.clone();
     y.extend(&v);
     y.extend(muscles.initial_states(&q));
-    Ok(LegSimulation { model, contacts, wobbles, muscles, initial_state: y })
+    LegSimulation { model, contacts, wobbles, muscles, initial_state: y }
 }
 
 /// Seed 000's wobbling masses for a model of this pelvis and thigh: 90 % of

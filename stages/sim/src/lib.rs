@@ -19,21 +19,22 @@
 //! * [`system`] — the model with contacts, wobbling masses and actuation as
 //!   an ODE; [`integrate`] — Dormand–Prince 5(4) with event location, and
 //!   symplectic Euler; [`leg`] — seed 000's right-leg model and a stance
-//!   simulation of it.
+//!   simulation of it; [`subject`] — a subject's leg from anthropometrics
+//!   (de Leva masses and inertias, scaled geometry, muscles and contacts).
 //!
 //! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
 //! leg, 200 ms of stance; end-state error against Dormand–Prince at rtol
-//! 1e-8). Stiff contact holds explicit methods near 50–100 µs steps:
-//! Dormand–Prince at rtol 1e-4 takes ~2800 steps (≈ 250 ms, error 1e-5);
-//! symplectic Euler is stable at 200 µs (≈ 14 ms, error 1e-2). Taking the
-//! contact implicitly ([`system::System::step_linearly_implicit`]) allows
-//! millisecond steps: 0.5 ms ≈ 14 ms (error 7e-3), 1 ms ≈ 6.7 ms (3e-2),
-//! 2 ms with rigid tendons ≈ 2.9 ms (0.27, too coarse). So: Dormand–Prince
-//! for reference runs and calibration checks, linearly implicit Euler at
-//! 0.5–1 ms for Monte Carlo. The 2 ms target is not reached at a
-//! useful accuracy; the step costs ≈ 33 µs (right-hand side ≈ 14 µs, of
-//! which muscles ≈ 6 µs; contact linearisation, CRBA and the 18×18 solve
-//! the rest).
+//! 1e-8). Stiff contact friction and compliant tendons hold explicit methods
+//! near 70 µs steps: Dormand–Prince at rtol 1e-4 takes ~2900 steps
+//! (≈ 250 ms, error 6e-7); symplectic Euler is stable at 200 µs (≈ 19 ms,
+//! error 9e-3). Taking the contact implicitly
+//! ([`system::System::step_linearly_implicit`]) allows millisecond steps:
+//! 0.5 ms ≈ 13 ms (error 2e-3), 1 ms ≈ 6.4 ms (4e-2), 2 ms with rigid
+//! tendons ≈ 2.8 ms (7e-2). So: Dormand–Prince for reference runs and
+//! calibration checks, linearly implicit Euler at 0.5–1 ms for Monte Carlo.
+//! The 2 ms target is not reached at a useful accuracy; a step costs
+//! ≈ 32 µs (right-hand side ≈ 14 µs, of which muscles ≈ 6 µs; contact
+//! linearisation, CRBA and the 18×18 solve the rest).
 
 pub mod algorithms;
 pub mod contact;
@@ -43,6 +44,7 @@ pub mod model;
 pub mod muscle;
 pub mod muscles;
 pub mod spatial;
+pub mod subject;
 pub mod system;
 pub mod toml_model;
 pub mod urdf;

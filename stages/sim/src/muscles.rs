@@ -201,6 +201,21 @@ pub struct Muscle {
     pub path: LengthPolynomial,
 }
 
+impl Muscle {
+    /// The muscle on bones `s` times as long: optimal fibre and tendon slack
+    /// lengths and the whole path (so its length and moment arms) scaled by
+    /// `s` (seed 000 scales each muscle to the bone closest to it).
+    pub fn scaled(&self, s: f64) -> Muscle {
+        let mut m = self.clone();
+        m.params.optimal_fiber_length_m *= s;
+        m.params.tendon_slack_length_m *= s;
+        for (c, _) in &mut m.path.terms {
+            *c *= s;
+        }
+        m
+    }
+}
+
 /// The committed muscles with their paths.
 pub fn gait2392_muscles() -> Vec<Muscle> {
     let mut muscles: Vec<Muscle> = Vec::new();
@@ -260,10 +275,14 @@ pub struct MuscleSet {
 
 impl MuscleSet {
     pub fn new(model: &Model, joint_names: [&str; 6], stimulation: Stimulation) -> MuscleSet {
+        MuscleSet::with_muscles(model, joint_names, gait2392_muscles(), stimulation)
+    }
+
+    /// A set of given (e.g. scaled) muscles.
+    pub fn with_muscles(model: &Model, joint_names: [&str; 6], muscles: Vec<Muscle>, stimulation: Stimulation) -> MuscleSet {
         let idx = |n: &str| model.joints.iter().find(|j| j.name == n).unwrap_or_else(|| panic!("joint {n}"));
         let q_index = joint_names.map(|n| idx(n).idx_q);
         let v_index = joint_names.map(|n| idx(n).idx_v);
-        let muscles = gait2392_muscles();
         let n = muscles.len();
         let basis = PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
         MuscleSet { muscles, v_index, q_index, stimulation, rigid_tendons: false, forces: vec![0.0; n], basis }

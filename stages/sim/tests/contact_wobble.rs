@@ -162,3 +162,29 @@ fn linearly_implicit_steps_hold_stiff_contact_at_millisecond_steps() {
     assert!((penetration - expected).abs() < 1e-3 * expected);
     assert!(y[7].abs() < 1e-3 && y.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn a_subjects_leg_lands_stably_at_millisecond_steps() {
+    // Seed 000's male cohort mean (184.7 cm, 81.9 kg): 200 ms of stance from
+    // heel strike at 1 m/s down, linearly implicit 1 ms steps. The leg takes
+    // the body's weight (GRF near or above it), nothing diverges.
+    use stance_sim::leg::{Posture, subject_stance};
+    use stance_sim::muscles::Stimulation;
+    use stance_sim::subject::{Anthropometrics, subject_leg};
+    let a = Anthropometrics { sex: stance_dynamics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
+    let mut sim = subject_stance(subject_leg(&a).unwrap(), &Posture::default(), Stimulation::constant(0.3));
+    let mut y = sim.initial_state.clone();
+    let mut sys = System::new(sim.model.clone());
+    sys.contacts = sim.contacts.clone();
+    sys.wobbles = sim.wobbles.clone();
+    sys.actuation = Some(&mut sim.muscles);
+    let (mut peak, h) = (0.0f64, 1e-3);
+    for k in 0..200 {
+        sys.step_linearly_implicit(k as f64 * h, &mut y, h);
+        peak = peak.max(sys.grf.z);
+    }
+    eprintln!("peak vertical GRF {:.0} N ({:.2} body weights), pelvis at {:.3} m", peak, peak / (81.9 * 9.81), y[2]);
+    assert!(y.iter().all(|v| v.is_finite()));
+    assert!(peak > 0.8 * 81.9 * 9.81 && peak < 10.0 * 81.9 * 9.81);
+    assert!(y[2] > 0.5);
+}
