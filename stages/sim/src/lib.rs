@@ -20,7 +20,8 @@
 //!   an ODE; [`integrate`] — Dormand–Prince 5(4) with event location, and
 //!   symplectic Euler; [`leg`] — seed 000's right-leg model and a stance
 //!   simulation of it; [`subject`] — a subject's leg from anthropometrics
-//!   (de Leva masses and inertias, scaled geometry, muscles and contacts).
+//!   (de Leva masses and inertias, scaled geometry, muscles and contacts);
+//!   [`scenario`] — sidestep and drop-landing runs at 1 ms (`stance-sim run`).
 //!
 //! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
 //! leg, 200 ms of stance; end-state error against Dormand–Prince at rtol
@@ -43,6 +44,7 @@ pub mod leg;
 pub mod model;
 pub mod muscle;
 pub mod muscles;
+pub mod scenario;
 pub mod spatial;
 pub mod subject;
 pub mod system;

@@ -14,7 +14,7 @@ use stance_sim::urdf::Root;
 use stance_table::{Provenance, read_table, write_named};
 
 #[derive(Parser)]
-#[command(name = "stance-sim", version, about = "Forward-dynamics engine: multibody dynamics (RNEA, ABA, CRBA)")]
+#[command(name = "stance-sim", version, about = "Forward-dynamics engine: multibody dynamics (RNEA, ABA, CRBA) and scenarios on a subject's leg")]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
@@ -22,6 +22,26 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Simulate a scenario on a subject's right leg (sidestep stance or
+    /// single-leg drop landing; see the `scenario` module for parameters and
+    /// defaults) and write it at 1 ms.
+    Run {
+        /// sidestep or drop-landing (must agree with the parameters' `scenario`).
+        #[arg(long)]
+        scenario: String,
+        /// Parameters (TOML).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// SEX,MASS_KG,HEIGHT_M, e.g. M,81.9,1.84 (instead of [subject]).
+        #[arg(long)]
+        subject: Option<String>,
+        /// The `sim_stance` table.
+        #[arg(long)]
+        out: PathBuf,
+        /// Also the `sim_muscles` table.
+        #[arg(long)]
+        out_muscles: Option<PathBuf>,
+    },
     /// For each row of q, v, tau, a: forward dynamics (aba_a*), inverse
     /// dynamics (rnea_tau*) and the mass matrix (mass_i_j), in Pinocchio's
     /// joint order and conventions, gravity −9.81 m/s² along z.
@@ -65,7 +85,92 @@ fn units(model: &Model) -> (Vec<&'static str>, Vec<[&'static str; 3]>) {
 }
 
 fn main() -> Result<()> {
-    let Cmd::Dynamics { model: model_path, free_root, states, out } = Cli::parse().command;
+    match Cli::parse().command {
+        Cmd::Run { scenario, params, subject, out, out_muscles } => run_scenario(&scenario, params, subject, &out, out_muscles.as_deref()),
+        Cmd::Dynamics { model, free_root, states, out } => dynamics(model, free_root, states, out),
+    }
+}
+
+fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<String>, out: &std::path::Path, out_muscles: Option<&std::path::Path>) -> Result<()> {
+    use stance_sim::scenario::{Kind, Params, SubjectSpec, run};
+    let kind = match scenario {
+        "sidestep" => Kind::Sidestep,
+        "drop-landing" => Kind::DropLanding,
+        other => bail!("--scenario `{other}`: expected sidestep or drop-landing"),
+    };
+    let mut params = match &params_path {
+        Some(p) => Params::parse(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, &p.display().to_string())?,
+        None => Params { scenario: kind, subject: None, trial: None, drop_height_m: None, speed_m_s: None, posture: Default::default(), stimulation: Default::default(), default_stimulation: None, duration_s: None, step_s: None },
+    };
+    if params.scenario != kind {
+        bail!("--scenario {scenario} but the parameters say {:?}", params.scenario);
+    }
+    if let Some(s) = subject {
+        let f: Vec<&str> = s.split(',').map(str::trim).collect();
+        let num = |x: &str, what: &str| -> Result<f64> { x.parse().with_context(|| format!("--subject `{s}`: {what} `{x}` is not a number")) };
+        if f.len() != 3 {
+            bail!("--subject `{s}`: expected SEX,MASS_KG,HEIGHT_M, e.g. M,81.9,1.84");
+        }
+        params.subject = Some(SubjectSpec { sex: f[0].to_string(), mass_kg: num(f[1], "mass")?, height_m: num(f[2], "height")?, thigh_m: None, shank_m: None, foot_m: None });
+    }
+    let outcome = run(&params)?;
+    let spec = params.subject.clone().expect("run checked it");
+    let trial = params.trial.clone().unwrap_or_else(|| scenario.to_string());
+    let subject_id = format!("{}_{}kg_{}m", spec.sex, spec.mass_kg, spec.height_m);
+    let n = outcome.samples.len();
+    let rep = |v: &str, n: usize| Arc::new(arrow_array::StringArray::from(vec![v; n])) as ArrayRef;
+    let col = |f: &dyn Fn(&stance_sim::scenario::Sample) -> Option<f64>| Arc::new(Float64Array::from(outcome.samples.iter().map(|s| f(s).filter(|v| v.is_finite())).collect::<Vec<_>>())) as ArrayRef;
+    let mut columns = vec![rep(&subject_id, n), rep(&trial, n), col(&|s| Some(s.time_s))];
+    columns.push(col(&|s| Some(s.grf.x)));
+    columns.push(col(&|s| Some(s.grf.y)));
+    columns.push(col(&|s| Some(s.grf.z)));
+    columns.push(col(&|s| Some(s.cop.x)));
+    columns.push(col(&|s| Some(s.cop.y)));
+    for k in 0..9 {
+        columns.push(col(&|s| Some(s.angles_deg[k])));
+    }
+    for k in 0..4 {
+        columns.push(col(&|s| Some(s.knee[k])));
+    }
+    let batch = RecordBatch::try_new(Arc::new(stance_table::schema::SIM_STANCE.arrow_schema()), columns)?;
+    let prov_params = serde_json::json!({
+        "scenario": scenario,
+        "subject": {"sex": spec.sex, "mass_kg": spec.mass_kg, "height_m": spec.height_m, "thigh_m": spec.thigh_m, "shank_m": spec.shank_m, "foot_m": spec.foot_m},
+        "drop_height_m": params.drop_height_m, "speed_m_s": params.speed_m_s,
+        "posture": format!("{:?}", params.posture), "stimulation": params.stimulation, "default_stimulation": params.default_stimulation,
+        "duration_s": params.duration_s, "step_s": params.step_s,
+        "integrator": "linearly implicit Euler (stance_sim::system::System::step_linearly_implicit)",
+        "model": "Gait2392 right leg scaled (stance_sim::subject), 31 muscles, 91 contacts, 2 wobbling masses",
+    });
+    let mut prov = Provenance::new("stance-sim run", env!("CARGO_PKG_VERSION"), prov_params).synthetic(true);
+    if let Some(p) = &params_path {
+        prov = prov.with_input(p)?;
+    }
+    stance_table::write_table(out, &stance_table::schema::SIM_STANCE, &batch, &prov)?;
+    if let Some(path) = out_muscles {
+        let nm = outcome.muscles.len();
+        let rows = n * nm;
+        let (mut muscle, mut group, mut time, mut force, mut act, mut exc) = (Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows));
+        for (k, (name, g)) in outcome.muscles.iter().enumerate() {
+            for s in &outcome.samples {
+                muscle.push(name.as_str());
+                group.push(g.as_str());
+                time.push(s.time_s);
+                force.push(s.muscle_forces.get(k).copied());
+                act.push(Some(s.activations[k]));
+                exc.push(Some(s.excitations[k]));
+            }
+        }
+        let batch = RecordBatch::try_new(
+            Arc::new(stance_table::schema::SIM_MUSCLES.arrow_schema()),
+            vec![rep(&subject_id, rows), rep(&trial, rows), Arc::new(arrow_array::StringArray::from(muscle)), Arc::new(arrow_array::StringArray::from(group)), Arc::new(Float64Array::from(time)), Arc::new(Float64Array::from(force)), Arc::new(Float64Array::from(act)), Arc::new(Float64Array::from(exc))],
+        )?;
+        stance_table::write_table(path, &stance_table::schema::SIM_MUSCLES, &batch, &prov)?;
+    }
+    Ok(())
+}
+
+fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf) -> Result<()> {
     let model = stance_sim::toml_model::load(&model_path, if free_root { Root::Free } else { Root::Fixed })?;
     let table = read_table(&states)?;
     let name = states.display().to_string();

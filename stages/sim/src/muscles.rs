@@ -308,6 +308,10 @@ impl Actuation for MuscleSet {
         2 * self.muscles.len()
     }
 
+    fn outputs(&self) -> &[f64] {
+        &self.forces
+    }
+
     fn apply(&mut self, _model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]) {
         let c: [f64; 6] = std::array::from_fn(|i| q[self.q_index[i]]);
         self.basis.update(&c);

@@ -25,6 +25,10 @@ pub trait Actuation {
     fn states(&self) -> usize;
     /// Add generalized forces to `tau` and fill the extra states' rates.
     fn apply(&mut self, model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]);
+    /// Per-actuator outputs of the last evaluation (muscle forces), for records.
+    fn outputs(&self) -> &[f64] {
+        &[]
+    }
 }
 
 pub struct System<'a> {
@@ -184,5 +188,21 @@ impl System<'_> {
         }
         self.project(y);
         self.scratch = dy;
+    }
+}
+
+impl System<'_> {
+    /// The force each body receives from its parent across its joint (local
+    /// joint frame, about the joint origin; the full spatial wrench, the
+    /// joint's constraint components included) in state `y` at time `t`:
+    /// the accelerations of the dynamics, then RNEA with the contact forces.
+    pub fn joint_wrenches(&mut self, t: f64, y: &[f64]) -> Vec<Force> {
+        let (nq, nv) = (self.model.nq, self.model.nv);
+        let mut dy = vec![0.0; self.dim()];
+        self.rhs(t, y, &mut dy);
+        let a = dy[nq..nq + nv].to_vec();
+        let f_ext = self.f_ext.clone();
+        crate::algorithms::rnea(&self.model, &mut self.data, &y[..nq], &y[nq..nq + nv], &a, Some(&f_ext));
+        self.data.f.clone()
     }
 }

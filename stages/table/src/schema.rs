@@ -746,6 +746,68 @@ pub static KNEE_MUSCLE_FORCES: TableSchema = TableSchema {
     open: false,
 };
 
+pub static SIM_STANCE: TableSchema = TableSchema {
+    name: "sim_stance",
+    version: 1,
+    layout: Layout::Wide,
+    description: "A simulated stance (`stance-sim run`) at 1 ms: seed 000's twelve variables (ground \
+                  reaction force, pelvis, hip, knee and ankle angles) and the knee loads in the \
+                  tibial frame.",
+    conventions: "World axes: x forward, y to the left, z up; GRF is the ground's force on the foot. \
+                  Pelvis angles: its orientation against upright by Gait2392's sequence (somersault \
+                  about the lateral axis, then tilt about the forward axis, then twist about the long \
+                  axis). Joint angles are the model's coordinates in degrees: hip flexion, adduction, \
+                  internal rotation; knee flexion; ankle dorsiflexion; subtalar inversion. Knee loads \
+                  are the external loads on the joint from the femur–tibia wrench (the hinge's \
+                  constraint moments included), in the tibia's axes, seed 000's signs: anterior \
+                  drawer (intersegmental; no tendon-angle curve for the muscles' part), extension, \
+                  valgus, external rotation positive.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        TIME,
+        value("grf_x_n", "N", "Ground reaction force, forward"),
+        value("grf_y_n", "N", "Ground reaction force, to the left"),
+        value("grf_z_n", "N", "Ground reaction force, up"),
+        value("cop_x_m", "m", "Centre of pressure, forward (null when unloaded)"),
+        value("cop_y_m", "m", "Centre of pressure, to the left (null when unloaded)"),
+        value("pelvis_somersault_deg", "deg", "Pelvis rotation about its lateral axis (anterior tilt +)"),
+        value("pelvis_tilt_deg", "deg", "Pelvis rotation about the forward axis (list)"),
+        value("pelvis_twist_deg", "deg", "Pelvis rotation about its long axis"),
+        value("hip_flexion_deg", "deg", "Hip flexion"),
+        value("hip_adduction_deg", "deg", "Hip adduction"),
+        value("hip_rotation_deg", "deg", "Hip internal rotation"),
+        value("knee_flexion_deg", "deg", "Knee flexion"),
+        value("ankle_dorsiflexion_deg", "deg", "Ankle (talocrural) dorsiflexion"),
+        value("subtalar_inversion_deg", "deg", "Subtalar inversion (supination +, pronation −)"),
+        value("anterior_drawer_n", "N", "External anterior tibial shear, intersegmental"),
+        value("knee_extension_moment_nm", "N m", "External knee extension moment"),
+        value("knee_valgus_moment_nm", "N m", "External knee valgus moment"),
+        value("knee_external_rotation_moment_nm", "N m", "External knee external-rotation moment"),
+    ],
+    open: false,
+};
+
+pub static SIM_MUSCLES: TableSchema = TableSchema {
+    name: "sim_muscles",
+    version: 1,
+    layout: Layout::Long,
+    description: "Muscle forces, activations and excitations of a simulated stance at 1 ms \
+                  (`stance-sim run`).",
+    conventions: "Tendon force (tensile positive); activation and excitation 0–1.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("muscle", "Gait2392 muscle name"),
+        key("group", "Functional group (seed 000's 12)"),
+        TIME,
+        value("force_n", "N", "Tendon force"),
+        value("activation", "1", "Activation"),
+        value("excitation", "1", "Excitation (the group's stimulation)"),
+    ],
+    open: false,
+};
+
 pub static ACL: TableSchema = TableSchema {
     name: "acl",
     version: 1,
@@ -828,9 +890,9 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 21] = [
+    static ALL: [&TableSchema; 23] = [
         &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL,
-        &KNEE_MUSCLE_FORCES, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
+        &KNEE_MUSCLE_FORCES, &SIM_STANCE, &SIM_MUSCLES, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
     ];
     &ALL
 }

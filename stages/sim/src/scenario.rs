@@ -1,0 +1,232 @@
+//! Scenarios on the engine (issue 9, started): a subject's right leg from
+//! heel strike, with the initial posture and velocity of a **sidestep** (seed
+//! 000: 0–200 ms) or a **single-leg drop landing** (seed 001: from a
+//! platform, initial contact velocity √(2gh), to 500 ms), stimulation nodes
+//! per muscle group, integrated by linearly implicit Euler steps and
+//! recorded at 1 ms. Parameters are TOML; every default is documented here.
+//!
+//! ```toml
+//! scenario = "drop-landing"        # or "sidestep"
+//! subject = { sex = "M", mass_kg = 81.9, height_m = 1.84 }
+//! drop_height_m = 0.40             # drop landing
+//! # speed_m_s = 5.0                # sidestep: horizontal approach speed
+//! posture = { hip_flexion_deg = 20.0, knee_flexion_deg = 15.0, ankle_dorsiflexion_deg = -25.0 }
+//! stimulation = { vasti = [0.3, 0.6, 0.6, 0.4, 0.3], soleus = [0.4, 0.5, 0.5, 0.4, 0.3] }
+//! default_stimulation = 0.2        # groups not listed, all five nodes
+//! duration_s = 0.5
+//! step_s = 0.0005
+//! ```
+//!
+//! Defaults — drop landing: 0.40 m, hip flexion 20°, knee flexion 15°,
+//! ankle 25° plantarflexed (a forefoot landing; seed 001's AICA range),
+//! 0.5 s. Sidestep: 5.0 m/s forward and 0.5 m/s down at heel strike, hip
+//! flexion 45°, abduction 10°, knee flexion 20°, ankle 10° dorsiflexed,
+//! 0.2 s. Stimulation 0.2 in every group at the five nodes (0, 50, 100, 150,
+//! 200 ms). Steps of 0.5 ms (the benchmark's accurate setting).
+//!
+//! The pelvis starts upright; the heel (or forefoot) 1 mm above the ground.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use stance_dynamics::inertia::Sex;
+
+use crate::leg::{Posture, joints, subject_stance};
+use crate::muscles::{GROUPS, Stimulation};
+use crate::spatial::V3;
+use crate::subject::{Anthropometrics, subject_leg};
+use crate::system::System;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    Sidestep,
+    DropLanding,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubjectSpec {
+    pub sex: String,
+    pub mass_kg: f64,
+    pub height_m: f64,
+    pub thigh_m: Option<f64>,
+    pub shank_m: Option<f64>,
+    pub foot_m: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostureSpec {
+    pub hip_flexion_deg: Option<f64>,
+    pub hip_adduction_deg: Option<f64>,
+    pub hip_rotation_deg: Option<f64>,
+    pub knee_flexion_deg: Option<f64>,
+    pub ankle_dorsiflexion_deg: Option<f64>,
+    pub subtalar_inversion_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Params {
+    pub scenario: Kind,
+    pub subject: Option<SubjectSpec>,
+    #[serde(default)]
+    pub trial: Option<String>,
+    pub drop_height_m: Option<f64>,
+    pub speed_m_s: Option<f64>,
+    #[serde(default)]
+    pub posture: PostureSpec,
+    #[serde(default)]
+    pub stimulation: BTreeMap<String, [f64; 5]>,
+    pub default_stimulation: Option<f64>,
+    pub duration_s: Option<f64>,
+    pub step_s: Option<f64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{0}")]
+    Params(String),
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+}
+
+/// One recorded millisecond.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    pub time_s: f64,
+    pub grf: V3,
+    pub cop: V3,
+    /// Pelvis somersault, tilt, twist; hip flexion, adduction, rotation;
+    /// knee flexion; ankle dorsiflexion; subtalar inversion (degrees).
+    pub angles_deg: [f64; 9],
+    /// Anterior drawer (N), extension, valgus, external rotation (N m).
+    pub knee: [f64; 4],
+    pub muscle_forces: Vec<f64>,
+    pub activations: Vec<f64>,
+    pub excitations: Vec<f64>,
+}
+
+pub struct Outcome {
+    pub params: Params,
+    pub muscles: Vec<(String, String)>,
+    pub samples: Vec<Sample>,
+}
+
+fn err(m: impl Into<String>) -> ScenarioError {
+    ScenarioError::Params(m.into())
+}
+
+impl Params {
+    pub fn parse(text: &str, source: &str) -> Result<Params, ScenarioError> {
+        toml::from_str(text).map_err(|e| err(format!("{source}: {e}")))
+    }
+}
+
+/// Run a scenario (deterministic: no randomness in it).
+pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
+    let Some(spec) = &params.subject else {
+        return Err(err("no subject: give [subject] (sex, mass_kg, height_m) in the parameters or --subject SEX,MASS_KG,HEIGHT_M"));
+    };
+    let sex = match spec.sex.as_str() {
+        "M" | "m" | "male" => Sex::Male,
+        "F" | "f" | "female" => Sex::Female,
+        other => return Err(err(format!("subject.sex = `{other}`: expected M or F"))),
+    };
+    let subject = subject_leg(&Anthropometrics { sex, mass_kg: spec.mass_kg, height_m: spec.height_m, thigh_m: spec.thigh_m, shank_m: spec.shank_m, foot_m: spec.foot_m })?;
+    let p = &params.posture;
+    let drop = params.scenario == Kind::DropLanding;
+    let deg = |v: Option<f64>, d: f64| v.unwrap_or(d).to_radians();
+    let velocity = if drop {
+        let h = params.drop_height_m.unwrap_or(0.40);
+        if !(0.0..=1.5).contains(&h) {
+            return Err(err(format!("drop_height_m = {h}: expected 0–1.5 m")));
+        }
+        V3::new(0.0, 0.0, -(2.0 * 9.81 * h).sqrt())
+    } else {
+        let s = params.speed_m_s.unwrap_or(5.0);
+        if !(0.0..=10.0).contains(&s) {
+            return Err(err(format!("speed_m_s = {s}: expected 0–10 m/s")));
+        }
+        V3::new(s, 0.0, -0.5)
+    };
+    let posture = Posture {
+        hip: [deg(p.hip_flexion_deg, if drop { 20.0 } else { 45.0 }), deg(p.hip_adduction_deg, if drop { 0.0 } else { -10.0 }), deg(p.hip_rotation_deg, 0.0)],
+        knee: -deg(p.knee_flexion_deg, if drop { 15.0 } else { 20.0 }),
+        ankle: deg(p.ankle_dorsiflexion_deg, if drop { -25.0 } else { 10.0 }),
+        subtalar: deg(p.subtalar_inversion_deg, 0.0),
+        pelvis_velocity: velocity,
+    };
+    let level = params.default_stimulation.unwrap_or(0.2);
+    let mut stim = Stimulation::constant(level);
+    for (group, values) in &params.stimulation {
+        let g = GROUPS.iter().position(|x| x == group).ok_or_else(|| err(format!("stimulation.{group}: not a muscle group (groups: {})", GROUPS.join(", "))))?;
+        if values.iter().any(|v| !(0.0..=1.0).contains(v)) {
+            return Err(err(format!("stimulation.{group} = {values:?}: stimulation is 0–1")));
+        }
+        stim.values[g] = values.to_vec();
+    }
+    let duration = params.duration_s.unwrap_or(if drop { 0.5 } else { 0.2 });
+    let step = params.step_s.unwrap_or(5e-4);
+    if !(duration > 0.0 && duration <= 5.0) {
+        return Err(err(format!("duration_s = {duration}: expected 0–5 s")));
+    }
+    let per_ms = (1e-3 / step).round();
+    if !(per_ms >= 1.0 && ((1e-3 / step) - per_ms).abs() < 1e-9) {
+        return Err(err(format!("step_s = {step}: must divide 1 ms (e.g. 0.001, 0.0005, 0.00025)")));
+    }
+    let mut sim = subject_stance(subject, &posture, stim);
+    let names: Vec<(String, String)> = sim.muscles.muscles.iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
+    let groups: Vec<usize> = sim.muscles.muscles.iter().map(|m| m.group).collect();
+    let stim_copy = sim.muscles.stimulation.clone();
+    let mut y = sim.initial_state.clone();
+    let model = sim.model.clone();
+    let j = joints(&model);
+    let (nq, nv) = (model.nq, model.nv);
+    let mut sys = System::new(model.clone());
+    sys.contacts = sim.contacts.clone();
+    sys.wobbles = sim.wobbles.clone();
+    sys.actuation = Some(&mut sim.muscles);
+    let upright = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2).into_inner();
+    let ms = (duration * 1e3).round() as usize;
+    let mut samples = Vec::with_capacity(ms + 1);
+    let coord = |y: &[f64], joint: usize| y[model.joints[joint].idx_q];
+    for k in 0..=ms {
+        let t = k as f64 * 1e-3;
+        // Record: loads from the joint wrenches at this state.
+        let wrenches = sys.joint_wrenches(t, &y);
+        let f = wrenches[j.knee];
+        // External loads on the knee, seed 000's signs (as stance-acl).
+        let knee = [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y];
+        let quat = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(y[6], y[3], y[4], y[5]));
+        let rel = upright.transpose() * quat.to_rotation_matrix().into_inner();
+        let [som, tilt, twist] = stance_kinematics::jcs::cardan_zxy(&nalgebra::Matrix3::identity(), &rel);
+        let angles_deg = [
+            som.to_degrees(),
+            tilt.to_degrees(),
+            twist.to_degrees(),
+            coord(&y, j.hip[0]).to_degrees(),
+            coord(&y, j.hip[1]).to_degrees(),
+            coord(&y, j.hip[2]).to_degrees(),
+            -coord(&y, j.knee).to_degrees(),
+            coord(&y, j.ankle).to_degrees(),
+            coord(&y, j.subtalar).to_degrees(),
+        ];
+        let forces = sys.actuation.as_ref().map_or_else(Vec::new, |a| a.outputs().to_vec());
+        let nm = forces.len();
+        let activations: Vec<f64> = (0..nm).map(|m| y[nq + nv + 2 * m]).collect();
+        let excitations: Vec<f64> = groups.iter().map(|&g| crate::muscle::stimulation(&stim_copy.times_s, &stim_copy.values[g], t)).collect();
+        samples.push(Sample { time_s: t, grf: sys.grf, cop: sys.cop, angles_deg, knee, muscle_forces: forces, activations, excitations });
+        if k == ms {
+            break;
+        }
+        for s in 0..per_ms as usize {
+            sys.step_linearly_implicit(t + s as f64 * step, &mut y, step);
+        }
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(err(format!("the simulation diverged at {:.3} s: check the posture, stimulation and step", t)));
+        }
+    }
+    Ok(Outcome { params: params.clone(), muscles: names, samples })
+}

@@ -1,0 +1,47 @@
+//! `stance-sim run`: scenario parameters, outputs at 1 ms, determinism and
+//! bad parameters named.
+
+use std::process::Command;
+
+fn sim(args: &[&str], dir: &std::path::Path) -> (bool, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_stance-sim")).args(args).current_dir(dir).output().unwrap();
+    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn drop_landing_runs_at_1_ms_and_is_deterministic() {
+    let dir = std::env::temp_dir().join(format!("stance-sim-scenario-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("p.toml"),
+        "scenario = \"drop-landing\"\nsubject = { sex = \"F\", mass_kg = 60.0, height_m = 1.68 }\ndrop_height_m = 0.3\nduration_s = 0.06\nposture = { knee_flexion_deg = 20.0 }\nstimulation = { vasti = [0.5, 0.6, 0.6, 0.5, 0.4] }\n",
+    )
+    .unwrap();
+    let (ok, err) = sim(&["run", "--scenario", "drop-landing", "--params", "p.toml", "--out", "a.parquet", "--out-muscles", "m.parquet"], &dir);
+    assert!(ok, "{err}");
+    let (ok, _) = sim(&["run", "--scenario", "drop-landing", "--params", "p.toml", "--out", "b.parquet"], &dir);
+    assert!(ok);
+    assert_eq!(std::fs::read(dir.join("a.parquet")).unwrap(), std::fs::read(dir.join("b.parquet")).unwrap(), "same parameters, same bytes");
+    let t = stance_table::read_table(&dir.join("a.parquet")).unwrap();
+    assert_eq!(t.num_rows(), 61);
+    let (time, fz, knee) = (t.f64("time_s").unwrap(), t.f64("grf_z_n").unwrap(), t.f64("knee_flexion_deg").unwrap());
+    assert!((time.value(60) - 0.06).abs() < 1e-12);
+    assert!((knee.value(0) - 20.0).abs() < 1e-9, "the posture at contact");
+    let peak = (0..61).map(|k| fz.value(k)).fold(0.0f64, f64::max);
+    assert!(peak > 60.0 * 9.81, "the landing loads the leg beyond body weight: {peak} N");
+    assert!(t.provenance.as_ref().unwrap().synthetic);
+    let m = stance_table::read_table(&dir.join("m.parquet")).unwrap();
+    assert_eq!(m.num_rows(), 61 * 31);
+    // Bad parameters, named.
+    std::fs::write(dir.join("bad.toml"), "scenario = \"drop-landing\"\nstimulation = { quads = [0.1, 0.1, 0.1, 0.1, 0.1] }\nsubject = { sex = \"M\", mass_kg = 80.0, height_m = 1.8 }\n").unwrap();
+    let (ok, err) = sim(&["run", "--scenario", "drop-landing", "--params", "bad.toml", "--out", "c.parquet"], &dir);
+    assert!(!ok && err.contains("quads") && err.contains("vasti"), "{err}");
+    let (ok, err) = sim(&["run", "--scenario", "sidestep", "--params", "p.toml", "--out", "c.parquet"], &dir);
+    assert!(!ok && err.contains("DropLanding"), "{err}");
+    let (ok, err) = sim(&["run", "--scenario", "drop-landing", "--out", "c.parquet"], &dir);
+    assert!(!ok && err.contains("--subject"), "{err}");
+    let (ok, err) = sim(&["run", "--scenario", "drop-landing", "--subject", "M,180,72", "--out", "c.parquet"], &dir);
+    assert!(!ok && (err.contains("pounds") || err.contains("centimetres")), "{err}");
+    assert!(!dir.join("c.parquet").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
