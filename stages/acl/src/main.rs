@@ -327,6 +327,10 @@ fn run(args: RunArgs) -> Result<()> {
         if added == 0 {
             bail!("{fname}: no {side_s}-side frame matches a frame with knee loads in {trial_name}");
         }
+        let with_loads = loads.iter().filter(|l| l.is_some()).count();
+        if added < with_loads {
+            eprintln!("warning: {fname}: muscle forces for {added} of the {with_loads} frames with knee loads; the others' anterior shear is intersegmental only");
+        }
         muscle_source = format!("{fname} with tendon angles {}", angles.source);
     }
 

@@ -124,6 +124,20 @@ impl Params {
     }
 }
 
+/// Pelvis somersault (anterior tilt +), tilt (right side down +) and twist
+/// (front turning left +) in degrees, from the free joint's quaternion
+/// [x, y, z, w]: its orientation against upright by Gait2392's sequence
+/// (about the pelvis's lateral, then forward, then long axis). Gait2392's
+/// pelvis_tilt about +Z (to the right) is posterior tilt, so somersault is
+/// its negative, matching hip flexion's sense.
+pub fn pelvis_angles_deg(quat_xyzw: &[f64]) -> [f64; 3] {
+    let upright = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2).into_inner();
+    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(quat_xyzw[3], quat_xyzw[0], quat_xyzw[1], quat_xyzw[2]));
+    let rel = upright.transpose() * q.to_rotation_matrix().into_inner();
+    let [a, b, g] = stance_kinematics::jcs::cardan_zxy(&nalgebra::Matrix3::identity(), &rel);
+    [-a.to_degrees(), b.to_degrees(), g.to_degrees()]
+}
+
 /// Run a scenario (deterministic: no randomness in it).
 pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     let Some(spec) = &params.subject else {
@@ -188,7 +202,6 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     sys.contacts = sim.contacts.clone();
     sys.wobbles = sim.wobbles.clone();
     sys.actuation = Some(&mut sim.muscles);
-    let upright = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2).into_inner();
     let ms = (duration * 1e3).round() as usize;
     let mut samples = Vec::with_capacity(ms + 1);
     let coord = |y: &[f64], joint: usize| y[model.joints[joint].idx_q];
@@ -199,13 +212,11 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         let f = wrenches[j.knee];
         // External loads on the knee, seed 000's signs (as stance-acl).
         let knee = [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y];
-        let quat = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(y[6], y[3], y[4], y[5]));
-        let rel = upright.transpose() * quat.to_rotation_matrix().into_inner();
-        let [som, tilt, twist] = stance_kinematics::jcs::cardan_zxy(&nalgebra::Matrix3::identity(), &rel);
+        let [som, tilt, twist] = pelvis_angles_deg(&y[3..7]);
         let angles_deg = [
-            som.to_degrees(),
-            tilt.to_degrees(),
-            twist.to_degrees(),
+            som,
+            tilt,
+            twist,
             coord(&y, j.hip[0]).to_degrees(),
             coord(&y, j.hip[1]).to_degrees(),
             coord(&y, j.hip[2]).to_degrees(),
@@ -229,4 +240,28 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         }
     }
     Ok(Outcome { params: params.clone(), muscles: names, samples })
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+
+    fn angles(world_rotation: Rotation3<f64>) -> [f64; 3] {
+        let upright = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+        let q = UnitQuaternion::from_rotation_matrix(&(world_rotation * upright)).into_inner();
+        super::pelvis_angles_deg(&[q.i, q.j, q.k, q.w])
+    }
+
+    #[test]
+    fn pelvis_angle_signs() {
+        // World: x forward, y left, z up. Nose down = +10° about y.
+        let [s, t, w] = angles(Rotation3::from_axis_angle(&Vector3::y_axis(), 10f64.to_radians()));
+        assert!((s - 10.0).abs() < 1e-9 && t.abs() < 1e-9 && w.abs() < 1e-9, "{s} {t} {w}");
+        // Right side down: +10° about x (forward) lifts y (the left side).
+        let [s, t, w] = angles(Rotation3::from_axis_angle(&Vector3::x_axis(), 10f64.to_radians()));
+        assert!(s.abs() < 1e-9 && (t - 10.0).abs() < 1e-9 && w.abs() < 1e-9, "{s} {t} {w}");
+        // Front turning left: +10° about z.
+        let [s, t, w] = angles(Rotation3::from_axis_angle(&Vector3::z_axis(), 10f64.to_radians()));
+        assert!(s.abs() < 1e-9 && t.abs() < 1e-9 && (w - 10.0).abs() < 1e-9, "{s} {t} {w}");
+    }
 }

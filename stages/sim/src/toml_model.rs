@@ -106,7 +106,13 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
         let chain: Vec<JointKind> = match &b.joint {
             JointSpec::Revolute { axis } => vec![JointKind::Revolute { axis: v(*axis) }],
             JointSpec::Prismatic { axis } => vec![JointKind::Prismatic { axis: v(*axis) }],
-            JointSpec::Universal { axes } => axes.iter().map(|a| JointKind::Revolute { axis: v(*a) }).collect(),
+            JointSpec::Universal { axes } => {
+                let (a, b) = (v(axes[0]), v(axes[1]));
+                if a.cross(&b).norm() < 1e-6 * a.norm() * b.norm() {
+                    return Err(berr(format!("universal joint axes {:?} and {:?} are parallel", axes[0], axes[1])));
+                }
+                vec![JointKind::Revolute { axis: a }, JointKind::Revolute { axis: b }]
+            }
             JointSpec::Spherical { sequence } => {
                 let axes: Vec<V3> = sequence
                     .chars()
@@ -117,8 +123,11 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
                         other => Err(berr(format!("spherical sequence `{sequence}`: `{other}` is not X, Y or Z"))),
                     })
                     .collect::<Result<_, _>>()?;
-                if axes.len() != 3 || axes[0] == axes[1] || axes[1] == axes[2] {
-                    return Err(berr(format!("spherical sequence `{sequence}`: three axes, none repeated twice in a row (e.g. ZXY)")));
+                // A Cardan sequence: three distinct axes. An Euler sequence
+                // (ZXZ, …) is singular at its neutral pose, where its first
+                // and third axes coincide.
+                if axes.len() != 3 || axes[0] == axes[1] || axes[1] == axes[2] || axes[0] == axes[2] {
+                    return Err(berr(format!("spherical sequence `{sequence}`: expected a Cardan sequence of three different axes (e.g. ZXY)")));
                 }
                 axes.into_iter().map(|axis| JointKind::Revolute { axis }).collect()
             }
@@ -144,6 +153,20 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
         bodies.push((b.name.clone(), last, Se3::identity()));
     }
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn euler_sequences_and_parallel_universal_axes_are_refused() {
+        let body = |joint: &str| format!("[[body]]\nname = \"a\"\njoint = {{ type = \"free\" }}\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[[body]]\nname = \"b\"\nparent = \"a\"\njoint = {joint}\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n");
+        let e = super::parse(&body("{ type = \"spherical\", sequence = \"ZXZ\" }"), "m.toml").unwrap_err().to_string();
+        assert!(e.contains("Cardan"), "{e}");
+        let e = super::parse(&body("{ type = \"universal\", axes = [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]] }"), "m.toml").unwrap_err().to_string();
+        assert!(e.contains("parallel"), "{e}");
+        let m = super::parse(&body("{ type = \"spherical\", sequence = \"ZXY\" }"), "m.toml").unwrap();
+        assert_eq!((m.nq, m.nv, m.joints.len()), (10, 9, 4));
+    }
 }
 
 /// Load a model from `.urdf` or `.toml` by extension.

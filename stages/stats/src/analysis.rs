@@ -282,7 +282,7 @@ pub fn comparison_table(ds: &Dataset, group: &str, variables: &[String]) -> Resu
             Ok((v, u, anova(&groups), groups))
         })
         .collect::<Result<_, _>>()?;
-    let tested = results.iter().filter(|r| r.2.is_some()).count().max(1);
+    let tested = results.iter().filter(|r| r.2.as_ref().is_some_and(|a| a.p.is_finite())).count().max(1);
     let alpha = 0.05 / tested as f64;
     let mut keys: [Vec<String>; 3] = Default::default();
     let mut n = vec![];
@@ -301,7 +301,7 @@ pub fn comparison_table(ds: &Dataset, group: &str, variables: &[String]) -> Resu
             for (c, val) in cols.iter_mut().zip(vals) {
                 c.push(val);
             }
-            significant.push(res.as_ref().map(|r| r.p < alpha));
+            significant.push(res.as_ref().filter(|r| r.p.is_finite()).map(|r| r.p < alpha));
             let e = [res.as_ref().map(|r| r.eta2), res.as_ref().and_then(|r| r.cohen_d), res.as_ref().and_then(|r| r.hedges_g), res.as_ref().and_then(|r| r.effect_r)];
             for (c, val) in effects.iter_mut().zip(e) {
                 c.push(val);
@@ -338,6 +338,9 @@ pub fn friedman_tables(ds: &Dataset, block: &str, condition: &str, value: &str) 
         }
     }
     let complete: Vec<Vec<f64>> = cells.values().filter(|row| row.len() == conditions.len()).map(|row| conditions.iter().map(|c| row[c][0]).collect()).collect();
+    if complete.len() >= 2 && conditions.len() >= 2 && complete.iter().all(|b| b.iter().all(|v| *v == b[0])) {
+        return Err(input(format!("{}: `{value}` is tied across the conditions within every block: Friedman's statistic is undefined", ds.source)));
+    }
     let res = friedman(&complete).ok_or_else(|| input(format!("{}: Friedman needs at least 2 complete blocks and 2 conditions (have {} complete blocks of {} conditions)", ds.source, complete.len(), conditions.len())))?;
     let k = conditions.len();
     let rep = |x: f64| f64s(vec![Some(x); k]);
@@ -360,8 +363,14 @@ pub fn friedman_tables(ds: &Dataset, block: &str, condition: &str, value: &str) 
             pair_rows.push((conditions[i], conditions[j], wilcoxon(&x, &y)));
         }
     }
-    let ps: Vec<f64> = pair_rows.iter().map(|r| r.2.map_or(1.0, |w| w.p)).collect();
-    let adjusted = holm(&ps);
+    // Holm over the testable pairs only (a pair whose differences are all
+    // zero has no test), as pingouin does.
+    let testable: Vec<usize> = (0..pair_rows.len()).filter(|&i| pair_rows[i].2.is_some()).collect();
+    let held = holm(&testable.iter().map(|&i| pair_rows[i].2.expect("testable").p).collect::<Vec<_>>());
+    let mut adjusted = vec![f64::NAN; pair_rows.len()];
+    for (k, &i) in testable.iter().enumerate() {
+        adjusted[i] = held[k];
+    }
     let pairwise = RecordBatch::try_new(
         Arc::new(PAIRWISE.arrow_schema()),
         vec![

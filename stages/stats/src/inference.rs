@@ -240,8 +240,13 @@ pub fn shapiro_wilk(x: &[f64]) -> Option<(f64, f64)> {
         sax += da * dx;
     }
     let ssassx = (ssa * ssx).sqrt();
-    let w1 = (ssassx - sax) * (ssassx + sax) / (ssa * ssx);
+    // Rounding can take w1 just below 0 for a perfectly normal-looking
+    // sample: W = 1, P = 1 then.
+    let w1 = ((ssassx - sax) * (ssassx + sax) / (ssa * ssx)).max(0.0);
     let w = 1.0 - w1;
+    if w1 == 0.0 {
+        return Some((1.0, 1.0));
+    }
     if n == 3 {
         if w < 0.75 {
             return Some((0.75, 0.0));
@@ -252,6 +257,7 @@ pub fn shapiro_wilk(x: &[f64]) -> Option<(f64, f64)> {
     let (z_y, m, s) = if n <= 11 {
         let gamma = poly(&[-2.273, 0.459], an);
         if y >= gamma {
+            // AS R94's "obvious" non-normality: SciPy reports 1e-19 (R 1e-99).
             return Some((w, 1e-19));
         }
         (-(gamma - y).ln(), poly(&[0.5440, -0.39978, 0.025054, -6.714e-4], an), poly(&[1.3822, -0.77857, 0.062767, -0.0020322], an).exp())
@@ -294,11 +300,15 @@ pub fn ks_normal_d(x: &[f64]) -> Option<f64> {
     Some(d)
 }
 
-/// Shapiro–Wilk and Lilliefors-corrected Kolmogorov–Smirnov (n ≥ 5 for the
-/// latter's approximation; the two share `n`).
+/// Shapiro–Wilk and Lilliefors-corrected Kolmogorov–Smirnov. The Lilliefors
+/// P needs n ≥ 5 (NaN below: Dallal & Wilkinson's approximation is not
+/// calibrated there).
 pub fn normality(x: &[f64]) -> Option<Normality> {
     let (w, pw) = shapiro_wilk(x)?;
     let d = ks_normal_d(x)?;
+    if x.len() < 5 {
+        return Some(Normality { n: x.len(), shapiro_w: w, shapiro_p: pw, ks_d: d, lilliefors_p: f64::NAN, lilliefors_p_is_lower_bound: false });
+    }
     let p = lilliefors_dallal_wilkinson(d, x.len());
     let bound = p > 0.1;
     Some(Normality { n: x.len(), shapiro_w: w, shapiro_p: pw, ks_d: d, lilliefors_p: if bound { 0.1 } else { p }, lilliefors_p_is_lower_bound: bound })
