@@ -2,8 +2,6 @@
 //! elements, wobbling masses, joint torques and (optionally) muscles, as an
 //! ODE in the state y = [q (nq), v (nv), extra states].
 
-use nalgebra::{DMatrix, DVector};
-
 use crate::algorithms::{Data, aba, crba, forward_kinematics, point_jacobian, point_kinematics};
 use crate::contact::{ContactParameters, ground_force, ground_force_jacobians};
 use crate::integrate::Ode;
@@ -49,13 +47,14 @@ pub struct System<'a> {
     pub cop: V3,
     scratch: Vec<f64>,
     jac: Vec<f64>,
+    implicit: Option<ImplicitWorkspace>,
 }
 
 impl<'a> System<'a> {
     pub fn new(model: Model) -> System<'a> {
         let data = Data::new(&model);
         let (n, nv) = (model.joints.len(), model.nv);
-        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), scratch: Vec::new(), jac: vec![0.0; 6 * nv] }
+        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), scratch: Vec::new(), jac: vec![0.0; 6 * nv], implicit: None }
     }
 
     pub fn nq(&self) -> usize {
@@ -136,18 +135,20 @@ impl System<'_> {
     pub fn step_linearly_implicit(&mut self, t: f64, y: &mut [f64], h: f64) {
         let (nq, nv) = (self.model.nq, self.model.nv);
         let n = self.dim();
+        let nb = self.model.joints.len();
         let mut dy = std::mem::take(&mut self.scratch);
         dy.resize(n, 0.0);
         self.rhs(t, y, &mut dy);
-        let (q, v) = (&y[..nq], &y[nq..nq + nv]);
+        let mut w = self.implicit.take().unwrap_or_else(|| ImplicitWorkspace::new(nb, nv, nq));
         // The placements and velocities of this state (aba left them).
         // Each body's contacts add to a 6×6 stiffness and damping on its
         // world-aligned twist at its origin: a point at r from the origin
         // moves with G·twist, G = [I, −[r]×], so K₆ += Gᵀ·∂F/∂p·G.
-        let nb = self.model.joints.len();
-        let mut k6 = vec![nalgebra::Matrix6::<f64>::zeros(); nb];
-        let mut d6 = vec![nalgebra::Matrix6::<f64>::zeros(); nb];
-        let mut active = vec![false; nb];
+        for b in 0..nb {
+            w.k6[b].fill(0.0);
+            w.d6[b].fill(0.0);
+            w.active[b] = false;
+        }
         for c in &self.contacts {
             let (p, vel, _) = point_kinematics(&self.data, c.body, &c.point);
             if p.z >= 0.0 {
@@ -158,37 +159,146 @@ impl System<'_> {
             let mut g = nalgebra::Matrix3x6::<f64>::zeros();
             g.fixed_view_mut::<3, 3>(0, 0).copy_from(&nalgebra::Matrix3::identity());
             g.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-crate::spatial::skew(&r)));
-            k6[c.body] += g.transpose() * dp * g;
-            d6[c.body] += g.transpose() * dvel * g;
-            active[c.body] = true;
+            w.k6[c.body] += g.transpose() * dp * g;
+            w.d6[c.body] += g.transpose() * dvel * g;
+            w.active[c.body] = true;
         }
-        let mut k = DMatrix::<f64>::zeros(nv, nv);
-        let mut d = DMatrix::<f64>::zeros(nv, nv);
-        for b in (0..nb).filter(|&b| active[b]) {
+        w.k.fill(0.0);
+        w.d.fill(0.0);
+        for b in 0..nb {
+            if !w.active[b] {
+                continue;
+            }
             point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.jac);
-            let j = DMatrix::from_row_slice(6, nv, &self.jac);
-            let (kj, dj) = (DMatrix::from_column_slice(6, 6, k6[b].as_slice()) * &j, DMatrix::from_column_slice(6, 6, d6[b].as_slice()) * &j);
-            k += j.transpose() * kj;
-            d += j.transpose() * dj;
+            let jac = &self.jac;
+            // K += Jᵀ·K₆·J and D += Jᵀ·D₆·J, over the columns J touches.
+            let cols: &mut Vec<usize> = &mut w.cols;
+            cols.clear();
+            cols.extend((0..nv).filter(|&c| (0..6).any(|r| jac[r * nv + c] != 0.0)));
+            for &c in cols.iter() {
+                for r in 0..6 {
+                    let (mut sk, mut sd) = (0.0, 0.0);
+                    for s in 0..6 {
+                        sk += w.k6[b][(r, s)] * jac[s * nv + c];
+                        sd += w.d6[b][(r, s)] * jac[s * nv + c];
+                    }
+                    w.kj[r * nv + c] = sk;
+                    w.dj[r * nv + c] = sd;
+                }
+            }
+            for &i in cols.iter() {
+                for &c in cols.iter() {
+                    let (mut sk, mut sd) = (0.0, 0.0);
+                    for r in 0..6 {
+                        sk += jac[r * nv + i] * w.kj[r * nv + c];
+                        sd += jac[r * nv + i] * w.dj[r * nv + c];
+                    }
+                    w.k[i * nv + c] += sk;
+                    w.d[i * nv + c] += sd;
+                }
+            }
         }
-        crba(&self.model, &mut self.data, q);
-        let m = &self.data.mass;
-        let a = DVector::from_column_slice(&dy[nq..nq + nv]);
-        let vv = DVector::from_column_slice(v);
-        let rhs = (m * &a + &k * &vv * h) * h;
-        let lhs = m - &d * h - &k * (h * h);
-        let dv = lhs.lu().solve(&rhs).unwrap_or_else(|| &a * h);
-        let v_new: Vec<f64> = (0..nv).map(|i| v[i] + dv[i]).collect();
-        let mut q_new = vec![0.0; nq];
-        crate::model::integrate(&self.model, q, &v_new, h, &mut q_new);
-        y[..nq].copy_from_slice(&q_new);
-        y[nq..nq + nv].copy_from_slice(&v_new);
+        crba(&self.model, &mut self.data, &y[..nq]);
+        // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), solved in place.
+        let (a, v) = (&dy[nq..nq + nv], &y[nq..nq + nv]);
+        for i in 0..nv {
+            let mut r = 0.0;
+            for j in 0..nv {
+                let m = self.data.mass[(i, j)];
+                w.lhs[i * nv + j] = m - h * w.d[i * nv + j] - h * h * w.k[i * nv + j];
+                r += m * a[j] + h * w.k[i * nv + j] * v[j];
+            }
+            w.rhs[i] = h * r;
+        }
+        if !solve_in_place(&mut w.lhs, &mut w.rhs, nv) {
+            for i in 0..nv {
+                w.rhs[i] = h * a[i];
+            }
+        }
+        for i in 0..nv {
+            w.v_new[i] = v[i] + w.rhs[i];
+        }
+        crate::model::integrate(&self.model, &y[..nq], &w.v_new, h, &mut w.q_new);
+        y[..nq].copy_from_slice(&w.q_new);
+        y[nq..nq + nv].copy_from_slice(&w.v_new);
         for i in nq + nv..n {
             y[i] += h * dy[i];
         }
         self.project(y);
         self.scratch = dy;
+        self.implicit = Some(w);
     }
+}
+
+/// Scratch for [`System::step_linearly_implicit`], reused across steps.
+#[derive(Debug, Clone)]
+struct ImplicitWorkspace {
+    k6: Vec<nalgebra::Matrix6<f64>>,
+    d6: Vec<nalgebra::Matrix6<f64>>,
+    active: Vec<bool>,
+    cols: Vec<usize>,
+    kj: Vec<f64>,
+    dj: Vec<f64>,
+    k: Vec<f64>,
+    d: Vec<f64>,
+    lhs: Vec<f64>,
+    rhs: Vec<f64>,
+    v_new: Vec<f64>,
+    q_new: Vec<f64>,
+}
+
+impl ImplicitWorkspace {
+    fn new(nb: usize, nv: usize, nq: usize) -> Self {
+        ImplicitWorkspace {
+            k6: vec![nalgebra::Matrix6::zeros(); nb],
+            d6: vec![nalgebra::Matrix6::zeros(); nb],
+            active: vec![false; nb],
+            cols: Vec::with_capacity(nv),
+            kj: vec![0.0; 6 * nv],
+            dj: vec![0.0; 6 * nv],
+            k: vec![0.0; nv * nv],
+            d: vec![0.0; nv * nv],
+            lhs: vec![0.0; nv * nv],
+            rhs: vec![0.0; nv],
+            v_new: vec![0.0; nv],
+            q_new: vec![0.0; nq],
+        }
+    }
+}
+
+/// Gaussian elimination with partial pivoting on a row-major n×n `a`,
+/// overwriting `b` with the solution; false when singular.
+fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs())).expect("n > 0");
+        if a[pivot * n + col].abs() < 1e-300 {
+            return false;
+        }
+        if pivot != col {
+            for k in 0..n {
+                a.swap(col * n + k, pivot * n + k);
+            }
+            b.swap(col, pivot);
+        }
+        let d = a[col * n + col];
+        for row in col + 1..n {
+            let f = a[row * n + col] / d;
+            if f != 0.0 {
+                for k in col..n {
+                    a[row * n + k] -= f * a[col * n + k];
+                }
+                b[row] -= f * b[col];
+            }
+        }
+    }
+    for row in (0..n).rev() {
+        let mut s = b[row];
+        for k in row + 1..n {
+            s -= a[row * n + k] * b[k];
+        }
+        b[row] = s / a[row * n + row];
+    }
+    true
 }
 
 impl System<'_> {
