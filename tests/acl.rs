@@ -17,9 +17,18 @@ fn law_alone_prints_json() {
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     // σ(0.1, 0) with the seed's constants, as SciPy's quadrature gives it
-    // (tests/reference/fixtures/acl_law.json): 9053.97 Pa; × 20.7 mm².
-    assert!((v["stress_pa"].as_f64().unwrap() - 9053.968656431458).abs() < 1e-6, "{out}");
-    assert!((v["force_n"].as_f64().unwrap() - 9053.968656431458 * 20.7e-6).abs() < 1e-9);
+    // (tests/reference/fixtures/acl_law.json); × 20.7 mm².
+    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(stance_e2e::repo_root().join("tests/reference/fixtures/acl_law.json")).unwrap()).unwrap();
+    let scipy = fixture["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["K_pa"] == 70e6 && c["alpha"] == 4.5 && c["strain"] == 0.1 && c["strain_rate_per_s"] == 0.0)
+        .unwrap()["stress_pa"]
+        .as_f64()
+        .unwrap();
+    assert!((v["stress_pa"].as_f64().unwrap() - scipy).abs() < 1e-9 * scipy, "{out}");
+    assert!((v["force_n"].as_f64().unwrap() - scipy * 20.7e-6).abs() < 1e-12 * scipy);
     let (ok, out, _) = acl(&["law", "--strain", "0.15", "--bundle", "pl"], &dir);
     assert!(ok);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

@@ -25,8 +25,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn markers(c3d: &Path) -> Table {
     let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: "t".into(), wrench: Default::default() };
-    let batch = stance_import::import(c3d, &opts).unwrap().markers;
-    Table { path: c3d.to_path_buf(), batch, table_name: Some("markers".into()), provenance: None }
+    stance_import::markers_table(c3d, &opts).unwrap()
 }
 
 fn main() {

@@ -171,7 +171,13 @@ mod tests {
         let f = lenhart2015();
         assert_eq!(f.len(), 12);
         let [am, pl] = bundle_lengths(&f, &pose(Matrix3::identity()), Side::Right, 1.0);
-        assert!((am - 0.02901).abs() < 5e-5 && (pl - 0.02437).abs() < 5e-5, "{am} {pl}");
+        // At the neutral pose the frames coincide: each fibre's length is the
+        // distance between its two attachment points as tabulated.
+        let mean = |b: BundleId| {
+            let d: Vec<f64> = f.iter().filter(|x| x.bundle == b).map(|x| (x.tibia - x.femur).norm()).collect();
+            d.iter().sum::<f64>() / d.len() as f64
+        };
+        assert!((am - mean(BundleId::Anteromedial)).abs() < 1e-15 && (pl - mean(BundleId::Posterolateral)).abs() < 1e-15, "{am} {pl}");
         // Mirrored left knee: the same lengths.
         let [aml, pll] = bundle_lengths(&f, &pose(Matrix3::identity()), Side::Left, 1.0);
         assert!((aml - am).abs() < 1e-15 && (pll - pl).abs() < 1e-15);

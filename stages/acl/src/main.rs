@@ -12,8 +12,8 @@ use stance_acl::law::{self, Law, Scaling};
 use stance_acl::loads::{KneeLoads, Thresholds, injury_check, knee_loads};
 use stance_acl::{Options, RestLength, bundle_states, femur_scale, knee_poses, mean_lengths};
 use stance_kinematics::jcs::Side;
-use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames, parse_measurements};
+use stance_kinematics::cli::{Calibration, Loaded};
+use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames};
 use stance_table::schema::{ACL, LANDING_METRICS};
 use stance_table::{Provenance, read_table, write_table};
 
@@ -114,14 +114,10 @@ enum Command {
 struct RunArgs {
     /// The trial's (filtered) markers table.
     markers: PathBuf,
-    /// The static trial's markers table (rest lengths, femur length).
-    #[arg(long = "static")]
-    static_markers: PathBuf,
-    #[arg(long)]
-    marker_set: PathBuf,
-    /// A subject measurement the marker set needs, NAME=METRES (repeatable).
-    #[arg(long = "measurement", value_name = "NAME=METRES")]
-    measurements: Vec<String>,
+    /// The static trial (rest lengths, femur length), marker set and subject
+    /// measurements.
+    #[command(flatten)]
+    calibration: Calibration,
     /// `stance-id`'s joint_kinetics table of the trial.
     #[arg(long)]
     kinetics: PathBuf,
@@ -252,10 +248,7 @@ fn run(args: RunArgs) -> Result<()> {
     let (ic, end, mass) = (mval("ic_time_s")?, mval("landing_end_time_s")?, mval("body_mass_kg")?);
 
     // Kinematics of the landing leg, static and dynamic.
-    let set = MarkerSet::load(&args.marker_set)?;
-    let measurements = parse_measurements(&args.measurements).map_err(anyhow::Error::msg)?;
-    let static_name = args.static_markers.display().to_string();
-    let static_t = Trajectories::from_table(&read_table(&args.static_markers)?)?;
+    let Loaded { set, measurements, static_trajectories: static_t, static_name } = args.calibration.load()?;
     let model = calibrate_with(&static_t, &static_name, &set, &[side], &measurements)?;
     let table = read_table(&args.markers)?;
     let trial_name = args.markers.display().to_string();
@@ -411,14 +404,13 @@ fn run(args: RunArgs) -> Result<()> {
         "muscle_contributions": muscle_source,
     });
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
-    let provenance = Provenance::new("stance-acl", env!("CARGO_PKG_VERSION"), params)
+    let mut provenance = Provenance::new("stance-acl", env!("CARGO_PKG_VERSION"), params)
         .synthetic(synthetic)
         .with_input(&args.markers)?
-        .with_input(&args.static_markers)?
+        .with_input(&args.calibration.static_markers)?
         .with_input(&args.kinetics)?
         .with_input(&args.metrics)?
-        .with_input(&args.marker_set)?;
-    let mut provenance = provenance;
+        .with_input(&args.calibration.marker_set)?;
     for p in [&args.fibres, &args.muscle_forces, &args.tendon_angles].into_iter().flatten() {
         provenance = provenance.with_input(p)?;
     }

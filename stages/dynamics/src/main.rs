@@ -13,8 +13,8 @@ use stance_dynamics::landing::{initial_contact, landing_metrics};
 use stance_dynamics::limb::{GroundLoad, leg_kinetics};
 use stance_kinematics::Vector3;
 use stance_kinematics::jcs::Side;
-use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, parse_measurements, check_tracked, limb_frames};
+use stance_kinematics::cli::{Calibration, Loaded};
+use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames};
 use stance_table::schema::{JOINT_KINETICS, LANDING_CURVES, LANDING_METRICS};
 use stance_table::{Provenance, Table, read_table, write_table};
 
@@ -32,14 +32,8 @@ powers, per kg) and a one-row `landing_metrics` table (seed 001's outcome variab
 struct Args {
     /// The trial's (filtered) markers table.
     markers: PathBuf,
-    #[arg(long = "static")]
-    static_markers: PathBuf,
-    #[arg(long)]
-    marker_set: PathBuf,
-    /// A subject measurement the marker set needs, NAME=METRES (repeatable):
-    /// e.g. `knee_width=0.105`, `right_ankle_width=0.055` (Plug-in Gait).
-    #[arg(long = "measurement", value_name = "NAME=METRES")]
-    measurements: Vec<String>,
+    #[command(flatten)]
+    calibration: Calibration,
     /// The trial's (filtered) forces table.
     #[arg(long)]
     forces: PathBuf,
@@ -143,11 +137,8 @@ fn main() -> Result<()> {
         Some("M" | "m" | "male") => Sex::Male,
         other => bail!("{}: sex is {other:?}; the segment parameters need --sex F or M", args.markers.display()),
     };
-    let set = MarkerSet::load(&args.marker_set)?;
-    let measurements = parse_measurements(&args.measurements).map_err(anyhow::Error::msg)?;
+    let Loaded { set, measurements, static_trajectories: static_t, static_name } = args.calibration.load()?;
     let trial_name = args.markers.display().to_string();
-    let static_t = Trajectories::from_table(&read_table(&args.static_markers)?)?;
-    let static_name = args.static_markers.display().to_string();
     // The legs the recording has: a side whose markers are all in the static
     // trial (a recording may instrument one leg only).
     let sides: Vec<Side> = [Side::Right, Side::Left]
@@ -300,9 +291,9 @@ fn main() -> Result<()> {
     let provenance = Provenance::new("stance-id", env!("CARGO_PKG_VERSION"), params)
         .synthetic(synthetic)
         .with_input(&args.markers)?
-        .with_input(&args.static_markers)?
+        .with_input(&args.calibration.static_markers)?
         .with_input(&args.forces)?
-        .with_input(&args.marker_set)?;
+        .with_input(&args.calibration.marker_set)?;
     if let Some(path) = &args.out_curves {
         // Angles, moments and powers between initial contact and the end.
         let mut series: Vec<Vec<Option<f64>>> = Vec::new();

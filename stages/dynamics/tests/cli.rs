@@ -3,7 +3,7 @@
 //! The data set does not publish the subject's mass: 75 kg is **assumed**
 //! here, so per-kg values are indicative only; energies scale with 1/mass.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use stance_table::read_table;

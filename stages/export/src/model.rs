@@ -145,17 +145,23 @@ impl Dataset {
                 })
                 .collect()
         };
-        let mut groups: Vec<(Vec<String>, Vec<usize>)> = Vec::new();
+        // Groups in order of first appearance, each with its rows by level
+        // (and how many rows share that level, to catch ambiguous keys).
+        let mut index: std::collections::HashMap<Vec<String>, usize> = std::collections::HashMap::new();
+        let mut groups: Vec<(Vec<usize>, std::collections::BTreeMap<i64, (usize, usize)>)> = Vec::new();
         for r in 0..self.rows {
-            let k = key_of(r);
-            match groups.iter_mut().find(|(g, _)| *g == k) {
-                Some((_, rows)) => rows.push(r),
-                None => groups.push((k, vec![r])),
+            let g = *index.entry(key_of(r)).or_insert_with(|| {
+                groups.push((Vec::new(), Default::default()));
+                groups.len() - 1
+            });
+            groups[g].0.push(r);
+            if let Some(level) = levels_col[r] {
+                groups[g].1.entry(level).and_modify(|e| e.1 += 1).or_insert((r, 1));
             }
         }
         let mut out = Dataset { name: format!("{}_wide", self.name), label: format!("{} (wide by {on})", self.label), rows: groups.len(), variables: Vec::new() };
         for k in &keys {
-            let first: Vec<usize> = groups.iter().map(|(_, rows)| rows[0]).collect();
+            let first: Vec<usize> = groups.iter().map(|(rows, _)| rows[0]).collect();
             let data = match &k.data {
                 Data::Text(t) => Data::Text(first.iter().map(|&r| t[r].clone()).collect()),
                 Data::Category { codes, labels } => Data::Category { codes: first.iter().map(|&r| codes[r]).collect(), labels: labels.clone() },
@@ -165,18 +171,18 @@ impl Dataset {
         }
         for v in &values {
             for level in &levels {
-                let cell = |rows: &Vec<usize>| -> Result<Option<f64>, ExportError> {
-                    let hits: Vec<usize> = rows.iter().copied().filter(|&r| levels_col[r] == Some(*level)).collect();
-                    if hits.len() > 1 {
-                        return Err(ExportError::Wide(format!("{} rows share the keys and `{on}` = {level}: the other key columns do not identify a row", hits.len())));
+                let cell = |by_level: &std::collections::BTreeMap<i64, (usize, usize)>| -> Result<Option<f64>, ExportError> {
+                    match by_level.get(level) {
+                        Some(&(_, n)) if n > 1 => Err(ExportError::Wide(format!("{n} rows share the keys and `{on}` = {level}: the other key columns do not identify a row"))),
+                        Some(&(r, _)) => Ok(match &v.data {
+                            Data::Number(x) => x[r],
+                            Data::Integer(x) => x[r].map(|i| i as f64),
+                            _ => None,
+                        }),
+                        None => Ok(None),
                     }
-                    Ok(hits.first().and_then(|&r| match &v.data {
-                        Data::Number(x) => x[r],
-                        Data::Integer(x) => x[r].map(|i| i as f64),
-                        _ => None,
-                    }))
                 };
-                let data = Data::Number(groups.iter().map(|(_, rows)| cell(rows)).collect::<Result<_, _>>()?);
+                let data = Data::Number(groups.iter().map(|(_, by_level)| cell(by_level)).collect::<Result<_, _>>()?);
                 out.variables.push(Variable {
                     name: format!("{}_{:0width$}", v.name, level),
                     label: format!("{} at {on} {level}", v.label),

@@ -90,6 +90,13 @@ fn unique_labels(labels: &[String], prefix: &str, warnings: &mut Vec<String>) ->
         .collect()
 }
 
+/// A recording's markers as an in-memory `markers` table, for callers that
+/// work in-process (benchmarks, tests) without writing Parquet.
+pub fn markers_table(path: &Path, options: &ImportOptions) -> Result<stance_table::Table, ImportError> {
+    let imported = import(path, options)?;
+    Ok(stance_table::Table { path: path.to_path_buf(), batch: imported.markers, table_name: Some(MARKERS.name.to_string()), provenance: None })
+}
+
 pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportError> {
     let bytes = std::fs::read(path).map_err(|source| C3dError::Io {
         path: path.to_path_buf(),

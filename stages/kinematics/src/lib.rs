@@ -12,6 +12,7 @@
 //! Linear algebra is nalgebra's (its 3×3 SVD and rotations are well tested;
 //! the later inverse and forward dynamics need the same types).
 
+pub mod cli;
 pub mod jcs;
 pub mod markerset;
 pub mod model;

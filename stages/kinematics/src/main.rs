@@ -7,8 +7,8 @@ use anyhow::{Context, Result, bail};
 use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use clap::Parser;
 use stance_kinematics::jcs::Side;
-use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, calibrate_with, parse_measurements, check_tracked, joint_angles};
+use stance_kinematics::cli::{Calibration, Loaded};
+use stance_kinematics::model::{Trajectories, calibrate_with, check_tracked, joint_angles};
 use stance_table::schema::JOINT_ANGLES;
 use stance_table::{Provenance, read_table, write_table};
 
@@ -25,16 +25,8 @@ ankle angles by the joint coordinate system (Grood & Suntay) as a `joint_angles`
 struct Args {
     /// The trial's markers table (metres; usually filtered).
     markers: PathBuf,
-    /// The static trial's markers table.
-    #[arg(long = "static")]
-    static_markers: PathBuf,
-    /// Marker set (TOML), e.g. data/markersets/lasem.toml.
-    #[arg(long)]
-    marker_set: PathBuf,
-    /// A subject measurement the marker set needs, NAME=METRES (repeatable):
-    /// e.g. `knee_width=0.105`, `right_ankle_width=0.055` (Plug-in Gait).
-    #[arg(long = "measurement", value_name = "NAME=METRES")]
-    measurements: Vec<String>,
+    #[command(flatten)]
+    calibration: Calibration,
     /// Sides to compute.
     #[arg(long, value_delimiter = ',', default_values_t = ["R".to_string(), "L".to_string()])]
     sides: Vec<String>,
@@ -44,8 +36,7 @@ struct Args {
 
 fn main() -> Result<()> {
     let args = Args::parse();
-    let set = MarkerSet::load(&args.marker_set)?;
-    let measurements = parse_measurements(&args.measurements).map_err(anyhow::Error::msg)?;
+    let Loaded { set, measurements, static_trajectories, static_name } = args.calibration.load()?;
     let sides: Vec<Side> = args
         .sides
         .iter()
@@ -55,11 +46,9 @@ fn main() -> Result<()> {
             other => bail!("--sides: `{other}` is neither R nor L"),
         })
         .collect::<Result<_>>()?;
-    let static_table = read_table(&args.static_markers)?;
     let table = read_table(&args.markers)?;
-    let static_name = args.static_markers.display().to_string();
     let trial_name = args.markers.display().to_string();
-    let model = calibrate_with(&Trajectories::from_table(&static_table)?, &static_name, &set, &sides, &measurements)?;
+    let model = calibrate_with(&static_trajectories, &static_name, &set, &sides, &measurements)?;
     let t = Trajectories::from_table(&table)?;
     check_tracked(&model, &sides, &t, &trial_name)?;
     let subject = table.str("subject")?.value(0).to_string();
@@ -112,8 +101,8 @@ fn main() -> Result<()> {
     let provenance = Provenance::new("stance-kinematics", env!("CARGO_PKG_VERSION"), params)
         .synthetic(synthetic)
         .with_input(&args.markers)?
-        .with_input(&args.static_markers)?
-        .with_input(&args.marker_set)?;
+        .with_input(&args.calibration.static_markers)?
+        .with_input(&args.calibration.marker_set)?;
     write_table(&args.out, &JOINT_ANGLES, &batch, &provenance)?;
     Ok(())
 }

@@ -11,7 +11,6 @@ use stance_sim::integrate::{Ode, Tolerances, Workspace, dopri5, semi_implicit_eu
 use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
 use stance_sim::model::configuration_rate;
 use stance_sim::muscles::Stimulation;
-use stance_sim::system::System;
 
 fn main() {
     if std::env::args().any(|a| a == "--list") {
@@ -23,10 +22,7 @@ fn main() {
     let reference = {
         let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
         let mut y = sim.initial_state.clone();
-        let mut sys = System::new(sim.model.clone());
-        sys.contacts = sim.contacts.clone();
-        sys.wobbles = sim.wobbles.clone();
-        sys.actuation = Some(&mut sim.muscles);
+        let mut sys = sim.system();
         let mut ws = Workspace::new(sys.dim());
         let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 10_000_000 };
         dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
@@ -41,17 +37,12 @@ fn main() {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             sim.muscles.rigid_tendons = rigid;
             let mut y = sim.initial_state.clone();
-            let mut sys = System::new(sim.model.clone());
-            sys.contacts = sim.contacts.clone();
-            sys.wobbles = sim.wobbles.clone();
-            sys.actuation = Some(&mut sim.muscles);
+            let mut sys = sim.system();
             let mut ws = Workspace::new(sys.dim());
             let tol = Tolerances { rtol, atol: rtol * 1e-2, h_init: 1e-5, h_max: 1e-3, max_steps: 10_000_000 };
-            let mut peak: f64 = 0.0;
             let start = Instant::now();
             let (_, stats) = dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
             times.push(start.elapsed().as_secs_f64());
-            peak = peak.max(sys.grf.z);
             info = format!("{} steps, {} rejected, {} evaluations; end-state error {:.1e}", stats.accepted, stats.rejected, stats.evaluations, error(&y));
         }
         times.sort_by(f64::total_cmp);
@@ -67,10 +58,7 @@ fn main() {
             let model = sim.model.clone();
             let nq = model.nq;
             let nv = model.nv;
-            let mut sys = System::new(sim.model.clone());
-            sys.contacts = sim.contacts.clone();
-            sys.wobbles = sim.wobbles.clone();
-            sys.actuation = Some(&mut sim.muscles);
+            let mut sys = sim.system();
             let start = Instant::now();
             let qdot = |y: &[f64], dq: &mut [f64]| configuration_rate(&model, &y[..nq], &y[nq..nq + nv], dq);
             let proj = |y: &mut [f64]| stance_sim::model::normalize(&model, &mut y[..nq]);
@@ -90,10 +78,7 @@ fn main() {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             sim.muscles.rigid_tendons = rigid;
             let mut y = sim.initial_state.clone();
-            let mut sys = System::new(sim.model.clone());
-            sys.contacts = sim.contacts.clone();
-            sys.wobbles = sim.wobbles.clone();
-            sys.actuation = Some(&mut sim.muscles);
+            let mut sys = sim.system();
             let steps = (0.2 / h).round() as usize;
             let start = Instant::now();
             for k in 0..steps {

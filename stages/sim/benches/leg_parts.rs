@@ -5,7 +5,7 @@ use stance_sim::contact::ground_force;
 use stance_sim::integrate::Ode;
 use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
 use stance_sim::muscles::Stimulation;
-use stance_sim::system::{Actuation, System};
+use stance_sim::system::Actuation;
 fn main() {
     if std::env::args().any(|a| a == "--list") { return; }
     let wob = seed_wobbles(&stance_sim::leg::rigid_model());
@@ -39,10 +39,7 @@ fn main() {
     let t = Instant::now();
     for _ in 0..n { for (k, mm) in sim.muscles.muscles.iter().enumerate() { let (l, _) = mm.path.eval(&c6); black_box(stance_sim::muscle::contraction(&mm.params, l, y[nq + nv + 2 * k + 1] * 1.001, 0.2)); } }
     println!("paths+contraction {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
-    let mut sys = System::new(m.clone());
-    sys.contacts = sim.contacts.clone();
-    sys.wobbles = sim.wobbles.clone();
-    sys.actuation = Some(&mut sim.muscles);
+    let mut sys = sim.system();
     let mut dy = vec![0.0; y.len()];
     let t = Instant::now();
     for _ in 0..n { sys.rhs(0.01, &y, &mut dy); }

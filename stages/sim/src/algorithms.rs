@@ -80,20 +80,28 @@ fn v_slice<'a>(model: &Model, i: usize, v: &'a [f64]) -> &'a [f64] {
     &v[j.idx_v..j.idx_v + j.kind.nv()]
 }
 
+/// Joint i's placement, world pose and velocity from its parent's (already
+/// computed), and its acceleration from the parent's acceleration
+/// `parent_acc` (parent frame).
+fn forward_step(model: &Model, data: &mut Data, i: usize, q: &[f64], v: &[f64], a: &[f64], parent_acc: Motion) -> Motion {
+    let j = &model.joints[i];
+    data.li_m_i[i] = j.placement.compose(&joint_transform(&j.kind, q_slice(model, i, q)));
+    let vj = joint_motion(&j.kind, v_slice(model, i, v));
+    let aj = joint_motion(&j.kind, v_slice(model, i, a));
+    let (vp, op) = match j.parent {
+        Some(p) => (data.v[p], data.o_m_i[p]),
+        None => (Motion::zero(), Se3::identity()),
+    };
+    data.o_m_i[i] = op.compose(&data.li_m_i[i]);
+    data.v[i] = data.li_m_i[i].act_inv_motion(&vp) + vj;
+    data.li_m_i[i].act_inv_motion(&parent_acc) + aj + data.v[i].cross(&vj)
+}
+
 /// Placements, velocities and accelerations (without gravity) of every body.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64]) {
     for i in 0..model.joints.len() {
-        let j = &model.joints[i];
-        data.li_m_i[i] = j.placement.compose(&joint_transform(&j.kind, q_slice(model, i, q)));
-        let vj = joint_motion(&j.kind, v_slice(model, i, v));
-        let aj = joint_motion(&j.kind, v_slice(model, i, a));
-        let (vp, ap, op) = match j.parent {
-            Some(p) => (data.v[p], data.a[p], data.o_m_i[p]),
-            None => (Motion::zero(), Motion::zero(), Se3::identity()),
-        };
-        data.o_m_i[i] = op.compose(&data.li_m_i[i]);
-        data.v[i] = data.li_m_i[i].act_inv_motion(&vp) + vj;
-        data.a[i] = data.li_m_i[i].act_inv_motion(&ap) + aj + data.v[i].cross(&vj);
+        let ap = model.joints[i].parent.map_or(Motion::zero(), |p| data.a[p]);
+        data.a[i] = forward_step(model, data, i, q, v, a, ap);
     }
 }
 
@@ -103,17 +111,10 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64], v: &[f64], 
 pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_ext: Option<&[Force]>) {
     let g = gravity_motion(model);
     for i in 0..model.joints.len() {
-        let j = &model.joints[i];
-        data.li_m_i[i] = j.placement.compose(&joint_transform(&j.kind, q_slice(model, i, q)));
-        let vj = joint_motion(&j.kind, v_slice(model, i, v));
-        let aj = joint_motion(&j.kind, v_slice(model, i, a));
-        let (vp, ap, op) = match j.parent {
-            Some(p) => (data.v[p], data.a_gf[p], data.o_m_i[p]),
-            None => (Motion::zero(), g, Se3::identity()),
-        };
-        data.o_m_i[i] = op.compose(&data.li_m_i[i]);
-        data.v[i] = data.li_m_i[i].act_inv_motion(&vp) + vj;
-        data.a_gf[i] = data.li_m_i[i].act_inv_motion(&ap) + aj + data.v[i].cross(&vj);
+        // The root's "parent" accelerates at −g: gravity as a fictitious
+        // acceleration of the world (Featherstone's trick).
+        let ap = model.joints[i].parent.map_or(g, |p| data.a_gf[p]);
+        data.a_gf[i] = forward_step(model, data, i, q, v, a, ap);
         let inertia = &model.inertias[i];
         data.f[i] = inertia.apply(&data.a_gf[i]) + data.v[i].cross_force(&inertia.apply(&data.v[i]));
         if let Some(fe) = f_ext {

@@ -5,7 +5,7 @@
 
 use crate::model::{Model, ModelError};
 use crate::spatial::V3;
-use crate::system::ContactPoint;
+use crate::system::{ContactPoint, System};
 use crate::wobbling::{Wobble, add_wobbling_mass};
 
 const LEG_TOML: &str = include_str!("../../../data/models/gait2392_right_leg.toml");
@@ -54,7 +54,14 @@ pub struct WobbleSpec {
 /// The model with its wobbling masses added, the contact elements on the
 /// calcaneus, and the wobbles' spring–dampers.
 pub fn model_with_soft_tissue(spec: &WobbleSpec) -> Result<(Model, Vec<ContactPoint>, Vec<Wobble>), ModelError> {
-    let mut m = rigid_model();
+    add_soft_tissue(rigid_model(), spec)
+}
+
+/// [`model_with_soft_tissue`] on a given (e.g. scaled) rigid leg: wobbling
+/// masses at the pelvis's and thigh's centres of mass, the 91 contact
+/// elements (as given: scale them to the foot yourself) on the calcaneus.
+pub fn add_soft_tissue(rigid: Model, spec: &WobbleSpec) -> Result<(Model, Vec<ContactPoint>, Vec<Wobble>), ModelError> {
+    let mut m = rigid;
     let j = joints(&m);
     let pelvis_com = m.inertias[j.pelvis].com;
     let thigh_com = m.inertias[j.hip[2]].com;
@@ -94,6 +101,17 @@ pub struct LegSimulation {
     pub wobbles: Vec<Wobble>,
     pub muscles: crate::muscles::MuscleSet,
     pub initial_state: Vec<f64>,
+}
+
+impl LegSimulation {
+    /// The ODE of this simulation, its muscles acting.
+    pub fn system(&mut self) -> System<'_> {
+        let mut sys = System::new(self.model.clone());
+        sys.contacts = self.contacts.clone();
+        sys.wobbles = self.wobbles.clone();
+        sys.actuation = Some(&mut self.muscles);
+        sys
+    }
 }
 
 /// Joint angles (rad) of the leg at heel strike, in the model's coordinates:

@@ -61,27 +61,21 @@ enum Cmd {
     },
 }
 
-fn units(model: &Model) -> (Vec<&'static str>, Vec<[&'static str; 3]>) {
-    let mut q = Vec::new();
+/// Units of each velocity coordinate's velocity, generalized force and
+/// acceleration, by joint kind.
+fn units(model: &Model) -> Vec<[&'static str; 3]> {
     let mut v = Vec::new();
     for j in &model.joints {
         match j.kind {
-            JointKind::Revolute { .. } => {
-                q.push("rad");
-                v.push(["rad/s", "N m", "rad/s2"]);
-            }
-            JointKind::Prismatic { .. } => {
-                q.push("m");
-                v.push(["m/s", "N", "m/s2"]);
-            }
+            JointKind::Revolute { .. } => v.push(["rad/s", "N m", "rad/s2"]),
+            JointKind::Prismatic { .. } => v.push(["m/s", "N", "m/s2"]),
             JointKind::Free => {
-                q.extend(["m", "m", "m", "1", "1", "1", "1"]);
                 v.extend([["m/s", "N", "m/s2"]; 3]);
                 v.extend([["rad/s", "N m", "rad/s2"]; 3]);
             }
         }
     }
-    (q, v)
+    v
 }
 
 fn main() -> Result<()> {
@@ -227,7 +221,7 @@ fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf)
             }
         }
     }
-    let (_, vu) = units(&model);
+    let vu = units(&model);
     let meta = |unit: &str, role: &str| -> HashMap<String, String> { [("unit".to_string(), unit.to_string()), ("role".to_string(), role.to_string())].into_iter().collect() };
     let mut fields: Vec<Field> = table.batch.schema().fields().iter().map(|f| f.as_ref().clone()).collect();
     let mut columns: Vec<ArrayRef> = table.batch.columns().to_vec();

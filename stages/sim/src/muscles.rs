@@ -63,45 +63,58 @@ impl LengthPolynomial {
         LengthPolynomial { coords, terms }
     }
 
-    /// Length and ∂L/∂qᵢ at the six coordinates.
+    /// Length and ∂L/∂qᵢ at the six coordinates, term by term (the
+    /// reference for [`PathBasis`]).
     pub fn eval(&self, q: &[f64; 6]) -> (f64, [f64; 6]) {
-        let n = self.coords.len();
-        // Powers 0..=7 of each crossed coordinate.
-        let mut pw = [[1.0f64; 8]; 6];
-        for (k, &i) in self.coords.iter().enumerate() {
-            for p in 1..8 {
-                pw[k][p] = pw[k][p - 1] * q[i];
-            }
-        }
+        let pw = powers(&self.coords, q);
         let (mut l, mut g) = (0.0, [0.0; 6]);
         for (c, e) in &self.terms {
-            let mut f = [1.0f64; 6];
-            let mut prod = *c;
-            for k in 0..n {
-                f[k] = pw[k][e[k] as usize];
-                prod *= f[k];
-            }
-            l += prod;
-            for k in 0..n {
-                if e[k] > 0 {
-                    let mut d = *c * e[k] as f64 * pw[k][e[k] as usize - 1];
-                    for (j, fj) in f.iter().enumerate().take(n) {
-                        if j != k {
-                            d *= fj;
-                        }
-                    }
-                    g[self.coords[k]] += d;
-                }
+            let (m, d) = monomial(&pw, e, &self.coords);
+            l += c * m;
+            for i in 0..6 {
+                g[i] += c * d[i];
             }
         }
         (l, g)
     }
 }
 
-/// The muscles' polynomials sharing their monomials: muscles crossing the
-/// same coordinates use one table of monomial values and derivatives per
-/// evaluation, so each muscle costs a few dot products (the benchmark's
-/// path evaluation time fell about fourfold against term-by-term).
+/// Powers 0..=7 of each of `coords`' coordinates.
+fn powers(coords: &[usize], q: &[f64; 6]) -> [[f64; 8]; 6] {
+    let mut pw = [[1.0f64; 8]; 6];
+    for (k, &i) in coords.iter().enumerate() {
+        for p in 1..8 {
+            pw[k][p] = pw[k][p - 1] * q[i];
+        }
+    }
+    pw
+}
+
+/// A monomial Π q_k^e_k over `coords` and its gradient in the six
+/// coordinates.
+fn monomial(pw: &[[f64; 8]; 6], e: &[u8], coords: &[usize]) -> (f64, [f64; 6]) {
+    let n = coords.len();
+    let mut f = [1.0f64; 6];
+    let mut prod = 1.0;
+    for k in 0..n {
+        f[k] = pw[k][e[k] as usize];
+        prod *= f[k];
+    }
+    let mut d = [0.0; 6];
+    for k in 0..n {
+        if e[k] > 0 {
+            let mut x = e[k] as f64 * pw[k][e[k] as usize - 1];
+            for (j, fj) in f.iter().enumerate().take(n) {
+                if j != k {
+                    x *= fj;
+                }
+            }
+            d[coords[k]] = x;
+        }
+    }
+    (prod, d)
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathBasis {
     /// Per coordinate set: its coordinates and monomial exponents.
@@ -146,34 +159,9 @@ impl PathBasis {
     /// Refresh the monomial tables at the six coordinates.
     pub fn update(&mut self, q: &[f64; 6]) {
         for (s, (coords, monos)) in self.sets.iter().enumerate() {
-            let n = coords.len();
-            let mut pw = [[1.0f64; 8]; 6];
-            for (k, &i) in coords.iter().enumerate() {
-                for p in 1..8 {
-                    pw[k][p] = pw[k][p - 1] * q[i];
-                }
-            }
+            let pw = powers(coords, q);
             for (mi, e) in monos.iter().enumerate() {
-                let mut f = [1.0f64; 6];
-                let mut prod = 1.0;
-                for k in 0..n {
-                    f[k] = pw[k][e[k] as usize];
-                    prod *= f[k];
-                }
-                self.values[s][mi] = prod;
-                let mut d = [0.0; 6];
-                for k in 0..n {
-                    if e[k] > 0 {
-                        let mut x = e[k] as f64 * pw[k][e[k] as usize - 1];
-                        for (j, fj) in f.iter().enumerate().take(n) {
-                            if j != k {
-                                x *= fj;
-                            }
-                        }
-                        d[coords[k]] = x;
-                    }
-                }
-                self.derivs[s][mi] = d;
+                (self.values[s][mi], self.derivs[s][mi]) = monomial(&pw, e, coords);
             }
         }
     }

@@ -35,7 +35,6 @@ use crate::leg::{Posture, joints, subject_stance};
 use crate::muscles::{GROUPS, Stimulation};
 use crate::spatial::V3;
 use crate::subject::{Anthropometrics, subject_leg};
-use crate::system::System;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -198,10 +197,7 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     let model = sim.model.clone();
     let j = joints(&model);
     let (nq, nv) = (model.nq, model.nv);
-    let mut sys = System::new(model.clone());
-    sys.contacts = sim.contacts.clone();
-    sys.wobbles = sim.wobbles.clone();
-    sys.actuation = Some(&mut sim.muscles);
+    let mut sys = sim.system();
     let ms = (duration * 1e3).round() as usize;
     let mut samples = Vec::with_capacity(ms + 1);
     let coord = |y: &[f64], joint: usize| y[model.joints[joint].idx_q];

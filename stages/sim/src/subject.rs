@@ -27,7 +27,7 @@
 
 use stance_dynamics::inertia::{Segment, Sex, de_leva};
 
-use crate::leg::{WobbleSpec, joints};
+use crate::leg::{add_soft_tissue, joints, seed_wobbles};
 use crate::model::{Model, ModelError};
 use crate::muscles::{Muscle, gait2392_muscles};
 use crate::spatial::{M3, V3};
@@ -133,12 +133,16 @@ pub fn subject_leg(a: &Anthropometrics) -> Result<SubjectLeg, ModelError> {
     let gait_pelvis = rigid.inertias[j.pelvis];
     // The pelvis body stands for the rest of the body: Gait2392's pelvis
     // inertia scaled by mass and size.
-    let wob = WobbleSpec { pelvis_mass_kg: 0.9 * pelvis_mass, thigh_mass_kg: 0.9 * rigid.inertias[j.hip[2]].mass, natural_frequency_hz: 15.0, damping_rate: 30.0 };
+    rigid.inertias[j.pelvis].mass = pelvis_mass;
+    let wob = seed_wobbles(&rigid);
     rigid.inertias[j.pelvis].mass = pelvis_mass - wob.pelvis_mass_kg;
     rigid.inertias[j.pelvis].rot_inertia = gait_pelvis.rot_inertia * (rigid.inertias[j.pelvis].mass / gait_pelvis.mass * scales.thigh.powi(2));
-    rigid.inertias[j.hip[2]].mass -= wob.thigh_mass_kg;
-    rigid.inertias[j.hip[2]].rot_inertia *= 0.1;
-    let (model, contacts, wobbles) = model_with_soft_tissue_from(rigid, &wob)?;
+    // The thigh's rigid part keeps its share of the de Leva inertia.
+    let thigh = &mut rigid.inertias[j.hip[2]];
+    let rigid_share = (thigh.mass - wob.thigh_mass_kg) / thigh.mass;
+    thigh.mass -= wob.thigh_mass_kg;
+    thigh.rot_inertia *= rigid_share;
+    let (model, contacts, wobbles) = add_soft_tissue(rigid, &wob)?;
     let contacts = contacts.into_iter().map(|c| ContactPoint { point: c.point * scales.foot, ..c }).collect();
     let muscles = gait2392_muscles()
         .into_iter()
@@ -155,20 +159,6 @@ pub fn subject_leg(a: &Anthropometrics) -> Result<SubjectLeg, ModelError> {
         })
         .collect();
     Ok(SubjectLeg { model, contacts, wobbles, muscles, scales })
-}
-
-/// The wobbling masses added to a rigid (scaled) model, and the contact
-/// elements on its calcaneus.
-fn model_with_soft_tissue_from(rigid: Model, spec: &WobbleSpec) -> Result<(Model, Vec<ContactPoint>, Vec<Wobble>), ModelError> {
-    let mut m = rigid;
-    let j = joints(&m);
-    let (pc, tc) = (m.inertias[j.pelvis].com, m.inertias[j.hip[2]].com);
-    let wobbles = vec![
-        crate::wobbling::add_wobbling_mass(&mut m, "pelvis_wobble", j.pelvis, pc, spec.pelvis_mass_kg, spec.natural_frequency_hz, spec.damping_rate)?,
-        crate::wobbling::add_wobbling_mass(&mut m, "thigh_wobble", j.hip[2], tc, spec.thigh_mass_kg, spec.natural_frequency_hz, spec.damping_rate)?,
-    ];
-    let contacts = crate::leg::contact_points().into_iter().map(|p| ContactPoint { body: j.subtalar, point: p }).collect();
-    Ok((m, contacts, wobbles))
 }
 
 #[cfg(test)]
@@ -188,9 +178,9 @@ mod tests {
         let j = joints(&s.model);
         let knee = s.model.joints[j.knee].placement.pos;
         assert!((knee.y + 0.396 * k).abs() < 1e-12);
-        // de Leva: male thigh 14.16 % of body mass, 90 % of it wobbling.
+        // de Leva's male thigh fraction of body mass, 90 % of it wobbling.
         let thigh_rigid = s.model.inertias[j.hip[2]].mass;
-        assert!((thigh_rigid - 0.1 * 0.1416 * 81.9).abs() < 1e-9);
+        assert!((thigh_rigid - 0.1 * de_leva(Sex::Male, Segment::Thigh).mass_fraction * 81.9).abs() < 1e-9);
         assert_eq!(s.contacts.len(), 91);
     }
 

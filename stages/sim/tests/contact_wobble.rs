@@ -16,20 +16,26 @@ fn block(mass: f64) -> Model {
     m
 }
 
-#[test]
-fn dropped_block_settles_at_the_static_penetration() {
-    let mass = 10.0;
+/// A block on four corner contacts, 2 cm above the ground, falling at 1 m/s
+/// and sliding sideways at 0.3 m/s.
+fn dropped_block(mass: f64) -> (System<'static>, Vec<f64>) {
     let mut sys = System::new(block(mass));
     for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
         sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
     }
     sys.contact = ContactParameters { stiffness: 2.0e6, exponent: 1.5, damping: 5.0, friction: 0.8, slip_velocity: 0.01 };
     let mut y = vec![0.0; 13];
-    // 2 cm above the ground, falling and sliding sideways.
     y[2] = 0.07;
     y[6] = 1.0;
     y[7] = 0.3;
     y[9] = -1.0;
+    (sys, y)
+}
+
+#[test]
+fn dropped_block_settles_at_the_static_penetration() {
+    let mass = 10.0;
+    let (mut sys, mut y) = dropped_block(mass);
     let mut ws = Workspace::new(13);
     let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 2_000_000 };
     let mut worst_ratio: f64 = 0.0;
@@ -142,16 +148,7 @@ fn linearly_implicit_steps_hold_stiff_contact_at_millisecond_steps() {
     // The dropped block again, with 1 ms linearly implicit steps: it settles
     // at the static penetration and friction stops the slide.
     let mass = 10.0;
-    let mut sys = System::new(block(mass));
-    for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
-        sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
-    }
-    sys.contact = ContactParameters { stiffness: 2.0e6, exponent: 1.5, damping: 5.0, friction: 0.8, slip_velocity: 0.01 };
-    let mut y = vec![0.0; 13];
-    y[2] = 0.07;
-    y[6] = 1.0;
-    y[7] = 0.3;
-    y[9] = -1.0;
+    let (mut sys, mut y) = dropped_block(mass);
     let h = 1e-3;
     for k in 0..1500 {
         sys.step_linearly_implicit(k as f64 * h, &mut y, h);
@@ -174,10 +171,7 @@ fn a_subjects_leg_lands_stably_at_millisecond_steps() {
     let a = Anthropometrics { sex: stance_dynamics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
     let mut sim = subject_stance(subject_leg(&a).unwrap(), &Posture::default(), Stimulation::constant(0.3));
     let mut y = sim.initial_state.clone();
-    let mut sys = System::new(sim.model.clone());
-    sys.contacts = sim.contacts.clone();
-    sys.wobbles = sim.wobbles.clone();
-    sys.actuation = Some(&mut sim.muscles);
+    let mut sys = sim.system();
     let (mut peak, h) = (0.0f64, 1e-3);
     for k in 0..200 {
         sys.step_linearly_implicit(k as f64 * h, &mut y, h);

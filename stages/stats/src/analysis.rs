@@ -113,19 +113,22 @@ impl Dataset {
         let records: Vec<csv::StringRecord> = rdr.records().collect::<Result<_, _>>().map_err(|e| input(format!("{}: {e}", path.display())))?;
         let subjects = self.keys.get("subject").cloned().ok_or_else(|| input(format!("{}: no `subject` column to join the manifest on", self.source)))?;
         let trials = self.keys.get("trial").cloned();
+        // The manifest rows each data row matches: by subject, and by trial
+        // where both have one.
+        let matches: Vec<Vec<usize>> = (0..self.rows)
+            .map(|r| {
+                let s = subjects[r].as_deref();
+                let t = trials.as_ref().and_then(|t| t[r].as_deref());
+                (0..records.len()).filter(|&k| Some(&records[k][si]) == s && (t.is_none() || ti.is_none() || Some(&records[k][ti.unwrap()]) == t)).collect()
+            })
+            .collect();
         for (ci, name) in header.iter().enumerate() {
             if name == "subject" || name == "trial" || self.keys.contains_key(name) || self.values.iter().any(|v| &v.0 == name) {
                 continue;
             }
             let mut out = Vec::with_capacity(self.rows);
-            for r in 0..self.rows {
-                let s = subjects[r].as_deref();
-                let t = trials.as_ref().and_then(|t| t[r].as_deref());
-                let matching: BTreeSet<&str> = records
-                    .iter()
-                    .filter(|rec| Some(&rec[si]) == s && (t.is_none() || ti.is_none() || Some(&rec[ti.unwrap()]) == t))
-                    .map(|rec| &rec[ci])
-                    .collect();
+            for rows in &matches {
+                let matching: BTreeSet<&str> = rows.iter().map(|&k| &records[k][ci]).collect();
                 // A subject-level join keeps values constant over the subject.
                 out.push(if matching.len() == 1 { matching.into_iter().next().map(str::to_string).filter(|v| !v.is_empty()) } else { None });
             }

@@ -54,15 +54,19 @@ pub const Z_975: f64 = 1.959_963_984_540_054;
 mod tests {
     use super::*;
 
+    /// Identities between the distributions (their values against SciPy
+    /// are the reference tests' job): F(1, df) is t², χ²(1) is z², and the
+    /// far tails keep their relative precision.
     #[test]
-    fn known_values() {
-        // t = 2.0, df = 10: P = 0.0734 (two-sided), from tables.
-        assert!((t_two_sided(2.0, 10.0) - 0.073_388_034_770_740_95).abs() < 1e-12);
-        assert!((chi2_upper(3.841_458_820_694_124, 1.0) - 0.05).abs() < 1e-12);
-        assert!((normal_upper(Z_975) - 0.025).abs() < 1e-15, "{:e}", normal_upper(Z_975) - 0.025);
-        assert!((f_upper(4.0, 1.0, 10.0) - t_two_sided(2.0, 10.0)).abs() < 1e-14);
-        // Far tails keep relative precision.
-        let p = normal_upper(10.0);
-        assert!((p / 7.619_853_024_160_527e-24 - 1.0).abs() < 1e-12, "{p}");
+    fn identities() {
+        for (t, df) in [(0.3, 3.0), (2.0, 10.0), (7.5, 40.0)] {
+            assert!((f_upper(t * t, 1.0, df) - t_two_sided(t, df)).abs() < 1e-14 * t_two_sided(t, df).max(1e-300));
+        }
+        for z in [0.1, Z_975, 3.0, 10.0, 20.0] {
+            let (c, n) = (chi2_upper(z * z, 1.0), 2.0 * normal_upper(z));
+            assert!((c / n - 1.0).abs() < 1e-12, "z {z}: χ² {c:e} vs normal {n:e}");
+        }
+        assert_eq!(normal_upper(0.0), 0.5);
+        assert_eq!((t_two_sided(0.0, 5.0), f_upper(0.0, 2.0, 5.0), chi2_upper(0.0, 3.0)), (1.0, 1.0, 1.0));
     }
 }

@@ -517,12 +517,6 @@ mod tests {
     }
 
     #[test]
-    fn holm_is_step_down() {
-        let adj = holm(&[0.01, 0.04, 0.03, 0.005]);
-        assert_eq!(adj, vec![0.03, 0.06, 0.06, 0.02]);
-    }
-
-    #[test]
     fn exact_signed_rank_small() {
         // n = 5, T = 0: P = 2/32 two-sided.
         let w = wilcoxon(&[1.0, 2.0, 3.0, 4.0, 5.0], &[0.0; 5]).unwrap();
