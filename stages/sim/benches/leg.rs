@@ -18,9 +18,11 @@ fn main() {
     }
     let wob = seed_wobbles(&stance_sim::leg::rigid_model());
     let mut results = Vec::new();
-    // Reference end state: Dormand–Prince at rtol 1e-8.
-    let reference = {
+    // Reference end states: Dormand–Prince at rtol 1e-8, with compliant and
+    // with rigid tendons (each integrator is compared with its own model).
+    let reference = |rigid: bool| {
         let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+        sim.muscles.rigid_tendons = rigid;
         let mut y = sim.initial_state.clone();
         let mut sys = sim.system();
         let mut ws = Workspace::new(sys.dim());
@@ -28,8 +30,11 @@ fn main() {
         dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
         y
     };
-    // Accuracy: the largest joint-angle / pelvis-position difference at 200 ms.
-    let error = |y: &[f64]| (0..13).map(|k| (y[k] - reference[k]).abs()).fold(0.0f64, f64::max);
+    let (compliant, rigid_reference) = (reference(false), reference(true));
+    // Accuracy: the largest joint-angle / pelvis-position difference at 200 ms
+    // from the reference of the same model.
+    let error_of = |y: &[f64], reference: &[f64]| (0..13).map(|k| (y[k] - reference[k]).abs()).fold(0.0f64, f64::max);
+    println!("compliant vs rigid tendons (model difference, not an integration error): {:.1e}", error_of(&compliant, &rigid_reference));
     for (label, rtol, rigid) in [("dopri5 rtol 1e-4", 1e-4, false), ("dopri5 rtol 1e-6", 1e-6, false), ("dopri5 rtol 1e-4, rigid tendons", 1e-4, true)] {
         let mut times = Vec::new();
         let mut info = String::new();
@@ -43,7 +48,7 @@ fn main() {
             let start = Instant::now();
             let (_, stats) = dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
             times.push(start.elapsed().as_secs_f64());
-            info = format!("{} steps, {} rejected, {} evaluations; end-state error {:.1e}", stats.accepted, stats.rejected, stats.evaluations, error(&y));
+            info = format!("{} steps, {} rejected, {} evaluations; end-state error {:.1e}", stats.accepted, stats.rejected, stats.evaluations, error_of(&y, if rigid { &rigid_reference } else { &compliant }));
         }
         times.sort_by(f64::total_cmp);
         results.push(format!("{label}: {:.1} ms per 200 ms simulated ({info}; median of 5)", times[2] * 1e3));
@@ -65,12 +70,12 @@ fn main() {
             semi_implicit_euler(nq, &mut y, 0.0, 0.2, h, &mut |t, y, dy| sys.rhs(t, y, dy), &qdot, &proj, |_, _| true);
             times.push(start.elapsed().as_secs_f64());
             ok &= y.iter().all(|v| v.is_finite());
-            last_error = error(&y);
+            last_error = error_of(&y, &compliant);
         }
         times.sort_by(f64::total_cmp);
         results.push(format!("symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e6, times[2] * 1e3, (0.2 / h) as usize, if ok { "stable" } else { "BLEW UP" }));
     }
-    for (h, rigid) in [(2.5e-4f64, false), (5e-4, false), (1e-3, false), (1e-3, true), (2e-3, true)] {
+    for (h, rigid) in [(2.5e-4f64, false), (5e-4, false), (1e-3, false), (2e-3, false), (1e-3, true), (2e-3, true)] {
         let mut times = Vec::new();
         let mut last_error = f64::NAN;
         let mut ok = true;
@@ -86,7 +91,7 @@ fn main() {
             }
             times.push(start.elapsed().as_secs_f64());
             ok &= y.iter().all(|v| v.is_finite());
-            last_error = error(&y);
+            last_error = error_of(&y, if rigid { &rigid_reference } else { &compliant });
         }
         times.sort_by(f64::total_cmp);
         results.push(format!("linearly implicit Euler h = {:.2} ms{}: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e3, if rigid { ", rigid tendons" } else { "" }, times[2] * 1e3, (0.2 / h).round(), if ok { "stable" } else { "BLEW UP" }));

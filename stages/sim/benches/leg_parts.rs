@@ -15,6 +15,12 @@ fn main() {
     let mut y = sim.initial_state.clone();
     y[2] -= 0.004; // in contact
     let n = 20000;
+    if std::env::args().any(|a| a == "step") {
+        // Only the step, for profilers: `perf record … leg_parts step`.
+        let mut sys = sim.system();
+        for _ in 0..10 * n { let mut z = y.clone(); sys.step_linearly_implicit(0.01, &mut z, 1e-3); black_box(&z); }
+        return;
+    }
     let mut d = Data::new(&m);
     let t = Instant::now();
     for _ in 0..n { forward_kinematics(&m, &mut d, &y[..nq], &y[nq..nq+nv], &vec![0.0; nv]); }
@@ -44,4 +50,7 @@ fn main() {
     let t = Instant::now();
     for _ in 0..n { sys.rhs(0.01, &y, &mut dy); }
     println!("rhs {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+    let t = Instant::now();
+    for _ in 0..n { let mut z = y.clone(); sys.step_linearly_implicit(0.01, &mut z, 1e-3); black_box(&z); }
+    println!("linearly implicit step {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
 }

@@ -277,6 +277,14 @@ pub fn point_kinematics(data: &Data, i: usize, p_local: &V3) -> (V3, V3, V3) {
     (o.transform_point(p_local), o.rot * vp, o.rot * ap)
 }
 
+/// World position and velocity of a point on body `i` ([`point_kinematics`]
+/// without the acceleration).
+pub fn point_velocity(data: &Data, i: usize, p_local: &V3) -> (V3, V3) {
+    let o = &data.o_m_i[i];
+    let v = data.v[i];
+    (o.transform_point(p_local), o.rot * (v.lin + v.ang.cross(p_local)))
+}
+
 /// The 6 × nv Jacobian of a point on body `i` in world-aligned axes at the
 /// point ([linear; angular], Pinocchio's LOCAL_WORLD_ALIGNED), into `jac`
 /// (row-major 6 × nv); needs the placements of the current q.

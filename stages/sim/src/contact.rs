@@ -42,10 +42,21 @@ pub fn ground_force(c: &ContactParameters, p: &V3, v: &V3) -> V3 {
         return V3::zeros();
     }
     let rate = -v.z;
-    let fn_ = (c.stiffness * depth.powf(c.exponent) * (1.0 + c.damping * rate)).max(0.0);
+    let fn_ = (c.stiffness * powers(depth, c.exponent).0 * (1.0 + c.damping * rate)).max(0.0);
     let vt = V3::new(v.x, v.y, 0.0);
     let ft = -vt * (c.friction * fn_ / (vt.norm_squared() + c.slip_velocity * c.slip_velocity).sqrt());
     V3::new(ft.x, ft.y, fn_)
+}
+
+/// δⁿ and δⁿ⁻¹, with Hertz's n = 1.5 by a square root instead of `powf`.
+fn powers(depth: f64, n: f64) -> (f64, f64) {
+    if n == 1.5 {
+        let r = depth.sqrt();
+        (depth * r, r)
+    } else {
+        let p = depth.powf(n - 1.0);
+        (p * depth, p)
+    }
 }
 
 /// Static penetration of a rigid body of weight W on N elements.
@@ -83,13 +94,14 @@ pub fn ground_force_jacobians(c: &ContactParameters, p: &V3, v: &V3) -> (V3, cra
     }
     let rate = -v.z;
     let s = 1.0 + c.damping * rate;
-    let kd = c.stiffness * depth.powf(c.exponent);
+    let (dn, dn1) = powers(depth, c.exponent);
+    let kd = c.stiffness * dn;
     let fn_ = kd * s;
     if fn_ <= 0.0 {
         return zero;
     }
     // ∂Fn/∂z and ∂Fn/∂ż (δ = −z, δ̇ = −ż).
-    let dfn_dz = -c.stiffness * c.exponent * depth.powf(c.exponent - 1.0) * s;
+    let dfn_dz = -c.stiffness * c.exponent * dn1 * s;
     let dfn_dvz = -kd * c.damping;
     let (vx, vy) = (v.x, v.y);
     let w = (vx * vx + vy * vy + c.slip_velocity * c.slip_velocity).sqrt();

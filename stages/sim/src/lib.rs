@@ -25,17 +25,19 @@
 //!
 //! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
 //! leg, 200 ms of stance; end-state error against Dormand–Prince at rtol
-//! 1e-8). Stiff contact friction and compliant tendons hold explicit methods
-//! near 70 µs steps: Dormand–Prince at rtol 1e-4 takes ~2900 steps
-//! (≈ 250 ms, error 6e-7); symplectic Euler is stable at 200 µs (≈ 19 ms,
-//! error 9e-3). Taking the contact implicitly
+//! 1e-8 of the same model). Stiff contact friction and compliant tendons
+//! hold explicit methods near 70 µs steps: Dormand–Prince at rtol 1e-4
+//! takes ~2900 steps (≈ 230 ms, error 6e-7); symplectic Euler is stable at
+//! 200 µs (≈ 13 ms, error 9e-3). Taking the contact implicitly and the
+//! muscle states by Rosenbrock–Euler
 //! ([`system::System::step_linearly_implicit`]) allows millisecond steps:
-//! 0.5 ms ≈ 13 ms (error 2e-3), 1 ms ≈ 6.4 ms (4e-2), 2 ms with rigid
-//! tendons ≈ 2.8 ms (7e-2). So: Dormand–Prince for reference runs and
-//! calibration checks, linearly implicit Euler at 0.5–1 ms for Monte Carlo.
-//! The 2 ms target is not reached at a useful accuracy; a step costs
-//! ≈ 32 µs (right-hand side ≈ 14 µs, of which muscles ≈ 6 µs; contact
-//! linearisation, CRBA and the 18×18 solve the rest).
+//! 0.5 ms ≈ 8.5 ms (error 5e-3), 1 ms ≈ 4.3 ms (1.5e-2), 2 ms ≈ 2.1 ms
+//! (4.5e-2); with rigid tendons 2 ms ≈ 1.8 ms (8e-2). So: Dormand–Prince
+//! for reference runs and calibration checks, linearly implicit Euler at
+//! 0.5–1 ms for Monte Carlo. A step costs ≈ 16–21 µs: applied forces
+//! ≈ 7 µs (muscles ≈ 4.5 µs), RNEA, CRBA, contact linearisation and the
+//! 18×18 solve the rest. The 2 ms target is reached only at 2 ms
+//! steps, where the end-state error is 2.6° (compliant) or 4.8° (rigid).
 
 pub mod algorithms;
 pub mod contact;

@@ -106,8 +106,13 @@ pub fn tendon_force_length(strain: f64) -> f64 {
 /// Activation rate ȧ for excitation u and activation a.
 pub fn activation_rate(u: f64, a: f64) -> f64 {
     let u = u.clamp(MIN_ACTIVATION, 1.0);
-    let tau = if u > a { TAU_ACT * (0.5 + 1.5 * a) } else { TAU_DEACT / (0.5 + 1.5 * a) };
-    (u - a) / tau
+    (u - a) / activation_time_constant(u, a)
+}
+
+/// The time constant τ of [`activation_rate`] (s); −1/τ approximates
+/// ∂ȧ/∂a for linearly implicit steps.
+pub fn activation_time_constant(u: f64, a: f64) -> f64 {
+    if u.clamp(MIN_ACTIVATION, 1.0) > a { TAU_ACT * (0.5 + 1.5 * a) } else { TAU_DEACT / (0.5 + 1.5 * a) }
 }
 
 /// Piecewise-linear stimulation through nodes (times ascending), held
@@ -134,17 +139,69 @@ pub fn pennation(p: &MuscleParameters, l_m: f64) -> f64 {
 /// The fibre-length rate and tendon force of a compliant-tendon muscle at
 /// musculotendon length `l_mt`, fibre length `l_m` and activation `a`.
 pub fn contraction(p: &MuscleParameters, l_mt: f64, l_m: f64, a: f64) -> (f64, f64) {
-    let alpha = pennation(p, l_m);
-    let l_t = l_mt - l_m * alpha.cos();
-    let f_t = tendon_force_length((l_t - p.tendon_slack_length_m) / p.tendon_slack_length_m);
-    let l_norm = l_m / p.optimal_fiber_length_m;
+    let (v, f, _) = contraction_with_slope(p, l_mt, l_m, a);
+    (v, f)
+}
+
+/// The derivatives of a compliant muscle's fibre velocity (s⁻¹).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FibreSlopes {
+    /// ∂v_M/∂l_M: negative where the tendon pulls the fibre back towards
+    /// equilibrium.
+    pub fibre: f64,
+    /// ∂v_M/∂l_MT.
+    pub musculotendon: f64,
+}
+
+/// [`contraction`] and the fibre velocity's derivatives, from the implicit
+/// function G(ṽ, l_M, l_MT) = a·f_L·f_V(ṽ) + βṽ − (f_T/cos α − f_PE) = 0:
+/// ∂ṽ/∂x = −G_x/G_ṽ. Linearly implicit steps use them to take the stiff
+/// fibre dynamics implicitly.
+pub fn contraction_with_slope(p: &MuscleParameters, l_mt: f64, l_m: f64, a: f64) -> (f64, f64, FibreSlopes) {
+    let l0 = p.optimal_fiber_length_m;
+    let h = l0 * p.pennation_angle_rad.sin();
+    // cos α = √(1 − sin²α) without the inverse sine ([`pennation`]'s clamp).
+    let sin_a = (h / l_m.max(h + 1e-9)).clamp(0.0, 0.9999);
+    let cos_a = (1.0 - sin_a * sin_a).sqrt();
+    let l_ts = p.tendon_slack_length_m;
+    let l_t = l_mt - l_m * cos_a;
+    let strain = (l_t - l_ts) / l_ts;
+    let f_t = tendon_force_length(strain);
+    let l_norm = l_m / l0;
     let (fl, fpe) = (active_force_length(l_norm), passive_force_length(l_norm));
+    let target = f_t / cos_a - fpe;
+    let a = a.max(MIN_ACTIVATION);
     // f_T = (a·fl·fv + fpe + β ṽ)·cos α  →  solve for ṽ by Newton on the
     // monotone g(ṽ) = a·fl·f_V(ṽ) + β ṽ − (f_T/cos α − fpe).
-    let target = f_t / alpha.cos() - fpe;
-    let af = a.max(MIN_ACTIVATION) * fl;
-    let v = solve_velocity(af, target);
-    (v * p.max_contraction_velocity * p.optimal_fiber_length_m, f_t * p.max_isometric_force_n)
+    let v = solve_velocity(a * fl, target);
+    // d(l_M cos α)/dl_M = 1/cos α and d(1/cos α)/dl_M = −h²/(l_M² − h²)^{3/2}
+    // (constant thickness), so with l_T = l_MT − l_M cos α:
+    let width2 = (l_m * l_m - h * h).max(1e-12);
+    let d_inv_cos = -h * h / (width2 * width2.sqrt());
+    let stiffness = tendon_stiffness(strain) / l_ts;
+    let d_ft = -stiffness / cos_a;
+    let d_target = d_ft / cos_a + f_t * d_inv_cos - passive_stiffness(l_norm) / l0;
+    let d_fl = -2.0 * (l_norm - 1.0) / GAMMA * fl / l0;
+    let g_l = a * d_fl * force_velocity(v) - d_target;
+    let g_v = a * fl * force_velocity_slope(v) + DAMPING;
+    let scale = p.max_contraction_velocity * l0;
+    let g_mt = -stiffness / cos_a;
+    (v * scale, f_t * p.max_isometric_force_n, FibreSlopes { fibre: -g_l / g_v * scale, musculotendon: -g_mt / g_v * scale })
+}
+
+/// d f_T / dε.
+fn tendon_stiffness(strain: f64) -> f64 {
+    if strain <= 0.0 {
+        return 0.0;
+    }
+    let (f_toe, k_toe): (f64, f64) = (0.33, 3.0);
+    let eps_toe = 0.609 * EPS0_T;
+    if strain <= eps_toe { f_toe / (k_toe.exp() - 1.0) * (k_toe / eps_toe) * (k_toe * strain / eps_toe).exp() } else { 1.712 / EPS0_T }
+}
+
+/// d f_PE / dl̃.
+fn passive_stiffness(l: f64) -> f64 {
+    if l <= 1.0 { 0.0 } else { K_PE / EPS0_M * (K_PE * (l - 1.0) / EPS0_M).exp() / (K_PE.exp() - 1.0) }
 }
 
 /// d f_V / dṽ.
@@ -274,6 +331,30 @@ mod tests {
         let l_mt = l_t + l_m * alpha.cos();
         let (_, f) = contraction(&p, l_mt, l_m, 1.0);
         assert!((f / p.max_isometric_force_n - 1.0).abs() < 0.02, "{f}");
+    }
+
+    #[test]
+    fn fibre_velocity_slope_matches_finite_differences() {
+        let p = vastus();
+        let mut checked = 0;
+        for a in [0.01, 0.2, 0.8] {
+            for l_mt in [0.22, 0.24, 0.26] {
+                let l_eq = equilibrium_fiber_length(&p, l_mt, a);
+                for s in [0.97, 1.0, 1.02] {
+                    let l_m = l_eq * s;
+                    let (_, _, slope) = contraction_with_slope(&p, l_mt, l_m, a);
+                    let d = 1e-8;
+                    let fd = (contraction(&p, l_mt, l_m + d, a).0 - contraction(&p, l_mt, l_m - d, a).0) / (2.0 * d);
+                    assert!((slope.fibre - fd).abs() <= 1e-4 * fd.abs().max(1.0), "a {a} l_mt {l_mt} l_m {l_m}: {slope:?} vs {fd}");
+                    assert!(slope.fibre < 0.0, "the tendon pulls the fibre back");
+                    let fd = (contraction(&p, l_mt + d, l_m, a).0 - contraction(&p, l_mt - d, l_m, a).0) / (2.0 * d);
+                    assert!((slope.musculotendon - fd).abs() <= 1e-4 * fd.abs().max(1.0), "∂v/∂l_MT: {slope:?} vs {fd}");
+                    assert!(slope.musculotendon >= 0.0, "stretching the tendon lengthens the fibre");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 27);
     }
 
     #[test]

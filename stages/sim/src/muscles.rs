@@ -21,7 +21,7 @@
 //! centre past 45° of hip flexion, which a degree-4 polynomial cannot follow).
 
 use crate::model::Model;
-use crate::muscle::{MuscleParameters, activation_rate, contraction, equilibrium_fiber_length, stimulation};
+use crate::muscle::{MuscleParameters, activation_rate, activation_time_constant, contraction_with_slope, equilibrium_fiber_length, stimulation};
 use crate::system::Actuation;
 
 const MUSCLES_CSV: &str = include_str!("../../../data/muscles/gait2392_right_leg_muscles.csv");
@@ -115,70 +115,106 @@ fn monomial(pw: &[[f64; 8]; 6], e: &[u8], coords: &[usize]) -> (f64, [f64; 6]) {
     (prod, d)
 }
 
+/// All muscles' lengths and moment arms from shared monomial tables: per
+/// set of crossed coordinates, the values of every monomial that a length
+/// polynomial or one of its derivatives uses; per muscle, dense coefficient
+/// rows over its set's monomials for L and for each ∂L/∂qₖ (the derivative
+/// polynomials are precomputed). An update is one product per monomial, an
+/// evaluation (1 + coordinates) contiguous dot products.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathBasis {
-    /// Per coordinate set: its coordinates and monomial exponents.
-    sets: Vec<(Vec<usize>, Vec<Vec<u8>>)>,
-    /// Per muscle: its set and (coefficient, monomial index) pairs.
-    muscles: Vec<(usize, Vec<(f64, usize)>)>,
-    values: Vec<Vec<f64>>,
-    derivs: Vec<Vec<[f64; 6]>>,
+    /// Per set: its coordinates, monomial exponents and current values.
+    sets: Vec<MonomialSet>,
+    /// Per muscle: its set and its rows (row 0 = L, row 1 + k = ∂L/∂q of
+    /// the set's k-th coordinate), each as long as the set's monomials.
+    muscles: Vec<(usize, Vec<f64>)>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct MonomialSet {
+    coords: Vec<usize>,
+    exponents: Vec<Vec<u8>>,
+    values: Vec<f64>,
+}
+
+impl MonomialSet {
+    fn index(&mut self, e: &[u8]) -> usize {
+        match self.exponents.iter().position(|m| m == e) {
+            Some(i) => i,
+            None => {
+                self.exponents.push(e.to_vec());
+                self.exponents.len() - 1
+            }
+        }
+    }
 }
 
 impl PathBasis {
     pub fn new(paths: &[&LengthPolynomial]) -> PathBasis {
-        let mut sets: Vec<(Vec<usize>, Vec<Vec<u8>>)> = Vec::new();
-        let mut muscles = Vec::new();
+        let mut sets: Vec<MonomialSet> = Vec::new();
+        // (set, [(row, coefficient, monomial)]) per muscle; rows sized once
+        // every monomial is known.
+        let mut entries = Vec::new();
         for p in paths {
-            let si = match sets.iter().position(|(c, _)| *c == p.coords) {
+            let si = match sets.iter().position(|s| s.coords == p.coords) {
                 Some(i) => i,
                 None => {
-                    sets.push((p.coords.clone(), Vec::new()));
+                    sets.push(MonomialSet { coords: p.coords.clone(), exponents: Vec::new(), values: Vec::new() });
                     sets.len() - 1
                 }
             };
-            let mut terms = Vec::new();
+            let set = &mut sets[si];
+            let mut list = Vec::new();
             for (c, e) in &p.terms {
-                let monos = &mut sets[si].1;
-                let mi = match monos.iter().position(|m| m == e) {
-                    Some(i) => i,
-                    None => {
-                        monos.push(e.clone());
-                        monos.len() - 1
+                list.push((0, *c, set.index(e)));
+                for k in 0..e.len() {
+                    if e[k] > 0 {
+                        let mut d = e.clone();
+                        d[k] -= 1;
+                        list.push((1 + k, c * e[k] as f64, set.index(&d)));
                     }
-                };
-                terms.push((*c, mi));
+                }
             }
-            muscles.push((si, terms));
+            entries.push((si, list));
         }
-        let values = sets.iter().map(|(_, m)| vec![0.0; m.len()]).collect();
-        let derivs = sets.iter().map(|(_, m)| vec![[0.0; 6]; m.len()]).collect();
-        PathBasis { sets, muscles, values, derivs }
+        for s in &mut sets {
+            s.values = vec![0.0; s.exponents.len()];
+        }
+        let muscles = entries
+            .into_iter()
+            .map(|(si, list)| {
+                let width = sets[si].exponents.len();
+                let mut rows = vec![0.0; (1 + sets[si].coords.len()) * width];
+                for (row, c, mi) in list {
+                    rows[row * width + mi] += c;
+                }
+                (si, rows)
+            })
+            .collect();
+        PathBasis { sets, muscles }
     }
 
     /// Refresh the monomial tables at the six coordinates.
     pub fn update(&mut self, q: &[f64; 6]) {
-        for (s, (coords, monos)) in self.sets.iter().enumerate() {
-            let pw = powers(coords, q);
-            for (mi, e) in monos.iter().enumerate() {
-                (self.values[s][mi], self.derivs[s][mi]) = monomial(&pw, e, coords);
+        for s in &mut self.sets {
+            let pw = powers(&s.coords, q);
+            for (v, e) in s.values.iter_mut().zip(&s.exponents) {
+                *v = e.iter().enumerate().map(|(k, &p)| pw[k][p as usize]).product();
             }
         }
     }
 
     /// Length and gradient of muscle `m` from the current tables.
     pub fn eval(&self, m: usize) -> (f64, [f64; 6]) {
-        let (s, terms) = &self.muscles[m];
-        let (vals, ders) = (&self.values[*s], &self.derivs[*s]);
-        let (mut l, mut g) = (0.0, [0.0; 6]);
-        for &(c, mi) in terms {
-            l += c * vals[mi];
-            let d = &ders[mi];
-            for i in 0..6 {
-                g[i] += c * d[i];
-            }
+        let (s, rows) = &self.muscles[m];
+        let set = &self.sets[*s];
+        let width = set.values.len();
+        let dot = |r: usize| rows[r * width..(r + 1) * width].iter().zip(&set.values).map(|(a, b)| a * b).sum::<f64>();
+        let mut g = [0.0; 6];
+        for (k, &c) in set.coords.iter().enumerate() {
+            g[c] = dot(1 + k);
         }
-        (l, g)
+        (dot(0), g)
     }
 }
 
@@ -258,6 +294,10 @@ pub struct MuscleSet {
     pub rigid_tendons: bool,
     /// Last evaluation's tendon forces (N), for outputs.
     pub forces: Vec<f64>,
+    /// Last evaluation's ∂ẋᵢ/∂xᵢ (activation −1/τ, fibre ∂v_M/∂l_M) and
+    /// dẋᵢ/dt at fixed states (fibre ∂v_M/∂l_MT·l̇_MT; activation 0).
+    diagonal: Vec<f64>,
+    forcing: Vec<f64>,
     basis: PathBasis,
 }
 
@@ -273,7 +313,7 @@ impl MuscleSet {
         let v_index = joint_names.map(|n| idx(n).idx_v);
         let n = muscles.len();
         let basis = PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
-        MuscleSet { muscles, v_index, q_index, stimulation, rigid_tendons: false, forces: vec![0.0; n], basis }
+        MuscleSet { muscles, v_index, q_index, stimulation, rigid_tendons: false, forces: vec![0.0; n], diagonal: vec![0.0; 2 * n], forcing: vec![0.0; 2 * n], basis }
     }
 
     /// Initial states: activation at the first node, fibres in static
@@ -300,6 +340,10 @@ impl Actuation for MuscleSet {
         &self.forces
     }
 
+    fn rate_linearisation(&self) -> (&[f64], &[f64]) {
+        (&self.diagonal, &self.forcing)
+    }
+
     fn apply(&mut self, _model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]) {
         let c: [f64; 6] = std::array::from_fn(|i| q[self.q_index[i]]);
         self.basis.update(&c);
@@ -307,14 +351,19 @@ impl Actuation for MuscleSet {
             let (a, l_m) = (x[2 * k], x[2 * k + 1]);
             let u = stimulation(&self.stimulation.times_s, &self.stimulation.values[m.group], t);
             dx[2 * k] = activation_rate(u, a);
+            self.diagonal[2 * k] = -1.0 / activation_time_constant(u, a);
             let (l_mt, dl) = self.basis.eval(k);
+            let v_mt: f64 = (0..6).map(|i| dl[i] * v[self.v_index[i]]).sum();
             let f_t = if self.rigid_tendons {
-                let v_mt: f64 = (0..6).map(|i| dl[i] * v[self.v_index[i]]).sum();
                 dx[2 * k + 1] = 0.0;
+                self.diagonal[2 * k + 1] = 0.0;
+                self.forcing[2 * k + 1] = 0.0;
                 crate::muscle::rigid_tendon_force(&m.params, l_mt, v_mt, a)
             } else {
-                let (v_m, f_t) = contraction(&m.params, l_mt, l_m.max(0.2 * m.params.optimal_fiber_length_m), a);
+                let (v_m, f_t, slope) = contraction_with_slope(&m.params, l_mt, l_m.max(0.2 * m.params.optimal_fiber_length_m), a);
                 dx[2 * k + 1] = v_m;
+                self.diagonal[2 * k + 1] = slope.fibre;
+                self.forcing[2 * k + 1] = slope.musculotendon * v_mt;
                 f_t
             };
             self.forces[k] = f_t;

@@ -2,7 +2,7 @@
 //! elements, wobbling masses, joint torques and (optionally) muscles, as an
 //! ODE in the state y = [q (nq), v (nv), extra states].
 
-use crate::algorithms::{Data, aba, crba, forward_kinematics, point_jacobian, point_kinematics};
+use crate::algorithms::{Data, aba, crba, forward_kinematics, point_jacobian, point_velocity};
 use crate::contact::{ContactParameters, ground_force, ground_force_jacobians};
 use crate::integrate::Ode;
 use crate::model::{Model, configuration_rate, normalize};
@@ -27,6 +27,14 @@ pub trait Actuation {
     fn outputs(&self) -> &[f64] {
         &[]
     }
+    /// The extra states' linearisation at the last evaluation, for
+    /// [`System::step_linearly_implicit`]: ∂ẋᵢ/∂xᵢ and the rate's change
+    /// along the current motion with x held, dẋᵢ/dt|ₓ (empty: zero). An
+    /// approximation keeps the step consistent; its stability and accuracy
+    /// at large steps depend on it.
+    fn rate_linearisation(&self) -> (&[f64], &[f64]) {
+        (&[], &[])
+    }
 }
 
 pub struct System<'a> {
@@ -48,13 +56,21 @@ pub struct System<'a> {
     scratch: Vec<f64>,
     jac: Vec<f64>,
     implicit: Option<ImplicitWorkspace>,
+    /// While set, the contact pass also accumulates each body's contact
+    /// stiffness and damping (for [`System::step_linearly_implicit`]).
+    linearise: bool,
+    /// Per body: the contacts' 6×6 stiffness ∂F/∂x and damping ∂F/∂v on its
+    /// world-aligned twist at its origin, and whether any contact is active.
+    k6: Vec<nalgebra::Matrix6<f64>>,
+    d6: Vec<nalgebra::Matrix6<f64>>,
+    active: Vec<bool>,
 }
 
 impl<'a> System<'a> {
     pub fn new(model: Model) -> System<'a> {
         let data = Data::new(&model);
         let (n, nv) = (model.joints.len(), model.nv);
-        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), scratch: Vec::new(), jac: vec![0.0; 6 * nv], implicit: None }
+        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), scratch: Vec::new(), jac: vec![0.0; 6 * nv], implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
     }
 
     pub fn nq(&self) -> usize {
@@ -64,14 +80,33 @@ impl<'a> System<'a> {
         self.model.nv
     }
 
-    /// Contact forces at the current q, v (fills f_ext, grf, cop).
+    /// Contact forces at the current q, v (fills f_ext, grf, cop; with
+    /// `linearise`, also k6, d6 and active).
     fn contact_forces(&mut self, q: &[f64], v: &[f64]) {
         forward_kinematics(&self.model, &mut self.data, q, v, &self.zeros);
         self.f_ext.iter_mut().for_each(|f| *f = Force::zero());
+        if self.linearise {
+            self.k6.iter_mut().chain(self.d6.iter_mut()).for_each(|m| m.fill(0.0));
+            self.active.iter_mut().for_each(|a| *a = false);
+        }
         let (mut total, mut moment_z) = (V3::zeros(), V3::zeros());
         for c in &self.contacts {
-            let (p, vel, _) = point_kinematics(&self.data, c.body, &c.point);
-            let f = ground_force(&self.contact, &p, &vel);
+            let (p, vel) = point_velocity(&self.data, c.body, &c.point);
+            if p.z >= 0.0 {
+                continue;
+            }
+            let f = if self.linearise {
+                // A point at r from the body origin moves with G·twist,
+                // G = [I, −[r]×], so the body's blocks gain Gᵀ·∂F·G.
+                let (f, dp, dvel) = ground_force_jacobians(&self.contact, &p, &vel);
+                let r = p - self.data.o_m_i[c.body].pos;
+                add_point_block(&mut self.k6[c.body], &dp, &r);
+                add_point_block(&mut self.d6[c.body], &dvel, &r);
+                self.active[c.body] = true;
+                f
+            } else {
+                ground_force(&self.contact, &p, &vel)
+            };
             if f == V3::zeros() {
                 continue;
             }
@@ -93,6 +128,24 @@ impl Ode for System<'_> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let (nq, nv) = (self.model.nq, self.model.nv);
+        self.applied_forces(t, y, dy);
+        let (q, v) = (&y[..nq], &y[nq..nq + nv]);
+        aba(&self.model, &mut self.data, q, v, &self.tau, Some(&self.f_ext));
+        dy[nq..nq + nv].copy_from_slice(&self.data.ddq);
+    }
+
+    fn project(&self, y: &mut [f64]) {
+        normalize(&self.model, &mut y[..self.model.nq]);
+    }
+}
+
+impl System<'_> {
+    /// Everything of the right-hand side but the accelerations: contact
+    /// forces (f_ext), applied generalized forces (tau), the configuration
+    /// rate and the extra states' rates into `dy` (its velocity part is
+    /// left alone).
+    fn applied_forces(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let (nq, nv) = (self.model.nq, self.model.nv);
         let (q, rest) = y.split_at(nq);
         let (v, x) = rest.split_at(nv);
         self.contact_forces(q, v);
@@ -108,17 +161,11 @@ impl Ode for System<'_> {
             }
         }
         let (dq, drest) = dy.split_at_mut(nq);
-        let (dv, dx) = drest.split_at_mut(nv);
+        let (_, dx) = drest.split_at_mut(nv);
         if let Some(a) = self.actuation.as_mut() {
             a.apply(&self.model, t, q, v, x, &mut self.tau, dx);
         }
         configuration_rate(&self.model, q, v, dq);
-        aba(&self.model, &mut self.data, q, v, &self.tau, Some(&self.f_ext));
-        dv.copy_from_slice(&self.data.ddq);
-    }
-
-    fn project(&self, y: &mut [f64]) {
-        normalize(&self.model, &mut y[..self.model.nq]);
     }
 }
 
@@ -127,46 +174,36 @@ impl System<'_> {
     /// linearised in the positions and velocities of their points (stiffness
     /// K = Σ Jᵀ·∂F/∂p·J, damping D = Σ Jᵀ·∂F/∂v·J, J the points' linear
     /// Jacobians) and taken implicitly,
-    /// (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), v ← v + Δv, q ← q ⊕ h·v;
-    /// everything else (muscles, wobbling masses, gravity) is explicit, the
-    /// extra states step by explicit Euler. Stable for the foot's stiff
-    /// contact at millisecond steps where explicit methods need tens of
-    /// microseconds; first order.
+    /// (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), v ← v + Δv, q ← q ⊕ h·v,
+    /// with M from CRBA and M·a = τ − b from RNEA (no forward dynamics);
+    /// everything else (muscle forces, wobbling masses, gravity) is explicit.
+    /// The extra states (activations, fibre lengths) step by Rosenbrock–Euler
+    /// on their own diagonal ([`Actuation::rate_linearisation`]), so stiff
+    /// tendons neither blow up nor lag. Stable for the foot's stiff contact at
+    /// millisecond steps where explicit methods need tens of microseconds;
+    /// first order. One evaluation of the applied forces per step, no
+    /// allocation. (A θ-method variant, θ = ½…¾, was tried and was no more
+    /// accurate: the error comes from the explicit parts.)
     pub fn step_linearly_implicit(&mut self, t: f64, y: &mut [f64], h: f64) {
         let (nq, nv) = (self.model.nq, self.model.nv);
         let n = self.dim();
         let nb = self.model.joints.len();
         let mut dy = std::mem::take(&mut self.scratch);
         dy.resize(n, 0.0);
-        self.rhs(t, y, &mut dy);
-        let mut w = self.implicit.take().unwrap_or_else(|| ImplicitWorkspace::new(nb, nv, nq));
-        // The placements and velocities of this state (aba left them).
-        // Each body's contacts add to a 6×6 stiffness and damping on its
-        // world-aligned twist at its origin: a point at r from the origin
-        // moves with G·twist, G = [I, −[r]×], so K₆ += Gᵀ·∂F/∂p·G.
-        for b in 0..nb {
-            w.k6[b].fill(0.0);
-            w.d6[b].fill(0.0);
-            w.active[b] = false;
+        self.linearise = true;
+        self.applied_forces(t, y, &mut dy);
+        self.linearise = false;
+        // M·a = τ − b(q, v, f_ext): RNEA at zero acceleration gives b, so the
+        // step needs no forward dynamics (CRBA below gives M).
+        crate::algorithms::rnea(&self.model, &mut self.data, &y[..nq], &y[nq..nq + nv], &self.zeros, Some(&self.f_ext));
+        for i in 0..nv {
+            dy[nq + i] = self.tau[i] - self.data.tau[i];
         }
-        for c in &self.contacts {
-            let (p, vel, _) = point_kinematics(&self.data, c.body, &c.point);
-            if p.z >= 0.0 {
-                continue;
-            }
-            let (_, dp, dvel) = ground_force_jacobians(&self.contact, &p, &vel);
-            let r = p - self.data.o_m_i[c.body].pos;
-            let mut g = nalgebra::Matrix3x6::<f64>::zeros();
-            g.fixed_view_mut::<3, 3>(0, 0).copy_from(&nalgebra::Matrix3::identity());
-            g.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-crate::spatial::skew(&r)));
-            w.k6[c.body] += g.transpose() * dp * g;
-            w.d6[c.body] += g.transpose() * dvel * g;
-            w.active[c.body] = true;
-        }
+        let mut w = self.implicit.take().unwrap_or_else(|| ImplicitWorkspace::new(nv, nq));
         w.k.fill(0.0);
         w.d.fill(0.0);
         for b in 0..nb {
-            if !w.active[b] {
+            if !self.active[b] {
                 continue;
             }
             point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.jac);
@@ -179,8 +216,8 @@ impl System<'_> {
                 for r in 0..6 {
                     let (mut sk, mut sd) = (0.0, 0.0);
                     for s in 0..6 {
-                        sk += w.k6[b][(r, s)] * jac[s * nv + c];
-                        sd += w.d6[b][(r, s)] * jac[s * nv + c];
+                        sk += self.k6[b][(r, s)] * jac[s * nv + c];
+                        sd += self.d6[b][(r, s)] * jac[s * nv + c];
                     }
                     w.kj[r * nv + c] = sk;
                     w.dj[r * nv + c] = sd;
@@ -199,21 +236,27 @@ impl System<'_> {
             }
         }
         crba(&self.model, &mut self.data, &y[..nq]);
-        // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), solved in place.
-        let (a, v) = (&dy[nq..nq + nv], &y[nq..nq + nv]);
+        // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), solved in place; the
+        // velocity part of dy holds M·a.
+        let (ma, v) = (&dy[nq..nq + nv], &y[nq..nq + nv]);
         for i in 0..nv {
-            let mut r = 0.0;
+            let mut r = ma[i];
             for j in 0..nv {
-                let m = self.data.mass[(i, j)];
-                w.lhs[i * nv + j] = m - h * w.d[i * nv + j] - h * h * w.k[i * nv + j];
-                r += m * a[j] + h * w.k[i * nv + j] * v[j];
+                w.lhs[i * nv + j] = self.data.mass[(i, j)] - h * w.d[i * nv + j] - h * h * w.k[i * nv + j];
+                r += h * w.k[i * nv + j] * v[j];
             }
             w.rhs[i] = h * r;
         }
         if !solve_in_place(&mut w.lhs, &mut w.rhs, nv) {
+            // Singular (never for a positive definite M and dissipative
+            // contact): fall back to M alone.
             for i in 0..nv {
-                w.rhs[i] = h * a[i];
+                for j in 0..nv {
+                    w.lhs[i * nv + j] = self.data.mass[(i, j)];
+                }
+                w.rhs[i] = h * ma[i];
             }
+            solve_in_place(&mut w.lhs, &mut w.rhs, nv);
         }
         for i in 0..nv {
             w.v_new[i] = v[i] + w.rhs[i];
@@ -221,8 +264,15 @@ impl System<'_> {
         crate::model::integrate(&self.model, &y[..nq], &w.v_new, h, &mut w.q_new);
         y[..nq].copy_from_slice(&w.q_new);
         y[nq..nq + nv].copy_from_slice(&w.v_new);
+        // The extra states by Rosenbrock–Euler on their own diagonal,
+        // x ← x + h·(ẋ + h·dẋ/dt|ₓ)/(1 − h·∂ẋ/∂x): stable for stiff fibres,
+        // which then follow their musculotendon length without lag.
+        let (diagonal, forcing) = self.actuation.as_ref().map_or((&[][..], &[][..]), |a| a.rate_linearisation());
         for i in nq + nv..n {
-            y[i] += h * dy[i];
+            let k = i - nq - nv;
+            let j = diagonal.get(k).copied().unwrap_or(0.0).min(0.0);
+            let ft = forcing.get(k).copied().unwrap_or(0.0);
+            y[i] += h * (dy[i] + h * ft) / (1.0 - h * j);
         }
         self.project(y);
         self.scratch = dy;
@@ -233,9 +283,6 @@ impl System<'_> {
 /// Scratch for [`System::step_linearly_implicit`], reused across steps.
 #[derive(Debug, Clone)]
 struct ImplicitWorkspace {
-    k6: Vec<nalgebra::Matrix6<f64>>,
-    d6: Vec<nalgebra::Matrix6<f64>>,
-    active: Vec<bool>,
     cols: Vec<usize>,
     kj: Vec<f64>,
     dj: Vec<f64>,
@@ -248,11 +295,8 @@ struct ImplicitWorkspace {
 }
 
 impl ImplicitWorkspace {
-    fn new(nb: usize, nv: usize, nq: usize) -> Self {
+    fn new(nv: usize, nq: usize) -> Self {
         ImplicitWorkspace {
-            k6: vec![nalgebra::Matrix6::zeros(); nb],
-            d6: vec![nalgebra::Matrix6::zeros(); nb],
-            active: vec![false; nb],
             cols: Vec::with_capacity(nv),
             kj: vec![0.0; 6 * nv],
             dj: vec![0.0; 6 * nv],
@@ -264,6 +308,20 @@ impl ImplicitWorkspace {
             q_new: vec![0.0; nq],
         }
     }
+}
+
+/// k6 += Gᵀ·A·G for G = [I, −[r]×]: [[A, −A[r]×], [[r]×A, −[r]×A[r]×]].
+fn add_point_block(k6: &mut nalgebra::Matrix6<f64>, a: &crate::spatial::M3, r: &V3) {
+    let s = crate::spatial::skew(r);
+    let a_s = a * s;
+    let mut tl = k6.fixed_view_mut::<3, 3>(0, 0);
+    tl += a;
+    let mut tr = k6.fixed_view_mut::<3, 3>(0, 3);
+    tr -= a_s;
+    let mut bl = k6.fixed_view_mut::<3, 3>(3, 0);
+    bl += s * a;
+    let mut br = k6.fixed_view_mut::<3, 3>(3, 3);
+    br -= s * a_s;
 }
 
 /// Gaussian elimination with partial pivoting on a row-major n×n `a`,

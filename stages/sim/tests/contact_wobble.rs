@@ -182,3 +182,30 @@ fn a_subjects_leg_lands_stably_at_millisecond_steps() {
     assert!(peak > 0.8 * 81.9 * 9.81 && peak < 10.0 * 81.9 * 9.81);
     assert!(y[2] > 0.5);
 }
+
+#[test]
+fn compliant_tendons_step_stably_at_two_milliseconds() {
+    // Stiff tendons made explicit fibre steps diverge past ~1 ms; the
+    // Rosenbrock–Euler treatment of the fibre states keeps 2 ms steps
+    // bounded and close to 0.5 ms steps of the same model.
+    use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
+    use stance_sim::muscles::Stimulation;
+    let wob = seed_wobbles(&stance_sim::leg::rigid_model());
+    let run = |h: f64| {
+        let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
+        let mut y = sim.initial_state.clone();
+        let mut sys = sim.system();
+        let mut peak_force = 0.0f64;
+        for k in 0..(0.1 / h).round() as usize {
+            sys.step_linearly_implicit(k as f64 * h, &mut y, h);
+            peak_force = sys.actuation.as_ref().unwrap().outputs().iter().fold(peak_force, |m, f| m.max(*f));
+        }
+        (y, peak_force)
+    };
+    let ((fine, f_fine), (coarse, f_coarse)) = (run(5e-4), run(2e-3));
+    let worst = (0..13).map(|k| (fine[k] - coarse[k]).abs()).fold(0.0f64, f64::max);
+    eprintln!("100 ms: 2 ms vs 0.5 ms steps differ by {worst:.1e} (m or rad); peak muscle force {f_coarse:.0} N vs {f_fine:.0} N");
+    assert!(coarse.iter().all(|v| v.is_finite()));
+    assert!(worst < 0.05, "{worst}");
+    assert!((f_coarse - f_fine).abs() < 0.25 * f_fine, "{f_coarse} vs {f_fine}");
+}
