@@ -20,7 +20,8 @@ use serde::Serialize;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::model::LimbFrames;
 
-use geometry::{BundleId, Fibre, KneePose, Translation, bundle_lengths};
+pub use geometry::Translation;
+use geometry::{BundleId, Fibre, KneePose, bundle_lengths};
 use law::{BundleParameters, Law, Scaling};
 
 /// Where a bundle's rest length comes from.

@@ -22,6 +22,7 @@
 //! every analog sample of that frame, all int16 (× POINT:SCALE) or all float
 //! (POINT:SCALE negative), in the processor's byte order ([`bytes`]).
 
+pub mod build;
 pub mod bytes;
 pub mod forceplate;
 pub mod parameters;

@@ -131,12 +131,17 @@ pub enum MarkerSetError {
 
 impl MarkerSet {
     pub fn load(path: &Path) -> Result<MarkerSet, MarkerSetError> {
+        let text = std::fs::read_to_string(path).map_err(|e| MarkerSetError::File { path: path.display().to_string(), message: e.to_string() })?;
+        MarkerSet::parse(&text, &path.display().to_string())
+    }
+
+    /// A marker set from its TOML text; errors name `source`.
+    pub fn parse(text: &str, source: &str) -> Result<MarkerSet, MarkerSetError> {
         let err = |message: String| MarkerSetError::File {
-            path: path.display().to_string(),
+            path: source.to_string(),
             message,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
-        let set: MarkerSet = toml::from_str(&text).map_err(|e| err(format!("invalid marker set: {e}")))?;
+        let set: MarkerSet = toml::from_str(text).map_err(|e| err(format!("invalid marker set: {e}")))?;
         for (segment, always, unless_chord) in REQUIRED_LANDMARKS {
             let s = set.segment(segment);
             let needed = always.iter().chain(if s.chord.is_none() { unless_chord.iter() } else { [].iter() });

@@ -29,9 +29,18 @@ pub struct ContactParameters {
 impl Default for ContactParameters {
     /// Per element: k = 1e5 N/m^1.5, so an 80 kg body standing on half of
     /// the 91 elements sinks ≈ 3 mm (a shoe sole's compression), Hunt–Crossley
-    /// c = 1 s/m, μ = 0.8, v_ε = 1 cm/s. Scenario parameters may override.
+    /// c = 1 s/m, μ = 0.8, v_ε = 10 cm/s. Scenario parameters may override.
+    ///
+    /// v_ε is set by the step, not by taste: the linearly implicit step
+    /// linearises friction about the step's start, which holds only while a
+    /// step changes the sliding velocity by less than about v_ε. A landing's
+    /// impact accelerations (~200 m/s²) change it by ~10 cm/s in a 0.5 ms
+    /// step; with v_ε = 1 cm/s the stick–slip linearisation chattered with
+    /// period two and held friction at its Coulomb bound (lateral forces of
+    /// 2.5 body weights where 0.1 ms steps gave 0.1). The price is creep:
+    /// a shear of 10 % of μF_n slides at ~1 cm/s.
     fn default() -> Self {
-        ContactParameters { stiffness: 1.0e5, exponent: 1.5, damping: 1.0, friction: 0.8, slip_velocity: 0.01 }
+        ContactParameters { stiffness: 1.0e5, exponent: 1.5, damping: 1.0, friction: 0.8, slip_velocity: 0.1 }
     }
 }
 

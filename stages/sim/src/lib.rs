@@ -41,6 +41,7 @@
 
 pub mod algorithms;
 pub mod contact;
+pub mod control;
 pub mod integrate;
 pub mod leg;
 pub mod model;
@@ -49,6 +50,7 @@ pub mod muscles;
 pub mod scenario;
 pub mod spatial;
 pub mod subject;
+pub mod synth;
 pub mod system;
 pub mod toml_model;
 pub mod urdf;

@@ -42,6 +42,31 @@ enum Cmd {
         #[arg(long)]
         out_muscles: Option<PathBuf>,
     },
+    /// Write a synthetic cohort with a known truth: per subject a static and
+    /// an MVC trial, per landing a C3D (LASEM markers, a type-2 plate, four
+    /// EMG channels) simulated on the subject's leg, a truth table per
+    /// trial (`truth/*.parquet`) and the manifest `cohort.csv`. See the
+    /// `synth` module for the cohort, strategies and signals.
+    Synth {
+        /// drop-landing (seed 001's cohort) or sidestep (seed 000's).
+        #[arg(long)]
+        scenario: String,
+        #[arg(long, default_value_t = 12)]
+        subjects: usize,
+        #[arg(long, default_value_t = 3)]
+        trials: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Marker noise per coordinate (mm).
+        #[arg(long, default_value_t = 1.0)]
+        marker_noise_mm: f64,
+        /// Do not write the truth tables.
+        #[arg(long)]
+        no_truth: bool,
+        /// Output folder (created).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// For each row of q, v, tau, a: forward dynamics (aba_a*), inverse
     /// dynamics (rnea_tau*) and the mass matrix (mass_i_j), in Pinocchio's
     /// joint order and conventions, gravity −9.81 m/s² along z.
@@ -82,6 +107,25 @@ fn main() -> Result<()> {
     match Cli::parse().command {
         Cmd::Run { scenario, params, subject, out, out_muscles } => run_scenario(&scenario, params, subject, &out, out_muscles.as_deref()),
         Cmd::Dynamics { model, free_root, states, out } => dynamics(model, free_root, states, out),
+        Cmd::Synth { scenario, subjects, trials, seed, marker_noise_mm, no_truth, out } => {
+            let kind = match scenario.as_str() {
+                "sidestep" => stance_sim::scenario::Kind::Sidestep,
+                "drop-landing" => stance_sim::scenario::Kind::DropLanding,
+                other => bail!("--scenario `{other}`: expected sidestep or drop-landing"),
+            };
+            if subjects == 0 || subjects > 99 || trials == 0 || trials > 99 {
+                bail!("--subjects {subjects} --trials {trials}: expected 1–99 of each");
+            }
+            if !(0.0..=20.0).contains(&marker_noise_mm) {
+                bail!("--marker-noise-mm {marker_noise_mm}: expected 0–20 mm");
+            }
+            let mut opts = stance_sim::synth::SynthOptions::new(kind, subjects, trials, seed);
+            opts.marker_noise_m = marker_noise_mm * 1e-3;
+            opts.truth = !no_truth;
+            stance_sim::synth::write_cohort(&out, &opts)?;
+            eprintln!("stance-sim synth: {subjects} subjects × {trials} trials in {}", out.display());
+            Ok(())
+        }
     }
 }
 
@@ -94,7 +138,7 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
     };
     let mut params = match &params_path {
         Some(p) => Params::parse(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, &p.display().to_string())?,
-        None => Params { scenario: kind, subject: None, trial: None, drop_height_m: None, speed_m_s: None, posture: Default::default(), stimulation: Default::default(), default_stimulation: None, duration_s: None, step_s: None },
+        None => Params { scenario: kind, subject: None, trial: None, drop_height_m: None, speed_m_s: None, posture: Default::default(), stimulation: Default::default(), default_stimulation: None, duration_s: None, step_s: None, control: None },
     };
     if params.scenario != kind {
         bail!("--scenario {scenario} but the parameters say {:?}", params.scenario);

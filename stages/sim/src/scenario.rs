@@ -31,10 +31,12 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 use stance_dynamics::inertia::Sex;
 
-use crate::leg::{Posture, joints, subject_stance};
+use crate::control::{Controlled, Tracking};
+use crate::leg::{LegSimulation, Posture, joints, subject_stance};
 use crate::muscles::{GROUPS, Stimulation};
 use crate::spatial::V3;
 use crate::subject::{Anthropometrics, subject_leg};
+use crate::system::System;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -65,6 +67,34 @@ pub struct PostureSpec {
     pub subtalar_inversion_deg: Option<f64>,
 }
 
+/// The landing controller ([`crate::control`]): the six leg coordinates
+/// are tracked from the contact posture to a target posture reached at
+/// `time_to_target_s`. Absent targets keep the contact posture's value.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSpec {
+    pub hip_flexion_deg: Option<f64>,
+    pub hip_adduction_deg: Option<f64>,
+    pub hip_rotation_deg: Option<f64>,
+    pub knee_flexion_deg: Option<f64>,
+    pub ankle_dorsiflexion_deg: Option<f64>,
+    pub subtalar_inversion_deg: Option<f64>,
+    /// T (s), default 0.15.
+    pub time_to_target_s: Option<f64>,
+    /// K for hip, knee, ankle and subtalar (N m/rad), default 400.
+    pub stiffness_nm_per_rad: Option<f64>,
+    /// D (N m s/rad), default 25.
+    pub damping_nms_per_rad: Option<f64>,
+    /// K and D of the ankle and subtalar joints relative to the others
+    /// (default 1): an ankle that yields on contact, as in forefoot landings.
+    pub ankle_relative_stiffness: Option<f64>,
+    /// K and D of hip adduction, hip rotation and subtalar inversion
+    /// relative to the sagittal coordinates (default 1): low values let the
+    /// closed chain (foot held by friction) settle its frontal and
+    /// transverse angles, which otherwise fight the oblique ankle axis.
+    pub frontal_relative_stiffness: Option<f64>,
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Params {
@@ -81,6 +111,9 @@ pub struct Params {
     pub default_stimulation: Option<f64>,
     pub duration_s: Option<f64>,
     pub step_s: Option<f64>,
+    /// Tracking control; none by default (open-loop stimulation only).
+    #[serde(default)]
+    pub control: Option<ControlSpec>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -137,8 +170,25 @@ pub fn pelvis_angles_deg(quat_xyzw: &[f64]) -> [f64; 3] {
     [-a.to_degrees(), b.to_degrees(), g.to_degrees()]
 }
 
-/// Run a scenario (deterministic: no randomness in it).
-pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
+/// What a scenario's observer sees at each recorded instant.
+pub struct Observation<'a, 's> {
+    pub time_s: f64,
+    pub system: &'a mut System<'s>,
+    pub state: &'a [f64],
+}
+
+/// A prepared scenario: the subject's leg, its initial state, controller
+/// and integration settings.
+pub struct Prepared {
+    pub params: Params,
+    pub sim: LegSimulation,
+    pub tracking: Option<Tracking>,
+    pub duration_s: f64,
+    pub step_s: f64,
+}
+
+/// Check the parameters and build the subject's leg at initial contact.
+pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     let Some(spec) = &params.subject else {
         return Err(err("no subject: give [subject] (sex, mass_kg, height_m) in the parameters or --subject SEX,MASS_KG,HEIGHT_M"));
     };
@@ -172,6 +222,9 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         pelvis_velocity: velocity,
     };
     let level = params.default_stimulation.unwrap_or(0.2);
+    if !(0.0..=1.0).contains(&level) {
+        return Err(err(format!("default_stimulation = {level}: stimulation is 0–1")));
+    }
     let mut stim = Stimulation::constant(level);
     for (group, values) in &params.stimulation {
         let g = GROUPS.iter().position(|x| x == group).ok_or_else(|| err(format!("stimulation.{group}: not a muscle group (groups: {})", GROUPS.join(", "))))?;
@@ -189,22 +242,91 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     if !(per_ms >= 1.0 && ((1e-3 / step) - per_ms).abs() < 1e-9) {
         return Err(err(format!("step_s = {step}: must divide 1 ms (e.g. 0.001, 0.0005, 0.00025)")));
     }
-    let mut sim = subject_stance(subject, &posture, stim);
-    let names: Vec<(String, String)> = sim.muscles.muscles.iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
-    let groups: Vec<usize> = sim.muscles.muscles.iter().map(|m| m.group).collect();
-    let stim_copy = sim.muscles.stimulation.clone();
-    let mut y = sim.initial_state.clone();
-    let model = sim.model.clone();
+    let sim = subject_stance(subject, &posture, stim);
+    let tracking = match &params.control {
+        None => None,
+        Some(c) => {
+            let j = joints(&sim.model);
+            let ids = [j.hip[0], j.hip[1], j.hip[2], j.knee, j.ankle, j.subtalar];
+            let q_index = ids.map(|i| sim.model.joints[i].idx_q);
+            let v_index = ids.map(|i| sim.model.joints[i].idx_v);
+            let start: [f64; 6] = std::array::from_fn(|k| sim.initial_state[q_index[k]]);
+            let or = |v: Option<f64>, k: usize, sign: f64| v.map_or(start[k], |d| sign * d.to_radians());
+            let target = [
+                or(c.hip_flexion_deg, 0, 1.0),
+                or(c.hip_adduction_deg, 1, 1.0),
+                or(c.hip_rotation_deg, 2, 1.0),
+                or(c.knee_flexion_deg, 3, -1.0),
+                or(c.ankle_dorsiflexion_deg, 4, 1.0),
+                or(c.subtalar_inversion_deg, 5, 1.0),
+            ];
+            let t = c.time_to_target_s.unwrap_or(0.15);
+            let k = c.stiffness_nm_per_rad.unwrap_or(400.0);
+            let d = c.damping_nms_per_rad.unwrap_or(25.0);
+            if !(t > 0.0 && t <= 5.0) || !(k >= 0.0 && k.is_finite()) || !(d >= 0.0 && d.is_finite()) {
+                return Err(err(format!("control: time_to_target_s = {t} (expected 0–5 s), stiffness_nm_per_rad = {k}, damping_nms_per_rad = {d} (expected ≥ 0)")));
+            }
+            let r = c.ankle_relative_stiffness.unwrap_or(1.0);
+            if !(r > 0.0 && r <= 10.0) {
+                return Err(err(format!("control.ankle_relative_stiffness = {r}: expected 0–10")));
+            }
+            let f = c.frontal_relative_stiffness.unwrap_or(1.0);
+            if !(f > 0.0 && f <= 10.0) {
+                return Err(err(format!("control.frontal_relative_stiffness = {f}: expected 0–10")));
+            }
+            let gain = [1.0, f, f, 1.0, r, r * f];
+            let (ks, ds) = (gain.map(|g| g * k), gain.map(|g| g * d));
+            Some(Tracking::new(q_index, v_index, start, target, t, ks, ds))
+        }
+    };
+    Ok(Prepared { params: params.clone(), sim, tracking, duration_s: duration, step_s: step })
+}
+
+impl Prepared {
+    /// Integrate from initial contact, calling `observe` at every
+    /// millisecond (t = 0, 1 ms, …, duration) before stepping on.
+    pub fn simulate(&mut self, mut observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
+        let per_ms = (1e-3 / self.step_s).round() as usize;
+        let step = self.step_s;
+        let mut y = self.sim.initial_state.clone();
+        let ms = (self.duration_s * 1e3).round() as usize;
+        let mut act = Controlled { muscles: &mut self.sim.muscles, tracking: self.tracking.as_mut() };
+        let mut sys = System::new(self.sim.model.clone());
+        sys.contacts = self.sim.contacts.clone();
+        sys.wobbles = self.sim.wobbles.clone();
+        sys.actuation = Some(&mut act);
+        for k in 0..=ms {
+            let t = k as f64 * 1e-3;
+            observe(Observation { time_s: t, system: &mut sys, state: &y });
+            if k == ms {
+                break;
+            }
+            for s in 0..per_ms {
+                sys.step_linearly_implicit(t + s as f64 * step, &mut y, step);
+            }
+            if y.iter().any(|v| !v.is_finite()) {
+                return Err(err(format!("the simulation diverged at {:.3} s: check the posture, stimulation and step", t)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Run a scenario (deterministic: no randomness in it).
+pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
+    let mut prepared = prepare(params)?;
+    let names: Vec<(String, String)> = prepared.sim.muscles.muscles.iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
+    let groups: Vec<usize> = prepared.sim.muscles.muscles.iter().map(|m| m.group).collect();
+    let stim = prepared.sim.muscles.stimulation.clone();
+    let model = prepared.sim.model.clone();
     let j = joints(&model);
     let (nq, nv) = (model.nq, model.nv);
-    let mut sys = sim.system();
-    let ms = (duration * 1e3).round() as usize;
-    let mut samples = Vec::with_capacity(ms + 1);
+    let mut samples = Vec::new();
     let coord = |y: &[f64], joint: usize| y[model.joints[joint].idx_q];
-    for k in 0..=ms {
-        let t = k as f64 * 1e-3;
+    prepared.simulate(|o| {
+        let (t, y) = (o.time_s, o.state);
         // Record: loads from the joint wrenches at this state.
-        let wrenches = sys.joint_wrenches(t, &y);
+        let wrenches = o.system.joint_wrenches(t, y);
         let f = wrenches[j.knee];
         // External loads on the knee, seed 000's signs (as stance-acl).
         let knee = [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y];
@@ -213,28 +335,19 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
             som,
             tilt,
             twist,
-            coord(&y, j.hip[0]).to_degrees(),
-            coord(&y, j.hip[1]).to_degrees(),
-            coord(&y, j.hip[2]).to_degrees(),
-            -coord(&y, j.knee).to_degrees(),
-            coord(&y, j.ankle).to_degrees(),
-            coord(&y, j.subtalar).to_degrees(),
+            coord(y, j.hip[0]).to_degrees(),
+            coord(y, j.hip[1]).to_degrees(),
+            coord(y, j.hip[2]).to_degrees(),
+            -coord(y, j.knee).to_degrees(),
+            coord(y, j.ankle).to_degrees(),
+            coord(y, j.subtalar).to_degrees(),
         ];
-        let forces = sys.actuation.as_ref().map_or_else(Vec::new, |a| a.outputs().to_vec());
+        let forces = o.system.actuation.as_ref().map_or_else(Vec::new, |a| a.outputs().to_vec());
         let nm = forces.len();
         let activations: Vec<f64> = (0..nm).map(|m| y[nq + nv + 2 * m]).collect();
-        let excitations: Vec<f64> = groups.iter().map(|&g| crate::muscle::stimulation(&stim_copy.times_s, &stim_copy.values[g], t)).collect();
-        samples.push(Sample { time_s: t, grf: sys.grf, cop: sys.cop, angles_deg, knee, muscle_forces: forces, activations, excitations });
-        if k == ms {
-            break;
-        }
-        for s in 0..per_ms as usize {
-            sys.step_linearly_implicit(t + s as f64 * step, &mut y, step);
-        }
-        if y.iter().any(|v| !v.is_finite()) {
-            return Err(err(format!("the simulation diverged at {:.3} s: check the posture, stimulation and step", t)));
-        }
-    }
+        let excitations: Vec<f64> = groups.iter().map(|&g| crate::muscle::stimulation(&stim.times_s, &stim.values[g], t)).collect();
+        samples.push(Sample { time_s: t, grf: o.system.grf, cop: o.system.cop, angles_deg, knee, muscle_forces: forces, activations, excitations });
+    })?;
     Ok(Outcome { params: params.clone(), muscles: names, samples })
 }
 

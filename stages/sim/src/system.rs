@@ -35,6 +35,13 @@ pub trait Actuation {
     fn rate_linearisation(&self) -> (&[f64], &[f64]) {
         (&[], &[])
     }
+    /// Joint-space stiffness and damping of the generalized forces this
+    /// actuation adds, as (velocity index, ∂τ/∂q, ∂τ/∂q̇) on the diagonal,
+    /// which [`System::step_linearly_implicit`] takes implicitly (a stiff
+    /// controller on the light foot segments needs it).
+    fn joint_impedance(&self) -> &[(usize, f64, f64)] {
+        &[]
+    }
 }
 
 pub struct System<'a> {
@@ -53,6 +60,14 @@ pub struct System<'a> {
     pub grf: V3,
     /// Centre of pressure of the last evaluation (world; NaN when unloaded).
     pub cop: V3,
+    /// Moment of the ground reaction about the world origin (N m).
+    pub ground_moment: V3,
+    /// The ground's impulse (N s) and angular impulse about the world
+    /// origin (N m s) that [`System::step_linearly_implicit`] has applied
+    /// since [`System::take_impulse`] — the linearised contact wrench the
+    /// step actually integrated, so momentum changes by exactly these (plus
+    /// gravity's), where the sampled `grf` differs from them by O(h).
+    impulse: (V3, V3),
     scratch: Vec<f64>,
     jac: Vec<f64>,
     implicit: Option<ImplicitWorkspace>,
@@ -70,7 +85,7 @@ impl<'a> System<'a> {
     pub fn new(model: Model) -> System<'a> {
         let data = Data::new(&model);
         let (n, nv) = (model.joints.len(), model.nv);
-        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), scratch: Vec::new(), jac: vec![0.0; 6 * nv], implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
+        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), ground_moment: V3::zeros(), impulse: (V3::zeros(), V3::zeros()), scratch: Vec::new(), jac: vec![0.0; 6 * nv], implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
     }
 
     pub fn nq(&self) -> usize {
@@ -89,7 +104,7 @@ impl<'a> System<'a> {
             self.k6.iter_mut().chain(self.d6.iter_mut()).for_each(|m| m.fill(0.0));
             self.active.iter_mut().for_each(|a| *a = false);
         }
-        let (mut total, mut moment_z) = (V3::zeros(), V3::zeros());
+        let (mut total, mut moment_z, mut moment) = (V3::zeros(), V3::zeros(), V3::zeros());
         for c in &self.contacts {
             let (p, vel) = point_velocity(&self.data, c.body, &c.point);
             if p.z >= 0.0 {
@@ -112,11 +127,13 @@ impl<'a> System<'a> {
             }
             total += f;
             moment_z += V3::new(p.x * f.z, p.y * f.z, 0.0);
+            moment += p.cross(&f);
             let rt = self.data.o_m_i[c.body].rot.transpose();
             let fl = rt * f;
             self.f_ext[c.body] += Force { lin: fl, ang: c.point.cross(&fl) };
         }
         self.grf = total;
+        self.ground_moment = moment;
         self.cop = if total.z > 1e-9 { V3::new(moment_z.x / total.z, moment_z.y / total.z, 0.0) } else { V3::new(f64::NAN, f64::NAN, 0.0) };
     }
 }
@@ -235,6 +252,12 @@ impl System<'_> {
                 }
             }
         }
+        if let Some(a) = self.actuation.as_ref() {
+            for &(i, k, d) in a.joint_impedance() {
+                w.k[i * nv + i] += k;
+                w.d[i * nv + i] += d;
+            }
+        }
         crba(&self.model, &mut self.data, &y[..nq]);
         // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), solved in place; the
         // velocity part of dy holds M·a.
@@ -261,6 +284,28 @@ impl System<'_> {
         for i in 0..nv {
             w.v_new[i] = v[i] + w.rhs[i];
         }
+        // The contact wrench the step integrated: per body, the sampled
+        // wrench plus K₆·(h·J·v_new) + D₆·(J·Δv) (world-aligned, at the
+        // body origin; Gᵀ maps a point force to [f; r × f]).
+        for b in 0..nb {
+            if !self.active[b] {
+                continue;
+            }
+            point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.jac);
+            let mut twist_new = nalgebra::Vector6::<f64>::zeros();
+            let mut twist_delta = nalgebra::Vector6::<f64>::zeros();
+            for r in 0..6 {
+                for c in 0..nv {
+                    twist_new[r] += self.jac[r * nv + c] * w.v_new[c];
+                    twist_delta[r] += self.jac[r * nv + c] * w.rhs[c];
+                }
+            }
+            let extra = self.k6[b] * (twist_new * h) + self.d6[b] * twist_delta;
+            let o = &self.data.o_m_i[b];
+            let (f, m) = (o.rot * self.f_ext[b].lin + extra.fixed_rows::<3>(0), o.rot * self.f_ext[b].ang + extra.fixed_rows::<3>(3));
+            self.impulse.0 += f * h;
+            self.impulse.1 += (m + o.pos.cross(&f)) * h;
+        }
         crate::model::integrate(&self.model, &y[..nq], &w.v_new, h, &mut w.q_new);
         y[..nq].copy_from_slice(&w.q_new);
         y[nq..nq + nv].copy_from_slice(&w.v_new);
@@ -277,6 +322,15 @@ impl System<'_> {
         self.project(y);
         self.scratch = dy;
         self.implicit = Some(w);
+    }
+}
+
+impl System<'_> {
+    /// The ground's impulse and angular impulse (about the world origin)
+    /// integrated by the linearly implicit steps since the last call; resets
+    /// them.
+    pub fn take_impulse(&mut self) -> (V3, V3) {
+        std::mem::replace(&mut self.impulse, (V3::zeros(), V3::zeros()))
     }
 }
 

@@ -22,6 +22,7 @@ pub mod atomic;
 pub mod hash;
 pub mod io;
 pub mod provenance;
+pub mod random;
 pub mod schema;
 pub mod series;
 pub mod testdata;

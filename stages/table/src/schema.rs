@@ -788,6 +788,80 @@ pub static SIM_STANCE: TableSchema = TableSchema {
     open: false,
 };
 
+pub static SYNTH_TRUTH: TableSchema = TableSchema {
+    name: "synth_truth",
+    version: 1,
+    layout: Layout::Wide,
+    description: "The truth behind a synthetic recording (`stance-sim synth`) at 1 kHz on the \
+                  recording's clock: joint angles, internal joint moments, forces and powers, \
+                  activations and excitations of the EMG muscles, ground reaction, knee loads and \
+                  ACL bundle lengths.",
+    conventions: "As `joint_angles` and `joint_kinetics`: angles by the marker set's ISB frames \
+                  and joint coordinate systems on the noise-free markers; internal moments \
+                  (proximal on distal) about the joint centres in the distal segment's anatomical \
+                  axes, per kg of body mass, from the simulation's joint wrenches (muscles, \
+                  controller and constraint). Lab axes: X forward, Y left, Z up; GRF is the \
+                  ground's force on the foot. `contact` is 1 from initial contact on.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        index("sample", "Analog sample number (1 kHz), 0-based"),
+        TIME,
+        flag("contact", "1 from initial contact on (the simulated stance), 0 in flight"),
+        value("hip_flexion_deg", "deg", "Hip flexion (+) / extension (−)"),
+        value("hip_adduction_deg", "deg", "Hip adduction (+) / abduction (−)"),
+        value("hip_internal_rotation_deg", "deg", "Hip internal (+) / external (−) rotation"),
+        value("knee_flexion_deg", "deg", "Knee flexion (+) / extension (−)"),
+        value("knee_adduction_deg", "deg", "Knee adduction, varus (+) / abduction, valgus (−)"),
+        value("knee_internal_rotation_deg", "deg", "Knee (tibial) internal (+) / external (−) rotation"),
+        value("ankle_dorsiflexion_deg", "deg", "Ankle dorsiflexion (+) / plantarflexion (−)"),
+        value("ankle_inversion_deg", "deg", "Ankle inversion (+) / eversion (−)"),
+        value("ankle_internal_rotation_deg", "deg", "Ankle internal rotation, adduction (+) / external (−)"),
+        value("hip_moment_x_nm_kg", "N m/kg", "Hip internal moment, distal segment X axis, per kg"),
+        value("hip_moment_y_nm_kg", "N m/kg", "Hip internal moment, distal segment Y axis, per kg"),
+        value("hip_moment_z_nm_kg", "N m/kg", "Hip internal moment, distal segment Z axis, per kg"),
+        value("hip_force_x_n_kg", "N/kg", "Hip internal force, distal segment X axis, per kg"),
+        value("hip_force_y_n_kg", "N/kg", "Hip internal force, distal segment Y axis, per kg"),
+        value("hip_force_z_n_kg", "N/kg", "Hip internal force, distal segment Z axis, per kg"),
+        value("hip_power_w_kg", "W/kg", "Hip power M·(ω_distal − ω_proximal), per kg"),
+        value("hip_sagittal_power_w_kg", "W/kg", "Hip power about the distal segment's Z (flexion) axis, per kg, as stance-id"),
+        value("knee_moment_x_nm_kg", "N m/kg", "Knee internal moment, distal segment X axis, per kg"),
+        value("knee_moment_y_nm_kg", "N m/kg", "Knee internal moment, distal segment Y axis, per kg"),
+        value("knee_moment_z_nm_kg", "N m/kg", "Knee internal moment, distal segment Z axis, per kg"),
+        value("knee_force_x_n_kg", "N/kg", "Knee internal force, distal segment X axis, per kg"),
+        value("knee_force_y_n_kg", "N/kg", "Knee internal force, distal segment Y axis, per kg"),
+        value("knee_force_z_n_kg", "N/kg", "Knee internal force, distal segment Z axis, per kg"),
+        value("knee_power_w_kg", "W/kg", "Knee power M·(ω_distal − ω_proximal), per kg"),
+        value("knee_sagittal_power_w_kg", "W/kg", "Knee power about the distal segment's Z (flexion) axis, per kg, as stance-id"),
+        value("ankle_moment_x_nm_kg", "N m/kg", "Ankle internal moment, distal segment X axis, per kg"),
+        value("ankle_moment_y_nm_kg", "N m/kg", "Ankle internal moment, distal segment Y axis, per kg"),
+        value("ankle_moment_z_nm_kg", "N m/kg", "Ankle internal moment, distal segment Z axis, per kg"),
+        value("ankle_force_x_n_kg", "N/kg", "Ankle internal force, distal segment X axis, per kg"),
+        value("ankle_force_y_n_kg", "N/kg", "Ankle internal force, distal segment Y axis, per kg"),
+        value("ankle_force_z_n_kg", "N/kg", "Ankle internal force, distal segment Z axis, per kg"),
+        value("ankle_power_w_kg", "W/kg", "Ankle power M·(ω_distal − ω_proximal), per kg"),
+        value("ankle_sagittal_power_w_kg", "W/kg", "Ankle power about the distal segment's Z (flexion) axis, per kg, as stance-id"),
+        value("activation_vastus_lateralis", "1", "Simulated activation of the muscle behind the EMG channel (0–1)"),
+        value("excitation_vastus_lateralis", "1", "Simulated excitation (stimulation) of the muscle (0–1)"),
+        value("activation_gastrocnemius", "1", "Simulated activation of the muscle behind the EMG channel (0–1)"),
+        value("excitation_gastrocnemius", "1", "Simulated excitation (stimulation) of the muscle (0–1)"),
+        value("activation_biceps_femoris", "1", "Simulated activation of the muscle behind the EMG channel (0–1)"),
+        value("excitation_biceps_femoris", "1", "Simulated excitation (stimulation) of the muscle (0–1)"),
+        value("activation_tibialis_anterior", "1", "Simulated activation of the muscle behind the EMG channel (0–1)"),
+        value("excitation_tibialis_anterior", "1", "Simulated excitation (stimulation) of the muscle (0–1)"),
+        value("grf_x_n", "N", "Ground reaction force, forward"),
+        value("grf_y_n", "N", "Ground reaction force, to the left"),
+        value("grf_z_n", "N", "Ground reaction force, up"),
+        value("anterior_drawer_n", "N", "External anterior tibial shear, intersegmental (seed 000 signs)"),
+        value("knee_extension_moment_nm", "N m", "External knee extension moment (tibial frame)"),
+        value("knee_valgus_moment_nm", "N m", "External knee valgus moment (tibial frame)"),
+        value("knee_external_rotation_moment_nm", "N m", "External knee external-rotation moment (tibial frame)"),
+        value("acl_am_length_m", "m", "ACL anteromedial bundle mean fibre length (Lenhart 2015 fibres, as stance-acl)"),
+        value("acl_pl_length_m", "m", "ACL posterolateral bundle mean fibre length"),
+    ],
+    open: false,
+};
+
 pub static SIM_MUSCLES: TableSchema = TableSchema {
     name: "sim_muscles",
     version: 1,
@@ -890,9 +964,9 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 23] = [
+    static ALL: [&TableSchema; 24] = [
         &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL,
-        &KNEE_MUSCLE_FORCES, &SIM_STANCE, &SIM_MUSCLES, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
+        &KNEE_MUSCLE_FORCES, &SIM_STANCE, &SIM_MUSCLES, &SYNTH_TRUTH, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
     ];
     &ALL
 }

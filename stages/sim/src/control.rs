@@ -1,0 +1,120 @@
+//! A landing controller: joint-space tracking torques added to the muscles.
+//!
+//! A single leg carrying the whole body cannot stay upright for half a
+//! second on open-loop stimulation alone (with constant stimulation the
+//! leg either collapses or kicks the body over). Seed 001's landings are
+//! controlled movements, so the scenarios can add a controller that stands
+//! in for the neural feedback the muscles would need: each of the six leg
+//! coordinates is driven towards a reference that moves smoothly from the
+//! posture at initial contact to a target (peak flexion) posture,
+//! τ = K·(q_ref − q) + D·(q̇_ref − q̇), with the reference
+//! q_ref(t) = q₀ + (q₁ − q₀)·s(t/T), s the quintic smoothstep
+//! x³(10 − 15x + 6x²) (zero velocity and acceleration at both ends), held at
+//! q₁ after T. The torques are internal (joint torques), so the recording
+//! stays dynamically consistent: the ground reaction still equals the rate
+//! of change of momentum plus gravity. The muscles act on top of it with
+//! their own stimulation; the joint moments of a truth table are the total
+//! transmitted moments (muscles, controller and constraint).
+//!
+//! The stiffness K and damping D set the landing's stiffness (seed 001's
+//! "ankle/knee stiffness"); the target posture and T set its depth and
+//! timing.
+
+use crate::model::Model;
+use crate::muscles::MuscleSet;
+use crate::system::Actuation;
+
+/// The leg coordinates' reference: from `start` at t = 0 to `target` at
+/// `time_to_target_s` (model coordinates, rad), then held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracking {
+    /// Configuration and velocity indices of the six coordinates (hip ×3,
+    /// knee, ankle, subtalar).
+    pub q_index: [usize; 6],
+    pub v_index: [usize; 6],
+    pub start: [f64; 6],
+    pub target: [f64; 6],
+    pub time_to_target_s: f64,
+    /// K per coordinate (N m/rad).
+    pub stiffness: [f64; 6],
+    /// D per coordinate (N m s/rad).
+    pub damping: [f64; 6],
+    /// The last evaluation's torques (N m).
+    pub torques: [f64; 6],
+    /// (velocity index, −K, −D) per coordinate, for implicit steps.
+    pub impedance: Vec<(usize, f64, f64)>,
+}
+
+impl Tracking {
+    pub fn new(q_index: [usize; 6], v_index: [usize; 6], start: [f64; 6], target: [f64; 6], time_to_target_s: f64, stiffness: [f64; 6], damping: [f64; 6]) -> Tracking {
+        let impedance = (0..6).map(|k| (v_index[k], -stiffness[k], -damping[k])).collect();
+        Tracking { q_index, v_index, start, target, time_to_target_s, stiffness, damping, torques: [0.0; 6], impedance }
+    }
+
+    /// The reference and its rate at time t.
+    pub fn reference(&self, t: f64) -> ([f64; 6], [f64; 6]) {
+        let tt = self.time_to_target_s.max(1e-6);
+        let x = (t / tt).clamp(0.0, 1.0);
+        let s = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+        let ds = if (0.0..1.0).contains(&x) { 30.0 * x * x * (1.0 - x) * (1.0 - x) / tt } else { 0.0 };
+        (std::array::from_fn(|k| self.start[k] + (self.target[k] - self.start[k]) * s), std::array::from_fn(|k| (self.target[k] - self.start[k]) * ds))
+    }
+}
+
+/// Muscles plus tracking torques, as one [`Actuation`].
+pub struct Controlled<'a> {
+    pub muscles: &'a mut MuscleSet,
+    pub tracking: Option<&'a mut Tracking>,
+}
+
+impl Actuation for Controlled<'_> {
+    fn states(&self) -> usize {
+        self.muscles.states()
+    }
+
+    fn apply(&mut self, model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]) {
+        self.muscles.apply(model, t, q, v, x, tau, dx);
+        if let Some(c) = self.tracking.as_deref_mut() {
+            let (r, dr) = c.reference(t);
+            for k in 0..6 {
+                let torque = c.stiffness[k] * (r[k] - q[c.q_index[k]]) + c.damping[k] * (dr[k] - v[c.v_index[k]]);
+                c.torques[k] = torque;
+                tau[c.v_index[k]] += torque;
+            }
+        }
+    }
+
+    fn outputs(&self) -> &[f64] {
+        self.muscles.outputs()
+    }
+
+    fn rate_linearisation(&self) -> (&[f64], &[f64]) {
+        self.muscles.rate_linearisation()
+    }
+
+    fn joint_impedance(&self) -> &[(usize, f64, f64)] {
+        self.tracking.as_deref().map_or(&[], |c| &c.impedance)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_reference_moves_smoothly_and_holds() {
+        let c = Tracking::new([0; 6], [0; 6], [0.0, 0.1, 0.0, -0.2, -0.5, 0.0], [0.6, 0.1, 0.0, -1.2, 0.4, 0.0], 0.2, [1.0; 6], [0.0; 6]);
+        let (r0, d0) = c.reference(0.0);
+        let (r1, d1) = c.reference(0.2);
+        let (r2, _) = c.reference(0.5);
+        assert_eq!((r0, r1, r2), (c.start, c.target, c.target));
+        assert!(d0.iter().chain(&d1).all(|d| d.abs() < 1e-12));
+        // Midway: half the change, the peak rate 15/8 of the mean rate.
+        let (rm, dm) = c.reference(0.1);
+        assert!((rm[3] - (-0.7)).abs() < 1e-12 && (dm[3] - (-1.0 / 0.2) * 15.0 / 8.0).abs() < 1e-9, "{rm:?} {dm:?}");
+        // The rate is the derivative of the reference.
+        let h = 1e-6;
+        let fd = (c.reference(0.07 + h).0[4] - c.reference(0.07 - h).0[4]) / (2.0 * h);
+        assert!((fd - c.reference(0.07).1[4]).abs() < 1e-6);
+    }
+}

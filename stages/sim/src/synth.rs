@@ -1,0 +1,752 @@
+//! Synthetic cohorts with a known truth (`stance-sim synth`): subjects drawn
+//! from a seed's cohort description, each trial a forward simulation of
+//! the scenario on the subject's leg, written as what a lab would have —
+//! per subject a static trial and an MVC trial, per landing a C3D with
+//! virtual markers of the LASEM set (`data/markersets/lasem.toml`), a
+//! type-2 force platform and surface EMG — plus a cohort manifest and a
+//! truth table per trial.
+//!
+//! **Subjects.** Drop landing (seed 001): men, stature N(1.84, 0.12) m,
+//! mass N(81.93, 12.81) kg. Sidestep (seed 000): alternately men
+//! N(184.7, 8.0) cm, N(81.9, 9.8) kg and women N(176.0, 11.1) cm,
+//! N(76.1, 12.4) kg. Draws are truncated to ±2.5 SD. Each subject has a
+//! landing strategy, drawn once: the ankle angle at initial contact (seed
+//! 001's AICA, plantarflexion N(33.5, 5.2)°), knee and hip flexion at
+//! contact, a target (deepest) posture, the controller's stiffness (soft
+//! below 900 N m/rad, stiff above; the manifest's `group`), its time to
+//! target, and extensor stimulation. Each trial perturbs them (±2° posture,
+//! ±5 % stiffness, ±0.03 stimulation, drop height ±1 cm); the hip is
+//! adducted 4 ± 1° so the foot lands under the body's midline, and the
+//! ankle's stiffness is half the others' (it yields on contact). Stimulation nodes
+//! (0, 50, …, 200 ms after contact): vasti, soleus, gastrocnemius and
+//! gluteus maximus pre-activate at 0.6·e and burst to e + 0.2, then e,
+//! 0.75·e, 0.6·e (e the extensor level); hamstrings, biceps femoris short
+//! head and dorsiflexors co-contract at p ≈ 0.35 at contact and relax to
+//! 0.4·p; the other groups hold 0.15.
+//!
+//! **Simulation.** [`crate::scenario`] with the landing controller
+//! ([`crate::control`]) from initial contact, 0.5 ms linearly implicit
+//! steps, recorded at 1 ms. Before contact the leg falls ballistically
+//! with its contact posture (a rigid body in free fall: zero joint loads,
+//! no ground reaction), from 120–180 ms before contact.
+//!
+//! **Markers** are fixed in the model's bodies so that the marker set's
+//! anatomical frames are the model's: ASISs along the pelvis's lateral axis
+//! and the sacrum behind their midpoint, placed so that Harrington's
+//! regression puts the hip centre exactly on the model's hip joint; the
+//! epicondyles and malleoli straddle the model's knee and ankle joint
+//! centres along the segment's lateral axis; the foot markers on the
+//! sole's outline (the contact elements). Measurement noise is white,
+//! Gaussian, 1 mm per coordinate by default. No soft-tissue artefact.
+//!
+//! **Force platform**: type 2, 600 × 400 mm, the transducer 40 mm below
+//! the surface, the foot landing on its centre; channels are the simulated
+//! ground reaction (the mean over the millisecond before each sample of the
+//! linearised contact wrench the integrator applied, so that it and the
+//! motion satisfy the momentum balance exactly) plus a constant offset per channel (removed by the
+//! FORCE_PLATFORM:ZERO baseline, frames of flight) and white noise (1.5 N,
+//! 0.3 N m).
+//!
+//! **EMG** (1 kHz, volts): for vastus lateralis (`RVL`), lateral
+//! gastrocnemius (`RGAS`), biceps femoris long head (`RBF`) and tibialis
+//! anterior (`RTA`), zero-mean Gaussian noise high-passed at 20 Hz and
+//! modulated by the muscle's excitation 10 ms later (EMG leads the
+//! excitation the muscle model receives by the electromechanical delay that
+//! `stance-emg` removes), 1 mV at full excitation, over a 5 µV noise floor.
+//! The MVC trial holds full excitation of every channel for a second.
+//!
+//! **Truth** (`synth_truth` table, 1 kHz, recording clock): joint angles
+//! by the marker set's own ISB frame definitions and joint coordinate
+//! systems on the noise-free markers; internal joint moments and forces
+//! from the simulation's joint wrenches (muscles, controller and
+//! constraint), about the joint centres in the distal segment's anatomical
+//! axes, per kg, as `joint_kinetics`; joint powers M·(ω_distal − ω_proximal)
+//! from the bodies' angular velocities; activations of the EMG muscles;
+//! the knee loads in the tibial frame (seed 000's signs, as `stance-acl`);
+//! ACL bundle lengths (Lenhart 2015 fibres, as `stance-acl`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use nalgebra::{Matrix3, Vector3};
+use stance_c3d::build::{PlateSpec, RecordingSpec, recording};
+use stance_c3d::Event;
+use stance_kinematics::jcs::Side;
+use stance_kinematics::markerset::MarkerSet;
+use stance_kinematics::model::{LimbFrames, Trajectories};
+use stance_table::random::SplitMix64;
+
+use crate::algorithms::{Data, forward_kinematics};
+use crate::leg::joints;
+use crate::model::Model;
+use crate::scenario::{ControlSpec, Kind, Params, PostureSpec, Prepared, SubjectSpec, prepare};
+use crate::spatial::V3;
+
+const LASEM: &str = include_str!("../../../data/markersets/lasem.toml");
+const GRAVITY: f64 = 9.81;
+pub const VIDEO_HZ: f64 = 200.0;
+pub const ANALOG_PER_FRAME: usize = 5;
+/// The EMG channels: label, muscle (Gait2392 name), `stance-emg` muscle name.
+pub const EMG: [(&str, &str, &str); 4] = [("RVL", "vas_lat_r", "vastus_lateralis"), ("RGAS", "lat_gas_r", "gastrocnemius"), ("RBF", "bifemlh_r", "biceps_femoris"), ("RTA", "tib_ant_r", "tibialis_anterior")];
+const EMG_DELAY_S: f64 = 0.010;
+const PLATE: PlateSpec = PlateSpec { centre_mm: [300.0, 200.0, 0.0], half_mm: [300.0, 200.0], origin_mm: [0.0, 0.0, -40.0], zero_frames: [1, 20] };
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthOptions {
+    pub scenario: Kind,
+    pub subjects: usize,
+    pub trials: usize,
+    pub seed: u64,
+    /// Marker noise per coordinate (m).
+    pub marker_noise_m: f64,
+    /// Plate noise (N; moments get 0.2 m × this).
+    pub plate_noise_n: f64,
+    /// Write the truth tables (`truth/`).
+    pub truth: bool,
+}
+
+impl SynthOptions {
+    pub fn new(scenario: Kind, subjects: usize, trials: usize, seed: u64) -> SynthOptions {
+        SynthOptions { scenario, subjects, trials, seed, marker_noise_m: 0.001, plate_noise_n: 1.5, truth: true }
+    }
+}
+
+/// A drawn subject.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Subject {
+    pub id: String,
+    pub sex: &'static str,
+    pub mass_kg: f64,
+    pub height_m: f64,
+    pub age_y: f64,
+    pub strategy: Strategy,
+}
+
+/// A landing strategy (degrees; see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strategy {
+    pub aica_deg: f64,
+    pub knee_contact_deg: f64,
+    pub hip_contact_deg: f64,
+    pub knee_target_deg: f64,
+    pub hip_target_deg: f64,
+    pub ankle_target_deg: f64,
+    pub stiffness_nm_per_rad: f64,
+    pub time_to_target_s: f64,
+    pub extensor_stimulation: f64,
+}
+
+impl Strategy {
+    pub fn group(&self) -> &'static str {
+        if self.stiffness_nm_per_rad < 900.0 { "soft" } else { "stiff" }
+    }
+}
+
+fn truncated(rng: &mut SplitMix64, mean: f64, sd: f64) -> f64 {
+    loop {
+        let z = rng.normal();
+        if z.abs() <= 2.5 {
+            return mean + sd * z;
+        }
+    }
+}
+
+/// The cohort's subjects (deterministic from the seed).
+pub fn draw_subjects(kind: Kind, n: usize, seed: u64) -> Vec<Subject> {
+    (0..n)
+        .map(|s| {
+            let mut rng = SplitMix64::new(seed ^ (0x5EED_0000_0000 + s as u64));
+            let (sex, height, mass) = match kind {
+                Kind::DropLanding => ("M", truncated(&mut rng, 1.84, 0.12), truncated(&mut rng, 81.93, 12.81)),
+                Kind::Sidestep if s % 2 == 0 => ("M", truncated(&mut rng, 1.847, 0.080), truncated(&mut rng, 81.9, 9.8)),
+                Kind::Sidestep => ("F", truncated(&mut rng, 1.760, 0.111), truncated(&mut rng, 76.1, 12.4)),
+            };
+            let knee_target = rng.range(60.0, 80.0);
+            let strategy = Strategy {
+                aica_deg: truncated(&mut rng, 33.5, 5.2),
+                knee_contact_deg: rng.range(10.0, 20.0),
+                hip_contact_deg: rng.range(0.0, 10.0),
+                knee_target_deg: knee_target,
+                hip_target_deg: 0.45 * knee_target + rng.range(-5.0, 5.0),
+                ankle_target_deg: rng.range(15.0, 30.0),
+                stiffness_nm_per_rad: rng.range(600.0, 1200.0),
+                time_to_target_s: rng.range(0.15, 0.25),
+                extensor_stimulation: rng.range(0.3, 0.6),
+            };
+            // Rounded as a lab would record them; the model uses these.
+            let round = |v: f64, d: i32| (v * 10f64.powi(d)).round() / 10f64.powi(d);
+            Subject { id: format!("S{:02}", s + 1), sex, mass_kg: round(mass, 1), height_m: round(height, 3), age_y: rng.range(18.0, 30.0).floor(), strategy }
+        })
+        .collect()
+}
+
+/// The scenario parameters of one trial: the subject's strategy with this
+/// trial's variability.
+pub fn trial_params(kind: Kind, subject: &Subject, rng: &mut SplitMix64) -> Params {
+    let st = &subject.strategy;
+    let mut jitter = |v: f64, d: f64| v + rng.range(-d, d);
+    // Extensors pre-activate and burst after contact; flexors co-contract
+    // before contact and relax (nodes at 0, 50, …, 200 ms after contact).
+    let ext = jitter(st.extensor_stimulation, 0.03);
+    let pre = jitter(0.35, 0.05);
+    let other = 0.15;
+    let mut stimulation = BTreeMap::new();
+    let clamp = |v: [f64; 5]| v.map(|x: f64| x.clamp(0.0, 1.0));
+    for g in ["vasti", "soleus", "gastrocnemius", "gluteus_maximus"] {
+        stimulation.insert(g.to_string(), clamp([0.6 * ext, ext + 0.2, ext, 0.75 * ext, 0.6 * ext]));
+    }
+    for g in ["hamstrings", "biceps_femoris_short", "dorsiflexors"] {
+        stimulation.insert(g.to_string(), clamp([pre, 0.8 * pre, 0.6 * pre, 0.45 * pre, 0.4 * pre]));
+    }
+    let drop = kind == Kind::DropLanding;
+    // The foot under the body's midline: the hip adducted ≈ 4°.
+    let adduction = jitter(4.0, 1.0);
+    Params {
+        scenario: kind,
+        subject: Some(SubjectSpec { sex: subject.sex.into(), mass_kg: subject.mass_kg, height_m: subject.height_m, thigh_m: None, shank_m: None, foot_m: None }),
+        trial: None,
+        drop_height_m: drop.then(|| jitter(0.40, 0.01)),
+        speed_m_s: (!drop).then(|| jitter(5.0, 0.5)),
+        posture: PostureSpec {
+            hip_flexion_deg: Some(jitter(st.hip_contact_deg, 2.0)),
+            hip_adduction_deg: Some(adduction),
+            hip_rotation_deg: None,
+            knee_flexion_deg: Some(jitter(st.knee_contact_deg, 2.0)),
+            ankle_dorsiflexion_deg: Some(-jitter(st.aica_deg, 2.0)),
+            subtalar_inversion_deg: None,
+        },
+        stimulation,
+        default_stimulation: Some(other),
+        duration_s: Some(0.5),
+        step_s: Some(5e-4),
+        control: Some(ControlSpec {
+            hip_flexion_deg: Some(jitter(st.hip_target_deg, 2.0)),
+            hip_adduction_deg: Some(adduction),
+            hip_rotation_deg: None,
+            knee_flexion_deg: Some(jitter(st.knee_target_deg, 2.0)),
+            ankle_dorsiflexion_deg: Some(jitter(st.ankle_target_deg, 2.0)),
+            subtalar_inversion_deg: None,
+            time_to_target_s: Some(st.time_to_target_s),
+            stiffness_nm_per_rad: Some(st.stiffness_nm_per_rad * jitter(1.0, 0.05)),
+            damping_nms_per_rad: Some(st.stiffness_nm_per_rad / 25.0),
+            ankle_relative_stiffness: Some(0.5),
+            frontal_relative_stiffness: None,
+        }),
+    }
+}
+
+/// A marker fixed in a body: label, body index, local position (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkerDef {
+    pub label: &'static str,
+    pub body: usize,
+    pub local: V3,
+}
+
+fn translation(model: &Model, joint: usize) -> V3 {
+    model.joints[joint].placement.pos
+}
+
+/// World positions of markers at a configuration.
+fn place(model: &Model, data: &mut Data, q: &[f64], markers: &[MarkerDef]) -> Vec<V3> {
+    forward_kinematics(model, data, q, &vec![0.0; model.nv], &vec![0.0; model.nv]);
+    markers.iter().map(|m| data.o_m_i[m.body].transform_point(&m.local)).collect()
+}
+
+/// The LASEM markers on a subject's model, with the pelvis landmarks
+/// placed so that Harrington's regression (on these very markers in the
+/// static posture `q_static`) returns the model's hip joint.
+pub fn marker_layout(model: &Model, contacts: &[crate::system::ContactPoint], height_m: f64, q_static: &[f64]) -> Vec<MarkerDef> {
+    let j = joints(model);
+    let (pelvis, thigh, shank, foot) = (j.pelvis, j.hip[2], j.knee, j.subtalar);
+    let hip = translation(model, j.hip[0]);
+    let knee = translation(model, j.knee);
+    let ankle = translation(model, j.ankle);
+    let s = height_m / 1.84;
+    let (lt, ls) = (knee.norm(), ankle.norm());
+    let (knee_w, ankle_w) = (0.100 * s, 0.070 * s);
+    // Sole outline from the contact elements (calcaneus frame).
+    let pts: Vec<V3> = contacts.iter().map(|c| c.point).collect();
+    let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.x), b.max(p.x)));
+    let (z0, z1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.z), b.max(p.z)));
+    let sole = pts.iter().map(|p| p.y).fold(f64::MAX, f64::min);
+    let up = 0.02;
+    let zc = 0.5 * (z0 + z1);
+    let m = |label, body, local: V3| MarkerDef { label, body, local };
+    let mut markers = vec![
+        // Pelvis: placeholders, set below.
+        m("RASI", pelvis, V3::zeros()),
+        m("LASI", pelvis, V3::zeros()),
+        m("SACR", pelvis, V3::zeros()),
+        m("RTHLP", thigh, V3::new(0.01, -0.25 * lt, 0.085 * s)),
+        m("RTHLD", thigh, V3::new(0.01, -0.65 * lt, 0.080 * s)),
+        m("RTHAP", thigh, V3::new(0.07 * s, -0.30 * lt, 0.03 * s)),
+        m("RTHAD", thigh, V3::new(0.065 * s, -0.70 * lt, 0.03 * s)),
+        m("RLEPI", thigh, knee + V3::new(0.0, 0.0, knee_w / 2.0)),
+        m("RMEPI", thigh, knee - V3::new(0.0, 0.0, knee_w / 2.0)),
+        m("RTIAP", shank, V3::new(0.05 * s, -0.20 * ls, 0.0)),
+        m("RTIAD", shank, V3::new(0.045 * s, -0.60 * ls, 0.01 * s)),
+        m("RTILAT", shank, V3::new(0.0, -0.40 * ls, 0.055 * s)),
+        m("RLMAL", shank, ankle + V3::new(0.0, 0.0, ankle_w / 2.0)),
+        m("RMMAL", shank, ankle - V3::new(0.0, 0.0, ankle_w / 2.0)),
+        m("RHEEL", foot, V3::new(x0 - 0.005, sole + up, zc)),
+        m("RMFS", foot, V3::new(x0 + 0.35 * (x1 - x0), sole + up + 0.03, zc - 0.02)),
+        m("RMFL", foot, V3::new(x0 + 0.35 * (x1 - x0), sole + up + 0.03, zc + 0.02)),
+        m("RP5MT", foot, V3::new(x0 + 0.72 * (x1 - x0), sole + up, z1)),
+        m("RP1MT", foot, V3::new(x0 + 0.72 * (x1 - x0), sole + up, z0)),
+        m("RTOE", foot, V3::new(x1, sole + up, zc)),
+    ];
+    // Harrington in the ISB pelvis frame (= the model's pelvis axes here):
+    // hip − mid-ASIS = (−0.24 PD − 9.9, −0.16 PW − 0.04 LL − 7.1,
+    // 0.28 PD + 0.16 PW + 7.9) mm. Choose PW, solve PD from the lateral
+    // offset, then the mid-ASIS from the others; LL (ASIS to medial
+    // malleolus) depends on the ASIS, so iterate.
+    let pw = 0.24 * s;
+    let pd = ((hip.z * 1e3 - 0.16 * pw * 1e3 - 7.9) / 0.28 * 1e-3).max(0.08 * s);
+    let mut ll = 0.9 * s;
+    let mut data = Data::new(model);
+    for _ in 0..20 {
+        let h = V3::new(-0.24 * pd * 1e3 - 9.9, -0.16 * pw * 1e3 - 0.04 * ll * 1e3 - 7.1, 0.28 * pd * 1e3 + 0.16 * pw * 1e3 + 7.9) * 1e-3;
+        let mid = hip - V3::new(h.x, h.y, hip.z);
+        markers[0].local = mid + V3::new(0.0, 0.0, pw / 2.0);
+        markers[1].local = mid - V3::new(0.0, 0.0, pw / 2.0);
+        markers[2].local = mid - V3::new(pd, 0.0, 0.0);
+        let w = place(model, &mut data, q_static, &markers);
+        ll = (w[0] - w[13]).norm();
+    }
+    markers
+}
+
+/// The marker set the layout serves.
+pub fn lasem() -> MarkerSet {
+    MarkerSet::parse(LASEM, "data/markersets/lasem.toml").expect("committed marker set")
+}
+
+/// Everything recorded of one simulated trial, at 1 kHz on the recording
+/// clock (flight included).
+pub struct Recorded {
+    pub contact_s: f64,
+    pub times: Vec<f64>,
+    pub states: Vec<Vec<f64>>,
+    pub grf: Vec<V3>,
+    pub ground_moment: Vec<V3>,
+    /// Joint wrenches per body (local joint frame, about the joint origin).
+    pub wrenches: Vec<Vec<crate::spatial::Force>>,
+    /// Activations and excitations of the EMG muscles.
+    pub activations: Vec<[f64; 4]>,
+    pub excitations: Vec<[f64; 4]>,
+}
+
+/// Simulate a prepared trial with `pre_s` of ballistic flight before it.
+pub fn record(prepared: &mut Prepared, pre_s: f64) -> Result<Recorded> {
+    let model = prepared.sim.model.clone();
+    let (nq, nv) = (model.nq, model.nv);
+    let pelvis = joints(&model).pelvis;
+    let emg_index: Vec<usize> = EMG.iter().map(|(_, m, _)| prepared.sim.muscles.muscles.iter().position(|x| x.params.name == *m).expect("a Gait2392 muscle")).collect();
+    let groups: Vec<usize> = emg_index.iter().map(|&k| prepared.sim.muscles.muscles[k].group).collect();
+    let stim = prepared.sim.muscles.stimulation.clone();
+    let excitation = |t: f64| -> [f64; 4] { std::array::from_fn(|c| crate::muscle::stimulation(&stim.times_s, &stim.values[groups[c]], t).max(crate::muscle::MIN_ACTIVATION)) };
+    let y0 = prepared.sim.initial_state.clone();
+    let pre_ms = (pre_s * 1e3).round() as usize;
+    let mut out = Recorded { contact_s: pre_ms as f64 * 1e-3, times: vec![], states: vec![], grf: vec![], ground_moment: vec![], wrenches: vec![], activations: vec![], excitations: vec![] };
+    // Flight: the contact posture translated along its ballistic path (the
+    // free joint's linear velocity is in the pelvis frame).
+    let (pq, pv) = (model.joints[pelvis].idx_q, model.joints[pelvis].idx_v);
+    let mut data = Data::new(&model);
+    forward_kinematics(&model, &mut data, &y0[..nq], &y0[nq..nq + nv], &vec![0.0; nv]);
+    let v_world = data.o_m_i[pelvis].rot * V3::new(y0[nq + pv], y0[nq + pv + 1], y0[nq + pv + 2]);
+    let zero_wrenches = vec![crate::spatial::Force::zero(); model.joints.len()];
+    for k in 0..pre_ms {
+        let tau = (k as f64 - pre_ms as f64) * 1e-3;
+        let mut y = y0.clone();
+        let d = v_world * tau + V3::new(0.0, 0.0, -0.5 * GRAVITY * tau * tau);
+        for c in 0..3 {
+            y[pq + c] += d[c];
+        }
+        let v = v_world + V3::new(0.0, 0.0, -GRAVITY * tau);
+        let local = data.o_m_i[pelvis].rot.transpose() * v;
+        y[nq + pv..nq + pv + 3].copy_from_slice(local.as_slice());
+        out.times.push(k as f64 * 1e-3);
+        out.states.push(y);
+        out.grf.push(V3::zeros());
+        out.ground_moment.push(V3::zeros());
+        out.wrenches.push(zero_wrenches.clone());
+        let a = &y0[nq + nv..];
+        out.activations.push(std::array::from_fn(|c| a[2 * emg_index[c]]));
+        out.excitations.push(excitation(0.0));
+    }
+    prepared.simulate(|o| {
+        // The ground reaction of this sample: the mean the steps integrated
+        // over the preceding millisecond (so the recorded force and the
+        // recorded motion agree to the integrator's own momentum balance);
+        // at contact itself, the sampled one.
+        let (impulse, angular) = o.system.take_impulse();
+        let w = o.system.joint_wrenches(o.time_s, o.state);
+        out.times.push(out.contact_s + o.time_s);
+        out.states.push(o.state.to_vec());
+        if o.time_s > 0.0 {
+            out.grf.push(impulse / 1e-3);
+            out.ground_moment.push(angular / 1e-3);
+        } else {
+            out.grf.push(o.system.grf);
+            out.ground_moment.push(o.system.ground_moment);
+        }
+        out.wrenches.push(w);
+        out.activations.push(std::array::from_fn(|c| o.state[nq + nv + 2 * emg_index[c]]));
+        out.excitations.push(excitation(o.time_s));
+    })?;
+    // Whole video frames only: each frame holds ANALOG_PER_FRAME samples.
+    let n = out.times.len() / ANALOG_PER_FRAME * ANALOG_PER_FRAME;
+    out.times.truncate(n);
+    out.states.truncate(n);
+    out.grf.truncate(n);
+    out.ground_moment.truncate(n);
+    out.wrenches.truncate(n);
+    out.activations.truncate(n);
+    out.excitations.truncate(n);
+    Ok(out)
+}
+
+fn v3(v: &V3) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+/// Marker trajectories of recorded states (noise-free; m, lab), every
+/// `every`-th state, shifted by `offset`.
+pub fn trajectories(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64) -> Trajectories {
+    let mut data = Data::new(model);
+    let rows: Vec<Vec<V3>> = states.iter().step_by(every).map(|y| place(model, &mut data, &y[..model.nq], markers)).collect();
+    let mut t = Trajectories { frames: rows.len(), rate_hz, markers: BTreeMap::new() };
+    for (k, m) in markers.iter().enumerate() {
+        t.markers.insert(m.label.to_string(), rows.iter().map(|r| Some(v3(&(r[k] + offset)))).collect());
+    }
+    t
+}
+
+/// Per-sample anatomical frames of noise-free trajectories, calibrated on
+/// the noise-free static trial.
+pub fn true_frames(static_t: &Trajectories, t: &Trajectories) -> Result<Vec<Option<LimbFrames>>> {
+    let set = lasem();
+    let model = stance_kinematics::model::calibrate(static_t, "static (truth)", &set, &[Side::Right])?;
+    Ok(stance_kinematics::model::limb_frames(&model, Side::Right, t))
+}
+
+/// A body's orientation in the world at a state.
+pub fn body_rotations(model: &Model, y: &[f64]) -> (Vec<Matrix3<f64>>, Vec<Vector3<f64>>) {
+    let mut data = Data::new(model);
+    let (nq, nv) = (model.nq, model.nv);
+    forward_kinematics(model, &mut data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
+    let rot = data.o_m_i.iter().map(|m| Matrix3::from_iterator(m.rot.iter().copied())).collect();
+    let omega = data.o_m_i.iter().zip(&data.v).map(|(m, v)| v3(&(m.rot * v.ang))).collect();
+    (rot, omega)
+}
+
+/// The truth table's columns of one recorded trial (see the module doc),
+/// in [`stance_table::schema::SYNTH_TRUTH`]'s order after the keys.
+pub struct Truth {
+    pub contact: Vec<bool>,
+    /// Column name → values (NaN where undefined).
+    pub columns: Vec<(&'static str, Vec<f64>)>,
+}
+
+/// Build the truth of a recorded trial.
+pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Trajectories, offset: V3, mass_kg: f64) -> Result<Truth> {
+    let j = joints(model);
+    let t = trajectories(model, markers, &rec.states, 1, offset, 1000.0);
+    let frames = true_frames(static_t, &t)?;
+    let angles = stance_kinematics::model::angles_of(Side::Right, &frames);
+    let static_frames = stance_kinematics::model::limb_frames(&stance_kinematics::model::calibrate(static_t, "static (truth)", &lasem(), &[Side::Right])?, Side::Right, static_t);
+    let fibres = stance_acl::geometry::lenhart2015();
+    let scale = stance_acl::femur_scale(&static_frames).unwrap_or(1.0);
+    let poses = stance_acl::knee_poses(&frames, stance_acl::Translation::None);
+    let n = rec.states.len();
+    let names = stance_table::schema::SYNTH_TRUTH.columns.iter().skip(5).map(|c| c.name).collect::<Vec<_>>();
+    let mut cols: Vec<Vec<f64>> = vec![vec![f64::NAN; n]; names.len()];
+    let nan3 = [f64::NAN; 3];
+    for k in 0..n {
+        let mut row: Vec<f64> = Vec::with_capacity(names.len());
+        let a = angles[k].unwrap_or([nan3; 3]);
+        row.extend(a.iter().flatten());
+        let (rot, omega) = body_rotations(model, &rec.states[k]);
+        let w = &rec.wrenches[k];
+        // Joint → (distal body, proximal body, anatomical axes and centre).
+        let segments = frames[k].as_ref();
+        for (body, proximal, which) in [(j.hip[2], j.pelvis, 0), (j.knee, j.hip[2], 1), (j.ankle, j.knee, 2)] {
+            let Some(lf) = segments else {
+                row.extend([f64::NAN; 8]);
+                continue;
+            };
+            let (axes, centre) = match which {
+                0 => (lf.thigh.axes, lf.hip_centre),
+                1 => (lf.shank.axes, lf.knee_centre),
+                _ => (lf.foot.axes, lf.ankle_centre),
+            };
+            let r = rot[body];
+            let f_world = r * v3(&w[body].lin);
+            let m_world = r * v3(&w[body].ang);
+            // The joint origin in the lab (the wrench's reference point).
+            let mut data = Data::new(model);
+            forward_kinematics(model, &mut data, &rec.states[k][..model.nq], &vec![0.0; model.nv], &vec![0.0; model.nv]);
+            let origin = v3(&(data.o_m_i[body].pos + offset));
+            let m_c = m_world + (origin - centre).cross(&f_world);
+            let (m_l, f_l) = (axes.transpose() * m_c, axes.transpose() * f_world);
+            row.extend(m_l.iter().map(|v| v / mass_kg));
+            row.extend(f_l.iter().map(|v| v / mass_kg));
+            // The foot's angular velocity is the calcaneus's (the talus is
+            // between shank and foot).
+            let distal_omega = if which == 2 { omega[j.subtalar] } else { omega[body] };
+            let relative = distal_omega - omega[proximal];
+            row.push(m_world.dot(&relative) / mass_kg);
+            // About the distal segment's Z axis, as stance-id's sagittal power.
+            let z = axes.column(2).into_owned();
+            row.push(m_c.dot(&z) * relative.dot(&z) / mass_kg);
+        }
+        for c in 0..4 {
+            row.push(rec.activations[k][c]);
+            row.push(rec.excitations[k][c]);
+        }
+        row.extend([rec.grf[k].x, rec.grf[k].y, rec.grf[k].z]);
+        let f = w[j.knee];
+        row.extend([-f.lin.x, -f.ang.z, f.ang.x, f.ang.y]);
+        let lengths = poses[k].map(|p| stance_acl::geometry::bundle_lengths(&fibres, &p, Side::Right, scale)).unwrap_or([f64::NAN; 2]);
+        row.extend(lengths);
+        debug_assert_eq!(row.len(), names.len());
+        for (c, v) in row.into_iter().enumerate() {
+            cols[c][k] = v;
+        }
+    }
+    let contact = rec.times.iter().map(|t| *t >= rec.contact_s - 1e-9).collect();
+    Ok(Truth { contact, columns: names.into_iter().zip(cols).collect() })
+}
+
+fn emg_signal(rng: &mut SplitMix64, excitation: &dyn Fn(f64) -> f64, samples: usize, rate_hz: f64) -> Vec<f64> {
+    // White noise high-passed at 20 Hz (one pole), modulated.
+    let dt = 1.0 / rate_hz;
+    let rc = 1.0 / (2.0 * std::f64::consts::PI * 20.0);
+    let alpha = rc / (rc + dt);
+    let (mut prev_x, mut prev_y) = (0.0, 0.0);
+    (0..samples)
+        .map(|i| {
+            let x = rng.normal();
+            let y = alpha * (prev_y + x - prev_x);
+            prev_x = x;
+            prev_y = y;
+            let t = i as f64 * dt;
+            1e-3 * excitation(t + EMG_DELAY_S) * y + 5e-6 * rng.normal()
+        })
+        .collect()
+}
+
+/// Noisy marker rows (m) of noise-free trajectories.
+fn noisy(t: &Trajectories, labels: &[String], rng: &mut SplitMix64, sd: f64) -> Vec<[f64; 3]> {
+    let mut out = Vec::with_capacity(t.frames * labels.len());
+    for f in 0..t.frames {
+        for l in labels {
+            let p = t.markers[l][f].expect("synthetic markers are complete");
+            out.push([p.x + sd * rng.normal(), p.y + sd * rng.normal(), p.z + sd * rng.normal()]);
+        }
+    }
+    out
+}
+
+fn spec(name: &str, labels: Vec<String>, xyz_m: Vec<[f64; 3]>) -> RecordingSpec {
+    RecordingSpec {
+        name: name.into(),
+        software: "stance-sim synth (SYNTHETIC)".into(),
+        video_hz: VIDEO_HZ,
+        labels,
+        xyz_m,
+        analog_per_frame: ANALOG_PER_FRAME,
+        analog_labels: vec![],
+        analog_units: vec![],
+        analog_values: vec![],
+        plate: None,
+        events: vec![],
+    }
+}
+
+/// A simulated landing trial: its parameters, recording, the lab shift
+/// that puts its contact on the plate centre, and its random stream (for
+/// the signals written from it).
+pub struct TrialSim {
+    pub params: Params,
+    pub rec: Recorded,
+    pub offset: V3,
+    pub trng: SplitMix64,
+}
+
+/// Simulate trial `k` (0-based) of a subject, as [`write_cohort`] does.
+pub fn simulate_trial(opts: &SynthOptions, subject: &Subject, k: usize) -> Result<TrialSim> {
+    let id = &subject.id;
+    let mut trng = SplitMix64::new(opts.seed ^ ((id.as_bytes()[1] as u64) << 40) ^ ((id.as_bytes()[2] as u64) << 32) ^ ((k as u64) << 8));
+    let params = trial_params(opts.scenario, subject, &mut trng);
+    let mut prepared = prepare(&params).with_context(|| format!("{id} T{:02}", k + 1))?;
+    let pre_s = (trng.range(0.12, 0.18) * 1e3).round() * 1e-3;
+    let rec = record(&mut prepared, pre_s).with_context(|| format!("{id} T{:02}: simulating", k + 1))?;
+    let contact = (rec.contact_s * 1e3).round() as usize;
+    let c = sole_centre(&prepared.sim.model, &prepared.sim.contacts, &rec.states[contact]);
+    let plate_centre = V3::new(PLATE.centre_mm[0] * 1e-3, PLATE.centre_mm[1] * 1e-3, 0.0);
+    Ok(TrialSim { params, rec, offset: V3::new(plate_centre.x - c.x, plate_centre.y - c.y, 0.0), trng })
+}
+
+/// The mean position of the contact elements (the sole's centre).
+fn sole_centre(model: &Model, contacts: &[crate::system::ContactPoint], y: &[f64]) -> V3 {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, &y[..model.nq], &vec![0.0; model.nv], &vec![0.0; model.nv]);
+    let sum = contacts.iter().fold(V3::zeros(), |a, p| a + data.o_m_i[p.body].transform_point(&p.point));
+    sum / contacts.len() as f64
+}
+
+/// The plate every landing is written on.
+pub fn plate() -> PlateSpec {
+    PLATE
+}
+
+/// One subject's files: static, MVC and landing trials with their truth.
+struct SubjectFiles {
+    manifest: String,
+}
+
+fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<SubjectFiles> {
+    let id = &subject.id;
+    let mut rng = SplitMix64::new(opts.seed.wrapping_mul(0x9E37_79B9) ^ (0xC0DE_0000 + id.as_bytes().iter().map(|b| *b as u64).sum::<u64>()));
+    // The standing posture: a neutral Params on the subject, zero velocity.
+    let standing = Params {
+        scenario: Kind::DropLanding,
+        subject: Some(SubjectSpec { sex: subject.sex.into(), mass_kg: subject.mass_kg, height_m: subject.height_m, thigh_m: None, shank_m: None, foot_m: None }),
+        trial: None,
+        drop_height_m: Some(0.0),
+        speed_m_s: None,
+        posture: PostureSpec { hip_flexion_deg: Some(0.0), hip_adduction_deg: Some(0.0), hip_rotation_deg: Some(0.0), knee_flexion_deg: Some(0.0), ankle_dorsiflexion_deg: Some(0.0), subtalar_inversion_deg: Some(0.0) },
+        stimulation: BTreeMap::new(),
+        default_stimulation: None,
+        duration_s: None,
+        step_s: None,
+        control: None,
+    };
+    let stand = prepare(&standing)?;
+    let model = stand.sim.model.clone();
+    let q_static = stand.sim.initial_state[..model.nq].to_vec();
+    let markers = marker_layout(&model, &stand.sim.contacts, subject.height_m, &q_static);
+    let labels: Vec<String> = markers.iter().map(|m| m.label.to_string()).collect();
+    // Lab placement: the standing foot's sole centre on the plate centre
+    // (static), and each landing's contact on it.
+    let plate_centre = V3::new(PLATE.centre_mm[0] * 1e-3, PLATE.centre_mm[1] * 1e-3, 0.0);
+    let centre = sole_centre(&model, &stand.sim.contacts, &q_static);
+    let static_offset = V3::new(plate_centre.x - centre.x, plate_centre.y - centre.y, 0.0);
+    let static_states = vec![stand.sim.initial_state.clone(); VIDEO_HZ as usize / 2];
+    let static_t = trajectories(&model, &markers, &static_states, 1, static_offset, VIDEO_HZ);
+    let mut manifest = String::new();
+    let row = |trial: &str, file: &str, kind: &str, st: &str, mvc: &str| {
+        format!("{id},{trial},{file},{},{:.1},{:.3},{},{},{kind},{st},{mvc}\n", subject.sex, subject.mass_kg, subject.height_m, subject.age_y, subject.strategy.group())
+    };
+    let write = |name: &str, c: &stance_c3d::C3d| -> Result<String> {
+        let file = format!("trials/{id}_{name}.c3d");
+        stance_table::atomic::write_atomic(&dir.join(&file), &c.to_bytes()).with_context(|| format!("writing {file}"))?;
+        Ok(file)
+    };
+    // Static: 1 s standing, markers only.
+    let s = spec(&format!("{id} static"), labels.clone(), noisy(&static_t, &labels, &mut rng, opts.marker_noise_m));
+    manifest.push_str(&row("static", &write("static", &recording(&s))?, "static", "", ""));
+    // MVC: 2 s standing (pelvis markers only), full excitation of every
+    // EMG muscle from 0.5 to 1.5 s.
+    let mvc_t = trajectories(&model, &markers[..3], &vec![stand.sim.initial_state.clone(); 2 * VIDEO_HZ as usize], 1, static_offset, VIDEO_HZ);
+    let pelvis_labels = labels[..3].to_vec();
+    let mut m = spec(&format!("{id} MVC"), pelvis_labels.clone(), noisy(&mvc_t, &pelvis_labels, &mut rng, opts.marker_noise_m));
+    let samples = mvc_t.frames * ANALOG_PER_FRAME;
+    let rate = VIDEO_HZ * ANALOG_PER_FRAME as f64;
+    let ramp = |t: f64| if (0.5..1.5).contains(&t) { 1.0 } else { 0.02 };
+    let signals: Vec<Vec<f64>> = EMG.iter().map(|_| emg_signal(&mut rng, &ramp, samples, rate)).collect();
+    m.analog_labels = EMG.iter().map(|e| e.0.to_string()).collect();
+    m.analog_units = vec!["V".into(); EMG.len()];
+    m.analog_values = (0..samples).flat_map(|i| signals.iter().map(move |s| s[i])).collect();
+    manifest.push_str(&row("MVC", &write("MVC", &recording(&m))?, "mvc", "", ""));
+    for k in 0..opts.trials {
+        let trial = format!("T{:02}", k + 1);
+        let TrialSim { params, rec, offset, mut trng } = simulate_trial(opts, subject, k)?;
+        // Markers at 200 Hz (every fifth millisecond).
+        let t = trajectories(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ);
+        let mut sp = spec(&format!("{id} {trial}"), labels.clone(), noisy(&t, &labels, &mut trng, opts.marker_noise_m));
+        let frames = t.frames;
+        let samples = frames * ANALOG_PER_FRAME;
+        let bias: [f64; 6] = std::array::from_fn(|c| if c < 3 { trng.range(-20.0, 20.0) } else { trng.range(-2000.0, 2000.0) });
+        let exc = |c: usize| {
+            let rec = &rec;
+            move |t: f64| {
+                let i = ((t * 1e3).round() as usize).min(rec.excitations.len() - 1);
+                rec.excitations[i][c]
+            }
+        };
+        let signals: Vec<Vec<f64>> = (0..EMG.len()).map(|c| emg_signal(&mut trng, &exc(c), samples, rate)).collect();
+        let mut values = Vec::with_capacity(samples * (6 + EMG.len()));
+        for i in 0..samples {
+            let (f, m_o) = (rec.grf[i], rec.ground_moment[i]);
+            // The lab shift moves the moment: M' = M + d × F.
+            let m_lab = m_o + offset.cross(&f);
+            let ch = PLATE.channels([f.x, f.y, f.z], [m_lab.x, m_lab.y, m_lab.z]);
+            for c in 0..6 {
+                let noise = if c < 3 { opts.plate_noise_n } else { opts.plate_noise_n * 200.0 };
+                values.push(ch[c] + bias[c] + noise * trng.normal());
+            }
+            for s in &signals {
+                values.push(s[i]);
+            }
+        }
+        sp.analog_labels = ["Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1"].iter().map(|s| s.to_string()).chain(EMG.iter().map(|e| e.0.to_string())).collect();
+        sp.analog_units = ["N", "N", "N", "Nmm", "Nmm", "Nmm"].iter().map(|s| s.to_string()).chain(EMG.iter().map(|_| "V".to_string())).collect();
+        sp.analog_values = values;
+        sp.plate = Some(PLATE);
+        sp.events = vec![Event { label: "Foot Strike".into(), context: "Right".into(), description: "Initial contact (simulated)".into(), time_s: rec.contact_s, source: "EVENT" }];
+        let file = write(&trial, &recording(&sp))?;
+        manifest.push_str(&row(&trial, &file, "dynamic", "static", "MVC"));
+        if !opts.truth {
+            continue;
+        }
+        // The truth, sample by sample.
+        let tr = truth(&model, &markers, &rec, &static_t, offset, subject.mass_kg).with_context(|| format!("{id} {trial}: truth"))?;
+        write_truth(&dir.join(format!("truth/{id}_{trial}.parquet")), id, &trial, &rec, &tr, &params)?;
+    }
+    Ok(SubjectFiles { manifest })
+}
+
+fn write_truth(path: &Path, subject: &str, trial: &str, rec: &Recorded, tr: &Truth, params: &Params) -> Result<()> {
+    use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+    use std::sync::Arc;
+    let n = rec.times.len();
+    let fin = |v: &[f64]| Arc::new(Float64Array::from(v.iter().map(|x| x.is_finite().then_some(*x)).collect::<Vec<_>>())) as ArrayRef;
+    let mut cols: Vec<ArrayRef> = vec![
+        Arc::new(StringArray::from(vec![subject; n])),
+        Arc::new(StringArray::from(vec![trial; n])),
+        Arc::new(Int64Array::from((0..n as i64).collect::<Vec<_>>())),
+        fin(&rec.times),
+        Arc::new(BooleanArray::from(tr.contact.clone())),
+    ];
+    cols.extend(tr.columns.iter().map(|(_, v)| fin(v)));
+    let schema = &stance_table::schema::SYNTH_TRUTH;
+    let batch = RecordBatch::try_new(Arc::new(schema.arrow_schema()), cols)?;
+    let prov = stance_table::provenance::Provenance::new("stance-sim synth", env!("CARGO_PKG_VERSION"), serde_json::json!({"params": format!("{params:?}")})).synthetic(true);
+    stance_table::write_table(path, schema, &batch, &prov)?;
+    Ok(())
+}
+
+/// Write `DIR/cohort.csv`, `DIR/trials/*.c3d` and `DIR/truth/*.parquet`.
+pub fn write_cohort(dir: &Path, opts: &SynthOptions) -> Result<()> {
+    let subjects = draw_subjects(opts.scenario, opts.subjects, opts.seed);
+    let mut manifest = format!(
+        "# SYNTHETIC cohort generated by `stance-sim synth --scenario {} --subjects {} --trials {} --seed {}` (simulated, not recorded data)\n\
+         subject,trial,file,sex,mass_kg,height_m,age_y,group,kind,static,mvc\n",
+        match opts.scenario {
+            Kind::DropLanding => "drop-landing",
+            Kind::Sidestep => "sidestep",
+        },
+        opts.subjects,
+        opts.trials,
+        opts.seed
+    );
+    for s in &subjects {
+        manifest.push_str(&write_subject(dir, opts, s)?.manifest);
+    }
+    stance_table::atomic::write_atomic(&dir.join("cohort.csv"), manifest.as_bytes())?;
+    Ok(())
+}

@@ -1,0 +1,135 @@
+//! Synthetic recordings (`stance-sim synth`): dynamically consistent,
+//! faithfully written, deterministic.
+
+use stance_sim::algorithms::{Data, forward_kinematics};
+use stance_sim::scenario::Kind;
+use stance_sim::spatial::V3;
+use stance_sim::synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("stance-synth-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Total linear momentum, angular momentum about the centre of mass, and
+/// the centre of mass.
+fn momentum(model: &stance_sim::model::Model, y: &[f64]) -> (V3, V3, V3) {
+    let mut data = Data::new(model);
+    let (nq, nv) = (model.nq, model.nv);
+    forward_kinematics(model, &mut data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
+    let mass = model.total_mass();
+    let com = model.inertias.iter().enumerate().fold(V3::zeros(), |a, (i, inr)| a + data.o_m_i[i].transform_point(&inr.com) * inr.mass) / mass;
+    let (mut p, mut l) = (V3::zeros(), V3::zeros());
+    for (i, inertia) in model.inertias.iter().enumerate() {
+        let (o, v) = (&data.o_m_i[i], &data.v[i]);
+        let vc = o.rot * (v.lin + v.ang.cross(&inertia.com));
+        let xc = o.transform_point(&inertia.com) - com;
+        p += vc * inertia.mass;
+        l += xc.cross(&(vc * inertia.mass)) + o.rot * (inertia.rot_inertia * v.ang);
+    }
+    (p, l, com)
+}
+
+#[test]
+fn the_ground_reaction_is_the_rate_of_change_of_momentum_plus_gravity() {
+    let opts = SynthOptions::new(Kind::DropLanding, 1, 1, 7);
+    let subject = &draw_subjects(Kind::DropLanding, 1, 7)[0];
+    let sim = simulate_trial(&opts, subject, 0).unwrap();
+    let model = stance_sim::scenario::prepare(&sim.params).unwrap().sim.model;
+    let mass = model.total_mass();
+    let g = V3::new(0.0, 0.0, -9.81);
+    let rec = &sim.rec;
+    let (mut worst_f, mut worst_m, mut peak_f, mut peak_m) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let h = 1e-3;
+    let contact = (rec.contact_s * 1e3).round() as usize;
+    for k in contact + 1..rec.states.len() {
+        // Sample k holds the mean ground reaction over (t_{k−1}, t_k].
+        let (p0, l0, c0) = momentum(&model, &rec.states[k - 1]);
+        let (p1, l1, c1) = momentum(&model, &rec.states[k]);
+        let (dp, dl) = ((p1 - p0) / h, (l1 - l0) / h);
+        let (f, m) = (rec.grf[k], rec.ground_moment[k]);
+        // The ground's moment about the centre of mass (its mean position
+        // over the millisecond); gravity has none.
+        let x = (c0 + c1) / 2.0;
+        let rf = dp - (f + g * mass);
+        let rm = dl - (m - x.cross(&f));
+        worst_f = worst_f.max(rf.norm());
+        worst_m = worst_m.max(rm.norm());
+        peak_f = peak_f.max(f.norm());
+        peak_m = peak_m.max((m - x.cross(&f)).norm());
+    }
+    eprintln!("momentum balance over {} ms: |dp/dt − (F + Mg)| ≤ {worst_f:.1} N (peak F {peak_f:.0} N), |dL_G/dt − M_G| ≤ {worst_m:.2} N m (peak {peak_m:.0} N m)", rec.states.len());
+    // The recorded force is the impulse the steps integrated, so what is
+    // left is the step's own O(h) discretisation (momentum is a function of
+    // q and v, and q moves after v): ≈ 1.4 % of the peak force in the first
+    // 10 ms of impact at 0.5 ms steps, decaying to < 0.1 % within 60 ms.
+    // (Recording the sampled force instead left 9.5 %.)
+    assert!(worst_f < 0.02 * peak_f, "{worst_f} vs {peak_f}");
+    assert!(worst_m < 0.05 * peak_m, "{worst_m} vs {peak_m}");
+}
+
+#[test]
+fn the_plate_in_the_c3d_returns_the_simulated_ground_reaction() {
+    let dir = temp("plate");
+    let mut opts = SynthOptions::new(Kind::DropLanding, 1, 1, 11);
+    opts.plate_noise_n = 0.0;
+    opts.truth = false;
+    write_cohort(&dir, &opts).unwrap();
+    let c = stance_c3d::read_file(&dir.join("trials/S01_T01.c3d")).unwrap();
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    let plates = c.force_platforms().unwrap();
+    let w = c.wrenches(&plates[0], &Default::default()).unwrap();
+    let subject = &draw_subjects(Kind::DropLanding, 1, 11)[0];
+    let sim = simulate_trial(&opts, subject, 0).unwrap();
+    assert_eq!(w.len(), sim.rec.grf.len());
+    let (mut worst_f, mut worst_cop, mut peak) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, wk) in w.iter().enumerate() {
+        let f = sim.rec.grf[k];
+        let m = sim.rec.ground_moment[k] + sim.offset.cross(&f);
+        for a in 0..3 {
+            worst_f = worst_f.max((wk.force_n[a] - f[a]).abs());
+        }
+        peak = peak.max(f.z);
+        if f.z > 100.0 {
+            // The lab COP from the simulated wrench: x = −M_y/F_z, y = M_x/F_z.
+            let cop = wk.cop_m.unwrap();
+            worst_cop = worst_cop.max((cop[0] + m.y / f.z).abs()).max((cop[1] - m.x / f.z).abs());
+        }
+    }
+    eprintln!("plate vs simulation: force ≤ {worst_f:.2e} N off (peak {peak:.0} N), COP ≤ {:.2e} mm off", worst_cop * 1e3);
+    assert!(worst_f < 0.05, "{worst_f}");
+    assert!(worst_cop < 1e-4, "{worst_cop}");
+    // The Foot Strike event is at the simulated contact.
+    assert!(c.events.iter().any(|e| e.label == "Foot Strike" && (e.time_s - sim.rec.contact_s).abs() < 1e-6));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn same_seed_same_files() {
+    let (a, b) = (temp("det-a"), temp("det-b"));
+    let mut opts = SynthOptions::new(Kind::DropLanding, 1, 1, 3);
+    opts.truth = false;
+    write_cohort(&a, &opts).unwrap();
+    write_cohort(&b, &opts).unwrap();
+    for f in ["cohort.csv", "trials/S01_static.c3d", "trials/S01_MVC.c3d", "trials/S01_T01.c3d"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    }
+    let manifest = std::fs::read_to_string(a.join("cohort.csv")).unwrap();
+    assert!(manifest.starts_with("# SYNTHETIC") && manifest.contains("S01,MVC,trials/S01_MVC.c3d") && manifest.contains(",dynamic,static,MVC"), "{manifest}");
+    std::fs::remove_dir_all(&a).unwrap();
+    std::fs::remove_dir_all(&b).unwrap();
+}
+
+#[test]
+fn cohorts_follow_the_seeds_descriptions() {
+    let men = draw_subjects(Kind::DropLanding, 60, 1);
+    let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len() as f64;
+    let (h, m) = (mean(men.iter().map(|s| s.height_m).collect()), mean(men.iter().map(|s| s.mass_kg).collect()));
+    let aica = mean(men.iter().map(|s| s.strategy.aica_deg).collect());
+    eprintln!("60 drawn men: {h:.3} m, {m:.1} kg, AICA {aica:.1}°");
+    assert!(men.iter().all(|s| s.sex == "M"));
+    assert!((h - 1.84).abs() < 0.05 && (m - 81.93).abs() < 5.0 && (aica - 33.5).abs() < 2.5);
+    let mixed = draw_subjects(Kind::Sidestep, 20, 1);
+    assert_eq!(mixed.iter().filter(|s| s.sex == "F").count(), 10);
+}
