@@ -24,18 +24,19 @@ fn first_run_runs_everything_second_run_nothing() {
     let p = demo_project("first", 2, 2);
     let r = p.stance(&["run"]);
     assert_eq!(r.code, Some(0), "{r:?}");
-    // 6 imports (2 static, 4 landings), 6 marker and 4 force filters, 4 EMG,
-    // 4 kinematics, 4 inverse dynamics, 4 ACL, 2 subject summaries, 1 cohort
-    // summary, 3 cohort statistics and 2 exports.
-    assert_eq!(r.counts(), (40, 0, 0));
+    // 8 imports (2 static, 2 MVC, 4 landings), 8 marker and 4 force
+    // filters, 4 EMG, 4 kinematics, 4 inverse dynamics, 4 ACL, 2 subject
+    // summaries, 1 cohort summary, 3 cohort statistics and 2 exports.
+    assert_eq!(r.counts(), (44, 0, 0));
     let r = p.stance(&["run"]);
-    assert_eq!(r.summary(), "0 run, 40 up to date, 0 failed");
+    assert_eq!(r.summary(), "0 run, 44 up to date, 0 failed");
     let s = p.stance(&["status"]);
-    assert!(s.stdout.contains("0 stale, 40 up to date"), "{s:?}");
+    assert!(s.stdout.contains("0 stale, 44 up to date"), "{s:?}");
     // The outputs are real tables with provenance naming their inputs.
     let t = stance_table::read_table(&p.path("out/describe_cohort.parquet")).unwrap();
     assert_eq!(t.table_name.as_deref(), Some("describe"));
-    assert_eq!(t.provenance.as_ref().unwrap().inputs.len(), 14);
+    // 4 force tables, 8 marker tables (static and MVC trials included), 4 EMG.
+    assert_eq!(t.provenance.as_ref().unwrap().inputs.len(), 16);
     assert!(t.provenance.unwrap().synthetic);
 }
 
@@ -58,7 +59,7 @@ fn comments_and_reordering_in_pipeline_toml_change_nothing() {
     assert_ne!(edited, text);
     p.write("pipeline.toml", &edited);
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (0, 23, 0), "{r:?}");
+    assert_eq!(r.counts(), (0, 25, 0), "{r:?}");
 }
 
 #[test]
@@ -83,12 +84,14 @@ fn changing_a_param_reruns_that_stage_and_its_dependents_only() {
         "describe_subject/S02".into(),
         "export_correlations".into(),
         "export_metrics".into(),
+        "filter_kinematics/S01/MVC".into(),
         "filter_kinematics/S01/static".into(),
+        "filter_kinematics/S02/MVC".into(),
         "filter_kinematics/S02/static".into(),
         "normality".into(),
     ]);
     assert_eq!(r.ran(), sorted(expected), "{r:?}");
-    assert_eq!(r.counts(), (26, 14, 0));
+    assert_eq!(r.counts(), (28, 16, 0));
     // The new cutoff is in the output's provenance.
     let t = stance_table::read_table(&p.path("out/filtered/S01_T01_markers.parquet")).unwrap();
     assert_eq!(t.provenance.unwrap().params["cutoff_hz"], serde_json::json!([8.0]));
@@ -103,7 +106,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
     let bytes = std::fs::read(&f).unwrap();
     std::thread::sleep(std::time::Duration::from_millis(20));
     std::fs::write(&f, &bytes).unwrap();
-    assert_eq!(p.stance(&["run"]).counts(), (0, 40, 0));
+    assert_eq!(p.stance(&["run"]).counts(), (0, 44, 0));
     // New content (another synthetic trial in its place): its chain reruns.
     std::fs::copy(p.path("data/trials/S01_T01.c3d"), &f).unwrap();
     let s = p.stance(&["status"]);
@@ -129,7 +132,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
         ]),
         "{r:?}"
     );
-    assert_eq!(r.counts(), (14, 26, 0));
+    assert_eq!(r.counts(), (14, 30, 0));
 }
 
 #[test]
@@ -142,7 +145,7 @@ fn deleting_or_altering_an_output_reruns_its_task() {
     let r = p.stance(&["run"]);
     // The rerun writes identical bytes, so its dependents stay up to date.
     assert_eq!(r.ran(), vec!["filter_kinetics/S01/T02".to_string()], "{r:?}");
-    assert_eq!(r.counts(), (1, 22, 0));
+    assert_eq!(r.counts(), (1, 24, 0));
     // Altering an output by hand is detected too.
     let f = p.path("out/describe/S01.parquet");
     let mut bytes = std::fs::read(&f).unwrap();
@@ -172,7 +175,7 @@ fn a_stage_killed_mid_write_leaves_nothing_valid_and_the_rerun_matches_a_clean_r
     assert!(s.stdout.contains("never run (or interrupted)"), "{s:?}");
     // The next run completes and matches the clean run byte for byte.
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (23, 0, 0), "{r:?}");
+    assert_eq!(r.counts(), (25, 0, 0), "{r:?}");
     assert_eq!(p.snapshot("out"), clean.snapshot("out"));
 }
 
@@ -382,18 +385,32 @@ fn ctrl_c_stops_the_run_removes_partial_outputs_and_exits_130() {
 }
 
 #[test]
-fn the_bundled_demo_cohort_is_what_stance_generates() {
+fn the_bundled_cohort_is_what_stance_sim_synth_generates() {
+    // Subjects and trials draw from their own streams, so the first subject
+    // of a one-subject cohort is the bundled S01 byte for byte.
     let p = Project::new("bundled");
-    let r = p.stance(&["demo-cohort", "--out", "data"]);
-    assert_eq!(r.code, Some(0), "{r:?}");
+    let out = std::process::Command::new(stance_e2e::bin_dir().join("stance-sim"))
+        .args(["synth", "--scenario", "drop-landing", "--subjects", "1", "--trials", "3", "--seed", "1", "--no-truth", "--out", "data"])
+        .current_dir(&p.dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let repo = stance_e2e::repo_root();
     let fresh = p.snapshot("data");
-    let mut bundled = Vec::new();
-    for (name, _) in &fresh {
-        bundled.push((name.clone(), std::fs::read(repo.join("data").join(name)).unwrap_or_default()));
+    assert_eq!(fresh.len(), 6, "cohort.csv and 5 recordings");
+    for (name, bytes) in &fresh {
+        if name == "cohort.csv" {
+            continue;
+        }
+        let bundled = std::fs::read(repo.join("data").join(name)).unwrap_or_default();
+        assert!(*bytes == bundled, "data/{name} differs from `stance-sim synth --scenario drop-landing --subjects 12 --trials 3 --seed 1 --no-truth --out data`; regenerate it");
     }
-    assert_eq!(fresh.len(), 10, "cohort.csv and 9 recordings");
-    assert!(fresh == bundled, "data/ differs from `stance demo-cohort --out data`; regenerate it");
+    let manifest = std::fs::read_to_string(repo.join("data/cohort.csv")).unwrap();
+    assert!(manifest.starts_with("# SYNTHETIC cohort generated by `stance-sim synth --scenario drop-landing --subjects 12 --trials 3 --seed 1 --no-truth`"), "{manifest}");
+    for line in p.read("data/cohort.csv").lines().skip(1) {
+        assert!(manifest.lines().any(|l| l == line), "data/cohort.csv lacks `{line}`");
+    }
+    assert_eq!(manifest.lines().filter(|l| l.contains(",dynamic,")).count(), 36);
 }
 
 #[test]

@@ -165,12 +165,13 @@ impl Drop for Project {
     }
 }
 
-/// A pipeline over a generated demo cohort with our own stages: two per-trial
-/// filters, a per-subject and a cohort gather — the shape of the default one.
+/// The default pipeline over a generated synthetic cohort (`stance-sim
+/// synth`, seed 1, no truth tables): per subject a static trial, an MVC
+/// trial and `trials` landings.
 pub fn demo_project(name: &str, subjects: usize, trials: usize) -> Project {
     let p = Project::new(name);
-    let out = Command::new(stance_bin())
-        .args(["demo-cohort", "--out", "data", "--subjects", &subjects.to_string(), "--trials", &trials.to_string()])
+    let out = Command::new(bin_dir().join("stance-sim"))
+        .args(["synth", "--scenario", "drop-landing", "--out", "data", "--seed", "1", "--no-truth", "--subjects", &subjects.to_string(), "--trials", &trials.to_string()])
         .current_dir(&p.dir)
         .output()
         .unwrap();

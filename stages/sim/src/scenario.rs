@@ -15,6 +15,10 @@
 //! default_stimulation = 0.2        # groups not listed, all five nodes
 //! duration_s = 0.5
 //! step_s = 0.0005
+//! # optional landing controller (crate::control): targets reached at T
+//! control = { hip_flexion_deg = 33.0, knee_flexion_deg = 70.0, ankle_dorsiflexion_deg = 22.0,
+//!             time_to_target_s = 0.2, stiffness_nm_per_rad = 900.0, damping_nms_per_rad = 36.0,
+//!             ankle_relative_stiffness = 0.5, frontal_relative_stiffness = 1.0 }
 //! ```
 //!
 //! Defaults — drop landing: 0.40 m, hip flexion 20°, knee flexion 15°,
@@ -25,6 +29,9 @@
 //! 200 ms). Steps of 0.5 ms (the benchmark's accurate setting).
 //!
 //! The pelvis starts upright; the heel (or forefoot) 1 mm above the ground.
+//! Without `control` the leg moves on open-loop stimulation alone and
+//! collapses or kicks over within a few hundred milliseconds; with it the
+//! six leg coordinates track a smooth reference (see [`crate::control`]).
 
 use std::collections::BTreeMap;
 

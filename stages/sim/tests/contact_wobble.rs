@@ -209,3 +209,40 @@ fn compliant_tendons_step_stably_at_two_milliseconds() {
     assert!(worst < 0.05, "{worst}");
     assert!((f_coarse - f_fine).abs() < 0.25 * f_fine, "{f_coarse} vs {f_fine}");
 }
+
+#[test]
+fn friction_does_not_chatter_at_half_millisecond_steps() {
+    // A controlled drop landing at 0.5 ms and at 0.1 ms steps: the ground
+    // reaction agrees. (With a 1 cm/s friction regularisation the 0.5 ms
+    // steps chattered with period two and held the lateral force at μ·F_n,
+    // 2.5 body weights, where 0.1 ms steps gave 0.1.)
+    use stance_sim::scenario::{ControlSpec, Kind, Params, PostureSpec, SubjectSpec, prepare};
+    let params = |step: f64| Params {
+        scenario: Kind::DropLanding,
+        subject: Some(SubjectSpec { sex: "M".into(), mass_kg: 81.9, height_m: 1.84, thigh_m: None, shank_m: None, foot_m: None }),
+        trial: None,
+        drop_height_m: Some(0.4),
+        speed_m_s: None,
+        posture: PostureSpec { hip_flexion_deg: Some(5.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(15.0), ankle_dorsiflexion_deg: Some(-33.0), ..Default::default() },
+        stimulation: Default::default(),
+        default_stimulation: Some(0.2),
+        duration_s: Some(0.08),
+        step_s: Some(step),
+        control: Some(ControlSpec { hip_flexion_deg: Some(33.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(70.0), ankle_dorsiflexion_deg: Some(22.0), stiffness_nm_per_rad: Some(900.0), damping_nms_per_rad: Some(36.0), ankle_relative_stiffness: Some(0.5), ..Default::default() }),
+    };
+    let peaks = |step: f64| {
+        let mut p = prepare(&params(step)).unwrap();
+        let (mut z, mut lateral) = (0.0f64, 0.0f64);
+        p.simulate(|o| {
+            z = z.max(o.system.grf.z);
+            lateral = lateral.max(o.system.grf.y.abs());
+        })
+        .unwrap();
+        (z, lateral)
+    };
+    let ((z1, y1), (z5, y5)) = (peaks(1e-4), peaks(5e-4));
+    let bw = 81.9 * 9.81;
+    eprintln!("peak GRF: vertical {:.2} / {:.2} BW, lateral {:.3} / {:.3} BW (0.1 / 0.5 ms steps)", z1 / bw, z5 / bw, y1 / bw, y5 / bw);
+    assert!((z5 - z1).abs() < 0.05 * z1, "vertical {z5} vs {z1}");
+    assert!((y5 - y1).abs() < 0.1 * bw && y5 < 0.5 * bw, "lateral {y5} vs {y1}");
+}

@@ -8,14 +8,13 @@
 //! commands: it never links stage code, so a user's script is a stage like
 //! any of ours.
 //!
-//! [`demo`] generates the bundled synthetic cohort.
+//! The bundled synthetic cohort is made by `stance-sim synth` (crate
+//! `stance-sim`, module `synth`).
 
 pub mod cohort;
-pub mod demo;
 pub mod dot;
 pub mod exec;
 pub mod graph;
 pub mod pipeline;
-pub mod skeleton;
 pub mod state;
 pub mod template;

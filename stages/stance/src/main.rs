@@ -97,17 +97,6 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Write a SYNTHETIC demo cohort (manifest and raw tables) to a folder.
-    DemoCohort {
-        #[arg(long, default_value = "data")]
-        out: PathBuf,
-        #[arg(long, default_value_t = 3)]
-        subjects: usize,
-        #[arg(long, default_value_t = 2)]
-        trials: usize,
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-    },
 }
 
 fn load(pipeline_path: &Path, out_dir: &Option<PathBuf>) -> Result<(Pipeline, Graph)> {
@@ -289,22 +278,6 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
                 Some(p) => stance_table::atomic::write_atomic(&p, text.as_bytes())?,
                 None => print!("{text}"),
             }
-            Ok(ExitCode::SUCCESS)
-        }
-        Cmd::DemoCohort {
-            out,
-            subjects,
-            trials,
-            seed,
-        } => {
-            if subjects == 0 || trials == 0 {
-                bail!("--subjects and --trials must be at least 1");
-            }
-            stance::demo::write_cohort(&out, &stance::demo::DemoOptions { subjects, trials, seed })?;
-            println!(
-                "wrote a SYNTHETIC cohort of {subjects} subjects × {trials} trials to {}",
-                out.display()
-            );
             Ok(ExitCode::SUCCESS)
         }
     }

@@ -1,0 +1,141 @@
+//! End to end on simulated recordings with a known truth: `stance-sim
+//! synth` writes a small drop-landing cohort, the default pipeline
+//! (`pipeline.toml` of the repository, unchanged) runs on it, and its
+//! angles, moments, energy and activations are compared with the truth
+//! tables.
+//!
+//! Windows: angles over the first 300 ms of contact; moments and TED over
+//! the landing phase (initial contact to peak knee flexion); activations
+//! from 150 ms before to 400 ms after contact (the envelope filters' start
+//! and end transients excluded). Tolerances are what the chain achieves
+//! with seed 001's filtering (10 Hz markers, 20 Hz forces) and 1 mm marker
+//! noise, with some margin; the figures are printed for the notes.
+
+use std::collections::BTreeMap;
+
+use stance_e2e::{Project, repo_root};
+use stance_table::io::read_table;
+
+/// time (ms, rounded) → value of a column.
+fn series(path: &std::path::Path, column: &str, filter: Option<(&str, &str)>) -> BTreeMap<i64, f64> {
+    let t = read_table(path).unwrap_or_else(|e| panic!("{e}"));
+    let time = t.f64("time_s").unwrap();
+    let v = t.f64(column).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let keep = filter.map(|(c, want)| (t.str(c).unwrap().clone(), want.to_string()));
+    use arrow_array::Array;
+    let mut out = BTreeMap::new();
+    for r in 0..t.num_rows() {
+        if let Some((col, want)) = &keep
+            && col.value(r) != want
+        {
+            continue;
+        }
+        if v.is_valid(r) && time.is_valid(r) {
+            out.insert((time.value(r) * 1e3).round() as i64, v.value(r));
+        }
+    }
+    out
+}
+
+fn paired(a: &BTreeMap<i64, f64>, b: &BTreeMap<i64, f64>, from: i64, to: i64) -> Vec<(f64, f64)> {
+    a.range(from..=to).filter_map(|(t, x)| b.get(t).map(|y| (*x, *y))).collect()
+}
+
+fn rms(p: &[(f64, f64)]) -> f64 {
+    (p.iter().map(|(a, b)| (a - b).powi(2)).sum::<f64>() / p.len() as f64).sqrt()
+}
+
+fn pearson(p: &[(f64, f64)]) -> f64 {
+    let n = p.len() as f64;
+    let (ma, mb) = (p.iter().map(|x| x.0).sum::<f64>() / n, p.iter().map(|x| x.1).sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (a, b) in p {
+        sab += (a - ma) * (b - mb);
+        saa += (a - ma).powi(2);
+        sbb += (b - mb).powi(2);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+#[test]
+fn the_measured_chain_recovers_the_simulated_truth() {
+    let p = Project::new("synthetic");
+    let mut opts = stance_sim::synth::SynthOptions::new(stance_sim::scenario::Kind::DropLanding, 2, 1, 5);
+    opts.truth = true;
+    stance_sim::synth::write_cohort(&p.path("data"), &opts).unwrap();
+    let root = repo_root();
+    std::fs::copy(root.join("pipeline.toml"), p.path("pipeline.toml")).unwrap();
+    std::fs::create_dir_all(p.path("data/markersets")).unwrap();
+    std::fs::copy(root.join("data/markersets/lasem.toml"), p.path("data/markersets/lasem.toml")).unwrap();
+    let run = p.stance(&["run"]);
+    assert_eq!(run.counts().2, 0, "{run:?}");
+    let angles = [
+        "hip_flexion_deg",
+        "hip_adduction_deg",
+        "hip_internal_rotation_deg",
+        "knee_flexion_deg",
+        "knee_adduction_deg",
+        "knee_internal_rotation_deg",
+        "ankle_dorsiflexion_deg",
+        "ankle_inversion_deg",
+        "ankle_internal_rotation_deg",
+    ];
+    for trial in ["S01_T01", "S02_T01"] {
+        let truth = p.path(&format!("data/truth/{trial}.parquet"));
+        let t = read_table(&truth).unwrap();
+        let (time, contact) = (t.f64("time_s").unwrap(), t.bool("contact").unwrap());
+        let ic = (0..t.num_rows()).find(|&r| contact.value(r)).map(|r| (time.value(r) * 1e3).round() as i64).unwrap();
+        // Landing end: the truth's peak knee flexion.
+        let knee = series(&truth, "knee_flexion_deg", None);
+        let end = *knee.range(ic..).max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
+        // Angles.
+        let mut worst = 0.0f64;
+        let mut line = String::new();
+        for a in angles {
+            let pr = paired(&series(&p.path(&format!("out/kinematics/{trial}_angles.parquet")), a, None), &series(&truth, a, None), ic, ic + 300);
+            assert!(pr.len() > 50, "{trial} {a}: {} paired frames", pr.len());
+            let e = rms(&pr);
+            worst = worst.max(e);
+            line += &format!(" {}={e:.2}", a.trim_end_matches("_deg"));
+        }
+        eprintln!("{trial} angle RMS (deg):{line}");
+        assert!(worst <= 1.0, "{trial}: an angle's RMS error is {worst:.2}° (> 1°)");
+        // Sagittal moments over the landing phase.
+        let kin = p.path(&format!("out/id/{trial}_kinetics.parquet"));
+        let mut line = String::new();
+        for (m, limit) in [("knee_moment_z_nm_kg", 0.10), ("ankle_moment_z_nm_kg", 0.05)] {
+            let pr = paired(&series(&kin, m, None), &series(&truth, m, None), ic, end);
+            let peak = pr.iter().map(|x| x.1.abs()).fold(0.0, f64::max);
+            let e = rms(&pr) / peak;
+            line += &format!(" {m}: RMS {:.1} % of peak {peak:.2} N m/kg;", 100.0 * e);
+            assert!(e <= limit, "{trial} {m}: RMS error {:.1} % of peak (> {:.0} %)", 100.0 * e, 100.0 * limit);
+        }
+        let pr = paired(&series(&kin, "hip_moment_z_nm_kg", None), &series(&truth, "hip_moment_z_nm_kg", None), ic, end);
+        let hip = rms(&pr);
+        eprintln!("{trial} moments:{line} hip_moment_z_nm_kg: RMS {hip:.2} N m/kg");
+        assert!(hip <= 0.4, "{trial}: hip sagittal moment RMS {hip:.2} N m/kg");
+        // Total energy dissipation, as stance-id defines it: the negative
+        // sagittal work of the three joints from contact to peak knee flexion.
+        let mut ted_true = 0.0;
+        for j in ["hip", "knee", "ankle"] {
+            let s: Vec<(i64, f64)> = series(&truth, &format!("{j}_sagittal_power_w_kg"), None).range(ic..=end).map(|(t, v)| (*t, v.min(0.0))).collect();
+            ted_true -= s.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0) as f64 * 1e-3).sum::<f64>();
+        }
+        let m = read_table(&p.path(&format!("out/acl/{trial}_metrics.parquet"))).unwrap();
+        let ted = m.f64("ted_j_kg").unwrap().value(0);
+        let rel = (ted - ted_true) / ted_true;
+        eprintln!("{trial} TED {ted:.3} J/kg vs truth {ted_true:.3} J/kg ({:+.1} %)", 100.0 * rel);
+        assert!(rel.abs() <= 0.12, "{trial}: TED off by {:.1} %", 100.0 * rel);
+        // Activations: stance-emg's (seed 001's model on the EMG) against the
+        // simulated muscles'.
+        let emg = p.path(&format!("out/emg/{trial}_emg.parquet"));
+        let mut line = String::new();
+        for (_, _, muscle) in stance_sim::synth::EMG {
+            let pr = paired(&series(&emg, "activation", Some(("muscle", muscle))), &series(&truth, &format!("activation_{muscle}"), None), ic - 150, ic + 400);
+            let r = pearson(&pr);
+            line += &format!(" {muscle} r = {r:.3};");
+            assert!(r >= 0.8, "{trial} {muscle}: activation r = {r:.3}");
+        }
+        eprintln!("{trial} activations:{line}");
+    }
+}
