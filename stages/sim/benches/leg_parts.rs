@@ -18,7 +18,8 @@ fn main() {
     if std::env::args().any(|a| a == "step") {
         // Only the step, for profilers: `perf record … leg_parts step`.
         let mut sys = sim.system();
-        for _ in 0..10 * n { let mut z = y.clone(); sys.step_linearly_implicit(0.01, &mut z, 1e-3); black_box(&z); }
+        let steps = std::env::var("STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(10 * n);
+        for _ in 0..steps { let mut z = y.clone(); sys.step_linearly_implicit(0.01, &mut z, 1e-3); black_box(&z); }
         return;
     }
     let mut d = Data::new(&m);

@@ -25,19 +25,21 @@
 //!
 //! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
 //! leg, 200 ms of stance; end-state error against Dormand–Prince at rtol
-//! 1e-8 of the same model). Stiff contact friction and compliant tendons
-//! hold explicit methods near 70 µs steps: Dormand–Prince at rtol 1e-4
-//! takes ~2900 steps (≈ 230 ms, error 6e-7); symplectic Euler is stable at
-//! 200 µs (≈ 13 ms, error 9e-3). Taking the contact implicitly and the
-//! muscle states by Rosenbrock–Euler
+//! 1e-8 of the same model; quiet-machine medians, ±25 % on this shared VM).
+//! Dormand–Prince at rtol 1e-4 takes ~330 steps (≈ 27 ms, error 3e-7);
+//! symplectic Euler is stable at 200 µs (≈ 17 ms, error 7e-4). Taking the
+//! contact, the controller and the muscle states implicitly
 //! ([`system::System::step_linearly_implicit`]) allows millisecond steps:
-//! 0.5 ms ≈ 8.5 ms (error 5e-3), 1 ms ≈ 4.3 ms (1.5e-2), 2 ms ≈ 2.1 ms
-//! (4.5e-2); with rigid tendons 2 ms ≈ 1.8 ms (8e-2). So: Dormand–Prince
-//! for reference runs and calibration checks, linearly implicit Euler at
-//! 0.5–1 ms for Monte Carlo. A step costs ≈ 16–21 µs: applied forces
-//! ≈ 7 µs (muscles ≈ 4.5 µs), RNEA, CRBA, contact linearisation and the
-//! 18×18 solve the rest. The 2 ms target is reached only at 2 ms
-//! steps, where the end-state error is 2.6° (compliant) or 4.8° (rigid).
+//! 0.5 ms ≈ 7.9 ms (error 5e-3 rad), 1 ms ≈ 4.0 ms (8.5e-3), 2 ms ≈ 2.0 ms
+//! (1.4e-2, 0.8°); with rigid tendons 2 ms ≈ 1.6 ms (2.8e-2). So:
+//! Dormand–Prince for reference runs and calibration checks, linearly
+//! implicit Euler at 0.5–2 ms for Monte Carlo (the synthetic cohorts use
+//! 0.5 ms). A step is ≈ 171 k instructions (callgrind): the muscles ≈ 29 %
+//! (path polynomials 13 %, contraction 8 %), the 18×18 solve 11 %, CRBA
+//! 10 %, RNEA 8 %, contact evaluation and linearisation most of the rest.
+//! Friction's regularisation velocity (10 cm/s, see
+//! [`contact::ContactParameters`]) is set by the step: with 1 cm/s the
+//! stick–slip linearisation chattered at 0.5 ms steps.
 
 pub mod algorithms;
 pub mod contact;

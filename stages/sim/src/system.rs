@@ -69,7 +69,8 @@ pub struct System<'a> {
     /// gravity's), where the sampled `grf` differs from them by O(h).
     impulse: (V3, V3),
     scratch: Vec<f64>,
-    jac: Vec<f64>,
+    /// Per body: its origin's Jacobian in the current step (contact bodies).
+    body_jac: Vec<Vec<f64>>,
     implicit: Option<ImplicitWorkspace>,
     /// While set, the contact pass also accumulates each body's contact
     /// stiffness and damping (for [`System::step_linearly_implicit`]).
@@ -85,7 +86,7 @@ impl<'a> System<'a> {
     pub fn new(model: Model) -> System<'a> {
         let data = Data::new(&model);
         let (n, nv) = (model.joints.len(), model.nv);
-        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), ground_moment: V3::zeros(), impulse: (V3::zeros(), V3::zeros()), scratch: Vec::new(), jac: vec![0.0; 6 * nv], implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
+        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), ground_moment: V3::zeros(), impulse: (V3::zeros(), V3::zeros()), scratch: Vec::new(), body_jac: Vec::new(), implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
     }
 
     pub fn nq(&self) -> usize {
@@ -217,58 +218,64 @@ impl System<'_> {
             dy[nq + i] = self.tau[i] - self.data.tau[i];
         }
         let mut w = self.implicit.take().unwrap_or_else(|| ImplicitWorkspace::new(nv, nq));
-        w.k.fill(0.0);
-        w.d.fill(0.0);
+        crba(&self.model, &mut self.data, &y[..nq]);
+        // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), assembled per contact body
+        // as Jᵀ·H₆·J with H₆ = h·D₆ + h²·K₆ (one product instead of two),
+        // and h·K·v as Jᵀ·K₆·(J·v); the velocity part of dy holds M·a.
+        let (ma, v) = (&dy[nq..nq + nv], &y[nq..nq + nv]);
+        for (i, row) in w.lhs.chunks_exact_mut(nv).enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = self.data.mass[(i, j)];
+            }
+        }
+        w.kv.fill(0.0);
+        if self.body_jac.len() != nb {
+            self.body_jac = vec![vec![0.0; 6 * nv]; nb];
+        }
         for b in 0..nb {
             if !self.active[b] {
                 continue;
             }
-            point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.jac);
-            let jac = &self.jac;
-            // K += Jᵀ·K₆·J and D += Jᵀ·D₆·J, over the columns J touches.
+            point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.body_jac[b]);
+            let jac = &self.body_jac[b];
             let cols: &mut Vec<usize> = &mut w.cols;
             cols.clear();
             cols.extend((0..nv).filter(|&c| (0..6).any(|r| jac[r * nv + c] != 0.0)));
+            let h6 = self.d6[b] * h + self.k6[b] * (h * h);
+            let mut twist = nalgebra::Vector6::<f64>::zeros();
             for &c in cols.iter() {
                 for r in 0..6 {
-                    let (mut sk, mut sd) = (0.0, 0.0);
-                    for s in 0..6 {
-                        sk += self.k6[b][(r, s)] * jac[s * nv + c];
-                        sd += self.d6[b][(r, s)] * jac[s * nv + c];
+                    twist[r] += jac[r * nv + c] * v[c];
+                }
+                for r in 0..6 {
+                    let mut x = 0.0;
+                    for q in 0..6 {
+                        x += h6[(r, q)] * jac[q * nv + c];
                     }
-                    w.kj[r * nv + c] = sk;
-                    w.dj[r * nv + c] = sd;
+                    w.kj[r * nv + c] = x;
                 }
             }
+            let k_twist = self.k6[b] * twist;
             for &i in cols.iter() {
+                let row = &mut w.lhs[i * nv..(i + 1) * nv];
                 for &c in cols.iter() {
-                    let (mut sk, mut sd) = (0.0, 0.0);
+                    let mut x = 0.0;
                     for r in 0..6 {
-                        sk += jac[r * nv + i] * w.kj[r * nv + c];
-                        sd += jac[r * nv + i] * w.dj[r * nv + c];
+                        x += jac[r * nv + i] * w.kj[r * nv + c];
                     }
-                    w.k[i * nv + c] += sk;
-                    w.d[i * nv + c] += sd;
+                    row[c] -= x;
                 }
+                w.kv[i] += (0..6).map(|r| jac[r * nv + i] * k_twist[r]).sum::<f64>();
             }
         }
         if let Some(a) = self.actuation.as_ref() {
             for &(i, k, d) in a.joint_impedance() {
-                w.k[i * nv + i] += k;
-                w.d[i * nv + i] += d;
+                w.lhs[i * nv + i] -= h * d + h * h * k;
+                w.kv[i] += k * v[i];
             }
         }
-        crba(&self.model, &mut self.data, &y[..nq]);
-        // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), solved in place; the
-        // velocity part of dy holds M·a.
-        let (ma, v) = (&dy[nq..nq + nv], &y[nq..nq + nv]);
         for i in 0..nv {
-            let mut r = ma[i];
-            for j in 0..nv {
-                w.lhs[i * nv + j] = self.data.mass[(i, j)] - h * w.d[i * nv + j] - h * h * w.k[i * nv + j];
-                r += h * w.k[i * nv + j] * v[j];
-            }
-            w.rhs[i] = h * r;
+            w.rhs[i] = h * (ma[i] + h * w.kv[i]);
         }
         if !solve_in_place(&mut w.lhs, &mut w.rhs, nv) {
             // Singular (never for a positive definite M and dissipative
@@ -291,13 +298,13 @@ impl System<'_> {
             if !self.active[b] {
                 continue;
             }
-            point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.jac);
+            let jac = &self.body_jac[b];
             let mut twist_new = nalgebra::Vector6::<f64>::zeros();
             let mut twist_delta = nalgebra::Vector6::<f64>::zeros();
             for r in 0..6 {
                 for c in 0..nv {
-                    twist_new[r] += self.jac[r * nv + c] * w.v_new[c];
-                    twist_delta[r] += self.jac[r * nv + c] * w.rhs[c];
+                    twist_new[r] += jac[r * nv + c] * w.v_new[c];
+                    twist_delta[r] += jac[r * nv + c] * w.rhs[c];
                 }
             }
             let extra = self.k6[b] * (twist_new * h) + self.d6[b] * twist_delta;
@@ -339,9 +346,7 @@ impl System<'_> {
 struct ImplicitWorkspace {
     cols: Vec<usize>,
     kj: Vec<f64>,
-    dj: Vec<f64>,
-    k: Vec<f64>,
-    d: Vec<f64>,
+    kv: Vec<f64>,
     lhs: Vec<f64>,
     rhs: Vec<f64>,
     v_new: Vec<f64>,
@@ -353,9 +358,7 @@ impl ImplicitWorkspace {
         ImplicitWorkspace {
             cols: Vec::with_capacity(nv),
             kj: vec![0.0; 6 * nv],
-            dj: vec![0.0; 6 * nv],
-            k: vec![0.0; nv * nv],
-            d: vec![0.0; nv * nv],
+            kv: vec![0.0; nv],
             lhs: vec![0.0; nv * nv],
             rhs: vec![0.0; nv],
             v_new: vec![0.0; nv],
@@ -379,38 +382,67 @@ fn add_point_block(k6: &mut nalgebra::Matrix6<f64>, a: &crate::spatial::M3, r: &
 }
 
 /// Gaussian elimination with partial pivoting on a row-major n×n `a`,
-/// overwriting `b` with the solution; false when singular.
+/// overwriting `b` with the solution; false when singular. (Rows are sliced
+/// so the inner loops carry no bounds checks.)
 fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     for col in 0..n {
-        let pivot = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs())).expect("n > 0");
-        if a[pivot * n + col].abs() < 1e-300 {
+        let mut pivot = col;
+        let mut best = a[col * n + col].abs();
+        for i in col + 1..n {
+            let v = a[i * n + col].abs();
+            if v > best {
+                best = v;
+                pivot = i;
+            }
+        }
+        if best < 1e-300 {
             return false;
         }
         if pivot != col {
-            for k in 0..n {
-                a.swap(col * n + k, pivot * n + k);
-            }
+            let (upper, lower) = a.split_at_mut(pivot * n);
+            upper[col * n..col * n + n].swap_with_slice(&mut lower[..n]);
             b.swap(col, pivot);
         }
-        let d = a[col * n + col];
-        for row in col + 1..n {
-            let f = a[row * n + col] / d;
+        let (head, tail) = a.split_at_mut((col + 1) * n);
+        let prow = &head[col * n + col..col * n + n];
+        let (d, bc) = (prow[0], b[col]);
+        let len = prow.len();
+        for (r, row) in tail.chunks_exact_mut(n).enumerate() {
+            let f = row[col] / d;
             if f != 0.0 {
-                for k in col..n {
-                    a[row * n + k] -= f * a[col * n + k];
+                let x = &mut row[col..col + len];
+                for k in 0..len {
+                    x[k] -= f * prow[k];
                 }
-                b[row] -= f * b[col];
+                b[col + 1 + r] -= f * bc;
             }
         }
     }
     for row in (0..n).rev() {
-        let mut s = b[row];
-        for k in row + 1..n {
-            s -= a[row * n + k] * b[k];
-        }
-        b[row] = s / a[row * n + row];
+        let r = &a[row * n..row * n + n];
+        let s: f64 = b[row] - r[row + 1..].iter().zip(&b[row + 1..]).map(|(x, y)| x * y).sum::<f64>();
+        b[row] = s / r[row];
     }
     true
+}
+
+#[cfg(test)]
+mod solve_tests {
+    #[test]
+    fn solves_with_pivoting() {
+        // A permuted, non-symmetric system with a zero leading entry.
+        let n = 4;
+        let a0 = [0.0, 2.0, 1.0, -1.0, 3.0, 1.0, 0.0, 2.0, 1.0, -1.0, 4.0, 0.5, 2.0, 0.0, 1.0, 3.0];
+        let x = [1.0, -2.0, 0.5, 3.0];
+        let mut b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a0[i * n + j] * x[j]).sum()).collect();
+        let mut a = a0.to_vec();
+        assert!(super::solve_in_place(&mut a, &mut b, n));
+        for i in 0..n {
+            assert!((b[i] - x[i]).abs() < 1e-12, "{b:?}");
+        }
+        let mut singular = vec![1.0, 2.0, 2.0, 4.0];
+        assert!(!super::solve_in_place(&mut singular, &mut [1.0, 2.0], 2));
+    }
 }
 
 impl System<'_> {
