@@ -32,14 +32,18 @@ fn writes_the_five_tables() {
     assert_eq!(trial.i64("force_plates").unwrap().value(0), 1);
     assert_eq!(trial.i64("n_warnings").unwrap().value(0), 0);
     assert!(trial.provenance.as_ref().unwrap().synthetic);
+    let c = stance_c3d::read_file(&bundled()).unwrap();
+    let (frames, samples) = (c.points.frames, c.analogs.samples);
+    assert!(frames > 100 && c.points.count == 20 && c.analogs.channels == 10, "{frames} {}", c.analogs.channels);
     let markers = read_table(&out.join("markers.parquet")).unwrap();
-    assert_eq!(markers.num_rows(), 20 * 100);
+    assert_eq!(markers.num_rows(), 20 * frames);
     // Metres: the pelvis marker stands about half a stature high.
     let z = markers.f64("z_m").unwrap();
     assert!((0.5..1.6).contains(&z.value(0)), "{}", z.value(0));
     let analogs = read_table(&out.join("analogs.parquet")).unwrap();
-    assert_eq!(analogs.num_rows(), 8 * 1000);
-    assert_eq!(analogs.str("unit").unwrap().value(5000), "Nmm");
+    assert_eq!(analogs.num_rows(), 10 * samples);
+    // Long layout, channel by channel: the sixth channel is Mz1.
+    assert_eq!(analogs.str("unit").unwrap().value(5 * samples), "Nmm");
     let forces = read_table(&out.join("forces.parquet")).unwrap();
     let fz = forces.f64("fz_n").unwrap();
     let peak = fz.iter().flatten().fold(f64::MIN, f64::max);
@@ -90,8 +94,9 @@ fn a_truncated_file_is_read_as_far_as_it_goes_with_a_warning() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stderr).contains("warning:"));
     let trial = read_table(&dir.join("out/trial.parquet")).unwrap();
-    let frames = trial.i64("frames").unwrap().value(0);
-    assert!(frames > 50 && frames < 100, "{frames}");
+    let frames = trial.i64("frames").unwrap().value(0) as usize;
+    let full = stance_c3d::read_file(&bundled()).unwrap().points.frames;
+    assert!(frames > full / 2 && frames < full, "{frames} of {full}");
     assert!(trial.str("warnings").unwrap().value(0).contains("the file holds"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
