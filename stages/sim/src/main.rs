@@ -60,6 +60,10 @@ enum Cmd {
         /// Marker noise per coordinate (mm).
         #[arg(long, default_value_t = 1.0)]
         marker_noise_mm: f64,
+        /// Soft-tissue artefact on the thigh at 90° knee flexion (mm; the
+        /// shank gets half). 0 = none.
+        #[arg(long, default_value_t = 0.0)]
+        soft_tissue_mm: f64,
         /// Do not write the truth tables.
         #[arg(long)]
         no_truth: bool,
@@ -107,7 +111,7 @@ fn main() -> Result<()> {
     match Cli::parse().command {
         Cmd::Run { scenario, params, subject, out, out_muscles } => run_scenario(&scenario, params, subject, &out, out_muscles.as_deref()),
         Cmd::Dynamics { model, free_root, states, out } => dynamics(model, free_root, states, out),
-        Cmd::Synth { scenario, subjects, trials, seed, marker_noise_mm, no_truth, out } => {
+        Cmd::Synth { scenario, subjects, trials, seed, marker_noise_mm, soft_tissue_mm, no_truth, out } => {
             let kind = match scenario.as_str() {
                 "sidestep" => stance_sim::scenario::Kind::Sidestep,
                 "drop-landing" => stance_sim::scenario::Kind::DropLanding,
@@ -122,6 +126,10 @@ fn main() -> Result<()> {
             let mut opts = stance_sim::synth::SynthOptions::new(kind, subjects, trials, seed);
             opts.marker_noise_m = marker_noise_mm * 1e-3;
             opts.truth = !no_truth;
+            if !(0.0..=50.0).contains(&soft_tissue_mm) {
+                bail!("--soft-tissue-mm {soft_tissue_mm}: expected 0–50 mm");
+            }
+            opts.soft_tissue_m = soft_tissue_mm * 1e-3;
             stance_sim::synth::write_cohort(&out, &opts)?;
             eprintln!("stance-sim synth: {subjects} subjects × {trials} trials in {}", out.display());
             Ok(())

@@ -41,7 +41,9 @@
 //! epicondyles and malleoli straddle the model's knee and ankle joint
 //! centres along the segment's lateral axis; the foot markers on the
 //! sole's outline (the contact elements). Measurement noise is white,
-//! Gaussian, 1 mm per coordinate by default. No soft-tissue artefact.
+//! Gaussian, 1 mm per coordinate by default. An optional soft-tissue
+//! artefact ([`SoftTissue`], `--soft-tissue-mm`) slides the thigh's and
+//! shank's skin markers with knee flexion; none by default.
 //!
 //! **Force platform**: type 2, 600 × 400 mm, the transducer 40 mm below
 //! the surface, the foot landing on its centre; channels are the simulated
@@ -108,11 +110,14 @@ pub struct SynthOptions {
     pub plate_noise_n: f64,
     /// Write the truth tables (`truth/`).
     pub truth: bool,
+    /// Soft-tissue artefact amplitude on the thigh at 90° of knee flexion
+    /// (m; 0 = none, the default). See [`SoftTissue`].
+    pub soft_tissue_m: f64,
 }
 
 impl SynthOptions {
     pub fn new(scenario: Kind, subjects: usize, trials: usize, seed: u64) -> SynthOptions {
-        SynthOptions { scenario, subjects, trials, seed, marker_noise_m: 0.001, plate_noise_n: 1.5, truth: true }
+        SynthOptions { scenario, subjects, trials, seed, marker_noise_m: 0.001, plate_noise_n: 1.5, truth: true, soft_tissue_m: 0.0 }
     }
 }
 
@@ -428,6 +433,58 @@ pub fn trajectories(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], e
     t
 }
 
+/// Soft-tissue artefact: the thigh's and shank's skin markers (clusters,
+/// epicondyles, malleoli) slide over the bone in proportion to knee flexion,
+/// d = A·(θ_knee / 90°)·u in the segment's frame, u a fixed direction per
+/// marker (unit length, drawn per subject), A the thigh's amplitude at 90°
+/// and half of it on the shank (Cappozzo et al. 1996 report thigh
+/// artefacts of 10–30 mm, larger than the shank's). Zero in the static
+/// trial (knee extended).
+pub struct SoftTissue {
+    pub amplitude_m: f64,
+    /// Per marker: its direction (zero for markers on other segments).
+    pub directions: Vec<V3>,
+    pub knee_q: usize,
+}
+
+impl SoftTissue {
+    pub fn new(model: &Model, markers: &[MarkerDef], amplitude_m: f64, rng: &mut SplitMix64) -> SoftTissue {
+        let j = joints(model);
+        let directions = markers
+            .iter()
+            .map(|m| {
+                let scale = if m.body == j.hip[2] { 1.0 } else if m.body == j.knee { 0.5 } else { 0.0 };
+                let v = V3::new(rng.normal(), rng.normal(), rng.normal());
+                v / v.norm().max(1e-9) * scale
+            })
+            .collect();
+        SoftTissue { amplitude_m, directions, knee_q: model.joints[j.knee].idx_q }
+    }
+}
+
+/// [`trajectories`] with a soft-tissue artefact on the skin markers.
+pub fn trajectories_with_artefact(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64, sta: &SoftTissue) -> Trajectories {
+    let mut data = Data::new(model);
+    let mut moved = markers.to_vec();
+    let rows: Vec<Vec<V3>> = states
+        .iter()
+        .step_by(every)
+        .map(|y| {
+            // Knee flexion is minus the knee coordinate (Gait2392's sign).
+            let flexion = (-y[sta.knee_q]).max(0.0) / std::f64::consts::FRAC_PI_2;
+            for (m, (orig, u)) in moved.iter_mut().zip(markers.iter().zip(&sta.directions)) {
+                m.local = orig.local + u * (sta.amplitude_m * flexion);
+            }
+            place(model, &mut data, &y[..model.nq], &moved)
+        })
+        .collect();
+    let mut t = Trajectories { frames: rows.len(), rate_hz, markers: BTreeMap::new() };
+    for (k, m) in markers.iter().enumerate() {
+        t.markers.insert(m.label.to_string(), rows.iter().map(|r| Some(v3(&(r[k] + offset)))).collect());
+    }
+    t
+}
+
 /// Per-sample anatomical frames of noise-free trajectories, calibrated on
 /// the noise-free static trial.
 pub fn true_frames(static_t: &Trajectories, t: &Trajectories) -> Result<Vec<Option<LimbFrames>>> {
@@ -666,11 +723,18 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
     m.analog_units = vec!["V".into(); EMG.len()];
     m.analog_values = (0..samples).flat_map(|i| signals.iter().map(move |s| s[i])).collect();
     manifest.push_str(&row("MVC", &write("MVC", &recording(&m))?, "mvc", "", ""));
+    // The subject's artefact directions (drawn whether used or not, so the
+    // other streams do not depend on the option).
+    let sta = SoftTissue::new(&model, &markers, opts.soft_tissue_m, &mut SplitMix64::new(opts.seed ^ 0x57A0_0000 ^ id.as_bytes().iter().map(|b| *b as u64).sum::<u64>()));
     for k in 0..opts.trials {
         let trial = format!("T{:02}", k + 1);
         let TrialSim { params, rec, offset, mut trng } = simulate_trial(opts, subject, k)?;
         // Markers at 200 Hz (every fifth millisecond).
-        let t = trajectories(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ);
+        let t = if opts.soft_tissue_m > 0.0 {
+            trajectories_with_artefact(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ, &sta)
+        } else {
+            trajectories(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ)
+        };
         let mut sp = spec(&format!("{id} {trial}"), labels.clone(), noisy(&t, &labels, &mut trng, opts.marker_noise_m));
         let frames = t.frames;
         let samples = frames * ANALOG_PER_FRAME;
@@ -753,7 +817,7 @@ pub fn write_cohort(dir: &Path, opts: &SynthOptions) -> Result<()> {
         opts.subjects,
         opts.trials,
         opts.seed,
-        if opts.truth { "" } else { " --no-truth" }
+        if opts.truth { String::new() } else { " --no-truth".to_string() } + &if opts.soft_tissue_m > 0.0 { format!(" --soft-tissue-mm {}", opts.soft_tissue_m * 1e3) } else { String::new() }
     );
     for s in &subjects {
         manifest.push_str(&write_subject(dir, opts, s)?.manifest);

@@ -133,3 +133,31 @@ fn cohorts_follow_the_seeds_descriptions() {
     let mixed = draw_subjects(Kind::Sidestep, 20, 1);
     assert_eq!(mixed.iter().filter(|s| s.sex == "F").count(), 10);
 }
+
+#[test]
+fn the_soft_tissue_artefact_moves_only_thigh_and_shank_markers_with_knee_flexion() {
+    use stance_sim::synth::{SoftTissue, marker_layout, trajectories, trajectories_with_artefact};
+    let opts = SynthOptions::new(Kind::DropLanding, 1, 1, 9);
+    let subject = &draw_subjects(Kind::DropLanding, 1, 9)[0];
+    let sim = simulate_trial(&opts, subject, 0).unwrap();
+    let prepared = stance_sim::scenario::prepare(&sim.params).unwrap();
+    let model = prepared.sim.model.clone();
+    let markers = marker_layout(&model, &prepared.sim.contacts, subject.height_m, &prepared.sim.initial_state[..model.nq]);
+    let sta = SoftTissue::new(&model, &markers, 0.02, &mut stance_table::random::SplitMix64::new(1));
+    let (clean, moved) = (trajectories(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0), trajectories_with_artefact(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0, &sta));
+    let j = stance_sim::leg::joints(&model);
+    let knee_q = model.joints[j.knee].idx_q;
+    for (k, m) in markers.iter().enumerate() {
+        let (mut worst, mut bound) = (0.0f64, 0.0f64);
+        for f in 0..clean.frames {
+            let d = (moved.markers[m.label][f].unwrap() - clean.markers[m.label][f].unwrap()).norm();
+            let flexion = (-sim.rec.states[5 * f][knee_q]).max(0.0) / std::f64::consts::FRAC_PI_2;
+            worst = worst.max(d);
+            bound = bound.max(0.02 * flexion * sta.directions[k].norm());
+            assert!((d - 0.02 * flexion * sta.directions[k].norm()).abs() < 1e-9, "{}: {d}", m.label);
+        }
+        let on_leg = m.body == j.hip[2] || m.body == j.knee;
+        assert_eq!(worst > 1e-3, on_leg, "{} moved {worst} m", m.label);
+        assert!(worst <= 0.02 * 1.8 + 1e-9 && (worst - bound).abs() < 1e-9);
+    }
+}
