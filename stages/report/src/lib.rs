@@ -1,0 +1,503 @@
+//! `stance-report`: one self-contained HTML file (inline SVG figures, inline
+//! CSS, no scripts, no network) from a pipeline's tables, and each figure
+//! also as its own SVG file for papers.
+//!
+//! Contents (this first version):
+//! * cohort overview: subjects, trials by kind, whether the data are
+//!   synthetic, and every import warning with its file;
+//! * seed 001-style scatter plots (its Figs. 5–8): each outcome against AICA
+//!   and AROM, one point per subject (the mean of its trials, as the
+//!   correlation table), the regression line, r and P — the line, r and P
+//!   are the `correlations` table's, not recomputed;
+//! * time-normalised curves (0–100 % of the landing phase) of hip, knee and
+//!   ankle sagittal angles and moments: mean ± SD band per group, trials
+//!   faint;
+//! * tables: landing metrics (mean ± SD per group), the correlation table
+//!   beside seed 001's published values, and the group comparison (F, P,
+//!   Cohen's d);
+//! * provenance: stance version, the inputs and their BLAKE3 hashes.
+//!
+//! Not in this version (reported, not pretended): per-trial quality-control
+//! plots (raw vs filtered GRF and markers with events and gap-filled
+//! regions), the EMG-vs-activation figure, seed 001's Fig. 9 (normalised
+//! ACL vs ankle-sprain risk with the intersection), PNG copies with a
+//! bundled font, and a headless-browser test.
+//!
+//! Plotting uses plotters' SVG backend, which writes text as SVG `<text>`
+//! in a generic sans-serif family, so no font files are needed; HTML is
+//! rendered by minijinja with auto-escaping.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use arrow_array::Array;
+use plotters::prelude::*;
+use serde::Serialize;
+use stance_table::io::{Table, read_table};
+
+/// Seed 001's published table: variable, label, mean, SD, r and P with
+/// AICA, r and P with AROM (P as printed).
+pub const PAPER: [(&str, &str, f64, f64, f64, &str, f64, &str); 8] = [
+    ("pvgrf_n_kg", "Peak VGRF (N/kg)", 36.61, 5.10, -0.591, "<0.001", -0.451, "<0.001"),
+    ("ted_j_kg", "Total energy dissipation (J/kg)", 6.01, 0.77, 0.490, "<0.001", 0.687, "<0.001"),
+    ("peak_ankle_sagittal_moment_nm_kg", "Ankle sagittal moment (N m/kg)", 1.61, 0.32, -0.542, "<0.001", -0.357, "<0.001"),
+    ("peak_knee_sagittal_moment_nm_kg", "Knee sagittal moment (N m/kg)", 3.13, 0.56, -0.441, "<0.001", -0.284, "<0.001"),
+    ("peak_hip_sagittal_moment_nm_kg", "Hip sagittal moment (N m/kg)", 1.58, 0.40, -0.253, "<0.001", -0.357, "<0.001"),
+    ("paia_deg", "Ankle inversion angle (°)", 14.19, 2.74, 0.502, "<0.001", 0.600, "<0.001"),
+    ("paim_nm_kg", "Ankle inversion moment (N m/kg)", 0.75, 0.23, -0.268, "<0.001", -0.138, "0.168"),
+    ("paf_n_kg", "Peak ACL force (N/kg)", 14.72, 1.68, -0.554, "<0.001", -0.332, "<0.001"),
+];
+
+/// The curves plotted: column, title.
+pub const CURVES: [(&str, &str); 6] = [
+    ("hip_flexion_deg", "Hip flexion (°)"),
+    ("knee_flexion_deg", "Knee flexion (°)"),
+    ("ankle_dorsiflexion_deg", "Ankle dorsiflexion (°)"),
+    ("hip_moment_z_nm_kg", "Hip moment, distal Z (N m/kg)"),
+    ("knee_moment_z_nm_kg", "Knee moment, distal Z (N m/kg)"),
+    ("ankle_moment_z_nm_kg", "Ankle moment, distal Z (N m/kg)"),
+];
+
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    pub manifest: Option<PathBuf>,
+    pub metrics: Vec<PathBuf>,
+    pub correlations: Option<PathBuf>,
+    pub compare: Option<PathBuf>,
+    pub curves: Vec<PathBuf>,
+    pub trials: Vec<PathBuf>,
+    /// The manifest column that groups subjects (curves, metrics summary).
+    pub group: String,
+}
+
+/// A built report: the page and its figures (file stem, SVG).
+pub struct Report {
+    pub html: String,
+    pub figures: Vec<(String, String)>,
+}
+
+/// One row of a wide table: keys and values by column name.
+#[derive(Debug, Clone, Default)]
+struct Row {
+    keys: BTreeMap<String, String>,
+    values: BTreeMap<String, f64>,
+}
+
+fn rows(table: &Table) -> Vec<Row> {
+    let schema = table.batch.schema();
+    let mut out = vec![Row::default(); table.num_rows()];
+    for (i, field) in schema.fields().iter().enumerate() {
+        let col = table.batch.column(i);
+        if let Some(s) = col.as_any().downcast_ref::<arrow_array::StringArray>() {
+            for (r, row) in out.iter_mut().enumerate() {
+                if s.is_valid(r) {
+                    row.keys.insert(field.name().clone(), s.value(r).to_string());
+                }
+            }
+        } else if let Some(f) = col.as_any().downcast_ref::<arrow_array::Float64Array>() {
+            for (r, row) in out.iter_mut().enumerate() {
+                if f.is_valid(r) && f.value(r).is_finite() {
+                    row.values.insert(field.name().clone(), f.value(r));
+                }
+            }
+        } else if let Some(f) = col.as_any().downcast_ref::<arrow_array::Int64Array>() {
+            for (r, row) in out.iter_mut().enumerate() {
+                if f.is_valid(r) {
+                    row.values.insert(field.name().clone(), f.value(r) as f64);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn read_all(paths: &[PathBuf]) -> Result<Vec<Row>> {
+    let mut out = Vec::new();
+    for p in paths {
+        out.extend(rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?));
+    }
+    Ok(out)
+}
+
+fn mean_sd(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let sd = if v.len() > 1 { (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { f64::NAN };
+    (m, sd)
+}
+
+/// Significant figures for tables.
+fn fmt(v: f64) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) { format!("{v:.3e}") } else { format!("{v:.3}") }
+}
+
+fn fmt_p(p: f64) -> String {
+    if !p.is_finite() {
+        "–".into()
+    } else if p < 0.001 {
+        "<0.001".into()
+    } else {
+        format!("{p:.3}")
+    }
+}
+
+/// A scatter plot with a regression line y = slope·x + intercept.
+pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, points: &[(f64, f64)], line: Option<(f64, f64)>, caption: &str) -> Result<String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (420, 320)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (x0, x1) = bounds(points.iter().map(|p| p.0));
+        let (y0, y1) = bounds(points.iter().map(|p| p.1));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(52)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_mesh().x_desc(x_label).y_desc(y_label).light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.draw_series(points.iter().map(|&(x, y)| Circle::new((x, y), 3, RGBColor(31, 119, 180).filled()))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        if let Some((slope, intercept)) = line {
+            chart.draw_series(LineSeries::new([(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)], RGBColor(214, 39, 40).stroke_width(2))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
+        root.draw(&Text::new(caption.to_string(), (62, 40), ("sans-serif", 13))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(s)
+}
+
+fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-9 + lo.abs() * 0.05);
+    (lo - pad, hi + pad)
+}
+
+const PALETTE: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+
+/// Curves over 0–100 %: every trial faint, mean ± SD band per group.
+pub fn curves_svg(title: &str, groups: &[(String, Vec<Vec<f64>>)]) -> Result<String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (420, 300)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (y0, y1) = bounds(groups.iter().flat_map(|g| g.1.iter().flatten().copied()).filter(|v| v.is_finite()));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(32)
+            .y_label_area_size(48)
+            .build_cartesian_2d(0.0..100.0, y0..y1)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_mesh().x_desc("landing phase (%)").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        for (k, (name, trials)) in groups.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            for t in trials {
+                chart.draw_series(LineSeries::new(t.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, v)| (i as f64, *v)), colour.mix(0.15))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            }
+            let stats: Vec<(f64, f64, f64)> = (0..101)
+                .map(|i| {
+                    let v: Vec<f64> = trials.iter().filter_map(|t| t.get(i).copied()).filter(|v| v.is_finite()).collect();
+                    let (m, sd) = if v.is_empty() { (f64::NAN, f64::NAN) } else { mean_sd(&v) };
+                    (i as f64, m, if sd.is_finite() { sd } else { 0.0 })
+                })
+                .filter(|s| s.1.is_finite())
+                .collect();
+            let band: Vec<(f64, f64)> = stats.iter().map(|s| (s.0, s.1 + s.2)).chain(stats.iter().rev().map(|s| (s.0, s.1 - s.2))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.25)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart
+                .draw_series(LineSeries::new(stats.iter().map(|s| (s.0, s.1)), colour.stroke_width(2)))
+                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .label(format!("{name} (n = {})", trials.len()))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(s)
+}
+
+#[derive(Serialize)]
+struct Figure {
+    id: String,
+    caption: String,
+    svg: String,
+}
+
+#[derive(Serialize)]
+struct Section {
+    title: String,
+    note: String,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+const TEMPLATE: &str = include_str!("index.html.j2");
+
+/// Build the report from the inputs.
+pub fn build(inputs: &Inputs) -> Result<Report> {
+    // The manifest: subjects' groups and trial kinds.
+    let mut groups: BTreeMap<String, String> = BTreeMap::new();
+    let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
+    let mut synthetic_manifest = false;
+    if let Some(m) = &inputs.manifest {
+        let text = std::fs::read_to_string(m).with_context(|| format!("reading {}", m.display()))?;
+        synthetic_manifest = text.lines().next().is_some_and(|l| l.starts_with('#') && l.contains("SYNTHETIC"));
+        let mut reader = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
+        let header = reader.headers().with_context(|| format!("{}: header", m.display()))?.clone();
+        let col = |name: &str| header.iter().position(|h| h == name);
+        let (subject, kind, group) = (col("subject"), col("kind"), col(&inputs.group));
+        let Some(subject) = subject else { bail!("{}: no `subject` column", m.display()) };
+        for r in reader.records() {
+            let r = r.with_context(|| format!("reading {}", m.display()))?;
+            if let Some(k) = kind {
+                *kinds.entry(r[k].to_string()).or_default() += 1;
+            }
+            if let Some(g) = group {
+                groups.insert(r[subject].to_string(), r[g].to_string());
+            }
+        }
+    }
+    let group_of = |s: &str| groups.get(s).cloned().unwrap_or_else(|| "all".into());
+    // Trials and their warnings.
+    let trial_rows = read_all(&inputs.trials)?;
+    let mut warnings = Vec::new();
+    let mut synthetic_tables = false;
+    for (p, r) in inputs.trials.iter().zip(&trial_rows) {
+        if let Some(w) = r.keys.get("warnings").filter(|w| !w.is_empty()) {
+            for line in w.lines() {
+                warnings.push(vec![r.keys.get("file").cloned().unwrap_or_else(|| p.display().to_string()), line.to_string()]);
+            }
+        }
+        synthetic_tables |= r.keys.get("manufacturer").is_some_and(|m| m.contains("SYNTHETIC"));
+    }
+    let metrics = read_all(&inputs.metrics)?;
+    let subjects: Vec<String> = {
+        let mut v: Vec<String> = metrics.iter().filter_map(|r| r.keys.get("subject").cloned()).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    // Subject means of every metric.
+    let subject_mean = |subject: &str, column: &str| -> Option<f64> {
+        let v: Vec<f64> = metrics.iter().filter(|r| r.keys.get("subject").map(String::as_str) == Some(subject)).filter_map(|r| r.values.get(column).copied()).collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let mut figures = Vec::new();
+    let mut sections = Vec::new();
+    // Overview.
+    let overview = Section {
+        title: "Cohort".into(),
+        note: if synthetic_manifest || synthetic_tables { "SYNTHETIC data: every recording was generated by stance, not measured.".into() } else { String::new() },
+        header: vec!["".into(), "count".into()],
+        rows: {
+            let mut r = vec![vec!["subjects with landing metrics".into(), subjects.len().to_string()], vec!["landing trials".into(), metrics.len().to_string()], vec!["imported recordings".into(), inputs.trials.len().to_string()], vec!["import warnings".into(), warnings.len().to_string()]];
+            r.extend(kinds.iter().map(|(k, n)| vec![format!("manifest rows of kind `{k}`"), n.to_string()]));
+            r
+        },
+    };
+    sections.push(overview);
+    if !warnings.is_empty() {
+        sections.push(Section { title: "Import warnings".into(), note: String::new(), header: vec!["file".into(), "warning".into()], rows: warnings });
+    }
+    // Metrics summary per group.
+    let group_names: Vec<String> = {
+        let mut g: Vec<String> = subjects.iter().map(|s| group_of(s)).collect();
+        g.sort();
+        g.dedup();
+        g
+    };
+    let metric_columns: Vec<String> = {
+        let mut c: Vec<String> = metrics.iter().flat_map(|r| r.values.keys().cloned()).collect();
+        c.sort();
+        c.dedup();
+        c
+    };
+    let mut header = vec!["metric (trials)".to_string(), "all".to_string()];
+    header.extend(group_names.iter().cloned());
+    let summary_rows = metric_columns
+        .iter()
+        .map(|c| {
+            let cell = |filter: &dyn Fn(&Row) -> bool| {
+                let v: Vec<f64> = metrics.iter().filter(|r| filter(r)).filter_map(|r| r.values.get(c).copied()).collect();
+                if v.is_empty() {
+                    "–".to_string()
+                } else {
+                    let (m, sd) = mean_sd(&v);
+                    format!("{} ± {}", fmt(m), fmt(sd))
+                }
+            };
+            let mut row = vec![c.clone(), cell(&|_| true)];
+            for g in &group_names {
+                row.push(cell(&|r: &Row| r.keys.get("subject").is_some_and(|s| &group_of(s) == g)));
+            }
+            row
+        })
+        .collect();
+    sections.push(Section { title: "Landing metrics".into(), note: format!("Mean ± SD over trials, by `{}`.", inputs.group), header, rows: summary_rows });
+    // Correlations beside the paper, and the scatter plots.
+    if let Some(p) = &inputs.correlations {
+        let corr = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
+        let find = |v: &str, pred: &str| corr.iter().find(|r| r.keys.get("variable").map(String::as_str) == Some(v) && r.keys.get("predictor").map(String::as_str) == Some(pred));
+        let mut table_rows = Vec::new();
+        for (var, label, pm, psd, ra, pa, ro, po) in PAPER {
+            let (a, o) = (find(var, "aica_deg"), find(var, "arom_deg"));
+            let get = |r: Option<&Row>, k: &str| r.and_then(|r| r.values.get(k).copied()).unwrap_or(f64::NAN);
+            table_rows.push(vec![
+                label.to_string(),
+                format!("{pm} ± {psd}"),
+                format!("{} ± {}", fmt(get(a, "variable_mean")), fmt(get(a, "variable_sd"))),
+                format!("{ra:+.3} ({pa})"),
+                format!("{:+.3} ({})", get(a, "r"), fmt_p(get(a, "p"))),
+                format!("{ro:+.3} ({po})"),
+                format!("{:+.3} ({})", get(o, "r"), fmt_p(get(o, "p"))),
+            ]);
+            for (pred, row, pred_label) in [("aica_deg", a, "AICA (°)"), ("arom_deg", o, "AROM (°)")] {
+                let Some(row) = row else { continue };
+                let pts: Vec<(f64, f64)> = subjects.iter().filter_map(|s| Some((subject_mean(s, pred)?, subject_mean(s, var)?))).collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                let line = match (row.values.get("slope"), row.values.get("intercept")) {
+                    (Some(s), Some(i)) => Some((*s, *i)),
+                    _ => None,
+                };
+                let caption = format!("r = {:.3}, P = {}, n = {}", get(Some(row), "r"), fmt_p(get(Some(row), "p")), get(Some(row), "n"));
+                let id = format!("scatter_{var}_vs_{pred}");
+                let svg = scatter_svg(&format!("{label} vs {}", &pred_label[..4]), pred_label, label, &pts, line, &caption)?;
+                figures.push(Figure { id, caption: format!("{label} against {pred_label}, one point per subject; {caption} (the correlation table's)."), svg });
+            }
+        }
+        sections.push(Section {
+            title: "Correlations with AICA and AROM (seed 001's table)".into(),
+            note: "Pearson r (P) of the subject means, beside the values seed 001 published.".into(),
+            header: ["variable", "paper mean ± SD", "ours mean ± SD", "AICA r paper", "AICA r ours", "AROM r paper", "AROM r ours"].map(String::from).to_vec(),
+            rows: table_rows,
+        });
+    }
+    // Group comparison.
+    if let Some(p) = &inputs.compare {
+        let cmp = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
+        let mut seen = Vec::new();
+        let mut table_rows = Vec::new();
+        for r in &cmp {
+            let Some(v) = r.keys.get("variable") else { continue };
+            if seen.contains(v) {
+                continue;
+            }
+            seen.push(v.clone());
+            let groups: Vec<String> = cmp.iter().filter(|x| x.keys.get("variable") == Some(v)).map(|x| format!("{}: {} ± {} (n = {})", x.keys.get("group").cloned().unwrap_or_default(), fmt(x.values.get("mean").copied().unwrap_or(f64::NAN)), fmt(x.values.get("sd").copied().unwrap_or(f64::NAN)), x.values.get("n").copied().unwrap_or(f64::NAN))).collect();
+            let g = |k: &str| r.values.get(k).copied().unwrap_or(f64::NAN);
+            table_rows.push(vec![v.clone(), groups.join("; "), fmt(g("f")), fmt_p(g("p")), fmt(g("cohen_d"))]);
+        }
+        sections.push(Section { title: "Group comparison".into(), note: "One-way ANOVA over trials, Cohen's d between the first two groups.".into(), header: ["variable", "groups (mean ± SD)", "F", "P", "Cohen's d"].map(String::from).to_vec(), rows: table_rows });
+    }
+    // Curves.
+    if !inputs.curves.is_empty() {
+        let mut per_trial: BTreeMap<(String, String), Vec<Row>> = BTreeMap::new();
+        for r in read_all(&inputs.curves)? {
+            per_trial.entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).or_default().push(r);
+        }
+        for (column, title) in CURVES {
+            let mut by_group: BTreeMap<String, Vec<Vec<f64>>> = BTreeMap::new();
+            for ((subject, _), rs) in &per_trial {
+                let mut curve = vec![f64::NAN; 101];
+                for r in rs {
+                    if let (Some(p), Some(v)) = (r.values.get("percent"), r.values.get(column)) {
+                        if (0.0..=100.0).contains(p) {
+                            curve[*p as usize] = *v;
+                        }
+                    }
+                }
+                by_group.entry(group_of(subject)).or_default().push(curve);
+            }
+            let groups: Vec<(String, Vec<Vec<f64>>)> = by_group.into_iter().collect();
+            let svg = curves_svg(title, &groups)?;
+            figures.push(Figure { id: format!("curve_{column}"), caption: format!("{title} over the landing phase (initial contact to peak knee flexion): mean ± SD by `{}`, trials faint.", inputs.group), svg });
+        }
+    }
+    // Provenance.
+    let mut provenance = Vec::new();
+    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).collect();
+    for p in &all_inputs {
+        provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(|e| anyhow::anyhow!("{e}"))?]);
+    }
+    // The date of the report: SOURCE_DATE_EPOCH when set (reproducible
+    // builds' convention), else today (UTC).
+    let secs = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.parse::<u64>().ok()).unwrap_or_else(|| std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()));
+    let date = civil_date(secs / 86_400);
+    let mut env = minijinja::Environment::new();
+    env.add_template("index.html", TEMPLATE).context("the report template")?;
+    let html = env
+        .get_template("index.html")?
+        .render(minijinja::context! {
+            version => env!("CARGO_PKG_VERSION"),
+            date => date,
+            sections => sections,
+            figures => &figures,
+            provenance => provenance,
+            group => &inputs.group,
+        })
+        .context("rendering the report")?;
+    Ok(Report { html, figures: figures.into_iter().map(|f| (f.id, f.svg)).collect() })
+}
+
+/// YYYY-MM-DD of a day count since 1970-01-01 (Hinnant's civil_from_days).
+fn civil_date(days: u64) -> String {
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dates() {
+        assert_eq!(civil_date(0), "1970-01-01");
+        assert_eq!(civil_date(20_434), "2025-12-12");
+        assert_eq!(civil_date(11_016), "2000-02-29");
+    }
+
+    #[test]
+    fn a_scatter_has_its_points_and_line() {
+        let pts: Vec<(f64, f64)> = (0..12).map(|i| (i as f64, 2.0 * i as f64 + 1.0)).collect();
+        let svg = scatter_svg("y vs x", "x", "y", &pts, Some((2.0, 1.0)), "r = 1.000").unwrap();
+        assert!(svg.starts_with("<svg"));
+        assert_eq!(svg.matches("<circle").count(), 12);
+        assert!(svg.contains("<polyline") && svg.contains("r = 1.000"));
+    }
+
+    #[test]
+    fn curves_have_a_band_and_a_mean_per_group() {
+        let trials = |k: f64| (0..3).map(|t| (0..101).map(|i| k * i as f64 + t as f64).collect()).collect::<Vec<Vec<f64>>>();
+        let svg = curves_svg("knee", &[("soft".into(), trials(1.0)), ("stiff".into(), trials(0.5))]).unwrap();
+        assert_eq!(svg.matches("<polygon").count(), 2, "one SD band per group");
+        assert!(svg.contains("soft (n = 3)") && svg.contains("stiff (n = 3)"));
+    }
+}
+
+/// Write `index.html` and `figures/*.svg` under `dir` (each atomically).
+pub fn write(report: &Report, html: &Path, figures_dir: &Path) -> Result<()> {
+    stance_table::atomic::write_atomic(html, report.html.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    for (id, svg) in &report.figures {
+        stance_table::atomic::write_atomic(&figures_dir.join(format!("{id}.svg")), svg.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(())
+}

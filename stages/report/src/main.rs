@@ -1,0 +1,47 @@
+//! `stance-report`: the thin shell around [`stance_report::build`].
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Parser;
+
+#[derive(Parser)]
+#[command(name = "stance-report", version, about = "A self-contained HTML report (inline SVG figures, no network) of a pipeline's tables, with each figure also as an SVG file")]
+struct Args {
+    /// The cohort manifest (groups, trial kinds, SYNTHETIC marking).
+    #[arg(long)]
+    manifest: Option<PathBuf>,
+    /// `landing_metrics` tables (one per trial).
+    #[arg(long, num_args = 1..)]
+    metrics: Vec<PathBuf>,
+    /// The `correlations` table (stance-stats correlate).
+    #[arg(long)]
+    correlations: Option<PathBuf>,
+    /// The `group_comparison` table (stance-stats compare).
+    #[arg(long)]
+    compare: Option<PathBuf>,
+    /// `landing_curves` tables.
+    #[arg(long, num_args = 1..)]
+    curves: Vec<PathBuf>,
+    /// `trial` tables (stance-import), for the overview and warnings.
+    #[arg(long, num_args = 1..)]
+    trials: Vec<PathBuf>,
+    /// The manifest column that groups subjects.
+    #[arg(long, default_value = "group")]
+    group: String,
+    /// The page.
+    #[arg(long)]
+    out: PathBuf,
+    /// Folder for the figures as SVG files.
+    #[arg(long)]
+    figures: PathBuf,
+}
+
+fn main() -> Result<()> {
+    let a = Args::parse();
+    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, group: a.group };
+    let report = stance_report::build(&inputs)?;
+    stance_report::write(&report, &a.out, &a.figures)?;
+    eprintln!("stance-report: {} with {} figures", a.out.display(), report.figures.len());
+    Ok(())
+}

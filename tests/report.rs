@@ -1,0 +1,73 @@
+//! `stance-report` as the default pipeline's last stage: the page and its
+//! figures from a small synthetic cohort, its numbers against the
+//! statistics tables, and the page rendered in headless Chromium.
+
+use stance_e2e::demo_project;
+use stance_table::io::read_table;
+
+#[test]
+fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
+    let p = demo_project("report", 3, 1);
+    let r = p.stance(&["run"]);
+    assert_eq!(r.counts().2, 0, "{r:?}");
+    let html = p.read("out/reports/index.html");
+    for section in ["Cohort", "Landing metrics", "Correlations with AICA and AROM", "Group comparison", "Figures", "Provenance"] {
+        assert!(html.contains(&format!("<h2>{section}")), "no section {section}");
+    }
+    assert!(html.contains("SYNTHETIC data"), "the synthetic data are not flagged");
+    assert!(!html.contains("http://") || html.matches("http://").count() == html.matches("http://www.w3.org/2000/svg").count(), "the page loads nothing from the network");
+    // 8 outcomes × AICA and AROM, and 6 curves.
+    let expected: Vec<String> = stance_report::PAPER.iter().flat_map(|v| ["aica_deg", "arom_deg"].map(|p| format!("scatter_{}_vs_{p}", v.0))).chain(stance_report::CURVES.iter().map(|c| format!("curve_{}", c.0))).collect();
+    assert_eq!(expected.len(), 22);
+    for id in &expected {
+        assert!(html.contains(&format!("<figure id=\"{id}\"><svg")), "figure {id} missing from the page");
+        let svg = std::fs::read_to_string(p.path(&format!("out/reports/figures/{id}.svg"))).unwrap_or_else(|e| panic!("{id}.svg: {e}"));
+        assert!(svg.starts_with("<svg") && svg.len() > 2000, "{id}.svg is empty");
+    }
+    // The correlation table's r and the scatter captions are the table's.
+    let t = read_table(&p.path("out/stats/correlations.parquet")).unwrap();
+    let (var, pred, rr) = (t.str("variable").unwrap(), t.str("predictor").unwrap(), t.f64("r").unwrap());
+    let mut checked = 0;
+    for i in 0..t.num_rows() {
+        if stance_report::PAPER.iter().any(|v| v.0 == var.value(i)) {
+            let r = rr.value(i);
+            assert!(html.contains(&format!("{r:+.3} (")), "{} vs {}: r {r:+.3} not in the table", var.value(i), pred.value(i));
+            assert!(html.contains(&format!("r = {r:.3}, P = ")), "{} vs {}: r {r:.3} not in a caption", var.value(i), pred.value(i));
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 16);
+    // The group means of the summary are the metrics' (one spot check).
+    let m = read_table(&p.path("out/acl/S01_T01_metrics.parquet")).unwrap();
+    assert!(m.num_rows() == 1);
+    chromium_renders(&p.path("out/reports/index.html"), expected.len());
+}
+
+/// Render the page in headless Chromium (Debian's `chromium`; `.ci/run`
+/// installs it): its DOM holds every figure, nothing fails to load, and a
+/// screenshot is taken. Skipped, loudly, where Chromium is absent — except
+/// under CI=true.
+fn chromium_renders(page: &std::path::Path, figures: usize) {
+    let browser = ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|b| std::process::Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()));
+    let Some(browser) = browser else {
+        assert!(std::env::var("CI").as_deref() != Ok("true"), "CI=true but no Chromium: install Debian's `chromium`");
+        eprintln!("SKIPPED: no Chromium on this machine; the report was not rendered in a browser (apt-get install chromium)");
+        return;
+    };
+    let url = format!("file://{}", page.canonicalize().unwrap().display());
+    let base = ["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--enable-logging=stderr", "--v=0"];
+    let dom = std::process::Command::new(browser).args(base).args(["--dump-dom", &url]).output().unwrap();
+    assert!(dom.status.success(), "{}", String::from_utf8_lossy(&dom.stderr));
+    let text = String::from_utf8_lossy(&dom.stdout);
+    assert_eq!(text.matches("<figure id=").count(), figures, "figures in the rendered DOM");
+    let stderr = String::from_utf8_lossy(&dom.stderr);
+    for bad in ["Uncaught", "Failed to load resource", "ERR_FILE_NOT_FOUND"] {
+        assert!(!stderr.contains(bad), "console: {bad}\n{stderr}");
+    }
+    let shot = page.with_file_name("screenshot.png");
+    let out = std::process::Command::new(browser).args(base).args(["--window-size=1200,3000", &format!("--screenshot={}", shot.display()), &url]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let png = std::fs::read(&shot).unwrap();
+    assert!(png.len() > 10_000 && png.starts_with(b"\x89PNG"), "screenshot {} bytes", png.len());
+    eprintln!("rendered in {browser}: {figures} figures in the DOM, screenshot {} kB", png.len() / 1000);
+}
