@@ -26,13 +26,13 @@ fn first_run_runs_everything_second_run_nothing() {
     assert_eq!(r.code, Some(0), "{r:?}");
     // 8 imports (2 static, 2 MVC, 4 landings), 8 marker and 4 force
     // filters, 4 EMG, 4 kinematics, 4 inverse dynamics, 4 ACL, 2 subject
-    // summaries, 1 cohort summary, 3 cohort statistics, 2 exports and the
-    // report.
-    assert_eq!(r.counts(), (45, 0, 0));
+    // summaries, 1 cohort summary, 5 cohort statistics (normality,
+    // correlations, comparison, two risk tables), 2 exports and the report.
+    assert_eq!(r.counts(), (47, 0, 0));
     let r = p.stance(&["run"]);
-    assert_eq!(r.summary(), "0 run, 45 up to date, 0 failed");
+    assert_eq!(r.summary(), "0 run, 47 up to date, 0 failed");
     let s = p.stance(&["status"]);
-    assert!(s.stdout.contains("0 stale, 45 up to date"), "{s:?}");
+    assert!(s.stdout.contains("0 stale, 47 up to date"), "{s:?}");
     // The outputs are real tables with provenance naming their inputs.
     let t = stance_table::read_table(&p.path("out/describe_cohort.parquet")).unwrap();
     assert_eq!(t.table_name.as_deref(), Some("describe"));
@@ -60,7 +60,7 @@ fn comments_and_reordering_in_pipeline_toml_change_nothing() {
     assert_ne!(edited, text);
     p.write("pipeline.toml", &edited);
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (0, 26, 0), "{r:?}");
+    assert_eq!(r.counts(), (0, 28, 0), "{r:?}");
 }
 
 #[test]
@@ -91,9 +91,11 @@ fn changing_a_param_reruns_that_stage_and_its_dependents_only() {
         "filter_kinematics/S02/static".into(),
         "normality".into(),
         "report".into(),
+        "risk".into(),
+        "risk_arom".into(),
     ]);
     assert_eq!(r.ran(), sorted(expected), "{r:?}");
-    assert_eq!(r.counts(), (29, 16, 0));
+    assert_eq!(r.counts(), (31, 16, 0));
     // The new cutoff is in the output's provenance.
     let t = stance_table::read_table(&p.path("out/filtered/S01_T01_markers.parquet")).unwrap();
     assert_eq!(t.provenance.unwrap().params["cutoff_hz"], serde_json::json!([8.0]));
@@ -108,7 +110,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
     let bytes = std::fs::read(&f).unwrap();
     std::thread::sleep(std::time::Duration::from_millis(20));
     std::fs::write(&f, &bytes).unwrap();
-    assert_eq!(p.stance(&["run"]).counts(), (0, 45, 0));
+    assert_eq!(p.stance(&["run"]).counts(), (0, 47, 0));
     // New content (another synthetic trial in its place): its chain reruns.
     std::fs::copy(p.path("data/trials/S01_T01.c3d"), &f).unwrap();
     let s = p.stance(&["status"]);
@@ -132,10 +134,12 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
             "kinematics/S02/T01".into(),
             "normality".into(),
             "report".into(),
+            "risk".into(),
+            "risk_arom".into(),
         ]),
         "{r:?}"
     );
-    assert_eq!(r.counts(), (15, 30, 0));
+    assert_eq!(r.counts(), (17, 30, 0));
 }
 
 #[test]
@@ -148,7 +152,7 @@ fn deleting_or_altering_an_output_reruns_its_task() {
     let r = p.stance(&["run"]);
     // The rerun writes identical bytes, so its dependents stay up to date.
     assert_eq!(r.ran(), vec!["filter_kinetics/S01/T02".to_string()], "{r:?}");
-    assert_eq!(r.counts(), (1, 25, 0));
+    assert_eq!(r.counts(), (1, 27, 0));
     // Altering an output by hand is detected too.
     let f = p.path("out/describe/S01.parquet");
     let mut bytes = std::fs::read(&f).unwrap();
@@ -178,7 +182,7 @@ fn a_stage_killed_mid_write_leaves_nothing_valid_and_the_rerun_matches_a_clean_r
     assert!(s.stdout.contains("never run (or interrupted)"), "{s:?}");
     // The next run completes and matches the clean run byte for byte.
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (26, 0, 0), "{r:?}");
+    assert_eq!(r.counts(), (28, 0, 0), "{r:?}");
     assert_eq!(p.snapshot("out"), clean.snapshot("out"));
 }
 

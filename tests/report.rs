@@ -17,8 +17,13 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
     assert!(html.contains("SYNTHETIC data"), "the synthetic data are not flagged");
     assert!(!html.contains("http://") || html.matches("http://").count() == html.matches("http://www.w3.org/2000/svg").count(), "the page loads nothing from the network");
     // 8 outcomes × AICA and AROM, and 6 curves.
-    let expected: Vec<String> = stance_report::PAPER.iter().flat_map(|v| ["aica_deg", "arom_deg"].map(|p| format!("scatter_{}_vs_{p}", v.0))).chain(stance_report::CURVES.iter().map(|c| format!("curve_{}", c.0))).collect();
-    assert_eq!(expected.len(), 22);
+    let expected: Vec<String> = stance_report::PAPER
+        .iter()
+        .flat_map(|v| ["aica_deg", "arom_deg"].map(|p| format!("scatter_{}_vs_{p}", v.0)))
+        .chain(["risk_vs_aica_deg".to_string(), "risk_vs_arom_deg".to_string()])
+        .chain(stance_report::CURVES.iter().map(|c| format!("curve_{}", c.0)))
+        .collect();
+    assert_eq!(expected.len(), 24);
     for id in &expected {
         assert!(html.contains(&format!("<figure id=\"{id}\"><svg")), "figure {id} missing from the page");
         let svg = std::fs::read_to_string(p.path(&format!("out/reports/figures/{id}.svg"))).unwrap_or_else(|e| panic!("{id}.svg: {e}"));
@@ -37,9 +42,17 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         }
     }
     assert_eq!(checked, 16);
-    // The group means of the summary are the metrics' (one spot check).
-    let m = read_table(&p.path("out/acl/S01_T01_metrics.parquet")).unwrap();
-    assert!(m.num_rows() == 1);
+    // Fig. 9's crossing is the risk table's balanced value.
+    for (file, pred) in [("risk_aica", "aica_deg"), ("risk_arom", "arom_deg")] {
+        let t = read_table(&p.path(&format!("out/stats/{file}.parquet"))).unwrap();
+        use arrow_array::Array;
+        let b = t.f64("balanced_value").unwrap();
+        if b.is_valid(0) {
+            assert!(html.contains(&format!("cross at {:.3} {pred}", b.value(0))), "{pred}: balanced value {} not in the caption", b.value(0));
+        } else {
+            assert!(html.contains(&format!("against {pred}: the fitted risks do not cross")));
+        }
+    }
     chromium_renders(&p.path("out/reports/index.html"), expected.len());
 }
 

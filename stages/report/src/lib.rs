@@ -12,6 +12,9 @@
 //! * time-normalised curves (0–100 % of the landing phase) of hip, knee and
 //!   ankle sagittal angles and moments: mean ± SD band per group, trials
 //!   faint;
+//! * seed 001's Fig. 9: the normalised ACL (PAF) and ankle-sprain (PAIA)
+//!   risks against AICA and AROM with the risk table's fits, their crossing
+//!   and the balanced range;
 //! * tables: landing metrics (mean ± SD per group), the correlation table
 //!   beside seed 001's published values, and the group comparison (F, P,
 //!   Cohen's d);
@@ -19,9 +22,8 @@
 //!
 //! Not in this version (reported, not pretended): per-trial quality-control
 //! plots (raw vs filtered GRF and markers with events and gap-filled
-//! regions), the EMG-vs-activation figure, seed 001's Fig. 9 (normalised
-//! ACL vs ankle-sprain risk with the intersection), PNG copies with a
-//! bundled font, and a headless-browser test.
+//! regions), the EMG-vs-activation figure, PNG copies with a bundled font,
+//! and the pipeline's parameters in the provenance.
 //!
 //! Plotting uses plotters' SVG backend, which writes text as SVG `<text>`
 //! in a generic sans-serif family, so no font files are needed; HTML is
@@ -67,6 +69,8 @@ pub struct Inputs {
     pub compare: Option<PathBuf>,
     pub curves: Vec<PathBuf>,
     pub trials: Vec<PathBuf>,
+    /// `risk` tables, one per predictor (seed 001's Fig. 9).
+    pub risk: Vec<PathBuf>,
     /// The manifest column that groups subjects (curves, metrics summary).
     pub group: String,
 }
@@ -179,6 +183,43 @@ fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
     }
     let pad = ((hi - lo) * 0.08).max(1e-9 + lo.abs() * 0.05);
     (lo - pad, hi + pad)
+}
+
+/// Seed 001's Fig. 9: each risk's normalised points and fitted line, the
+/// crossing and the balanced range shaded.
+pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64, f64)>)], balanced: (Option<f64>, Option<f64>, Option<f64>)) -> Result<String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (420, 320)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (x0, x1) = bounds(lines.iter().flat_map(|l| l.3.iter().map(|p| p.0)));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(44)
+            .build_cartesian_2d(x0..x1, -0.1..1.1)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_mesh().x_desc(x_label).y_desc("normalised risk").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        if let (Some(_), Some(lo), Some(hi)) = balanced {
+            chart.draw_series(std::iter::once(Rectangle::new([(lo.max(x0), -0.1), (hi.min(x1), 1.1)], RGBColor(255, 200, 0).mix(0.2).filled()))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
+        for (k, (name, slope, intercept, pts)) in lines.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            chart.draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, colour.filled()))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart
+                .draw_series(LineSeries::new([(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)], colour.stroke_width(2)))
+                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .label(name.clone())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
+        }
+        if let (Some(b), _, _) = balanced {
+            chart.draw_series(std::iter::once(PathElement::new([(b, -0.1), (b, 1.1)], BLACK.mix(0.6)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(s)
 }
 
 const PALETTE: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
@@ -383,6 +424,30 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             rows: table_rows,
         });
     }
+    // Seed 001's Fig. 9: normalised risks against the predictor, where
+    // they cross, and the balanced range.
+    for p in &inputs.risk {
+        let risk = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
+        let Some(pred) = risk.first().and_then(|r| r.keys.get("predictor").cloned()) else { continue };
+        let lines: Vec<(String, f64, f64, Vec<(f64, f64)>)> = risk
+            .iter()
+            .filter_map(|r| {
+                let var = r.keys.get("variable")?.clone();
+                let (lo, hi) = (*r.values.get("min")?, *r.values.get("max")?);
+                let pts = subjects.iter().filter_map(|s| Some((subject_mean(s, &pred)?, (subject_mean(s, &var)? - lo) / (hi - lo)))).collect();
+                Some((var, *r.values.get("slope")?, *r.values.get("intercept")?, pts))
+            })
+            .collect();
+        let first = &risk[0];
+        let g = |k: &str| first.values.get(k).copied();
+        let balanced = (g("balanced_value"), g("balanced_low"), g("balanced_high"));
+        let svg = risk_svg(&format!("Normalised risk vs {pred}"), &pred, &lines, balanced)?;
+        let caption = match balanced {
+            (Some(b), lo, hi) => format!("Normalised injury risk against {pred} (subject means; lines are the risk table's fits): the risks cross at {} {pred}, balanced range {}–{}.", fmt(b), lo.map_or("–".into(), fmt), hi.map_or("–".into(), fmt)),
+            _ => format!("Normalised injury risk against {pred}: the fitted risks do not cross within the data."),
+        };
+        figures.push(Figure { id: format!("risk_vs_{pred}"), caption, svg });
+    }
     // Group comparison.
     if let Some(p) = &inputs.compare {
         let cmp = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
@@ -426,7 +491,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     }
     // Provenance.
     let mut provenance = Vec::new();
-    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).collect();
+    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).collect();
     for p in &all_inputs {
         provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(|e| anyhow::anyhow!("{e}"))?]);
     }

@@ -26,6 +26,9 @@ struct Args {
     /// `trial` tables (stance-import), for the overview and warnings.
     #[arg(long, num_args = 1..)]
     trials: Vec<PathBuf>,
+    /// `risk` tables (stance-stats risk), one per predictor: seed 001's Fig. 9.
+    #[arg(long, num_args = 1..)]
+    risk: Vec<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -39,7 +42,7 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, group: a.group };
+    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, risk: a.risk, group: a.group };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
     eprintln!("stance-report: {} with {} figures", a.out.display(), report.figures.len());
