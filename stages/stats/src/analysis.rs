@@ -389,8 +389,13 @@ pub fn friedman_tables(ds: &Dataset, block: &str, condition: &str, value: &str) 
     Ok((main, pairwise))
 }
 
-/// Seed 001's normalised risks against `against`, and their balance.
-pub fn risk_table(ds: &Dataset, risks: &[String], against: &str, tolerance: f64) -> Result<RecordBatch, StatsError> {
+/// Seed 001's normalised risks against `against`, and their balance, with
+/// the warnings of what could not be computed. A risk that cannot be fitted
+/// (fewer than 3 complete cases, or constant) and a balance that does not
+/// exist (parallel fits, or a crossing outside the data) leave their columns
+/// null and say why, rather than failing a cohort's pipeline over one
+/// table.
+pub fn risk_table(ds: &Dataset, risks: &[String], against: &str, tolerance: f64) -> Result<(RecordBatch, Vec<String>), StatsError> {
     if risks.len() < 2 {
         return Err(input("risk needs at least two --risk variables (their crossing is the balanced value)"));
     }
@@ -399,16 +404,33 @@ pub fn risk_table(ds: &Dataset, risks: &[String], against: &str, tolerance: f64)
     let cols: Vec<(&str, &[Option<f64>])> = risks.iter().map(|r| ds.value(r)).collect::<Result<_, _>>()?;
     let rows: Vec<usize> = (0..ds.rows).filter(|&r| x[r].is_some() && cols.iter().all(|(_, c)| c[r].is_some())).collect();
     let xs: Vec<f64> = rows.iter().map(|&r| x[r].unwrap()).collect();
+    let mut warnings = Vec::new();
     let mut fits = vec![];
     for (name, (_, c)) in risks.iter().zip(&cols) {
         let v: Vec<f64> = rows.iter().map(|&r| c[r].unwrap()).collect();
-        fits.push(risk::fit(name, &v, &xs).map_err(|e| input(format!("{}: {e}", ds.source)))?);
+        match risk::fit(name, &v, &xs) {
+            Ok(f) => fits.push(Some(f)),
+            Err(e) => {
+                warnings.push(format!("{}: `{name}` against `{against}` ({} complete cases): {e}", ds.source, rows.len()));
+                fits.push(None);
+            }
+        }
     }
     let range = xs.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    let bal = risk::balance((&risks[0], &fits[0]), (&risks[1], &fits[1]), range, tolerance).map_err(|e| input(format!("{}: {e}", ds.source)))?;
+    let bal = match (&fits[0], &fits[1]) {
+        (Some(a), Some(b)) => match risk::balance((&risks[0], a), (&risks[1], b), range, tolerance) {
+            Ok(b) => Some(b),
+            Err(e) => {
+                warnings.push(format!("{}: no balanced value against `{against}`: {e}", ds.source));
+                None
+            }
+        },
+        _ => None,
+    };
     let m = risks.len();
-    let rep = |v: f64| f64s(vec![Some(v); m]);
-    Ok(RecordBatch::try_new(
+    let rep = |v: Option<f64>| f64s(vec![v; m]);
+    let per = |g: &dyn Fn(&risk::RiskFit) -> f64| f64s(fits.iter().map(|f| f.as_ref().map(g)).collect());
+    let batch = RecordBatch::try_new(
         Arc::new(RISK.arrow_schema()),
         vec![
             strs(risks.to_vec()),
@@ -416,17 +438,18 @@ pub fn risk_table(ds: &Dataset, risks: &[String], against: &str, tolerance: f64)
             strs(vec![against.to_string(); m]),
             strs(vec![xu.to_string(); m]),
             ints(vec![rows.len() as i64; m]),
-            f64s(fits.iter().map(|f| Some(f.min)).collect()),
-            f64s(fits.iter().map(|f| Some(f.max)).collect()),
-            f64s(fits.iter().map(|f| Some(f.fit.slope)).collect()),
-            f64s(fits.iter().map(|f| Some(f.fit.intercept)).collect()),
-            f64s(fits.iter().map(|f| Some(f.fit.r)).collect()),
-            f64s(fits.iter().map(|f| Some(f.fit.p)).collect()),
-            rep(bal.x),
-            rep(bal.risk),
-            rep(bal.low),
-            rep(bal.high),
-            rep(tolerance),
+            per(&|f| f.min),
+            per(&|f| f.max),
+            per(&|f| f.fit.slope),
+            per(&|f| f.fit.intercept),
+            per(&|f| f.fit.r),
+            per(&|f| f.fit.p),
+            rep(bal.as_ref().map(|b| b.x)),
+            rep(bal.as_ref().map(|b| b.risk)),
+            rep(bal.as_ref().map(|b| b.low)),
+            rep(bal.as_ref().map(|b| b.high)),
+            rep(Some(tolerance)),
         ],
-    )?)
+    )?;
+    Ok((batch, warnings))
 }

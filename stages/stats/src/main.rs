@@ -191,8 +191,11 @@ fn main() -> Result<()> {
                 bail!("--tolerance = {tolerance}: expected a difference on the normalised 0–1 scale, e.g. 0.1");
             }
             let (ds, prov, syn) = data.load()?;
-            let batch = risk_table(&ds, &risks, &against, tolerance)?;
-            let params = serde_json::json!({"analysis": "risk", "risks": risks, "against": against, "tolerance": tolerance, "mean_by": data.mean_by, "fit": "linear"});
+            let (batch, warnings) = risk_table(&ds, &risks, &against, tolerance)?;
+            for w in &warnings {
+                eprintln!("warning: {w}");
+            }
+            let params = serde_json::json!({"analysis": "risk", "risks": risks, "against": against, "tolerance": tolerance, "mean_by": data.mean_by, "fit": "linear", "warnings": warnings});
             write_table(&data.out, &RISK, &batch, &with_params(prov, params, syn))?;
         }
     }

@@ -115,6 +115,15 @@ fn subcommands_on_gathered_tables() {
     assert!((10.0..26.0).contains(&bv) && rk.f64("balanced_low").unwrap().value(0) <= bv);
     let (ok, err) = stats(&["risk", &d(&files[0]), "--risk", "y_n", "--against", "x_deg", "--out", &d(&risk)]);
     assert!(!ok && err.contains("two --risk"), "{err}");
+    // Too few cases once averaged by subject: a table with null fits and a
+    // warning naming why, not a failed stage.
+    let (ok, err) = stats(&["risk", &d(&files[0]), &d(&files[1]), "--risk", "y_n", "--risk", "z_n", "--against", "x_deg", "--mean-by", "condition", "--out", &d(&risk)]);
+    assert!(ok, "{err}");
+    assert!(err.contains("warning:") && err.contains("fewer than 3 complete cases"), "{err}");
+    let rk = read_table(&risk).unwrap();
+    use arrow_array::Array;
+    assert!(rk.f64("slope").unwrap().is_null(0) && rk.f64("balanced_value").unwrap().is_null(0));
+    assert_eq!(rk.provenance.unwrap().params["warnings"].as_array().unwrap().len(), 2);
 
     // Normality, and bad input.
     let norm = dir.join("norm.parquet");
