@@ -22,8 +22,9 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         .flat_map(|v| ["aica_deg", "arom_deg"].map(|p| format!("scatter_{}_vs_{p}", v.0)))
         .chain(["risk_vs_aica_deg".to_string(), "risk_vs_arom_deg".to_string()])
         .chain(stance_report::CURVES.iter().map(|c| format!("curve_{}", c.0)))
+        .chain(["S01", "S02", "S03"].map(|s| format!("qc_{s}_T01")))
         .collect();
-    assert_eq!(expected.len(), 24);
+    assert_eq!(expected.len(), 27);
     for id in &expected {
         assert!(html.contains(&format!("<figure id=\"{id}\"><svg")), "figure {id} missing from the page");
         let svg = std::fs::read_to_string(p.path(&format!("out/reports/figures/{id}.svg"))).unwrap_or_else(|e| panic!("{id}.svg: {e}"));
@@ -42,6 +43,10 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         }
     }
     assert_eq!(checked, 16);
+    // Quality control: no figure for the static and MVC trials (no plate),
+    // and each landing's Foot Strike named in its caption.
+    assert!(!html.contains("qc_S01_static") && !html.contains("qc_S01_MVC"));
+    assert_eq!(html.matches("Foot Strike at ").count(), 3);
     // Fig. 9's crossing is the risk table's balanced value.
     for (file, pred) in [("risk_aica", "aica_deg"), ("risk_arom", "arom_deg")] {
         let t = read_table(&p.path(&format!("out/stats/{file}.parquet"))).unwrap();

@@ -5,6 +5,8 @@
 //! Contents (this first version):
 //! * cohort overview: subjects, trials by kind, whether the data are
 //!   synthetic, and every import warning with its file;
+//! * per-trial quality control: raw and filtered vertical ground reaction
+//!   with the trial's events;
 //! * seed 001-style scatter plots (its Figs. 5–8): each outcome against AICA
 //!   and AROM, one point per subject (the mean of its trials, as the
 //!   correlation table), the regression line, r and P — the line, r and P
@@ -20,9 +22,9 @@
 //!   Cohen's d);
 //! * provenance: stance version, the inputs and their BLAKE3 hashes.
 //!
-//! Not in this version (reported, not pretended): per-trial quality-control
-//! plots (raw vs filtered GRF and markers with events and gap-filled
-//! regions), the EMG-vs-activation figure, PNG copies with a bundled font,
+//! Not in this version (reported, not pretended): quality control of the
+//! markers (raw vs filtered, gap-filled regions), the EMG-vs-activation
+//! figure, PNG copies with a bundled font,
 //! and the pipeline's parameters in the provenance.
 //!
 //! Plotting uses plotters' SVG backend, which writes text as SVG `<text>`
@@ -71,6 +73,11 @@ pub struct Inputs {
     pub trials: Vec<PathBuf>,
     /// `risk` tables, one per predictor (seed 001's Fig. 9).
     pub risk: Vec<PathBuf>,
+    /// Per-trial quality control: raw (`stance-import`) and filtered force
+    /// tables and the events, paired by subject and trial.
+    pub forces_raw: Vec<PathBuf>,
+    pub forces_filtered: Vec<PathBuf>,
+    pub events: Vec<PathBuf>,
     /// The manifest column that groups subjects (curves, metrics summary).
     pub group: String,
 }
@@ -217,6 +224,32 @@ pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64
             chart.draw_series(std::iter::once(PathElement::new([(b, -0.1), (b, 1.1)], BLACK.mix(0.6)))).map_err(|e| anyhow::anyhow!("{e}"))?;
         }
         chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(s)
+}
+
+/// A trial's raw and filtered vertical force with its events.
+pub fn qc_svg(title: &str, raw: &[(f64, f64)], filtered: &[(f64, f64)], events: &[(String, f64)]) -> Result<String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (420, 220)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (x0, x1) = bounds(raw.iter().map(|p| p.0));
+        let (y0, y1) = bounds(raw.iter().chain(filtered).map(|p| p.1));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 13))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(48)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_mesh().x_desc("time (s)").y_desc("F_z (N)").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.draw_series(LineSeries::new(raw.iter().copied(), BLACK.mix(0.35))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.draw_series(LineSeries::new(filtered.iter().copied(), PALETTE[0].stroke_width(2))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        for (_, t) in events {
+            chart.draw_series(std::iter::once(PathElement::new([(*t, y0), (*t, y1)], PALETTE[1].stroke_width(1)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
         root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     Ok(s)
@@ -448,6 +481,33 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         };
         figures.push(Figure { id: format!("risk_vs_{pred}"), caption, svg });
     }
+    // Per-trial quality control: raw vs filtered vertical GRF and the events.
+    if !inputs.forces_raw.is_empty() {
+        let key = |r: &Row| (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default());
+        let series = |rows: &[Row]| -> BTreeMap<(String, String), Vec<(f64, f64)>> {
+            let mut m: BTreeMap<(String, String), Vec<(f64, f64)>> = BTreeMap::new();
+            for r in rows {
+                if let (Some(t), Some(f)) = (r.values.get("time_s"), r.values.get("fz_n")) {
+                    m.entry(key(r)).or_default().push((*t, *f));
+                }
+            }
+            m
+        };
+        let (raw, filtered) = (series(&read_all(&inputs.forces_raw)?), series(&read_all(&inputs.forces_filtered)?));
+        let mut events: BTreeMap<(String, String), Vec<(String, f64)>> = BTreeMap::new();
+        for r in read_all(&inputs.events)? {
+            if let (Some(l), Some(t)) = (r.keys.get("label"), r.values.get("time_s")) {
+                events.entry(key(&r)).or_default().push((l.clone(), *t));
+            }
+        }
+        for ((subject, trial), raw_series) in &raw {
+            let k = (subject.clone(), trial.clone());
+            let ev = events.get(&k).cloned().unwrap_or_default();
+            let svg = qc_svg(&format!("{subject} {trial}: vertical GRF"), raw_series, filtered.get(&k).map(Vec::as_slice).unwrap_or(&[]), &ev)?;
+            let ev_text = if ev.is_empty() { "no events".to_string() } else { ev.iter().map(|(l, t)| format!("{l} at {t:.3} s")).collect::<Vec<_>>().join(", ") };
+            figures.push(Figure { id: format!("qc_{subject}_{trial}"), caption: format!("{subject} {trial}: vertical ground reaction, raw (grey) and filtered (blue); {ev_text}."), svg });
+        }
+    }
     // Group comparison.
     if let Some(p) = &inputs.compare {
         let cmp = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
@@ -491,7 +551,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     }
     // Provenance.
     let mut provenance = Vec::new();
-    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).collect();
+    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).collect();
     for p in &all_inputs {
         provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(|e| anyhow::anyhow!("{e}"))?]);
     }

@@ -29,6 +29,15 @@ struct Args {
     /// `risk` tables (stance-stats risk), one per predictor: seed 001's Fig. 9.
     #[arg(long, num_args = 1..)]
     risk: Vec<PathBuf>,
+    /// Raw force tables (stance-import), for per-trial quality control.
+    #[arg(long, num_args = 1..)]
+    forces_raw: Vec<PathBuf>,
+    /// Filtered force tables (stance-filter), paired with --forces-raw by subject and trial.
+    #[arg(long, num_args = 1..)]
+    forces_filtered: Vec<PathBuf>,
+    /// Event tables (stance-import).
+    #[arg(long, num_args = 1..)]
+    events: Vec<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -42,7 +51,7 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, risk: a.risk, group: a.group };
+    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, risk: a.risk, forces_raw: a.forces_raw, forces_filtered: a.forces_filtered, events: a.events, group: a.group };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
     eprintln!("stance-report: {} with {} figures", a.out.display(), report.figures.len());
