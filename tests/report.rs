@@ -23,8 +23,9 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         .chain(["risk_vs_aica_deg".to_string(), "risk_vs_arom_deg".to_string()])
         .chain(stance_report::CURVES.iter().map(|c| format!("curve_{}", c.0)))
         .chain(["S01", "S02", "S03"].map(|s| format!("qc_{s}_T01")))
+        .chain(["biceps_femoris", "gastrocnemius", "tibialis_anterior", "vastus_lateralis"].map(|m| format!("emg_{m}")))
         .collect();
-    assert_eq!(expected.len(), 27);
+    assert_eq!(expected.len(), 31);
     for id in &expected {
         assert!(html.contains(&format!("<figure id=\"{id}\"><svg")), "figure {id} missing from the page");
         let svg = std::fs::read_to_string(p.path(&format!("out/reports/figures/{id}.svg"))).unwrap_or_else(|e| panic!("{id}.svg: {e}"));
@@ -47,6 +48,8 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
     // and each landing's Foot Strike named in its caption.
     assert!(!html.contains("qc_S01_static") && !html.contains("qc_S01_MVC"));
     assert_eq!(html.matches("Foot Strike at ").count(), 3);
+    // The EMG figures average every trial.
+    assert_eq!(html.matches("mean ± SD over 3 trials.").count(), 4);
     // Fig. 9's crossing is the risk table's balanced value.
     for (file, pred) in [("risk_aica", "aica_deg"), ("risk_arom", "arom_deg")] {
         let t = read_table(&p.path(&format!("out/stats/{file}.parquet"))).unwrap();

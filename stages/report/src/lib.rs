@@ -17,14 +17,17 @@
 //! * seed 001's Fig. 9: the normalised ACL (PAF) and ankle-sprain (PAIA)
 //!   risks against AICA and AROM with the risk table's fits, their crossing
 //!   and the balanced range;
+//! * EMG (its Fig. 3): each muscle's MVC-normalised excitation and the
+//!   model's activation around initial contact, mean ± SD over trials;
 //! * tables: landing metrics (mean ± SD per group), the correlation table
 //!   beside seed 001's published values, and the group comparison (F, P,
 //!   Cohen's d);
 //! * provenance: stance version, the inputs and their BLAKE3 hashes.
 //!
 //! Not in this version (reported, not pretended): quality control of the
-//! markers (raw vs filtered, gap-filled regions), the EMG-vs-activation
-//! figure, PNG copies with a bundled font,
+//! markers (raw vs filtered, gap-filled regions), the simulation's own
+//! activations beside the EMG's (the pipeline runs no simulation), PNG
+//! copies with a bundled font,
 //! and the pipeline's parameters in the provenance.
 //!
 //! Plotting uses plotters' SVG backend, which writes text as SVG `<text>`
@@ -78,6 +81,8 @@ pub struct Inputs {
     pub forces_raw: Vec<PathBuf>,
     pub forces_filtered: Vec<PathBuf>,
     pub events: Vec<PathBuf>,
+    /// `emg` tables (stance-emg): excitation and activation per muscle.
+    pub emg: Vec<PathBuf>,
     /// The manifest column that groups subjects (curves, metrics summary).
     pub group: String,
 }
@@ -250,6 +255,46 @@ pub fn qc_svg(title: &str, raw: &[(f64, f64)], filtered: &[(f64, f64)], events: 
         for (_, t) in events {
             chart.draw_series(std::iter::once(PathElement::new([(*t, y0), (*t, y1)], PALETTE[1].stroke_width(1)))).map_err(|e| anyhow::anyhow!("{e}"))?;
         }
+        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(s)
+}
+
+/// Mean ± SD of two sets of series over −100…400 ms (1 ms bins).
+pub fn emg_svg(title: &str, excitation: &[Vec<f64>], activation: &[Vec<f64>]) -> Result<String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (420, 260)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 14))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(40)
+            .build_cartesian_2d(-100.0..400.0, 0.0..1.05)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_mesh().x_desc("time from initial contact (ms)").y_desc("fraction of MVC").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+        for (series, colour, name) in [(excitation, BLACK.mix(0.5), "excitation"), (activation, PALETTE[0].mix(1.0), "activation")] {
+            let stats: Vec<(f64, f64, f64)> = (0..501)
+                .filter_map(|i| {
+                    let v: Vec<f64> = series.iter().filter_map(|t| t.get(i).copied()).filter(|v| v.is_finite()).collect();
+                    if v.is_empty() {
+                        return None;
+                    }
+                    let (m, sd) = mean_sd(&v);
+                    Some((i as f64 - 100.0, m, if sd.is_finite() { sd } else { 0.0 }))
+                })
+                .collect();
+            let band: Vec<(f64, f64)> = stats.iter().map(|s| (s.0, s.1 + s.2)).chain(stats.iter().rev().map(|s| (s.0, s.1 - s.2))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart
+                .draw_series(LineSeries::new(stats.iter().map(|s| (s.0, s.1)), colour.stroke_width(2)))
+                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
+        }
+        chart.draw_series(std::iter::once(PathElement::new([(0.0, 0.0), (0.0, 1.05)], PALETTE[1].stroke_width(1)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     Ok(s)
@@ -508,6 +553,52 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             figures.push(Figure { id: format!("qc_{subject}_{trial}"), caption: format!("{subject} {trial}: vertical ground reaction, raw (grey) and filtered (blue); {ev_text}."), svg });
         }
     }
+    // EMG: the MVC-normalised excitation and the model's activation per
+    // muscle around initial contact (seed 001's Fig. 3), mean ± SD over
+    // trials, aligned on each trial's Foot Strike.
+    if !inputs.emg.is_empty() {
+        let mut strike: BTreeMap<(String, String), f64> = BTreeMap::new();
+        for r in read_all(&inputs.events)? {
+            if r.keys.get("label").map(String::as_str) == Some("Foot Strike") {
+                if let Some(t) = r.values.get("time_s") {
+                    strike.entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).or_insert(*t);
+                }
+            }
+        }
+        // muscle → series → trial → 1 ms bins from −100 to +400 ms.
+        let bins = 501usize;
+        let mut per: BTreeMap<String, [Vec<Vec<f64>>; 2]> = BTreeMap::new();
+        let mut trials_seen: BTreeMap<String, Vec<(String, String)>> = BTreeMap::new();
+        for r in read_all(&inputs.emg)? {
+            let key = (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default());
+            let (Some(muscle), Some(t0), Some(t)) = (r.keys.get("muscle"), strike.get(&key), r.values.get("time_s")) else { continue };
+            let i = ((t - t0) * 1e3).round() as i64 + 100;
+            if !(0..bins as i64).contains(&i) {
+                continue;
+            }
+            let seen = trials_seen.entry(muscle.clone()).or_default();
+            let k = match seen.iter().position(|x| *x == key) {
+                Some(k) => k,
+                None => {
+                    seen.push(key.clone());
+                    seen.len() - 1
+                }
+            };
+            let slot = per.entry(muscle.clone()).or_insert_with(|| [Vec::new(), Vec::new()]);
+            for (s, col) in ["excitation", "activation"].iter().enumerate() {
+                while slot[s].len() <= k {
+                    slot[s].push(vec![f64::NAN; bins]);
+                }
+                if let Some(v) = r.values.get(*col) {
+                    slot[s][k][i as usize] = *v;
+                }
+            }
+        }
+        for (muscle, [exc, act]) in per {
+            let svg = emg_svg(&format!("{muscle}: EMG and activation"), &exc, &act)?;
+            figures.push(Figure { id: format!("emg_{muscle}"), caption: format!("{muscle}: MVC-normalised EMG excitation (envelope, grey) and the model's muscle activation (seed 001 eqs. 1–2, blue) from 100 ms before to 400 ms after initial contact, mean ± SD over {} trials.", exc.len()), svg });
+        }
+    }
     // Group comparison.
     if let Some(p) = &inputs.compare {
         let cmp = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
@@ -551,7 +642,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     }
     // Provenance.
     let mut provenance = Vec::new();
-    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).collect();
+    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).chain(&inputs.emg).collect();
     for p in &all_inputs {
         provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(|e| anyhow::anyhow!("{e}"))?]);
     }

@@ -38,6 +38,9 @@ struct Args {
     /// Event tables (stance-import).
     #[arg(long, num_args = 1..)]
     events: Vec<PathBuf>,
+    /// `emg` tables (stance-emg).
+    #[arg(long, num_args = 1..)]
+    emg: Vec<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -51,7 +54,7 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, risk: a.risk, forces_raw: a.forces_raw, forces_filtered: a.forces_filtered, events: a.events, group: a.group };
+    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, risk: a.risk, forces_raw: a.forces_raw, forces_filtered: a.forces_filtered, events: a.events, emg: a.emg, group: a.group };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
     eprintln!("stance-report: {} with {} figures", a.out.display(), report.figures.len());
