@@ -48,6 +48,10 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
     // and each landing's Foot Strike named in its caption.
     assert!(!html.contains("qc_S01_static") && !html.contains("qc_S01_MVC"));
     assert_eq!(html.matches("Foot Strike at ").count(), 3);
+    // Provenance: the parameters the stages ran with (the kinetics filter's
+    // 20 Hz cutoff, stance-acl's scaling) and every input's hash.
+    assert!(html.contains("<h3>Parameters</h3>") && html.contains("cutoff_hz&quot;:[20.0]") && html.contains("max_isometric_at_reference_strain"), "parameters missing");
+    assert!(html.matches("<td><code>").count() > 20, "input hashes missing");
     // The EMG figures average every trial.
     assert_eq!(html.matches("mean ± SD over 3 trials.").count(), 4);
     // Fig. 9's crossing is the risk table's balanced value.

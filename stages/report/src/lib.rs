@@ -22,13 +22,13 @@
 //! * tables: landing metrics (mean ± SD per group), the correlation table
 //!   beside seed 001's published values, and the group comparison (F, P,
 //!   Cohen's d);
-//! * provenance: stance version, the inputs and their BLAKE3 hashes.
+//! * provenance: stance version, date, the parameters each stage ran with
+//!   (from its tables' provenance), the inputs and their BLAKE3 hashes.
 //!
 //! Not in this version (reported, not pretended): quality control of the
 //! markers (raw vs filtered, gap-filled regions), the simulation's own
 //! activations beside the EMG's (the pipeline runs no simulation), PNG
-//! copies with a bundled font,
-//! and the pipeline's parameters in the provenance.
+//! copies with a bundled font.
 //!
 //! Plotting uses plotters' SVG backend, which writes text as SVG `<text>`
 //! in a generic sans-serif family, so no font files are needed; HTML is
@@ -650,6 +650,28 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     // builds' convention), else today (UTC).
     let secs = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.parse::<u64>().ok()).unwrap_or_else(|| std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()));
     let date = civil_date(secs / 86_400);
+    // The parameters each stage ran with, from its tables' provenance (the
+    // first table of each kind; a stage's tasks share its parameters).
+    let mut parameters = Vec::new();
+    let kinds: [(&str, &[PathBuf]); 9] = [
+        ("filtered forces", &inputs.forces_filtered),
+        ("EMG", &inputs.emg),
+        ("curves (stance-id)", &inputs.curves),
+        ("landing metrics (stance-acl)", &inputs.metrics),
+        ("correlations", inputs.correlations.as_slice()),
+        ("comparison", inputs.compare.as_slice()),
+        ("risk", &inputs.risk),
+        ("trial (stance-import)", &inputs.trials),
+        ("raw forces (stance-import)", &inputs.forces_raw),
+    ];
+    for (what, paths) in kinds {
+        if let Some(p) = paths.first() {
+            let t = read_table(p).with_context(|| format!("reading {}", p.display()))?;
+            if let Some(prov) = &t.provenance {
+                parameters.push(vec![what.to_string(), format!("{} {}", prov.stage, prov.stage_version), serde_json::to_string(&prov.params).unwrap_or_default()]);
+            }
+        }
+    }
     let mut env = minijinja::Environment::new();
     env.add_template("index.html", TEMPLATE).context("the report template")?;
     let html = env
@@ -660,6 +682,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             sections => sections,
             figures => &figures,
             provenance => provenance,
+            parameters => parameters,
             group => &inputs.group,
         })
         .context("rendering the report")?;
