@@ -27,9 +27,14 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     let r = run();
     // 8 recordings imported and their markers filtered; for the 6 dynamic
     // trials angles, filtered forces, inverse dynamics and the ACL in both
-    // scalings; the correlations and their SPSS export.
-    assert_eq!(r.counts(), (48, 0, 0), "{r:?}");
-    assert_eq!(run().counts(), (0, 48, 0));
+    // scalings; the correlations, their SPSS export and the report.
+    assert_eq!(r.counts(), (49, 0, 0), "{r:?}");
+    assert_eq!(run().counts(), (0, 49, 0));
+    // The report of the real trials: one quality-control plot per landing,
+    // the import warnings listed, trial-level scatter plots.
+    let html = std::fs::read_to_string(out.join("reports/index.html")).unwrap();
+    assert_eq!(html.matches("<figure id=\"qc_").count(), 6);
+    assert!(html.contains("<h2>Import warnings</h2>") && html.contains("one point per trial"));
     let corr = stance_table::read_table(&out.join("stats/correlations.parquet")).unwrap();
     let (var, pred, n, rr) = (corr.str("variable").unwrap(), corr.str("predictor").unwrap(), corr.i64("n").unwrap(), corr.f64("r").unwrap());
     let row = (0..corr.num_rows()).find(|&i| var.value(i) == "ted_j_kg" && pred.value(i) == "arom_deg").unwrap();

@@ -464,7 +464,11 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     sections.push(Section { title: "Landing metrics".into(), note: format!("Mean ± SD over trials, by `{}`.", inputs.group), header, rows: summary_rows });
     // Correlations beside the paper, and the scatter plots.
     if let Some(p) = &inputs.correlations {
-        let corr = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
+        let table = read_table(p).with_context(|| format!("reading {}", p.display()))?;
+        // The points are what the table correlated: subject means when it
+        // averaged by subject (seed 001), trials otherwise.
+        let by_subject = table.provenance.as_ref().is_some_and(|pr| pr.params["mean_by"].as_array().is_some_and(|a| a.iter().any(|v| v == "subject")));
+        let corr = rows(&table);
         let find = |v: &str, pred: &str| corr.iter().find(|r| r.keys.get("variable").map(String::as_str) == Some(v) && r.keys.get("predictor").map(String::as_str) == Some(pred));
         let mut table_rows = Vec::new();
         for (var, label, pm, psd, ra, pa, ro, po) in PAPER {
@@ -481,7 +485,11 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             ]);
             for (pred, row, pred_label) in [("aica_deg", a, "AICA (°)"), ("arom_deg", o, "AROM (°)")] {
                 let Some(row) = row else { continue };
-                let pts: Vec<(f64, f64)> = subjects.iter().filter_map(|s| Some((subject_mean(s, pred)?, subject_mean(s, var)?))).collect();
+                let pts: Vec<(f64, f64)> = if by_subject {
+                    subjects.iter().filter_map(|s| Some((subject_mean(s, pred)?, subject_mean(s, var)?))).collect()
+                } else {
+                    metrics.iter().filter_map(|r| Some((*r.values.get(pred)?, *r.values.get(var)?))).collect()
+                };
                 if pts.is_empty() {
                     continue;
                 }
@@ -492,12 +500,13 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
                 let caption = format!("r = {:.3}, P = {}, n = {}", get(Some(row), "r"), fmt_p(get(Some(row), "p")), get(Some(row), "n"));
                 let id = format!("scatter_{var}_vs_{pred}");
                 let svg = scatter_svg(&format!("{label} vs {}", &pred_label[..4]), pred_label, label, &pts, line, &caption)?;
-                figures.push(Figure { id, caption: format!("{label} against {pred_label}, one point per subject; {caption} (the correlation table's)."), svg });
+                let unit = if by_subject { "one point per subject (the mean of its trials)" } else { "one point per trial" };
+                figures.push(Figure { id, caption: format!("{label} against {pred_label}, {unit}; {caption} (the correlation table's)."), svg });
             }
         }
         sections.push(Section {
             title: "Correlations with AICA and AROM (seed 001's table)".into(),
-            note: "Pearson r (P) of the subject means, beside the values seed 001 published.".into(),
+            note: if by_subject { "Pearson r (P) of the subject means, beside the values seed 001 published.".into() } else { "Pearson r (P) over trials, beside the values seed 001 published (of subject means).".into() },
             header: ["variable", "paper mean ± SD", "ours mean ± SD", "AICA r paper", "AICA r ours", "AROM r paper", "AROM r ours"].map(String::from).to_vec(),
             rows: table_rows,
         });
@@ -529,14 +538,15 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     // Per-trial quality control: raw vs filtered vertical GRF and the events.
     if !inputs.forces_raw.is_empty() {
         let key = |r: &Row| (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default());
+        // The total over the plates at each sample time.
         let series = |rows: &[Row]| -> BTreeMap<(String, String), Vec<(f64, f64)>> {
-            let mut m: BTreeMap<(String, String), Vec<(f64, f64)>> = BTreeMap::new();
+            let mut m: BTreeMap<(String, String), BTreeMap<i64, f64>> = BTreeMap::new();
             for r in rows {
                 if let (Some(t), Some(f)) = (r.values.get("time_s"), r.values.get("fz_n")) {
-                    m.entry(key(r)).or_default().push((*t, *f));
+                    *m.entry(key(r)).or_default().entry((t * 1e6).round() as i64).or_default() += f;
                 }
             }
-            m
+            m.into_iter().map(|(k, v)| (k, v.into_iter().map(|(t, f)| (t as f64 * 1e-6, f)).collect())).collect()
         };
         let (raw, filtered) = (series(&read_all(&inputs.forces_raw)?), series(&read_all(&inputs.forces_filtered)?));
         let mut events: BTreeMap<(String, String), Vec<(String, f64)>> = BTreeMap::new();
@@ -550,7 +560,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             let ev = events.get(&k).cloned().unwrap_or_default();
             let svg = qc_svg(&format!("{subject} {trial}: vertical GRF"), raw_series, filtered.get(&k).map(Vec::as_slice).unwrap_or(&[]), &ev)?;
             let ev_text = if ev.is_empty() { "no events".to_string() } else { ev.iter().map(|(l, t)| format!("{l} at {t:.3} s")).collect::<Vec<_>>().join(", ") };
-            figures.push(Figure { id: format!("qc_{subject}_{trial}"), caption: format!("{subject} {trial}: vertical ground reaction, raw (grey) and filtered (blue); {ev_text}."), svg });
+            figures.push(Figure { id: format!("qc_{subject}_{trial}"), caption: format!("{subject} {trial}: vertical ground reaction summed over the plates, raw (grey) and filtered (blue); {ev_text}."), svg });
         }
     }
     // EMG: the MVC-normalised excitation and the model's activation per
