@@ -10,7 +10,8 @@
 //! reaction on the subject expressed in those axes and its moment about the
 //! transducer (N, N·mm), which the reader turns back into the reaction.
 
-use crate::{Analogs, C3d, Event, Header, ParamData, Parameter, Parameters, Points, Processor};
+use crate::writer::{param, strings};
+use crate::{Analogs, C3d, Event, Header, ParamData, Parameters, Points, Processor};
 
 /// A rectangular type-2 platform (lab mm).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,32 +62,17 @@ pub struct RecordingSpec {
     pub events: Vec<Event>,
 }
 
-fn param(name: &str, dims: Vec<usize>, data: ParamData) -> Parameter {
-    Parameter { name: name.into(), description: String::new(), locked: false, dims, data }
-}
-
-/// A char parameter of `values`, padded to their longest.
-pub fn text(name: &str, values: &[&str]) -> Parameter {
-    let len = values.iter().map(|v| v.len()).max().unwrap_or(1).max(1);
-    let mut bytes = Vec::new();
-    for v in values {
-        let mut b = v.as_bytes().to_vec();
-        b.resize(len, b' ');
-        bytes.extend(b);
-    }
-    param(name, vec![len, values.len()], ParamData::Char(bytes))
-}
-
 /// Assemble the recording (Intel, float storage).
 pub fn recording(spec: &RecordingSpec) -> C3d {
     let markers = spec.labels.len();
     let frames = if markers == 0 { 0 } else { spec.xyz_m.len() / markers };
     let channels = spec.analog_labels.len();
     let mut p = Parameters::default();
-    p.set("MANUFACTURER", text("COMPANY", &["stance"]));
-    p.set("MANUFACTURER", text("SOFTWARE", &[&spec.software]));
-    p.set("MANUFACTURER", text("VERSION_LABEL", &[env!("CARGO_PKG_VERSION")]));
-    p.set("SUBJECTS", text("NAMES", &[&spec.name]));
+    let text = |name: &str, value: &str| strings(name, &[value.to_string()]);
+    p.set("MANUFACTURER", text("COMPANY", "stance"));
+    p.set("MANUFACTURER", text("SOFTWARE", &spec.software));
+    p.set("MANUFACTURER", text("VERSION_LABEL", env!("CARGO_PKG_VERSION")));
+    p.set("SUBJECTS", text("NAMES", &spec.name));
     p.set("STANCE", param("SYNTHETIC", vec![], ParamData::Int(vec![1])));
     match &spec.plate {
         None => p.set("FORCE_PLATFORM", param("USED", vec![], ParamData::Int(vec![0]))),

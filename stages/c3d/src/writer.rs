@@ -10,7 +10,7 @@
 use crate::parameters::{ParamData, Parameter, serialise};
 use crate::{C3d, Processor};
 
-fn param(name: &str, dims: Vec<usize>, data: ParamData) -> Parameter {
+pub(crate) fn param(name: &str, dims: Vec<usize>, data: ParamData) -> Parameter {
     Parameter {
         name: name.to_string(),
         description: String::new(),

@@ -319,6 +319,13 @@ impl Prepared {
     }
 }
 
+/// External loads on the knee from the femur–tibia joint wrench (the
+/// tibia's axes), seed 000's signs as stance-acl's: anterior drawer (N),
+/// extension, valgus and external-rotation moments (N m).
+pub fn knee_loads(f: &crate::spatial::Force) -> [f64; 4] {
+    [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y]
+}
+
 /// Run a scenario (deterministic: no randomness in it).
 pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     let mut prepared = prepare(params)?;
@@ -334,9 +341,7 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         let (t, y) = (o.time_s, o.state);
         // Record: loads from the joint wrenches at this state.
         let wrenches = o.system.joint_wrenches(t, y);
-        let f = wrenches[j.knee];
-        // External loads on the knee, seed 000's signs (as stance-acl).
-        let knee = [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y];
+        let knee = knee_loads(&wrenches[j.knee]);
         let [som, tilt, twist] = pelvis_angles_deg(&y[3..7]);
         let angles_deg = [
             som,

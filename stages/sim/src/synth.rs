@@ -306,25 +306,31 @@ pub fn marker_layout(model: &Model, contacts: &[crate::system::ContactPoint], he
         m("RP1MT", foot, V3::new(x0 + 0.72 * (x1 - x0), sole + up, z0)),
         m("RTOE", foot, V3::new(x1, sole + up, zc)),
     ];
-    // Harrington in the ISB pelvis frame (= the model's pelvis axes here):
-    // hip − mid-ASIS = (−0.24 PD − 9.9, −0.16 PW − 0.04 LL − 7.1,
-    // 0.28 PD + 0.16 PW + 7.9) mm. Choose PW, solve PD from the lateral
-    // offset, then the mid-ASIS from the others; LL (ASIS to medial
-    // malleolus) depends on the ASIS, so iterate.
+    // Harrington's regression (stance-kinematics' `harrington_hip`) in the
+    // ISB pelvis frame, which is the model's pelvis axes here: its lateral
+    // offset 0.28 PD + 0.16 PW + 7.9 mm must equal the model hip's, so
+    // choose PW and solve PD, then place the mid-ASIS from the other two
+    // components. LL (ASIS to medial malleolus) depends on the ASIS, so
+    // iterate.
     let pw = 0.24 * s;
     let pd = ((hip.z * 1e3 - 0.16 * pw * 1e3 - 7.9) / 0.28 * 1e-3).max(0.08 * s);
     let mut ll = 0.9 * s;
+    let (rasi, mmal) = (index(&markers, "RASI"), index(&markers, "RMMAL"));
     let mut data = Data::new(model);
     for _ in 0..20 {
-        let h = V3::new(-0.24 * pd * 1e3 - 9.9, -0.16 * pw * 1e3 - 0.04 * ll * 1e3 - 7.1, 0.28 * pd * 1e3 + 0.16 * pw * 1e3 + 7.9) * 1e-3;
+        let h = stance_kinematics::model::harrington_hip(pd, pw, ll, Side::Right);
         let mid = hip - V3::new(h.x, h.y, hip.z);
         markers[0].local = mid + V3::new(0.0, 0.0, pw / 2.0);
         markers[1].local = mid - V3::new(0.0, 0.0, pw / 2.0);
         markers[2].local = mid - V3::new(pd, 0.0, 0.0);
         let w = place(model, &mut data, q_static, &markers);
-        ll = (w[0] - w[13]).norm();
+        ll = (w[rasi] - w[mmal]).norm();
     }
     markers
+}
+
+fn index(markers: &[MarkerDef], label: &str) -> usize {
+    markers.iter().position(|m| m.label == label).expect("a LASEM marker")
 }
 
 /// The marker set the layout serves.
@@ -424,13 +430,7 @@ fn v3(v: &V3) -> Vector3<f64> {
 /// Marker trajectories of recorded states (noise-free; m, lab), every
 /// `every`-th state, shifted by `offset`.
 pub fn trajectories(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64) -> Trajectories {
-    let mut data = Data::new(model);
-    let rows: Vec<Vec<V3>> = states.iter().step_by(every).map(|y| place(model, &mut data, &y[..model.nq], markers)).collect();
-    let mut t = Trajectories { frames: rows.len(), rate_hz, markers: BTreeMap::new() };
-    for (k, m) in markers.iter().enumerate() {
-        t.markers.insert(m.label.to_string(), rows.iter().map(|r| Some(v3(&(r[k] + offset)))).collect());
-    }
-    t
+    marker_trajectories(model, markers, states, every, offset, rate_hz, None)
 }
 
 /// Soft-tissue artefact: the thigh's and shank's skin markers (clusters,
@@ -464,16 +464,22 @@ impl SoftTissue {
 
 /// [`trajectories`] with a soft-tissue artefact on the skin markers.
 pub fn trajectories_with_artefact(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64, sta: &SoftTissue) -> Trajectories {
+    marker_trajectories(model, markers, states, every, offset, rate_hz, Some(sta))
+}
+
+fn marker_trajectories(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64, sta: Option<&SoftTissue>) -> Trajectories {
     let mut data = Data::new(model);
     let mut moved = markers.to_vec();
     let rows: Vec<Vec<V3>> = states
         .iter()
         .step_by(every)
         .map(|y| {
-            // Knee flexion is minus the knee coordinate (Gait2392's sign).
-            let flexion = (-y[sta.knee_q]).max(0.0) / std::f64::consts::FRAC_PI_2;
-            for (m, (orig, u)) in moved.iter_mut().zip(markers.iter().zip(&sta.directions)) {
-                m.local = orig.local + u * (sta.amplitude_m * flexion);
+            if let Some(sta) = sta {
+                // Knee flexion is minus the knee coordinate (Gait2392's sign).
+                let flexion = (-y[sta.knee_q]).max(0.0) / std::f64::consts::FRAC_PI_2;
+                for (m, (orig, u)) in moved.iter_mut().zip(markers.iter().zip(&sta.directions)) {
+                    m.local = orig.local + u * (sta.amplitude_m * flexion);
+                }
             }
             place(model, &mut data, &y[..model.nq], &moved)
         })
@@ -485,22 +491,23 @@ pub fn trajectories_with_artefact(model: &Model, markers: &[MarkerDef], states: 
     t
 }
 
+/// The marker set's calibration on the noise-free static trial.
+fn true_calibration(static_t: &Trajectories) -> Result<stance_kinematics::model::SubjectModel> {
+    Ok(stance_kinematics::model::calibrate(static_t, "static (truth)", &lasem(), &[Side::Right])?)
+}
+
 /// Per-sample anatomical frames of noise-free trajectories, calibrated on
 /// the noise-free static trial.
 pub fn true_frames(static_t: &Trajectories, t: &Trajectories) -> Result<Vec<Option<LimbFrames>>> {
-    let set = lasem();
-    let model = stance_kinematics::model::calibrate(static_t, "static (truth)", &set, &[Side::Right])?;
-    Ok(stance_kinematics::model::limb_frames(&model, Side::Right, t))
+    Ok(stance_kinematics::model::limb_frames(&true_calibration(static_t)?, Side::Right, t))
 }
 
-/// A body's orientation in the world at a state.
-pub fn body_rotations(model: &Model, y: &[f64]) -> (Vec<Matrix3<f64>>, Vec<Vector3<f64>>) {
-    let mut data = Data::new(model);
+/// Every body's world rotation, origin (shifted by `offset`) and angular
+/// velocity at a state.
+fn body_states(model: &Model, data: &mut Data, y: &[f64], offset: V3) -> Vec<(Matrix3<f64>, Vector3<f64>, Vector3<f64>)> {
     let (nq, nv) = (model.nq, model.nv);
-    forward_kinematics(model, &mut data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
-    let rot = data.o_m_i.iter().map(|m| Matrix3::from_iterator(m.rot.iter().copied())).collect();
-    let omega = data.o_m_i.iter().zip(&data.v).map(|(m, v)| v3(&(m.rot * v.ang))).collect();
-    (rot, omega)
+    forward_kinematics(model, data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
+    data.o_m_i.iter().zip(&data.v).map(|(m, v)| (Matrix3::from_iterator(m.rot.iter().copied()), v3(&(m.pos + offset)), v3(&(m.rot * v.ang)))).collect()
 }
 
 /// The truth table's columns of one recorded trial (see the module doc),
@@ -515,9 +522,11 @@ pub struct Truth {
 pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Trajectories, offset: V3, mass_kg: f64) -> Result<Truth> {
     let j = joints(model);
     let t = trajectories(model, markers, &rec.states, 1, offset, 1000.0);
-    let frames = true_frames(static_t, &t)?;
+    let calibration = true_calibration(static_t)?;
+    let frames = stance_kinematics::model::limb_frames(&calibration, Side::Right, &t);
     let angles = stance_kinematics::model::angles_of(Side::Right, &frames);
-    let static_frames = stance_kinematics::model::limb_frames(&stance_kinematics::model::calibrate(static_t, "static (truth)", &lasem(), &[Side::Right])?, Side::Right, static_t);
+    let static_frames = stance_kinematics::model::limb_frames(&calibration, Side::Right, static_t);
+    let mut data = Data::new(model);
     let fibres = stance_acl::geometry::lenhart2015();
     let scale = stance_acl::femur_scale(&static_frames).unwrap_or(1.0);
     let poses = stance_acl::knee_poses(&frames, stance_acl::Translation::None);
@@ -529,7 +538,7 @@ pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Tr
         let mut row: Vec<f64> = Vec::with_capacity(names.len());
         let a = angles[k].unwrap_or([nan3; 3]);
         row.extend(a.iter().flatten());
-        let (rot, omega) = body_rotations(model, &rec.states[k]);
+        let bodies = body_states(model, &mut data, &rec.states[k], offset);
         let w = &rec.wrenches[k];
         // Joint → (distal body, proximal body, anatomical axes and centre).
         let segments = frames[k].as_ref();
@@ -543,21 +552,18 @@ pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Tr
                 1 => (lf.shank.axes, lf.knee_centre),
                 _ => (lf.foot.axes, lf.ankle_centre),
             };
-            let r = rot[body];
+            // The wrench is about the joint origin, in the body's axes.
+            let (r, origin, _) = bodies[body];
             let f_world = r * v3(&w[body].lin);
             let m_world = r * v3(&w[body].ang);
-            // The joint origin in the lab (the wrench's reference point).
-            let mut data = Data::new(model);
-            forward_kinematics(model, &mut data, &rec.states[k][..model.nq], &vec![0.0; model.nv], &vec![0.0; model.nv]);
-            let origin = v3(&(data.o_m_i[body].pos + offset));
             let m_c = m_world + (origin - centre).cross(&f_world);
             let (m_l, f_l) = (axes.transpose() * m_c, axes.transpose() * f_world);
             row.extend(m_l.iter().map(|v| v / mass_kg));
             row.extend(f_l.iter().map(|v| v / mass_kg));
             // The foot's angular velocity is the calcaneus's (the talus is
             // between shank and foot).
-            let distal_omega = if which == 2 { omega[j.subtalar] } else { omega[body] };
-            let relative = distal_omega - omega[proximal];
+            let distal_omega = if which == 2 { bodies[j.subtalar].2 } else { bodies[body].2 };
+            let relative = distal_omega - bodies[proximal].2;
             row.push(m_world.dot(&relative) / mass_kg);
             // About the distal segment's Z axis, as stance-id's sagittal power.
             let z = axes.column(2).into_owned();
@@ -568,8 +574,7 @@ pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Tr
             row.push(rec.excitations[k][c]);
         }
         row.extend([rec.grf[k].x, rec.grf[k].y, rec.grf[k].z]);
-        let f = w[j.knee];
-        row.extend([-f.lin.x, -f.ang.z, f.ang.x, f.ang.y]);
+        row.extend(crate::scenario::knee_loads(&w[j.knee]));
         let lengths = poses[k].map(|p| stance_acl::geometry::bundle_lengths(&fibres, &p, Side::Right, scale)).unwrap_or([f64::NAN; 2]);
         row.extend(lengths);
         debug_assert_eq!(row.len(), names.len());
@@ -730,11 +735,7 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
         let trial = format!("T{:02}", k + 1);
         let TrialSim { params, rec, offset, mut trng } = simulate_trial(opts, subject, k)?;
         // Markers at 200 Hz (every fifth millisecond).
-        let t = if opts.soft_tissue_m > 0.0 {
-            trajectories_with_artefact(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ, &sta)
-        } else {
-            trajectories(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ)
-        };
+        let t = marker_trajectories(&model, &markers, &rec.states, ANALOG_PER_FRAME, offset, VIDEO_HZ, (opts.soft_tissue_m > 0.0).then_some(&sta));
         let mut sp = spec(&format!("{id} {trial}"), labels.clone(), noisy(&t, &labels, &mut trng, opts.marker_noise_m));
         let frames = t.frames;
         let samples = frames * ANALOG_PER_FRAME;
