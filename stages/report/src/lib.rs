@@ -167,7 +167,7 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, points: &[(f64, f6
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 320)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.fill(&WHITE).map_err(plot)?;
         let (x0, x1) = bounds(points.iter().map(|p| p.0));
         let (y0, y1) = bounds(points.iter().map(|p| p.1));
         let mut chart = ChartBuilder::on(&root)
@@ -176,14 +176,14 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, points: &[(f64, f6
             .x_label_area_size(36)
             .y_label_area_size(52)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.configure_mesh().x_desc(x_label).y_desc(y_label).light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.draw_series(points.iter().map(|&(x, y)| Circle::new((x, y), 3, RGBColor(31, 119, 180).filled()))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(plot)?;
+        chart.configure_mesh().x_desc(x_label).y_desc(y_label).light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
+        chart.draw_series(points.iter().map(|&(x, y)| Circle::new((x, y), 3, RGBColor(31, 119, 180).filled()))).map_err(plot)?;
         if let Some((slope, intercept)) = line {
-            chart.draw_series(LineSeries::new([(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)], RGBColor(214, 39, 40).stroke_width(2))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart.draw_series(LineSeries::new([(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)], RGBColor(214, 39, 40).stroke_width(2))).map_err(plot)?;
         }
-        root.draw(&Text::new(caption.to_string(), (62, 40), ("sans-serif", 13))).map_err(|e| anyhow::anyhow!("{e}"))?;
-        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.draw(&Text::new(caption.to_string(), (62, 40), ("sans-serif", 13))).map_err(plot)?;
+        root.present().map_err(plot)?;
     }
     Ok(s)
 }
@@ -203,7 +203,7 @@ pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 320)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.fill(&WHITE).map_err(plot)?;
         let (x0, x1) = bounds(lines.iter().flat_map(|l| l.3.iter().map(|p| p.0)));
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 15))
@@ -211,25 +211,25 @@ pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64
             .x_label_area_size(36)
             .y_label_area_size(44)
             .build_cartesian_2d(x0..x1, -0.1..1.1)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.configure_mesh().x_desc(x_label).y_desc("normalised risk").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(plot)?;
+        chart.configure_mesh().x_desc(x_label).y_desc("normalised risk").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
         if let (Some(_), Some(lo), Some(hi)) = balanced {
-            chart.draw_series(std::iter::once(Rectangle::new([(lo.max(x0), -0.1), (hi.min(x1), 1.1)], RGBColor(255, 200, 0).mix(0.2).filled()))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart.draw_series(std::iter::once(Rectangle::new([(lo.max(x0), -0.1), (hi.min(x1), 1.1)], RGBColor(255, 200, 0).mix(0.2).filled()))).map_err(plot)?;
         }
         for (k, (name, slope, intercept, pts)) in lines.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
-            chart.draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, colour.filled()))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart.draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, colour.filled()))).map_err(plot)?;
             chart
                 .draw_series(LineSeries::new([(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)], colour.stroke_width(2)))
-                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .map_err(plot)?
                 .label(name.clone())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
         }
         if let (Some(b), _, _) = balanced {
-            chart.draw_series(std::iter::once(PathElement::new([(b, -0.1), (b, 1.1)], BLACK.mix(0.6)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart.draw_series(std::iter::once(PathElement::new([(b, -0.1), (b, 1.1)], BLACK.mix(0.6)))).map_err(plot)?;
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(plot)?;
+        root.present().map_err(plot)?;
     }
     Ok(s)
 }
@@ -239,7 +239,7 @@ pub fn qc_svg(title: &str, raw: &[(f64, f64)], filtered: &[(f64, f64)], events: 
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 220)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.fill(&WHITE).map_err(plot)?;
         let (x0, x1) = bounds(raw.iter().map(|p| p.0));
         let (y0, y1) = bounds(raw.iter().chain(filtered).map(|p| p.1));
         let mut chart = ChartBuilder::on(&root)
@@ -248,14 +248,14 @@ pub fn qc_svg(title: &str, raw: &[(f64, f64)], filtered: &[(f64, f64)], events: 
             .x_label_area_size(28)
             .y_label_area_size(48)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.configure_mesh().x_desc("time (s)").y_desc("F_z (N)").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.draw_series(LineSeries::new(raw.iter().copied(), BLACK.mix(0.35))).map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.draw_series(LineSeries::new(filtered.iter().copied(), PALETTE[0].stroke_width(2))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(plot)?;
+        chart.configure_mesh().x_desc("time (s)").y_desc("F_z (N)").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
+        chart.draw_series(LineSeries::new(raw.iter().copied(), BLACK.mix(0.35))).map_err(plot)?;
+        chart.draw_series(LineSeries::new(filtered.iter().copied(), PALETTE[0].stroke_width(2))).map_err(plot)?;
         for (_, t) in events {
-            chart.draw_series(std::iter::once(PathElement::new([(*t, y0), (*t, y1)], PALETTE[1].stroke_width(1)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            chart.draw_series(std::iter::once(PathElement::new([(*t, y0), (*t, y1)], PALETTE[1].stroke_width(1)))).map_err(plot)?;
         }
-        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.present().map_err(plot)?;
     }
     Ok(s)
 }
@@ -265,39 +265,51 @@ pub fn emg_svg(title: &str, excitation: &[Vec<f64>], activation: &[Vec<f64>]) ->
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 260)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.fill(&WHITE).map_err(plot)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 14))
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(40)
             .build_cartesian_2d(-100.0..400.0, 0.0..1.05)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.configure_mesh().x_desc("time from initial contact (ms)").y_desc("fraction of MVC").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(plot)?;
+        chart.configure_mesh().x_desc("time from initial contact (ms)").y_desc("fraction of MVC").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
         for (series, colour, name) in [(excitation, BLACK.mix(0.5), "excitation"), (activation, PALETTE[0].mix(1.0), "activation")] {
-            let stats: Vec<(f64, f64, f64)> = (0..501)
-                .filter_map(|i| {
-                    let v: Vec<f64> = series.iter().filter_map(|t| t.get(i).copied()).filter(|v| v.is_finite()).collect();
-                    if v.is_empty() {
-                        return None;
-                    }
-                    let (m, sd) = mean_sd(&v);
-                    Some((i as f64 - 100.0, m, if sd.is_finite() { sd } else { 0.0 }))
-                })
-                .collect();
-            let band: Vec<(f64, f64)> = stats.iter().map(|s| (s.0, s.1 + s.2)).chain(stats.iter().rev().map(|s| (s.0, s.1 - s.2))).collect();
-            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let (mean, band) = mean_band(series, 501, -100.0);
+            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2)))).map_err(plot)?;
             chart
-                .draw_series(LineSeries::new(stats.iter().map(|s| (s.0, s.1)), colour.stroke_width(2)))
-                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .draw_series(LineSeries::new(mean, colour.stroke_width(2)))
+                .map_err(plot)?
                 .label(name)
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
         }
-        chart.draw_series(std::iter::once(PathElement::new([(0.0, 0.0), (0.0, 1.05)], PALETTE[1].stroke_width(1)))).map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.draw_series(std::iter::once(PathElement::new([(0.0, 0.0), (0.0, 1.05)], PALETTE[1].stroke_width(1)))).map_err(plot)?;
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(plot)?;
+        root.present().map_err(plot)?;
     }
     Ok(s)
+}
+
+/// plotters' errors (generic over the backend) as anyhow's.
+fn plot<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("plotting: {e}")
+}
+
+/// Mean and SD of aligned series at each index (NaN-free indices only),
+/// x = index + `x0`; and the SD band's outline for a polygon.
+fn mean_band(series: &[Vec<f64>], len: usize, x0: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    let stats: Vec<(f64, f64, f64)> = (0..len)
+        .filter_map(|i| {
+            let v: Vec<f64> = series.iter().filter_map(|t| t.get(i).copied()).filter(|v| v.is_finite()).collect();
+            if v.is_empty() {
+                return None;
+            }
+            let (m, sd) = mean_sd(&v);
+            Some((i as f64 + x0, m, if sd.is_finite() { sd } else { 0.0 }))
+        })
+        .collect();
+    let band = stats.iter().map(|s| (s.0, s.1 + s.2)).chain(stats.iter().rev().map(|s| (s.0, s.1 - s.2))).collect();
+    (stats.iter().map(|s| (s.0, s.1)).collect(), band)
 }
 
 const PALETTE: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
@@ -307,7 +319,7 @@ pub fn curves_svg(title: &str, groups: &[(String, Vec<Vec<f64>>)]) -> Result<Str
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 300)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.fill(&WHITE).map_err(plot)?;
         let (y0, y1) = bounds(groups.iter().flat_map(|g| g.1.iter().flatten().copied()).filter(|v| v.is_finite()));
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 15))
@@ -315,31 +327,23 @@ pub fn curves_svg(title: &str, groups: &[(String, Vec<Vec<f64>>)]) -> Result<Str
             .x_label_area_size(32)
             .y_label_area_size(48)
             .build_cartesian_2d(0.0..100.0, y0..y1)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        chart.configure_mesh().x_desc("landing phase (%)").light_line_style(WHITE.mix(0.0)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(plot)?;
+        chart.configure_mesh().x_desc("landing phase (%)").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
         for (k, (name, trials)) in groups.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
             for t in trials {
-                chart.draw_series(LineSeries::new(t.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, v)| (i as f64, *v)), colour.mix(0.15))).map_err(|e| anyhow::anyhow!("{e}"))?;
+                chart.draw_series(LineSeries::new(t.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, v)| (i as f64, *v)), colour.mix(0.15))).map_err(plot)?;
             }
-            let stats: Vec<(f64, f64, f64)> = (0..101)
-                .map(|i| {
-                    let v: Vec<f64> = trials.iter().filter_map(|t| t.get(i).copied()).filter(|v| v.is_finite()).collect();
-                    let (m, sd) = if v.is_empty() { (f64::NAN, f64::NAN) } else { mean_sd(&v) };
-                    (i as f64, m, if sd.is_finite() { sd } else { 0.0 })
-                })
-                .filter(|s| s.1.is_finite())
-                .collect();
-            let band: Vec<(f64, f64)> = stats.iter().map(|s| (s.0, s.1 + s.2)).chain(stats.iter().rev().map(|s| (s.0, s.1 - s.2))).collect();
-            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.25)))).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let (mean, band) = mean_band(trials, 101, 0.0);
+            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.25)))).map_err(plot)?;
             chart
-                .draw_series(LineSeries::new(stats.iter().map(|s| (s.0, s.1)), colour.stroke_width(2)))
-                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .draw_series(LineSeries::new(mean, colour.stroke_width(2)))
+                .map_err(plot)?
                 .label(format!("{name} (n = {})", trials.len()))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2)));
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK.mix(0.3)).draw().map_err(plot)?;
+        root.present().map_err(plot)?;
     }
     Ok(s)
 }
@@ -535,6 +539,13 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         };
         figures.push(Figure { id: format!("risk_vs_{pred}"), caption, svg });
     }
+    // Each trial's events (label, time), read once for QC and EMG.
+    let mut events: BTreeMap<(String, String), Vec<(String, f64)>> = BTreeMap::new();
+    for r in read_all(&inputs.events)? {
+        if let (Some(l), Some(t)) = (r.keys.get("label"), r.values.get("time_s")) {
+            events.entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).or_default().push((l.clone(), *t));
+        }
+    }
     // Per-trial quality control: raw vs filtered vertical GRF and the events.
     if !inputs.forces_raw.is_empty() {
         let key = |r: &Row| (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default());
@@ -549,12 +560,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             m.into_iter().map(|(k, v)| (k, v.into_iter().map(|(t, f)| (t as f64 * 1e-6, f)).collect())).collect()
         };
         let (raw, filtered) = (series(&read_all(&inputs.forces_raw)?), series(&read_all(&inputs.forces_filtered)?));
-        let mut events: BTreeMap<(String, String), Vec<(String, f64)>> = BTreeMap::new();
-        for r in read_all(&inputs.events)? {
-            if let (Some(l), Some(t)) = (r.keys.get("label"), r.values.get("time_s")) {
-                events.entry(key(&r)).or_default().push((l.clone(), *t));
-            }
-        }
+
         for ((subject, trial), raw_series) in &raw {
             let k = (subject.clone(), trial.clone());
             let ev = events.get(&k).cloned().unwrap_or_default();
@@ -567,14 +573,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     // muscle around initial contact (seed 001's Fig. 3), mean ± SD over
     // trials, aligned on each trial's Foot Strike.
     if !inputs.emg.is_empty() {
-        let mut strike: BTreeMap<(String, String), f64> = BTreeMap::new();
-        for r in read_all(&inputs.events)? {
-            if r.keys.get("label").map(String::as_str) == Some("Foot Strike") {
-                if let Some(t) = r.values.get("time_s") {
-                    strike.entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).or_insert(*t);
-                }
-            }
-        }
+        let strike: BTreeMap<(String, String), f64> = events.iter().filter_map(|(k, ev)| ev.iter().find(|(l, _)| l == "Foot Strike").map(|(_, t)| (k.clone(), *t))).collect();
         // muscle → series → trial → 1 ms bins from −100 to +400 ms.
         let bins = 501usize;
         let mut per: BTreeMap<String, [Vec<Vec<f64>>; 2]> = BTreeMap::new();
@@ -654,7 +653,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     let mut provenance = Vec::new();
     let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).chain(&inputs.emg).collect();
     for p in &all_inputs {
-        provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(|e| anyhow::anyhow!("{e}"))?]);
+        provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(plot)?]);
     }
     // The date of the report: SOURCE_DATE_EPOCH when set (reproducible
     // builds' convention), else today (UTC).
@@ -744,9 +743,9 @@ mod tests {
 
 /// Write `index.html` and `figures/*.svg` under `dir` (each atomically).
 pub fn write(report: &Report, html: &Path, figures_dir: &Path) -> Result<()> {
-    stance_table::atomic::write_atomic(html, report.html.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    stance_table::atomic::write_atomic(html, report.html.as_bytes()).map_err(plot)?;
     for (id, svg) in &report.figures {
-        stance_table::atomic::write_atomic(&figures_dir.join(format!("{id}.svg")), svg.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        stance_table::atomic::write_atomic(&figures_dir.join(format!("{id}.svg")), svg.as_bytes()).map_err(plot)?;
     }
     Ok(())
 }
