@@ -86,7 +86,7 @@ impl<'a> System<'a> {
     pub fn new(model: Model) -> System<'a> {
         let data = Data::new(&model);
         let (n, nv) = (model.joints.len(), model.nv);
-        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), ground_moment: V3::zeros(), impulse: (V3::zeros(), V3::zeros()), scratch: Vec::new(), body_jac: Vec::new(), implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
+        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), ground_moment: V3::zeros(), impulse: (V3::zeros(), V3::zeros()), scratch: Vec::new(), body_jac: vec![vec![0.0; 6 * nv]; n], implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
     }
 
     pub fn nq(&self) -> usize {
@@ -229,9 +229,6 @@ impl System<'_> {
             }
         }
         w.kv.fill(0.0);
-        if self.body_jac.len() != nb {
-            self.body_jac = vec![vec![0.0; 6 * nv]; nb];
-        }
         for b in 0..nb {
             if !self.active[b] {
                 continue;
