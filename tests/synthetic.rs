@@ -74,9 +74,9 @@ fn pearson(p: &[(f64, f64)]) -> f64 {
 #[test]
 fn the_measured_chain_recovers_the_simulated_truth() {
     let p = Project::new("synthetic");
-    let mut opts = stance_sim::synth::SynthOptions::new(stance_sim::scenario::Kind::DropLanding, 2, 1, 5);
+    let mut opts = stance_synth::SynthOptions::new(stance_sim::scenario::Kind::DropLanding, 2, 1, 5);
     opts.truth = true;
-    stance_sim::synth::write_cohort(&p.path("data"), &opts).unwrap();
+    stance_synth::write_cohort(&p.path("data"), &opts).unwrap();
     let root = repo_root();
     std::fs::copy(root.join("pipeline.toml"), p.path("pipeline.toml")).unwrap();
     std::fs::create_dir_all(p.path("data/markersets")).unwrap();
@@ -162,7 +162,7 @@ fn the_measured_chain_recovers_the_simulated_truth() {
         // simulated muscles'.
         let emg = p.path(&format!("out/emg/{trial}_emg.parquet"));
         let mut line = String::new();
-        for (_, _, muscle) in stance_sim::synth::EMG {
+        for (_, _, muscle) in stance_synth::EMG {
             let pr = paired(&series(&emg, "activation", Some(("muscle", muscle))), &series(&truth, &format!("activation_{muscle}"), None), ic - 150, ic + 400);
             let r = pearson(&pr);
             line += &format!(" {muscle} r = {r:.3};");
@@ -198,7 +198,7 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     let list = |pattern: &str| -> Vec<std::path::PathBuf> { ["S01_T01", "S02_T01"].iter().map(|t| p.path(&pattern.replace("{t}", t))).collect() };
     let inputs = stance_report::Inputs { emg: list("out/emg/{t}_emg.parquet"), events: list("out/import/{t}/events.parquet"), truth: list("data/truth/{t}.parquet"), group: "group".into(), ..Default::default() };
     let report = stance_report::build(&inputs).unwrap();
-    for (_, _, muscle) in stance_sim::synth::EMG {
+    for (_, _, muscle) in stance_synth::EMG {
         let (_, svg) = report.figures.iter().find(|(id, _)| *id == format!("emg_{muscle}")).unwrap_or_else(|| panic!("no EMG figure for {muscle}"));
         assert!(svg.matches("<text").count() > 0 && svg.contains("\nsimulated\n"), "{muscle}: no simulated activation in the figure");
     }
@@ -217,8 +217,8 @@ fn the_measured_chain_recovers_the_simulated_truth() {
 #[test]
 fn the_measured_chain_recovers_simulated_sidesteps() {
     let p = Project::new("synthetic-sidestep");
-    let opts = stance_sim::synth::SynthOptions::new(stance_sim::scenario::Kind::Sidestep, 2, 1, 5);
-    stance_sim::synth::write_cohort(&p.path("data"), &opts).unwrap();
+    let opts = stance_synth::SynthOptions::new(stance_sim::scenario::Kind::Sidestep, 2, 1, 5);
+    stance_synth::write_cohort(&p.path("data"), &opts).unwrap();
     let root = repo_root();
     std::fs::create_dir_all(p.path("data/markersets")).unwrap();
     std::fs::copy(root.join("data/markersets/lasem.toml"), p.path("data/markersets/lasem.toml")).unwrap();

@@ -7,10 +7,10 @@
 
 use std::time::Instant;
 
-use stance_sim::integrate::{Ode, Tolerances, Workspace, dopri5, semi_implicit_euler};
+use stance_body::integrate::{Ode, Tolerances, Workspace, dopri5, semi_implicit_euler};
 use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
-use stance_sim::model::configuration_rate;
-use stance_sim::muscles::Stimulation;
+use stance_body::model::configuration_rate;
+use stance_body::muscles::Stimulation;
 
 fn main() {
     if std::env::args().any(|a| a == "--list") {
@@ -66,7 +66,7 @@ fn main() {
             let mut sys = sim.system();
             let start = Instant::now();
             let qdot = |y: &[f64], dq: &mut [f64]| configuration_rate(&model, &y[..nq], &y[nq..nq + nv], dq);
-            let proj = |y: &mut [f64]| stance_sim::model::normalize(&model, &mut y[..nq]);
+            let proj = |y: &mut [f64]| stance_body::model::normalize(&model, &mut y[..nq]);
             semi_implicit_euler(nq, &mut y, 0.0, 0.2, h, &mut |t, y, dy| sys.rhs(t, y, dy), &qdot, &proj, |_, _| true);
             times.push(start.elapsed().as_secs_f64());
             ok &= y.iter().all(|v| v.is_finite());

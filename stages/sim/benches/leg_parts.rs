@@ -1,11 +1,11 @@
 use std::hint::black_box;
 use std::time::Instant;
-use stance_sim::algorithms::{Data, aba, forward_kinematics, point_kinematics};
-use stance_sim::contact::ground_force;
-use stance_sim::integrate::Ode;
+use stance_body::algorithms::{Data, aba, forward_kinematics, point_kinematics};
+use stance_body::contact::ground_force;
+use stance_body::integrate::Ode;
 use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
-use stance_sim::muscles::Stimulation;
-use stance_sim::system::Actuation;
+use stance_body::muscles::Stimulation;
+use stance_body::system::Actuation;
 fn main() {
     if std::env::args().any(|a| a == "--list") { return; }
     let wob = seed_wobbles(&stance_sim::leg::rigid_model());
@@ -31,7 +31,7 @@ fn main() {
     for _ in 0..n { aba(&m, &mut d, &y[..nq], &y[nq..nq+nv], &tau, None); black_box(&d.ddq); }
     println!("aba {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
     let t = Instant::now();
-    let c = stance_sim::contact::ContactParameters::default();
+    let c = stance_body::contact::ContactParameters::default();
     for _ in 0..n { for p in &sim.contacts { let (x, v, _) = point_kinematics(&d, p.body, &p.point); black_box(ground_force(&c, &x, &v)); } }
     println!("contacts {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
     let mut tau = vec![0.0; nv];
@@ -44,7 +44,7 @@ fn main() {
     for _ in 0..n { for mm in &sim.muscles.muscles { black_box(mm.path.eval(black_box(&c6))); } }
     println!("paths {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
     let t = Instant::now();
-    for _ in 0..n { for (k, mm) in sim.muscles.muscles.iter().enumerate() { let (l, _) = mm.path.eval(&c6); black_box(stance_sim::muscle::contraction(&mm.params, l, y[nq + nv + 2 * k + 1] * 1.001, 0.2)); } }
+    for _ in 0..n { for (k, mm) in sim.muscles.muscles.iter().enumerate() { let (l, _) = mm.path.eval(&c6); black_box(stance_body::muscle::contraction(&mm.params, l, y[nq + nv + 2 * k + 1] * 1.001, 0.2)); } }
     println!("paths+contraction {:.2} µs", t.elapsed().as_secs_f64() / n as f64 * 1e6);
     let mut sys = sim.system();
     let mut dy = vec![0.0; y.len()];

@@ -27,7 +27,7 @@
 //! **Determinism.** One seeded [`SplitMix64`] stream, evaluations in a fixed
 //! order: the same problem and seed give the same result bit for bit.
 
-use stance_table::random::SplitMix64;
+use crate::random::SplitMix64;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {

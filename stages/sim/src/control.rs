@@ -25,9 +25,9 @@
 //! "ankle/knee stiffness"); the target posture and T set its depth and
 //! timing.
 
-use crate::model::Model;
-use crate::muscles::MuscleSet;
-use crate::system::Actuation;
+use stance_body::model::Model;
+use stance_body::muscles::MuscleSet;
+use stance_body::system::Actuation;
 
 /// The leg coordinates' reference: from `start` at t = 0 to `target` at
 /// `time_to_target_s` (model coordinates, rad), then held.

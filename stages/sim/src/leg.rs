@@ -1,19 +1,19 @@
 //! Seed 000's right-leg model: Gait2392's pelvis and right leg (12 DoF,
 //! `data/models/gait2392_right_leg.toml`), wobbling masses on the pelvis and
 //! thigh, 91 foot–ground contact elements (`data/models/foot_contacts_91.csv`)
-//! and the 31 Gait2392 muscles in 12 groups ([`crate::muscles`]).
+//! and the 31 Gait2392 muscles in 12 groups ([`stance_body::muscles`]).
 
-use crate::model::{Model, ModelError};
-use crate::spatial::V3;
-use crate::system::{ContactPoint, System};
-use crate::wobbling::{Wobble, add_wobbling_mass};
+use stance_body::model::{Model, ModelError};
+use stance_body::spatial::V3;
+use stance_body::system::{ContactPoint, System};
+use stance_body::wobbling::{Wobble, add_wobbling_mass};
 
 const LEG_TOML: &str = include_str!("../../../data/models/gait2392_right_leg.toml");
 const CONTACTS_CSV: &str = include_str!("../../../data/models/foot_contacts_91.csv");
 
 /// The rigid 12-DoF model.
 pub fn rigid_model() -> Model {
-    crate::toml_model::parse(LEG_TOML, "data/models/gait2392_right_leg.toml").expect("committed model is valid")
+    stance_body::toml_model::parse(LEG_TOML, "data/models/gait2392_right_leg.toml").expect("committed model is valid")
 }
 
 /// The 91 contact points (calcaneus frame).
@@ -99,7 +99,7 @@ pub struct LegSimulation {
     pub model: Model,
     pub contacts: Vec<ContactPoint>,
     pub wobbles: Vec<Wobble>,
-    pub muscles: crate::muscles::MuscleSet,
+    pub muscles: stance_body::muscles::MuscleSet,
     pub initial_state: Vec<f64>,
 }
 
@@ -141,18 +141,16 @@ impl Default for Posture {
     }
 }
 
-pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: crate::muscles::Stimulation) -> Result<LegSimulation, ModelError> {
+pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: stance_body::muscles::Stimulation) -> Result<LegSimulation, ModelError> {
     let (model, contacts, wobbles) = model_with_soft_tissue(spec)?;
-    Ok(stance_from(model, contacts, wobbles, crate::muscles::gait2392_muscles(), posture, stimulation))
+    Ok(stance_from(model, contacts, wobbles, stance_body::muscles::gait2392_muscles(), posture, stimulation))
 }
 
-/// A stance simulation of a subject's leg ([`crate::subject::subject_leg`]).
-pub fn subject_stance(subject: crate::subject::SubjectLeg, posture: &Posture, stimulation: crate::muscles::Stimulation) -> LegSimulation {
-    stance_from(subject.model, subject.contacts, subject.wobbles, subject.muscles, posture, stimulation)
-}
-
-fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, muscles: Vec<crate::muscles::Muscle>, posture: &Posture, stimulation: crate::muscles::Stimulation) -> LegSimulation {
-    use crate::algorithms::{Data, forward_kinematics, point_kinematics};
+/// A stance simulation of a leg from its parts (e.g. a subject's scaled
+/// leg, [`crate::subject::subject_stance`]): the initial state at the
+/// posture, the lowest contact element 1 mm above the ground.
+pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, muscles: Vec<stance_body::muscles::Muscle>, posture: &Posture, stimulation: stance_body::muscles::Stimulation) -> LegSimulation {
+    use stance_body::algorithms::{Data, forward_kinematics, point_kinematics};
     let j = joints(&model);
     let mut q = model.neutral();
     // Upright: OpenSim's Y-up pelvis turned +90° about x into the Z-up world.
@@ -202,7 +200,7 @@ fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, 
         }
     }
     let names = ["hip_r_1", "hip_r_2", "hip_r_3", "knee_r", "ankle_r", "subtalar_r"];
-    let muscles = crate::muscles::MuscleSet::with_muscles(&model, names, muscles, stimulation);
+    let muscles = stance_body::muscles::MuscleSet::with_muscles(&model, names, muscles, stimulation);
     let mut y = q.clone();
     y.extend(&v);
     y.extend(muscles.initial_states(&q));

@@ -1,67 +1,29 @@
-//! `stance-sim`: the forward-dynamics engine (issue 8) that calibration and
-//! Monte Carlo will run.
+//! `stance-sim`: scenarios on the engine ([`stance_body`]) and the
+//! optimiser that fits them — the library that calibration, Monte Carlo and
+//! diagnosis call in-process.
 //!
-//! * [`spatial`] — spatial algebra (motions, forces, transforms, inertias),
-//!   Pinocchio's [linear; angular] conventions;
-//! * [`model`] — the immutable tree of joints (revolute, prismatic, free;
-//!   universal and spherical as Cardan chains) and bodies, q ⊕ v, q̇(v);
-//! * [`algorithms`] — forward kinematics, RNEA (with the full spatial force
-//!   transmitted across each joint), CRBA, ABA, point kinematics and
-//!   Jacobians, on a reusable [`algorithms::Data`] workspace (no allocation
-//!   per call); matches Pinocchio 4.1.0 to ~1e-15;
-//! * [`urdf`], [`toml_model`] — models from URDF and our TOML format;
-//! * [`muscle`] — three-element Hill muscles (Thelen 2003 curves, compliant
-//!   or rigid tendon, activation dynamics, stimulation nodes); [`muscles`]
-//!   — the 31 Gait2392 right-leg muscles in 12 groups with OpenSim-fitted
-//!   length polynomials;
-//! * [`contact`] — Hunt–Crossley point contact with regularised friction;
-//!   [`wobbling`] — wobbling masses;
-//! * [`system`] — the model with contacts, wobbling masses and actuation as
-//!   an ODE; [`integrate`] — Dormand–Prince 5(4) with event location, and
-//!   symplectic Euler; [`leg`] — seed 000's right-leg model and a stance
-//!   simulation of it; [`subject`] — a subject's leg from anthropometrics
-//!   (de Leva masses and inertias, scaled geometry, muscles and contacts);
-//!   [`scenario`] — sidestep and drop-landing runs at 1 ms (`stance-sim run`);
+//! * [`leg`] — McLean et al. 2008's right-leg model (`data/models/`: 12
+//!   DoF, 91 foot contacts, wobbling masses, the 31 Gait2392 muscles) and a
+//!   stance simulation of it at a posture;
+//! * [`subject`] — a subject's leg from anthropometrics (de Leva masses and
+//!   inertias, scaled geometry, muscles and contacts);
+//! * [`control`] — the landing controller (joint-space tracking, taken
+//!   implicitly);
+//! * [`scenario`] — sidestep and drop-landing runs at 1 ms (`stance-sim
+//!   run`): [`scenario::prepare`] and [`scenario::Prepared::simulate`];
+//! * [`initial`] — initial conditions from a recording;
 //! * [`anneal`] — simulated annealing with adaptive steps (Corana et al.
-//!   1987, Goffe et al. 1994: seed 000's fitting method); [`sidestep`] — the
-//!   typical sidestep strategy fitted with it to published ranges
-//!   (`stance-sim tune-sidestep`); [`synth`] — synthetic cohorts
-//!   (`stance-sim synth`); [`initial`] — initial conditions from a recording.
-//!
-//! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
-//! leg, 200 ms of stance; end-state error against Dormand–Prince at rtol
-//! 1e-8 of the same model; quiet-machine medians, ±25 % on this shared VM).
-//! Dormand–Prince at rtol 1e-4 takes ~330 steps (≈ 27 ms, error 3e-7);
-//! symplectic Euler is stable at 200 µs (≈ 17 ms, error 7e-4). Taking the
-//! contact, the controller and the muscle states implicitly
-//! ([`system::System::step_linearly_implicit`]) allows millisecond steps:
-//! 0.5 ms ≈ 7.9 ms (error 5e-3 rad), 1 ms ≈ 4.0 ms (8.5e-3), 2 ms ≈ 2.0 ms
-//! (1.4e-2, 0.8°); with rigid tendons 2 ms ≈ 1.6 ms (2.8e-2). So:
-//! Dormand–Prince for reference runs and calibration checks, linearly
-//! implicit Euler at 0.5–2 ms for Monte Carlo (the synthetic cohorts use
-//! 0.5 ms). A step is ≈ 171 k instructions (callgrind): the muscles ≈ 29 %
-//! (path polynomials 13 %, contraction 8 %), the 18×18 solve 11 %, CRBA
-//! 10 %, RNEA 8 %, contact evaluation and linearisation most of the rest.
-//! Friction's regularisation velocity (10 cm/s, see
-//! [`contact::ContactParameters`]) is set by the step: with 1 cm/s the
-//! stick–slip linearisation chattered at 0.5 ms steps.
+//!   1987, Goffe et al. 1994: McLean et al. 2008's fitting method);
+//!   [`sidestep`] — the typical sidestep strategy fitted with it to
+//!   published ranges (`stance-sim tune-sidestep`);
+//! * [`random`] — the deterministic random streams of the optimiser and
+//!   the synthetic cohorts.
 
-pub mod algorithms;
 pub mod anneal;
-pub mod contact;
 pub mod control;
 pub mod initial;
-pub mod integrate;
 pub mod leg;
-pub mod model;
-pub mod muscle;
-pub mod muscles;
+pub mod random;
 pub mod scenario;
 pub mod sidestep;
-pub mod spatial;
 pub mod subject;
-pub mod synth;
-pub mod system;
-pub mod toml_model;
-pub mod urdf;
-pub mod wobbling;

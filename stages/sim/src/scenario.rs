@@ -41,11 +41,11 @@ use serde::Deserialize;
 use stance_dynamics::inertia::Sex;
 
 use crate::control::{Controlled, Tracking};
-use crate::leg::{LegSimulation, Posture, joints, subject_stance};
-use crate::muscles::{GROUPS, Stimulation};
-use crate::spatial::V3;
-use crate::subject::{Anthropometrics, subject_leg_with};
-use crate::system::System;
+use crate::leg::{LegSimulation, Posture, joints};
+use stance_body::muscles::{GROUPS, Stimulation};
+use stance_body::spatial::V3;
+use crate::subject::{Anthropometrics, subject_leg_with, subject_stance};
+use stance_body::system::System;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -183,7 +183,7 @@ pub enum ScenarioError {
     #[error("{0}")]
     Params(String),
     #[error(transparent)]
-    Model(#[from] crate::model::ModelError),
+    Model(#[from] stance_body::model::ModelError),
 }
 
 /// One recorded millisecond.
@@ -404,7 +404,7 @@ impl Prepared {
 /// External loads on the knee from the femur–tibia joint wrench (the
 /// tibia's axes), seed 000's signs as stance-acl's: anterior drawer (N),
 /// extension, valgus and external-rotation moments (N m).
-pub fn knee_loads(f: &crate::spatial::Force) -> [f64; 4] {
+pub fn knee_loads(f: &stance_body::spatial::Force) -> [f64; 4] {
     [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y]
 }
 
@@ -430,7 +430,7 @@ pub struct MuscleDrawer {
 }
 
 impl MuscleDrawer {
-    pub fn new(muscles: &[crate::muscles::Muscle]) -> MuscleDrawer {
+    pub fn new(muscles: &[stance_body::muscles::Muscle]) -> MuscleDrawer {
         let find = |names: &[&str]| muscles.iter().enumerate().filter(|(_, m)| names.contains(&m.params.name.as_str())).map(|(i, _)| i).collect();
         MuscleDrawer { quadriceps: find(&QUADRICEPS), hamstrings: find(&HAMSTRINGS), angles: stance_acl::loads::TendonAngles::gait2392() }
     }
@@ -475,7 +475,7 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         let forces = o.system.actuation.as_ref().map_or_else(Vec::new, |a| a.outputs().to_vec());
         let nm = forces.len();
         let activations: Vec<f64> = (0..nm).map(|m| y[nq + nv + 2 * m]).collect();
-        let excitations: Vec<f64> = groups.iter().map(|&g| crate::muscle::stimulation(&stim.times_s, &stim.values[g], t)).collect();
+        let excitations: Vec<f64> = groups.iter().map(|&g| stance_body::muscle::stimulation(&stim.times_s, &stim.values[g], t)).collect();
         let knee_muscle_drawer = drawer.contributions(angles_deg[6], &forces);
         samples.push(Sample { time_s: t, grf: o.system.grf, cop: o.system.cop, angles_deg, knee, knee_muscle_drawer, muscle_forces: forces, activations, excitations });
     })?;

@@ -50,7 +50,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::algorithms::{Data, centre_of_mass, forward_kinematics};
+use stance_body::algorithms::{Data, centre_of_mass, forward_kinematics};
 use crate::anneal::{self, Settings};
 use crate::leg::joints;
 use crate::scenario::{ControlSpec, Kind, Params, PostureSpec, ScenarioError, SubjectSpec, knee_loads, pelvis_angles_deg, prepare};

@@ -30,12 +30,12 @@
 
 use stance_dynamics::inertia::{Segment, Sex, de_leva};
 
-use crate::leg::{add_soft_tissue, joints, seed_wobbles};
-use crate::model::{Model, ModelError};
-use crate::muscles::{Muscle, gait2392_muscles};
-use crate::spatial::{M3, V3};
-use crate::system::ContactPoint;
-use crate::wobbling::Wobble;
+use crate::leg::{LegSimulation, Posture, add_soft_tissue, joints, seed_wobbles, stance_from};
+use stance_body::model::{Model, ModelError};
+use stance_body::muscles::{Muscle, Stimulation, gait2392_muscles};
+use stance_body::spatial::{M3, V3};
+use stance_body::system::ContactPoint;
+use stance_body::wobbling::Wobble;
 
 /// Gait2392's segment lengths (hip–knee, knee–ankle, heel–toe) and stature.
 pub const GAIT2392_THIGH_M: f64 = 0.3960;
@@ -175,6 +175,11 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
         })
         .collect();
     Ok(SubjectLeg { model, contacts, wobbles, muscles, scales })
+}
+
+/// A stance simulation of a subject's leg ([`subject_leg`]) at a posture.
+pub fn subject_stance(subject: SubjectLeg, posture: &Posture, stimulation: Stimulation) -> LegSimulation {
+    stance_from(subject.model, subject.contacts, subject.wobbles, subject.muscles, posture, stimulation)
 }
 
 #[cfg(test)]

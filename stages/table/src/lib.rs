@@ -22,7 +22,6 @@ pub mod atomic;
 pub mod hash;
 pub mod io;
 pub mod provenance;
-pub mod random;
 pub mod schema;
 pub mod series;
 pub mod testdata;

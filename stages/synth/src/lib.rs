@@ -28,7 +28,7 @@
 //! p ≈ 0.35 at contact and relax to 0.4·p; the other groups hold 0.15.
 //!
 //! **Sidesteps.** Each subject's strategy is the typical sidestep of their
-//! sex ([`crate::sidestep`], `data/scenarios/sidestep_typical_{male,female}.toml`,
+//! sex ([`stance_sim::sidestep`], `data/scenarios/sidestep_typical_{male,female}.toml`,
 //! fitted by simulated annealing to published sidestep ranges) with every parameter
 //! moved by up to ±3 % of its search box ([`SUBJECT_SPREAD`]), its
 //! controller scaled to the subject's mass × height, and — where that is
@@ -38,7 +38,7 @@
 //! (±5 %) and the stimulation levels (±0.03). The recording holds 120–150 ms
 //! of running flight before heel strike and the 200 ms of stance seed 000
 //! simulates. The manifest's group is the subject's sex. A take that fails
-//! the sidestep's task ([`crate::sidestep::TASK`]: the foot leaving the
+//! the sidestep's task ([`stance_sim::sidestep::TASK`]: the foot leaving the
 //! plate, no cut, the body falling) is repeated with fresh trial variation,
 //! up to [`TAKES`], and the best take kept; its forces and knee loads never
 //! decide.
@@ -55,8 +55,8 @@
 //! flexes the knee faster than the body, already stopped by the ankle, can
 //! fall.
 //!
-//! **Simulation.** [`crate::scenario`] with the landing controller
-//! ([`crate::control`]) from initial contact, 0.5 ms linearly implicit
+//! **Simulation.** [`stance_sim::scenario`] with the landing controller
+//! ([`stance_sim::control`]) from initial contact, 0.5 ms linearly implicit
 //! steps, recorded at 1 ms. Before contact the leg falls ballistically
 //! with its contact posture (a rigid body in free fall: zero joint loads,
 //! no ground reaction), from 220–270 ms before contact (a 40 cm drop takes 286 ms).
@@ -107,7 +107,7 @@
 //! axes, per kg, as `joint_kinetics`; joint powers M·(ω_distal − ω_proximal)
 //! from the bodies' angular velocities; activations of the EMG muscles;
 //! the knee loads in the tibial frame (seed 000's signs, as `stance-acl`),
-//! with the quadriceps' and hamstrings' drawer ([`crate::scenario::MuscleDrawer`]);
+//! with the quadriceps' and hamstrings' drawer ([`stance_sim::scenario::MuscleDrawer`]);
 //! ACL bundle lengths (Lenhart 2015 fibres, as `stance-acl`).
 
 use std::collections::BTreeMap;
@@ -120,13 +120,13 @@ use stance_c3d::Event;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
 use stance_kinematics::model::{LimbFrames, Trajectories};
-use stance_table::random::SplitMix64;
+use stance_sim::random::SplitMix64;
 
-use crate::algorithms::{Data, forward_kinematics};
-use crate::leg::joints;
-use crate::model::Model;
-use crate::scenario::{ControlSpec, Kind, Params, PostureSpec, Prepared, SubjectSpec, prepare};
-use crate::spatial::V3;
+use stance_body::algorithms::{Data, forward_kinematics};
+use stance_sim::leg::joints;
+use stance_body::model::Model;
+use stance_sim::scenario::{ControlSpec, Kind, Params, PostureSpec, Prepared, SubjectSpec, prepare};
+use stance_body::spatial::V3;
 
 const LASEM: &str = include_str!("../../../data/markersets/lasem.toml");
 const GRAVITY: f64 = 9.81;
@@ -208,7 +208,7 @@ pub struct Subject {
     pub strategy: Strategy,
     /// A sidestep cohort's subject strategy: the typical sidestep varied
     /// per subject (see the module doc); `None` in a landing cohort.
-    pub sidestep: Option<crate::sidestep::Strategy>,
+    pub sidestep: Option<stance_sim::sidestep::Strategy>,
 }
 
 impl Subject {
@@ -289,7 +289,7 @@ pub fn draw_subjects(kind: Kind, n: usize, seed: u64) -> Vec<Subject> {
 /// up to ±[`SUBJECT_SPREAD`] of its search box's width (uniform), kept in
 /// the box; then, if that is not a typical sidestep on this subject's body
 /// (it fails the task under a trial variation, or its
-/// [`crate::sidestep::robust_cost`] is above the template's own on this
+/// [`stance_sim::sidestep::robust_cost`] is above the template's own on this
 /// body), fitted to it from there by a short anneal
 /// ([`SUBJECT_FIT_EVALUATIONS`] cost evaluations of 5 simulations at most, cold and with small
 /// first steps so that it stays near the draw; kept unless it does the task
@@ -297,8 +297,8 @@ pub fn draw_subjects(kind: Kind, n: usize, seed: u64) -> Vec<Subject> {
 /// on the default body (wobbling masses on), also for a
 /// `--no-wobbling-masses` cohort, whose trials check the task on their own
 /// body.
-fn subject_sidestep(rng: &mut SplitMix64, spec: &SubjectSpec) -> crate::sidestep::Strategy {
-    use crate::sidestep::{PARAMETERS, Strategy, robust_cost, robust_costs, robust_task_cost, tune};
+fn subject_sidestep(rng: &mut SplitMix64, spec: &SubjectSpec) -> stance_sim::sidestep::Strategy {
+    use stance_sim::sidestep::{PARAMETERS, Strategy, robust_cost, robust_costs, robust_task_cost, tune};
     let mut st = Strategy::typical_for(&spec.sex);
     for (v, p) in st.values.iter_mut().zip(&PARAMETERS) {
         *v = (*v + SUBJECT_SPREAD * (p.upper - p.lower) * rng.range(-1.0, 1.0)).clamp(p.lower, p.upper);
@@ -311,7 +311,7 @@ fn subject_sidestep(rng: &mut SplitMix64, spec: &SubjectSpec) -> crate::sidestep
     if task == 0.0 && cost <= good_enough {
         return st;
     }
-    let settings = crate::anneal::Settings { temperature: 1.0, cooling: 0.7, cycles: 2, adjustments: 2, good_enough, initial_step: SUBJECT_SPREAD, ..crate::anneal::Settings::goffe(PARAMETERS.len(), SUBJECT_FIT_EVALUATIONS, seed) };
+    let settings = stance_sim::anneal::Settings { temperature: 1.0, cooling: 0.7, cycles: 2, adjustments: 2, good_enough, initial_step: SUBJECT_SPREAD, ..stance_sim::anneal::Settings::goffe(PARAMETERS.len(), SUBJECT_FIT_EVALUATIONS, seed) };
     // The fit is kept unless it does the task less well than the draw.
     match tune(spec, 5.0, &st, &settings) {
         Ok(t) if robust_task_cost(&t.strategy, spec, 5.0) <= task => t.strategy,
@@ -329,11 +329,11 @@ pub const SUBJECT_FIT_EVALUATIONS: usize = 150;
 /// One sidestep trial: the subject's strategy with this trial's
 /// variability — approach speed 4.5–5.5 m/s (seed 000's range), contact
 /// posture ±2°, stiffness ±5 %, stimulation levels ±0.03.
-fn sidestep_trial_params(subject: &Subject, strategy: &crate::sidestep::Strategy, rng: &mut SplitMix64) -> Params {
+fn sidestep_trial_params(subject: &Subject, strategy: &stance_sim::sidestep::Strategy, rng: &mut SplitMix64) -> Params {
     let mut st = strategy.clone();
-    for (v, p) in st.values.iter_mut().zip(&crate::sidestep::PARAMETERS) {
+    for (v, p) in st.values.iter_mut().zip(&stance_sim::sidestep::PARAMETERS) {
         let jitter = match p.name {
-            name if crate::sidestep::CONTACT_POSTURE.contains(&name) => rng.range(-2.0, 2.0),
+            name if stance_sim::sidestep::CONTACT_POSTURE.contains(&name) => rng.range(-2.0, 2.0),
             "stiffness_nm_per_rad" => *v * rng.range(-0.05, 0.05),
             "extensor_stimulation" | "flexor_stimulation" | "abductor_stimulation" => rng.range(-0.03, 0.03),
             _ => 0.0,
@@ -427,7 +427,7 @@ fn place(model: &Model, data: &mut Data, q: &[f64], markers: &[MarkerDef]) -> Ve
 /// The LASEM markers on a subject's model, with the pelvis landmarks
 /// placed so that Harrington's regression (on these very markers in the
 /// static posture `q_static`) returns the model's hip joint.
-pub fn marker_layout(model: &Model, contacts: &[crate::system::ContactPoint], height_m: f64, q_static: &[f64]) -> Vec<MarkerDef> {
+pub fn marker_layout(model: &Model, contacts: &[stance_body::system::ContactPoint], height_m: f64, q_static: &[f64]) -> Vec<MarkerDef> {
     let j = joints(model);
     let (pelvis, thigh, shank, foot) = (j.pelvis, j.hip[2], j.knee, j.subtalar);
     let hip = translation(model, j.hip[0]);
@@ -508,7 +508,7 @@ pub struct Recorded {
     pub grf: Vec<V3>,
     pub ground_moment: Vec<V3>,
     /// Joint wrenches per body (local joint frame, about the joint origin).
-    pub wrenches: Vec<Vec<crate::spatial::Force>>,
+    pub wrenches: Vec<Vec<stance_body::spatial::Force>>,
     /// The quadriceps' and hamstrings' anterior drawer contributions (N).
     pub muscle_drawer: Vec<[f64; 2]>,
     /// Activations and excitations of the EMG muscles.
@@ -524,7 +524,7 @@ pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> R
     let emg_index: Vec<usize> = EMG.iter().map(|(_, m, _)| prepared.sim.muscles.muscles.iter().position(|x| x.params.name == *m).expect("a Gait2392 muscle")).collect();
     let groups: Vec<usize> = emg_index.iter().map(|&k| prepared.sim.muscles.muscles[k].group).collect();
     let stim = prepared.sim.muscles.stimulation.clone();
-    let excitation = |t: f64| -> [f64; 4] { std::array::from_fn(|c| crate::muscle::stimulation(&stim.times_s, &stim.values[groups[c]], t).max(crate::muscle::MIN_ACTIVATION)) };
+    let excitation = |t: f64| -> [f64; 4] { std::array::from_fn(|c| stance_body::muscle::stimulation(&stim.times_s, &stim.values[groups[c]], t).max(stance_body::muscle::MIN_ACTIVATION)) };
     let y0 = prepared.sim.initial_state.clone();
     let pre_ms = (pre_s * 1e3).round() as usize;
     let mut out = Recorded { contact_s: pre_ms as f64 * 1e-3, times: vec![], states: vec![], grf: vec![], ground_moment: vec![], wrenches: vec![], muscle_drawer: vec![], activations: vec![], excitations: vec![] };
@@ -541,10 +541,10 @@ pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> R
     // joint loads were not simulated, and the truth leaves them missing.
     // Without joint rates (a drop) the flight is a rigid body's free fall:
     // zero joint loads, exactly.
-    let rates: Vec<(usize, usize, f64)> = model.joints.iter().enumerate().filter(|(i, j)| *i != pelvis && j.kind != crate::model::JointKind::Free).map(|(_, j)| (j.idx_q, j.idx_v, y0[nq + j.idx_v])).filter(|(_, _, r)| *r != 0.0).collect();
-    let flight_wrench = if rates.is_empty() { crate::spatial::Force::zero() } else { crate::spatial::Force { lin: V3::repeat(f64::NAN), ang: V3::repeat(f64::NAN) } };
+    let rates: Vec<(usize, usize, f64)> = model.joints.iter().enumerate().filter(|(i, j)| *i != pelvis && j.kind != stance_body::model::JointKind::Free).map(|(_, j)| (j.idx_q, j.idx_v, y0[nq + j.idx_v])).filter(|(_, _, r)| *r != 0.0).collect();
+    let flight_wrench = if rates.is_empty() { stance_body::spatial::Force::zero() } else { stance_body::spatial::Force { lin: V3::repeat(f64::NAN), ang: V3::repeat(f64::NAN) } };
     let zero_wrenches = vec![flight_wrench; model.joints.len()];
-    let drawer = crate::scenario::MuscleDrawer::new(&prepared.sim.muscles.muscles);
+    let drawer = stance_sim::scenario::MuscleDrawer::new(&prepared.sim.muscles.muscles);
     let knee_q = model.joints[joints(&model).knee].idx_q;
     for k in 0..pre_ms {
         let tau = (k as f64 - pre_ms as f64) * 1e-3;
@@ -760,7 +760,7 @@ pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Tr
             row.push(rec.excitations[k][c]);
         }
         row.extend([rec.grf[k].x, rec.grf[k].y, rec.grf[k].z]);
-        let knee = crate::scenario::knee_loads(&w[j.knee]);
+        let knee = stance_sim::scenario::knee_loads(&w[j.knee]);
         row.extend(knee);
         let [quadriceps, hamstrings] = rec.muscle_drawer[k];
         row.extend([quadriceps, hamstrings, knee[0] + quadriceps + hamstrings]);
@@ -878,7 +878,7 @@ pub fn simulate_trial(opts: &SynthOptions, subject: &Subject, k: usize) -> Resul
             }
             return Ok(TrialSim { params, rec, offset, trng, takes: take });
         }
-        let task = crate::sidestep::assess(&params).map_or(f64::INFINITY, |f| f.task_penalty());
+        let task = stance_sim::sidestep::assess(&params).map_or(f64::INFINITY, |f| f.task_penalty());
         if best.as_ref().is_none_or(|(b, _)| task < *b) {
             // (Its stream is set when it is returned.)
             best = Some((task, TrialSim { params, rec, offset, trng: SplitMix64::new(0), takes: take }));
@@ -938,7 +938,7 @@ pub fn soften(params: &mut Params, take: usize) {
 const EXTENSORS: [&str; 4] = ["vasti", "soleus", "gastrocnemius", "gluteus_maximus"];
 
 /// The mean position of the contact elements (the sole's centre).
-fn sole_centre(model: &Model, contacts: &[crate::system::ContactPoint], y: &[f64]) -> V3 {
+fn sole_centre(model: &Model, contacts: &[stance_body::system::ContactPoint], y: &[f64]) -> V3 {
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, &y[..model.nq], &vec![0.0; model.nv], &vec![0.0; model.nv]);
     let sum = contacts.iter().fold(V3::zeros(), |a, p| a + data.o_m_i[p.body].transform_point(&p.point));

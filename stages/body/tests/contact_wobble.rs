@@ -2,12 +2,12 @@
 //! at the static penetration its stiffness predicts, friction never exceeds
 //! μ·F_n, and a wobbling mass rings at its frequency and decays at its rate.
 
-use stance_sim::contact::{ContactParameters, ground_force, static_penetration};
-use stance_sim::integrate::{Tolerances, Workspace, dopri5};
-use stance_sim::model::{JointKind, Model};
-use stance_sim::spatial::{Inertia, M3, Se3, V3};
-use stance_sim::system::{ContactPoint, System};
-use stance_sim::wobbling::add_wobbling_mass;
+use stance_body::contact::{ContactParameters, ground_force, static_penetration};
+use stance_body::integrate::{Tolerances, Workspace, dopri5};
+use stance_body::model::{JointKind, Model};
+use stance_body::spatial::{Inertia, M3, Se3, V3};
+use stance_body::system::{ContactPoint, System};
+use stance_body::wobbling::add_wobbling_mass;
 
 fn block(mass: f64) -> Model {
     let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
@@ -99,7 +99,7 @@ fn wobbling_mass_rings_at_its_frequency_and_decays_at_its_rate() {
 fn first_contact_is_located_as_an_event() {
     // A block falling from rest, its lowest point 0.1 m up: first contact at
     // √(2·0.1/g), the event located on the step's interpolant.
-    use stance_sim::integrate::dopri5_until;
+    use stance_body::integrate::dopri5_until;
     let mut sys = System::new(block(2.0));
     sys.contacts.push(ContactPoint { body: 0, point: V3::new(0.0, 0.0, -0.05) });
     let mut y = vec![0.0; 13];
@@ -130,9 +130,9 @@ fn adaptive_integration_conserves_energy_without_damping() {
     y[nq + 3] = 1.5; // spinning
     y[nq + 1] = 0.3;
     let energy = |sys: &mut System, y: &[f64]| {
-        stance_sim::algorithms::forward_kinematics(&sys.model, &mut sys.data, &y[..nq], &y[nq..], &vec![0.0; nv]);
+        stance_body::algorithms::forward_kinematics(&sys.model, &mut sys.data, &y[..nq], &y[nq..], &vec![0.0; nv]);
         let spring: f64 = (0..3).map(|k| 0.5 * w.stiffness * y[sys.model.joints[w.joints[k]].idx_q].powi(2)).sum();
-        stance_sim::algorithms::energy(&sys.model, &sys.data) + spring
+        stance_body::algorithms::energy(&sys.model, &sys.data) + spring
     };
     let e0 = energy(&mut sys, &y);
     let mut ws = Workspace::new(nq + nv);
@@ -158,92 +158,4 @@ fn linearly_implicit_steps_hold_stiff_contact_at_millisecond_steps() {
     eprintln!("implicit 1 ms steps: penetration {:.4} mm vs static {:.4} mm, sliding {:.1e} m/s", penetration * 1e3, expected * 1e3, y[7]);
     assert!((penetration - expected).abs() < 1e-3 * expected);
     assert!(y[7].abs() < 1e-3 && y.iter().all(|v| v.is_finite()));
-}
-
-#[test]
-fn a_subjects_leg_lands_stably_at_millisecond_steps() {
-    // Seed 000's male cohort mean (184.7 cm, 81.9 kg): 200 ms of stance from
-    // heel strike at 1 m/s down, linearly implicit 1 ms steps. The leg takes
-    // the body's weight (GRF near or above it), nothing diverges.
-    use stance_sim::leg::{Posture, subject_stance};
-    use stance_sim::muscles::Stimulation;
-    use stance_sim::subject::{Anthropometrics, subject_leg};
-    let a = Anthropometrics { sex: stance_dynamics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
-    let mut sim = subject_stance(subject_leg(&a).unwrap(), &Posture::default(), Stimulation::constant(0.3));
-    let mut y = sim.initial_state.clone();
-    let mut sys = sim.system();
-    let (mut peak, h) = (0.0f64, 1e-3);
-    for k in 0..200 {
-        sys.step_linearly_implicit(k as f64 * h, &mut y, h);
-        peak = peak.max(sys.grf.z);
-    }
-    eprintln!("peak vertical GRF {:.0} N ({:.2} body weights), pelvis at {:.3} m", peak, peak / (81.9 * 9.81), y[2]);
-    assert!(y.iter().all(|v| v.is_finite()));
-    assert!(peak > 0.8 * 81.9 * 9.81 && peak < 10.0 * 81.9 * 9.81);
-    assert!(y[2] > 0.5);
-}
-
-#[test]
-fn compliant_tendons_step_stably_at_two_milliseconds() {
-    // Stiff tendons made explicit fibre steps diverge past ~1 ms; the
-    // Rosenbrock–Euler treatment of the fibre states keeps 2 ms steps
-    // bounded and close to 0.5 ms steps of the same model.
-    use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
-    use stance_sim::muscles::Stimulation;
-    let wob = seed_wobbles(&stance_sim::leg::rigid_model());
-    let run = |h: f64| {
-        let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
-        let mut y = sim.initial_state.clone();
-        let mut sys = sim.system();
-        let mut peak_force = 0.0f64;
-        for k in 0..(0.1 / h).round() as usize {
-            sys.step_linearly_implicit(k as f64 * h, &mut y, h);
-            peak_force = sys.actuation.as_ref().unwrap().outputs().iter().fold(peak_force, |m, f| m.max(*f));
-        }
-        (y, peak_force)
-    };
-    let ((fine, f_fine), (coarse, f_coarse)) = (run(5e-4), run(2e-3));
-    let worst = (0..13).map(|k| (fine[k] - coarse[k]).abs()).fold(0.0f64, f64::max);
-    eprintln!("100 ms: 2 ms vs 0.5 ms steps differ by {worst:.1e} (m or rad); peak muscle force {f_coarse:.0} N vs {f_fine:.0} N");
-    assert!(coarse.iter().all(|v| v.is_finite()));
-    assert!(worst < 0.05, "{worst}");
-    assert!((f_coarse - f_fine).abs() < 0.25 * f_fine, "{f_coarse} vs {f_fine}");
-}
-
-#[test]
-fn friction_does_not_chatter_at_half_millisecond_steps() {
-    // A controlled drop landing at 0.5 ms and at 0.1 ms steps: the ground
-    // reaction agrees. (With a 1 cm/s friction regularisation the 0.5 ms
-    // steps chattered with period two and held the lateral force at μ·F_n,
-    // 2.5 body weights, where 0.1 ms steps gave 0.1.)
-    use stance_sim::scenario::{ControlSpec, Kind, Params, PostureSpec, SubjectSpec, prepare};
-    let params = |step: f64| Params {
-        scenario: Kind::DropLanding,
-        subject: Some(SubjectSpec { sex: "M".into(), mass_kg: 81.9, height_m: 1.84, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None }),
-        trial: None,
-        drop_height_m: Some(0.4),
-        speed_m_s: None,
-        posture: PostureSpec { hip_flexion_deg: Some(5.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(15.0), ankle_dorsiflexion_deg: Some(-33.0), ..Default::default() },
-        velocity: Default::default(),
-        stimulation: Default::default(),
-        default_stimulation: Some(0.2),
-        duration_s: Some(0.08),
-        step_s: Some(step),
-        control: Some(ControlSpec { hip_flexion_deg: Some(33.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(70.0), ankle_dorsiflexion_deg: Some(22.0), stiffness_nm_per_rad: Some(900.0), damping_nms_per_rad: Some(36.0), ankle_relative_stiffness: Some(0.5), ..Default::default() }),
-    };
-    let peaks = |step: f64| {
-        let mut p = prepare(&params(step)).unwrap();
-        let (mut z, mut lateral) = (0.0f64, 0.0f64);
-        p.simulate(|o| {
-            z = z.max(o.system.grf.z);
-            lateral = lateral.max(o.system.grf.y.abs());
-        })
-        .unwrap();
-        (z, lateral)
-    };
-    let ((z1, y1), (z5, y5)) = (peaks(1e-4), peaks(5e-4));
-    let bw = 81.9 * 9.81;
-    eprintln!("peak GRF: vertical {:.2} / {:.2} BW, lateral {:.3} / {:.3} BW (0.1 / 0.5 ms steps)", z1 / bw, z5 / bw, y1 / bw, y5 / bw);
-    assert!((z5 - z1).abs() < 0.05 * z1, "vertical {z5} vs {z1}");
-    assert!((y5 - y1).abs() < 0.1 * bw && y5 < 0.5 * bw, "lateral {y5} vs {y1}");
 }

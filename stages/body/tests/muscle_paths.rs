@@ -4,7 +4,7 @@
 //! fitting script's own polynomial values to 1e-12 m, and the fit's errors
 //! against OpenSim stay within what the script reported.
 
-use stance_sim::muscles::{COORDINATES, GROUPS, gait2392_muscles};
+use stance_body::muscles::{COORDINATES, GROUPS, gait2392_muscles};
 
 #[test]
 fn polynomials_against_opensim() {
@@ -20,7 +20,7 @@ fn polynomials_against_opensim() {
     let (mut worst_poly, mut worst_len, mut worst_arm) = (0.0f64, 0.0f64, (0.0f64, String::new()));
     // The shared-monomial evaluation used in simulation agrees with the
     // term-by-term one.
-    let mut basis = stance_sim::muscles::PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
+    let mut basis = stance_body::muscles::PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
     for qk in &q {
         basis.update(qk);
         for (k, m) in muscles.iter().enumerate() {

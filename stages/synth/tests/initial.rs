@@ -5,7 +5,7 @@
 
 use stance_sim::initial::{InitialConditions, from_angles, pelvis_velocity, to_toml};
 use stance_sim::scenario::{Kind, Params, prepare};
-use stance_sim::synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
+use stance_synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
 
 #[test]
 fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {

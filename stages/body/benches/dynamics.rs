@@ -9,8 +9,8 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
-use stance_sim::algorithms::{Data, aba, crba, rnea};
-use stance_sim::urdf::{Root, parse};
+use stance_body::algorithms::{Data, aba, crba, rnea};
+use stance_body::urdf::{Root, parse};
 
 fn main() {
     if std::env::args().any(|a| a == "--list") {

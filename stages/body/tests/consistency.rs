@@ -4,9 +4,9 @@
 //! Jacobian maps q̇ to the point's velocity, and energy is conserved.
 
 use nalgebra::{DMatrix, DVector};
-use stance_sim::algorithms::{Data, aba, crba, energy, forward_kinematics, point_jacobian, point_kinematics, rnea};
-use stance_sim::model::{JointKind, Model, integrate};
-use stance_sim::spatial::{Inertia, M3, Se3, V3};
+use stance_body::algorithms::{Data, aba, crba, energy, forward_kinematics, point_jacobian, point_kinematics, rnea};
+use stance_body::model::{JointKind, Model, integrate};
+use stance_body::spatial::{Inertia, M3, Se3, V3};
 
 struct Rng(u64);
 impl Rng {

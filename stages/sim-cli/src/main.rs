@@ -1,4 +1,6 @@
-//! `stance-sim`: thin command-line shell around [`stance_sim`].
+//! `stance-sim`: the command-line shell around [`stance_sim`] (scenarios,
+//! initial conditions, the sidestep tuner), [`stance_body`] (the engine's
+//! dynamics on given states) and [`stance_synth`] (synthetic cohorts).
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -8,9 +10,9 @@ use anyhow::{Context, Result, bail};
 use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
 use clap::{Parser, Subcommand};
-use stance_sim::algorithms::{Data, aba, crba, rnea};
-use stance_sim::model::{JointKind, Model};
-use stance_sim::urdf::Root;
+use stance_body::algorithms::{Data, aba, crba, rnea};
+use stance_body::model::{JointKind, Model};
+use stance_body::urdf::Root;
 use stance_table::{Provenance, read_table, write_named};
 
 #[derive(Parser)]
@@ -199,7 +201,7 @@ fn main() -> Result<()> {
             if !(0.0..=20.0).contains(&marker_noise_mm) {
                 bail!("--marker-noise-mm {marker_noise_mm}: expected 0–20 mm");
             }
-            let mut opts = stance_sim::synth::SynthOptions::new(kind, subjects, trials, seed);
+            let mut opts = stance_synth::SynthOptions::new(kind, subjects, trials, seed);
             opts.marker_noise_m = marker_noise_mm * 1e-3;
             opts.truth = !no_truth;
             opts.wobbling_masses = !no_wobbling_masses;
@@ -215,7 +217,7 @@ fn main() -> Result<()> {
                 bail!("--soft-tissue-mm {soft_tissue_mm}: expected 0–50 mm");
             }
             opts.soft_tissue_m = soft_tissue_mm * 1e-3;
-            stance_sim::synth::write_cohort(&out, &opts)?;
+            stance_synth::write_cohort(&out, &opts)?;
             eprintln!("stance-sim synth: {subjects} subjects × {trials} trials in {}", out.display());
             Ok(())
         }
@@ -359,7 +361,7 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
         "drop_height_m": params.drop_height_m, "speed_m_s": params.speed_m_s,
         "posture": format!("{:?}", params.posture), "stimulation": params.stimulation, "default_stimulation": params.default_stimulation,
         "duration_s": params.duration_s, "step_s": params.step_s,
-        "integrator": "linearly implicit Euler (stance_sim::system::System::step_linearly_implicit)",
+        "integrator": "linearly implicit Euler (stance_body::system::System::step_linearly_implicit)",
         "model": if spec.wobbling_masses.unwrap_or(true) { "Gait2392 right leg scaled (stance_sim::subject), 31 muscles, 91 contacts, 2 wobbling masses" } else { "Gait2392 right leg scaled (stance_sim::subject), 31 muscles, 91 contacts, rigid segments (no wobbling masses)" },
     });
     let mut prov = Provenance::new("stance-sim run", env!("CARGO_PKG_VERSION"), prov_params).synthetic(true);
@@ -391,7 +393,7 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
 }
 
 fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf) -> Result<()> {
-    let model = stance_sim::toml_model::load(&model_path, if free_root { Root::Free } else { Root::Fixed })?;
+    let model = stance_body::toml_model::load(&model_path, if free_root { Root::Free } else { Root::Fixed })?;
     let table = read_table(&states)?;
     let name = states.display().to_string();
     let col = |prefix: &str, k: usize| -> Result<&Float64Array> {

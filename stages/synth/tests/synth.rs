@@ -1,10 +1,10 @@
 //! Synthetic recordings (`stance-sim synth`): dynamically consistent,
 //! faithfully written, deterministic.
 
-use stance_sim::algorithms::{Data, forward_kinematics};
+use stance_body::algorithms::{Data, forward_kinematics};
 use stance_sim::scenario::Kind;
-use stance_sim::spatial::V3;
-use stance_sim::synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
+use stance_body::spatial::V3;
+use stance_synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
 
 fn temp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("stance-synth-{name}-{}", std::process::id()));
@@ -14,7 +14,7 @@ fn temp(name: &str) -> std::path::PathBuf {
 
 /// Total linear momentum, angular momentum about the centre of mass, and
 /// the centre of mass.
-fn momentum(model: &stance_sim::model::Model, y: &[f64]) -> (V3, V3, V3) {
+fn momentum(model: &stance_body::model::Model, y: &[f64]) -> (V3, V3, V3) {
     let mut data = Data::new(model);
     let (nq, nv) = (model.nq, model.nv);
     forward_kinematics(model, &mut data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
@@ -57,7 +57,7 @@ fn momentum_balance(kind: Kind, step_s: Option<f64>) -> (f64, f64) {
     if let Some(h) = step_s {
         sim.params.step_s = Some(h);
         let mut prepared = stance_sim::scenario::prepare(&sim.params).unwrap();
-        sim.rec = stance_sim::synth::record(&mut prepared, sim.rec.contact_s, opts.analog_per_frame()).unwrap();
+        sim.rec = stance_synth::record(&mut prepared, sim.rec.contact_s, opts.analog_per_frame()).unwrap();
     }
     let model = stance_sim::scenario::prepare(&sim.params).unwrap().sim.model;
     let mass = model.total_mass();
@@ -166,14 +166,14 @@ fn cohorts_follow_the_seeds_descriptions() {
 
 #[test]
 fn the_soft_tissue_artefact_moves_only_thigh_and_shank_markers_with_knee_flexion() {
-    use stance_sim::synth::{SoftTissue, marker_layout, trajectories, trajectories_with_artefact};
+    use stance_synth::{SoftTissue, marker_layout, trajectories, trajectories_with_artefact};
     let opts = SynthOptions::new(Kind::DropLanding, 1, 1, 9);
     let subject = &draw_subjects(Kind::DropLanding, 1, 9)[0];
     let sim = simulate_trial(&opts, subject, 0).unwrap();
     let prepared = stance_sim::scenario::prepare(&sim.params).unwrap();
     let model = prepared.sim.model.clone();
     let markers = marker_layout(&model, &prepared.sim.contacts, subject.height_m, &prepared.sim.initial_state[..model.nq]);
-    let sta = SoftTissue::new(&model, &markers, 0.02, &mut stance_table::random::SplitMix64::new(1));
+    let sta = SoftTissue::new(&model, &markers, 0.02, &mut stance_sim::random::SplitMix64::new(1));
     let (clean, moved) = (trajectories(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0), trajectories_with_artefact(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0, &sta));
     let j = stance_sim::leg::joints(&model);
     let knee_q = model.joints[j.knee].idx_q;
