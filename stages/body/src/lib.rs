@@ -18,8 +18,14 @@
 //!   length polynomials;
 //! * [`contact`] — Hunt–Crossley point contact with regularised friction;
 //!   [`wobbling`] — wobbling masses;
-//! * [`system`] — the model with contacts, wobbling masses and actuation as
-//!   an ODE, and its linearly implicit step; [`integrate`] —
+//! * [`system`] — a simulated system as MuJoCo splits it: an immutable
+//!   [`system::SystemModel`] (the multibody model, contact elements,
+//!   wobbling masses), shared by reference across threads, a per-thread
+//!   [`system::SystemData`] workspace that a step mutates, and
+//!   [`system::System`], a simulation in progress; a step is a short list
+//!   of named passes (kinematics, contact, passive forces, actuation,
+//!   momentum rate, mass matrix, implicit assembly, solve, impulse,
+//!   advance); [`integrate`] —
 //!   Dormand–Prince 5(4) with event location, and symplectic Euler.
 //!
 //! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full

@@ -20,6 +20,8 @@
 //! every group but iliopsoas (0.8 mm, 7.2 mm: its path jumps onto the hip
 //! centre past 45° of hip flexion, which a degree-4 polynomial cannot follow).
 
+use std::sync::Arc;
+
 use crate::model::Model;
 use crate::muscle::{MuscleParameters, activation_rate, activation_time_constant, contraction_with_slope, equilibrium_fiber_length, stimulation};
 use crate::system::Actuation;
@@ -120,10 +122,12 @@ fn monomial(pw: &[[f64; 8]; 6], e: &[u8], coords: &[usize]) -> (f64, [f64; 6]) {
 /// polynomial or one of its derivatives uses; per muscle, dense coefficient
 /// rows over its set's monomials for L and for each ∂L/∂qₖ (the derivative
 /// polynomials are precomputed). An update is one product per monomial, an
-/// evaluation (1 + coordinates) contiguous dot products.
+/// evaluation (1 + coordinates) contiguous dot products. The basis is
+/// immutable (part of a shared [`MuscleModel`]); the monomials' current
+/// values live in a [`PathValues`] per simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathBasis {
-    /// Per set: its coordinates, monomial exponents and current values.
+    /// Per set: its coordinates and monomial exponents.
     sets: Vec<MonomialSet>,
     /// Per muscle: its set and its rows (row 0 = L, row 1 + k = ∂L/∂q of
     /// the set's k-th coordinate), each as long as the set's monomials.
@@ -134,8 +138,11 @@ pub struct PathBasis {
 struct MonomialSet {
     coords: Vec<usize>,
     exponents: Vec<Vec<u8>>,
-    values: Vec<f64>,
 }
+
+/// The current values of a [`PathBasis`]'s monomials, per set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathValues(Vec<Vec<f64>>);
 
 impl MonomialSet {
     fn index(&mut self, e: &[u8]) -> usize {
@@ -159,7 +166,7 @@ impl PathBasis {
             let si = match sets.iter().position(|s| s.coords == p.coords) {
                 Some(i) => i,
                 None => {
-                    sets.push(MonomialSet { coords: p.coords.clone(), exponents: Vec::new(), values: Vec::new() });
+                    sets.push(MonomialSet { coords: p.coords.clone(), exponents: Vec::new() });
                     sets.len() - 1
                 }
             };
@@ -177,9 +184,6 @@ impl PathBasis {
             }
             entries.push((si, list));
         }
-        for s in &mut sets {
-            s.values = vec![0.0; s.exponents.len()];
-        }
         let muscles = entries
             .into_iter()
             .map(|(si, list)| {
@@ -194,22 +198,28 @@ impl PathBasis {
         PathBasis { sets, muscles }
     }
 
+    /// Zeroed monomial tables for this basis.
+    pub fn values(&self) -> PathValues {
+        PathValues(self.sets.iter().map(|s| vec![0.0; s.exponents.len()]).collect())
+    }
+
     /// Refresh the monomial tables at the six coordinates.
-    pub fn update(&mut self, q: &[f64; 6]) {
-        for s in &mut self.sets {
+    pub fn update(&self, q: &[f64; 6], values: &mut PathValues) {
+        for (s, vals) in self.sets.iter().zip(&mut values.0) {
             let pw = powers(&s.coords, q);
-            for (v, e) in s.values.iter_mut().zip(&s.exponents) {
+            for (v, e) in vals.iter_mut().zip(&s.exponents) {
                 *v = e.iter().enumerate().map(|(k, &p)| pw[k][p as usize]).product();
             }
         }
     }
 
     /// Length and gradient of muscle `m` from the current tables.
-    pub fn eval(&self, m: usize) -> (f64, [f64; 6]) {
+    pub fn eval(&self, m: usize, values: &PathValues) -> (f64, [f64; 6]) {
         let (s, rows) = &self.muscles[m];
         let set = &self.sets[*s];
-        let width = set.values.len();
-        let dot = |r: usize| rows[r * width..(r + 1) * width].iter().zip(&set.values).map(|(a, b)| a * b).sum::<f64>();
+        let vals = &values.0[*s];
+        let width = vals.len();
+        let dot = |r: usize| rows[r * width..(r + 1) * width].iter().zip(vals).map(|(a, b)| a * b).sum::<f64>();
         let mut g = [0.0; 6];
         for (k, &c) in set.coords.iter().enumerate() {
             g[c] = dot(1 + k);
@@ -281,13 +291,36 @@ impl Stimulation {
     }
 }
 
-/// The muscles acting on a model through its six leg coordinates.
-pub struct MuscleSet {
+/// The muscles of a model and how they reach it through its six leg
+/// coordinates: immutable, shared (`Arc`) by every simulation of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MuscleModel {
     pub muscles: Vec<Muscle>,
     /// The model's velocity index of each of the six coordinates.
     pub v_index: [usize; 6],
     /// The model's configuration index of each of the six coordinates.
     pub q_index: [usize; 6],
+    basis: PathBasis,
+}
+
+impl MuscleModel {
+    /// Given (e.g. scaled) muscles on the model's joints named `joint_names`
+    /// (the six coordinates, in [`COORDINATES`]' order).
+    pub fn new(model: &Model, joint_names: [&str; 6], muscles: Vec<Muscle>) -> MuscleModel {
+        let idx = |n: &str| model.joints.iter().find(|j| j.name == n).unwrap_or_else(|| panic!("joint {n}"));
+        let q_index = joint_names.map(|n| idx(n).idx_q);
+        let v_index = joint_names.map(|n| idx(n).idx_v);
+        let basis = PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
+        MuscleModel { muscles, v_index, q_index, basis }
+    }
+}
+
+/// The muscles acting in one simulation: a shared [`MuscleModel`], this
+/// simulation's stimulation, and the scratch and outputs of its last
+/// evaluation. Cloning one is cheap (the model is shared).
+#[derive(Debug, Clone)]
+pub struct MuscleSet {
+    pub model: Arc<MuscleModel>,
     pub stimulation: Stimulation,
     /// Rigid tendons: the fibre follows the musculotendon length (its state
     /// is then unused and constant), which removes the stiff fibre dynamics.
@@ -298,7 +331,7 @@ pub struct MuscleSet {
     /// dẋᵢ/dt at fixed states (fibre ∂v_M/∂l_MT·l̇_MT; activation 0).
     diagonal: Vec<f64>,
     forcing: Vec<f64>,
-    basis: PathBasis,
+    paths: PathValues,
 }
 
 impl MuscleSet {
@@ -308,20 +341,27 @@ impl MuscleSet {
 
     /// A set of given (e.g. scaled) muscles.
     pub fn with_muscles(model: &Model, joint_names: [&str; 6], muscles: Vec<Muscle>, stimulation: Stimulation) -> MuscleSet {
-        let idx = |n: &str| model.joints.iter().find(|j| j.name == n).unwrap_or_else(|| panic!("joint {n}"));
-        let q_index = joint_names.map(|n| idx(n).idx_q);
-        let v_index = joint_names.map(|n| idx(n).idx_v);
-        let n = muscles.len();
-        let basis = PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
-        MuscleSet { muscles, v_index, q_index, stimulation, rigid_tendons: false, forces: vec![0.0; n], diagonal: vec![0.0; 2 * n], forcing: vec![0.0; 2 * n], basis }
+        MuscleSet::of(Arc::new(MuscleModel::new(model, joint_names, muscles)), stimulation)
+    }
+
+    /// The muscles of a shared model with this stimulation.
+    pub fn of(model: Arc<MuscleModel>, stimulation: Stimulation) -> MuscleSet {
+        let n = model.muscles.len();
+        let paths = model.basis.values();
+        MuscleSet { model, stimulation, rigid_tendons: false, forces: vec![0.0; n], diagonal: vec![0.0; 2 * n], forcing: vec![0.0; 2 * n], paths }
+    }
+
+    /// The muscles, in the model's order.
+    pub fn muscles(&self) -> &[Muscle] {
+        &self.model.muscles
     }
 
     /// Initial states: activation at the first node, fibres in static
     /// equilibrium at the configuration q.
     pub fn initial_states(&self, q: &[f64]) -> Vec<f64> {
-        let c: [f64; 6] = std::array::from_fn(|i| q[self.q_index[i]]);
-        let mut x = Vec::with_capacity(2 * self.muscles.len());
-        for m in &self.muscles {
+        let c: [f64; 6] = std::array::from_fn(|i| q[self.model.q_index[i]]);
+        let mut x = Vec::with_capacity(2 * self.model.muscles.len());
+        for m in &self.model.muscles {
             let a = self.stimulation.values[m.group][0].max(crate::muscle::MIN_ACTIVATION);
             let (l_mt, _) = m.path.eval(&c);
             x.push(a);
@@ -333,7 +373,7 @@ impl MuscleSet {
 
 impl Actuation for MuscleSet {
     fn states(&self) -> usize {
-        2 * self.muscles.len()
+        2 * self.model.muscles.len()
     }
 
     fn outputs(&self) -> &[f64] {
@@ -345,15 +385,16 @@ impl Actuation for MuscleSet {
     }
 
     fn apply(&mut self, _model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]) {
-        let c: [f64; 6] = std::array::from_fn(|i| q[self.q_index[i]]);
-        self.basis.update(&c);
-        for (k, m) in self.muscles.iter().enumerate() {
+        let model = &*self.model;
+        let c: [f64; 6] = std::array::from_fn(|i| q[model.q_index[i]]);
+        model.basis.update(&c, &mut self.paths);
+        for (k, m) in model.muscles.iter().enumerate() {
             let (a, l_m) = (x[2 * k], x[2 * k + 1]);
             let u = stimulation(&self.stimulation.times_s, &self.stimulation.values[m.group], t);
             dx[2 * k] = activation_rate(u, a);
             self.diagonal[2 * k] = -1.0 / activation_time_constant(u, a);
-            let (l_mt, dl) = self.basis.eval(k);
-            let v_mt: f64 = (0..6).map(|i| dl[i] * v[self.v_index[i]]).sum();
+            let (l_mt, dl) = model.basis.eval(k, &self.paths);
+            let v_mt: f64 = (0..6).map(|i| dl[i] * v[model.v_index[i]]).sum();
             let f_t = if self.rigid_tendons {
                 dx[2 * k + 1] = 0.0;
                 self.diagonal[2 * k + 1] = 0.0;
@@ -369,7 +410,7 @@ impl Actuation for MuscleSet {
             self.forces[k] = f_t;
             for i in 0..6 {
                 // Moment arm r = −∂L/∂q; generalized force r·F.
-                tau[self.v_index[i]] -= dl[i] * f_t;
+                tau[model.v_index[i]] -= dl[i] * f_t;
             }
         }
     }

@@ -1,12 +1,31 @@
-//! A simulated system: the multibody model with foot–ground contact
-//! elements, wobbling masses, joint torques and (optionally) muscles, as an
-//! ODE in the state y = [q (nq), v (nv), extra states].
+//! A simulated system, split as MuJoCo splits `mjModel` and `mjData`:
+//!
+//! * [`SystemModel`] — what is simulated: the multibody [`Model`], the
+//!   contact elements and their parameters, the wobbling masses, joint
+//!   damping. Built once, never mutated by a simulation, so one model is
+//!   shared by reference (`&` or `Arc`) by every simulation on every thread
+//!   (Monte Carlo, calibration).
+//! * [`SystemData`] — one simulation's workspace: the multibody algorithms'
+//!   [`Data`], the generalized and external forces, the contact
+//!   linearisation, the step's scratch, and the outputs of the last
+//!   evaluation (ground reaction, centre of pressure, impulse). Allocated
+//!   once per thread and reused; nothing allocates in a step.
+//! * [`System`] — a simulation in progress: a model, a workspace and the
+//!   actuation (muscles, controllers) with its own states, as an ODE in the
+//!   state y = [q (nq), v (nv), extra states].
+//!
+//! A right-hand side and a step are short lists of named passes:
+//! kinematics, contact, passive forces (wobbling masses, joint damping),
+//! actuation, then either the assembly of forward dynamics (ABA) or, for
+//! the linearly implicit step, the momentum rate (RNEA), the mass matrix
+//! (CRBA), the implicit assembly, the solve, the impulse and the advance of
+//! the states.
 
-use crate::algorithms::{Data, aba, crba, forward_kinematics, point_jacobian, point_velocity};
+use crate::algorithms::{Data, aba, crba, forward_kinematics, point_jacobian, point_velocity, rnea};
 use crate::contact::{ContactParameters, ground_force, ground_force_jacobians};
 use crate::integrate::Ode;
-use crate::model::{Model, configuration_rate, normalize};
-use crate::spatial::{Force, V3};
+use crate::model::{JointKind, Model, configuration_rate, integrate, normalize};
+use crate::spatial::{Force, M3, V3, skew};
 use crate::wobbling::Wobble;
 
 /// A contact element: a point fixed to a body (local coordinates).
@@ -44,18 +63,41 @@ pub trait Actuation {
     }
 }
 
-pub struct System<'a> {
+/// What is simulated: immutable during simulation, shared by every
+/// simulation of it.
+#[derive(Debug, Clone)]
+pub struct SystemModel {
     pub model: Model,
-    pub data: Data,
     pub contacts: Vec<ContactPoint>,
     pub contact: ContactParameters,
     pub wobbles: Vec<Wobble>,
     /// Viscous damping on every revolute/prismatic joint (N m s/rad), 0 by default.
     pub joint_damping: f64,
-    pub actuation: Option<&'a mut dyn Actuation>,
-    tau: Vec<f64>,
-    f_ext: Vec<Force>,
-    zeros: Vec<f64>,
+}
+
+impl SystemModel {
+    /// The multibody model alone: no contacts, no wobbling masses, default
+    /// contact parameters, no joint damping.
+    pub fn new(model: Model) -> SystemModel {
+        SystemModel { model, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0 }
+    }
+
+    pub fn nq(&self) -> usize {
+        self.model.nq
+    }
+
+    pub fn nv(&self) -> usize {
+        self.model.nv
+    }
+}
+
+/// One simulation's workspace and the outputs of its last evaluation.
+/// Reusable across simulations of the same model ([`SystemData::reset`]
+/// is applied when a [`System`] takes it), one per thread.
+#[derive(Debug, Clone)]
+pub struct SystemData {
+    /// The multibody algorithms' workspace (kinematics, RNEA, CRBA, ABA).
+    pub multibody: Data,
     /// Total ground reaction force of the last evaluation (world, N).
     pub grf: V3,
     /// Centre of pressure of the last evaluation (world; NaN when unloaded).
@@ -68,10 +110,14 @@ pub struct System<'a> {
     /// step actually integrated, so momentum changes by exactly these (plus
     /// gravity's), where the sampled `grf` differs from them by O(h).
     impulse: (V3, V3),
-    scratch: Vec<f64>,
+    tau: Vec<f64>,
+    f_ext: Vec<Force>,
+    zeros: Vec<f64>,
+    /// The state's rate (the step's scratch; its velocity part holds M·a).
+    dy: Vec<f64>,
     /// Per body: its origin's Jacobian in the current step (contact bodies).
     body_jac: Vec<Vec<f64>>,
-    implicit: Option<ImplicitWorkspace>,
+    implicit: ImplicitWorkspace,
     /// While set, the contact pass also accumulates each body's contact
     /// stiffness and damping (for [`System::step_linearly_implicit`]).
     linearise: bool,
@@ -82,46 +128,112 @@ pub struct System<'a> {
     active: Vec<bool>,
 }
 
+impl SystemData {
+    pub fn new(system: &SystemModel) -> SystemData {
+        let model = &system.model;
+        let (n, nq, nv) = (model.joints.len(), model.nq, model.nv);
+        SystemData {
+            multibody: Data::new(model),
+            grf: V3::zeros(),
+            cop: V3::zeros(),
+            ground_moment: V3::zeros(),
+            impulse: (V3::zeros(), V3::zeros()),
+            tau: vec![0.0; nv],
+            f_ext: vec![Force::zero(); n],
+            zeros: vec![0.0; nv],
+            dy: Vec::new(),
+            body_jac: vec![vec![0.0; 6 * nv]; n],
+            implicit: ImplicitWorkspace::new(nv, nq),
+            linearise: false,
+            k6: vec![nalgebra::Matrix6::zeros(); n],
+            d6: vec![nalgebra::Matrix6::zeros(); n],
+            active: vec![false; n],
+        }
+    }
+
+    /// Forget the last simulation: outputs and the impulse to zero, the
+    /// step's scratch cleared, so a reused workspace gives the same bits
+    /// as a fresh one.
+    pub fn reset(&mut self) {
+        self.grf = V3::zeros();
+        self.cop = V3::zeros();
+        self.ground_moment = V3::zeros();
+        self.impulse = (V3::zeros(), V3::zeros());
+        self.dy.clear();
+        self.linearise = false;
+    }
+}
+
+/// A simulation in progress: a shared model, this simulation's workspace
+/// and its actuation.
+pub struct System<'a> {
+    pub model: &'a SystemModel,
+    pub data: &'a mut SystemData,
+    pub actuation: Option<&'a mut dyn Actuation>,
+}
+
 impl<'a> System<'a> {
-    pub fn new(model: Model) -> System<'a> {
-        let data = Data::new(&model);
-        let (n, nv) = (model.joints.len(), model.nv);
-        System { model, data, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0, actuation: None, tau: vec![0.0; nv], f_ext: vec![Force::zero(); n], zeros: vec![0.0; nv], grf: V3::zeros(), cop: V3::zeros(), ground_moment: V3::zeros(), impulse: (V3::zeros(), V3::zeros()), scratch: Vec::new(), body_jac: vec![vec![0.0; 6 * nv]; n], implicit: None, linearise: false, k6: vec![nalgebra::Matrix6::zeros(); n], d6: vec![nalgebra::Matrix6::zeros(); n], active: vec![false; n] }
+    /// A simulation of `model` in the workspace `data` (reset here), with
+    /// no actuation.
+    pub fn new(model: &'a SystemModel, data: &'a mut SystemData) -> System<'a> {
+        data.reset();
+        System { model, data, actuation: None }
+    }
+
+    /// The same, actuated (muscles, controllers).
+    pub fn actuated(model: &'a SystemModel, data: &'a mut SystemData, actuation: &'a mut dyn Actuation) -> System<'a> {
+        let mut s = System::new(model, data);
+        s.actuation = Some(actuation);
+        s
     }
 
     pub fn nq(&self) -> usize {
-        self.model.nq
-    }
-    pub fn nv(&self) -> usize {
-        self.model.nv
+        self.model.model.nq
     }
 
-    /// Contact forces at the current q, v (fills f_ext, grf, cop; with
-    /// `linearise`, also k6, d6 and active).
-    fn contact_forces(&mut self, q: &[f64], v: &[f64]) {
-        forward_kinematics(&self.model, &mut self.data, q, v, &self.zeros);
-        self.f_ext.iter_mut().for_each(|f| *f = Force::zero());
-        if self.linearise {
-            self.k6.iter_mut().chain(self.d6.iter_mut()).for_each(|m| m.fill(0.0));
-            self.active.iter_mut().for_each(|a| *a = false);
+    pub fn nv(&self) -> usize {
+        self.model.model.nv
+    }
+
+    /// Kinematics pass: every body's pose and velocity at (q, v).
+    fn kinematics(&mut self, q: &[f64], v: &[f64]) {
+        let d = &mut *self.data;
+        forward_kinematics(&self.model.model, &mut d.multibody, q, v, &d.zeros);
+    }
+
+    /// Contact pass: the contact elements' forces at the current kinematics
+    /// (fills f_ext, grf, cop; with `linearise`, also k6, d6 and active).
+    fn contact(&mut self) {
+        let (m, d) = (self.model, &mut *self.data);
+        d.f_ext.iter_mut().for_each(|f| *f = Force::zero());
+        if d.linearise {
+            // Only the bodies in contact at the last linearisation carry
+            // nonzero blocks (the others were cleared when they left it).
+            for b in 0..d.active.len() {
+                if d.active[b] {
+                    d.k6[b].fill(0.0);
+                    d.d6[b].fill(0.0);
+                    d.active[b] = false;
+                }
+            }
         }
         let (mut total, mut moment_z, mut moment) = (V3::zeros(), V3::zeros(), V3::zeros());
-        for c in &self.contacts {
-            let (p, vel) = point_velocity(&self.data, c.body, &c.point);
+        for c in &m.contacts {
+            let (p, vel) = point_velocity(&d.multibody, c.body, &c.point);
             if p.z >= 0.0 {
                 continue;
             }
-            let f = if self.linearise {
+            let f = if d.linearise {
                 // A point at r from the body origin moves with G·twist,
                 // G = [I, −[r]×], so the body's blocks gain Gᵀ·∂F·G.
-                let (f, dp, dvel) = ground_force_jacobians(&self.contact, &p, &vel);
-                let r = p - self.data.o_m_i[c.body].pos;
-                add_point_block(&mut self.k6[c.body], &dp, &r);
-                add_point_block(&mut self.d6[c.body], &dvel, &r);
-                self.active[c.body] = true;
+                let (f, dp, dvel) = ground_force_jacobians(&m.contact, &p, &vel);
+                let r = p - d.multibody.o_m_i[c.body].pos;
+                add_point_block(&mut d.k6[c.body], &dp, &r);
+                add_point_block(&mut d.d6[c.body], &dvel, &r);
+                d.active[c.body] = true;
                 f
             } else {
-                ground_force(&self.contact, &p, &vel)
+                ground_force(&m.contact, &p, &vel)
             };
             if f == V3::zeros() {
                 continue;
@@ -129,61 +241,75 @@ impl<'a> System<'a> {
             total += f;
             moment_z += V3::new(p.x * f.z, p.y * f.z, 0.0);
             moment += p.cross(&f);
-            let rt = self.data.o_m_i[c.body].rot.transpose();
+            let rt = d.multibody.o_m_i[c.body].rot.transpose();
             let fl = rt * f;
-            self.f_ext[c.body] += Force { lin: fl, ang: c.point.cross(&fl) };
+            d.f_ext[c.body] += Force { lin: fl, ang: c.point.cross(&fl) };
         }
-        self.grf = total;
-        self.ground_moment = moment;
-        self.cop = if total.z > 1e-9 { V3::new(moment_z.x / total.z, moment_z.y / total.z, 0.0) } else { V3::new(f64::NAN, f64::NAN, 0.0) };
+        d.grf = total;
+        d.ground_moment = moment;
+        d.cop = if total.z > 1e-9 { V3::new(moment_z.x / total.z, moment_z.y / total.z, 0.0) } else { V3::new(f64::NAN, f64::NAN, 0.0) };
+    }
+
+    /// Passive pass: the wobbling masses' spring–dampers and joint damping
+    /// into tau (cleared first).
+    fn passive(&mut self, q: &[f64], v: &[f64]) {
+        let (m, d) = (self.model, &mut *self.data);
+        d.tau.iter_mut().for_each(|t| *t = 0.0);
+        for w in &m.wobbles {
+            w.apply(&m.model, q, v, &mut d.tau);
+        }
+        if m.joint_damping > 0.0 {
+            for j in &m.model.joints {
+                if j.kind != JointKind::Free {
+                    d.tau[j.idx_v] -= m.joint_damping * v[j.idx_v];
+                }
+            }
+        }
+    }
+
+    /// Everything of the right-hand side but the accelerations: kinematics,
+    /// contact forces (f_ext), passive and actuation forces (tau), the
+    /// configuration rate and the extra states' rates into `dy` (its
+    /// velocity part is left alone).
+    fn applied_forces(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let (nq, nv) = (self.nq(), self.nv());
+        let (q, rest) = y.split_at(nq);
+        let (v, x) = rest.split_at(nv);
+        self.kinematics(q, v);
+        self.contact();
+        self.passive(q, v);
+        let (dq, drest) = dy.split_at_mut(nq);
+        let (_, dx) = drest.split_at_mut(nv);
+        if let Some(a) = self.actuation.as_mut() {
+            a.apply(&self.model.model, t, q, v, x, &mut self.data.tau, dx);
+        }
+        configuration_rate(&self.model.model, q, v, dq);
+    }
+
+    /// The ground's impulse and angular impulse (about the world origin)
+    /// integrated by the linearly implicit steps since the last call; resets
+    /// them.
+    pub fn take_impulse(&mut self) -> (V3, V3) {
+        std::mem::replace(&mut self.data.impulse, (V3::zeros(), V3::zeros()))
     }
 }
 
 impl Ode for System<'_> {
     fn dim(&self) -> usize {
-        self.model.nq + self.model.nv + self.actuation.as_ref().map_or(0, |a| a.states())
+        self.nq() + self.nv() + self.actuation.as_ref().map_or(0, |a| a.states())
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        let (nq, nv) = (self.model.nq, self.model.nv);
+        let (nq, nv) = (self.nq(), self.nv());
         self.applied_forces(t, y, dy);
         let (q, v) = (&y[..nq], &y[nq..nq + nv]);
-        aba(&self.model, &mut self.data, q, v, &self.tau, Some(&self.f_ext));
-        dy[nq..nq + nv].copy_from_slice(&self.data.ddq);
+        let d = &mut *self.data;
+        aba(&self.model.model, &mut d.multibody, q, v, &d.tau, Some(&d.f_ext));
+        dy[nq..nq + nv].copy_from_slice(&d.multibody.ddq);
     }
 
     fn project(&self, y: &mut [f64]) {
-        normalize(&self.model, &mut y[..self.model.nq]);
-    }
-}
-
-impl System<'_> {
-    /// Everything of the right-hand side but the accelerations: contact
-    /// forces (f_ext), applied generalized forces (tau), the configuration
-    /// rate and the extra states' rates into `dy` (its velocity part is
-    /// left alone).
-    fn applied_forces(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        let (nq, nv) = (self.model.nq, self.model.nv);
-        let (q, rest) = y.split_at(nq);
-        let (v, x) = rest.split_at(nv);
-        self.contact_forces(q, v);
-        self.tau.iter_mut().for_each(|t| *t = 0.0);
-        for w in &self.wobbles {
-            w.apply(&self.model, q, v, &mut self.tau);
-        }
-        if self.joint_damping > 0.0 {
-            for j in &self.model.joints {
-                if j.kind != crate::model::JointKind::Free {
-                    self.tau[j.idx_v] -= self.joint_damping * v[j.idx_v];
-                }
-            }
-        }
-        let (dq, drest) = dy.split_at_mut(nq);
-        let (_, dx) = drest.split_at_mut(nv);
-        if let Some(a) = self.actuation.as_mut() {
-            a.apply(&self.model, t, q, v, x, &mut self.tau, dx);
-        }
-        configuration_rate(&self.model, q, v, dq);
+        normalize(&self.model.model, &mut y[..self.model.model.nq]);
     }
 }
 
@@ -203,42 +329,60 @@ impl System<'_> {
     /// allocation. (A θ-method variant, θ = ½…¾, was tried and was no more
     /// accurate: the error comes from the explicit parts.)
     pub fn step_linearly_implicit(&mut self, t: f64, y: &mut [f64], h: f64) {
-        let (nq, nv) = (self.model.nq, self.model.nv);
         let n = self.dim();
-        let nb = self.model.joints.len();
-        let mut dy = std::mem::take(&mut self.scratch);
+        let mut dy = std::mem::take(&mut self.data.dy);
         dy.resize(n, 0.0);
-        self.linearise = true;
+        self.data.linearise = true;
         self.applied_forces(t, y, &mut dy);
-        self.linearise = false;
-        // M·a = τ − b(q, v, f_ext): RNEA at zero acceleration gives b, so the
-        // step needs no forward dynamics (CRBA below gives M).
-        crate::algorithms::rnea(&self.model, &mut self.data, &y[..nq], &y[nq..nq + nv], &self.zeros, Some(&self.f_ext));
+        self.data.linearise = false;
+        self.momentum_rate(y, &mut dy);
+        let nq = self.nq();
+        crba(&self.model.model, &mut self.data.multibody, &y[..nq]);
+        self.assemble_implicit(y, &dy, h);
+        self.solve_implicit(y, &dy, h);
+        self.accumulate_impulse(h);
+        self.advance(y, &dy, h);
+        self.data.dy = dy;
+    }
+
+    /// Momentum-rate pass: M·a = τ − b(q, v, f_ext) into the velocity part
+    /// of `dy`. RNEA at zero acceleration gives b, so the step needs no
+    /// forward dynamics (CRBA gives M).
+    fn momentum_rate(&mut self, y: &[f64], dy: &mut [f64]) {
+        let (nq, nv) = (self.nq(), self.nv());
+        let d = &mut *self.data;
+        rnea(&self.model.model, &mut d.multibody, &y[..nq], &y[nq..nq + nv], &d.zeros, Some(&d.f_ext));
         for i in 0..nv {
-            dy[nq + i] = self.tau[i] - self.data.tau[i];
+            dy[nq + i] = d.tau[i] - d.multibody.tau[i];
         }
-        let mut w = self.implicit.take().unwrap_or_else(|| ImplicitWorkspace::new(nv, nq));
-        crba(&self.model, &mut self.data, &y[..nq]);
-        // (M − h·D − h²·K)·Δv = h·(M·a + h·K·v), assembled per contact body
-        // as Jᵀ·H₆·J with H₆ = h·D₆ + h²·K₆ (one product instead of two),
-        // and h·K·v as Jᵀ·K₆·(J·v); the velocity part of dy holds M·a.
+    }
+
+    /// Implicit assembly: (M − h·D − h²·K) and h·(M·a + h·K·v), per contact
+    /// body as Jᵀ·H₆·J with H₆ = h·D₆ + h²·K₆ (one product instead of two),
+    /// and h·K·v as Jᵀ·K₆·(J·v); the actuation's joint impedance on the
+    /// diagonal.
+    fn assemble_implicit(&mut self, y: &[f64], dy: &[f64], h: f64) {
+        let (nq, nv) = (self.nq(), self.nv());
+        let nb = self.model.model.joints.len();
+        let d = &mut *self.data;
+        let w = &mut d.implicit;
         let (ma, v) = (&dy[nq..nq + nv], &y[nq..nq + nv]);
         for (i, row) in w.lhs.chunks_exact_mut(nv).enumerate() {
             for (j, x) in row.iter_mut().enumerate() {
-                *x = self.data.mass[(i, j)];
+                *x = d.multibody.mass[(i, j)];
             }
         }
         w.kv.fill(0.0);
         for b in 0..nb {
-            if !self.active[b] {
+            if !d.active[b] {
                 continue;
             }
-            point_jacobian(&self.model, &self.data, b, &V3::zeros(), &mut self.body_jac[b]);
-            let jac = &self.body_jac[b];
+            point_jacobian(&self.model.model, &d.multibody, b, &V3::zeros(), &mut d.body_jac[b]);
+            let jac = &d.body_jac[b];
             let cols: &mut Vec<usize> = &mut w.cols;
             cols.clear();
             cols.extend((0..nv).filter(|&c| (0..6).any(|r| jac[r * nv + c] != 0.0)));
-            let h6 = self.d6[b] * h + self.k6[b] * (h * h);
+            let h6 = d.d6[b] * h + d.k6[b] * (h * h);
             let mut twist = nalgebra::Vector6::<f64>::zeros();
             for &c in cols.iter() {
                 for r in 0..6 {
@@ -252,7 +396,7 @@ impl System<'_> {
                     w.kj[r * nv + c] = x;
                 }
             }
-            let k_twist = self.k6[b] * twist;
+            let k_twist = d.k6[b] * twist;
             for &i in cols.iter() {
                 let row = &mut w.lhs[i * nv..(i + 1) * nv];
                 for &c in cols.iter() {
@@ -266,36 +410,49 @@ impl System<'_> {
             }
         }
         if let Some(a) = self.actuation.as_ref() {
-            for &(i, k, d) in a.joint_impedance() {
-                w.lhs[i * nv + i] -= h * d + h * h * k;
+            for &(i, k, dmp) in a.joint_impedance() {
+                w.lhs[i * nv + i] -= h * dmp + h * h * k;
                 w.kv[i] += k * v[i];
             }
         }
         for i in 0..nv {
             w.rhs[i] = h * (ma[i] + h * w.kv[i]);
         }
+    }
+
+    /// Solve pass: Δv into `rhs` and v + Δv into `v_new`. Singular (never
+    /// for a positive definite M and dissipative contact): M alone.
+    fn solve_implicit(&mut self, y: &[f64], dy: &[f64], h: f64) {
+        let (nq, nv) = (self.nq(), self.nv());
+        let d = &mut *self.data;
+        let w = &mut d.implicit;
         if !solve_in_place(&mut w.lhs, &mut w.rhs, nv) {
-            // Singular (never for a positive definite M and dissipative
-            // contact): fall back to M alone.
             for i in 0..nv {
                 for j in 0..nv {
-                    w.lhs[i * nv + j] = self.data.mass[(i, j)];
+                    w.lhs[i * nv + j] = d.multibody.mass[(i, j)];
                 }
-                w.rhs[i] = h * ma[i];
+                w.rhs[i] = h * dy[nq + i];
             }
             solve_in_place(&mut w.lhs, &mut w.rhs, nv);
         }
         for i in 0..nv {
-            w.v_new[i] = v[i] + w.rhs[i];
+            w.v_new[i] = y[nq + i] + w.rhs[i];
         }
-        // The contact wrench the step integrated: per body, the sampled
-        // wrench plus K₆·(h·J·v_new) + D₆·(J·Δv) (world-aligned, at the
-        // body origin; Gᵀ maps a point force to [f; r × f]).
+    }
+
+    /// Impulse pass: the contact wrench the step integrated, per body the
+    /// sampled wrench plus K₆·(h·J·v_new) + D₆·(J·Δv) (world-aligned, at
+    /// the body origin; Gᵀ maps a point force to [f; r × f]), times h.
+    fn accumulate_impulse(&mut self, h: f64) {
+        let nv = self.nv();
+        let nb = self.model.model.joints.len();
+        let d = &mut *self.data;
+        let w = &mut d.implicit;
         for b in 0..nb {
-            if !self.active[b] {
+            if !d.active[b] {
                 continue;
             }
-            let jac = &self.body_jac[b];
+            let jac = &d.body_jac[b];
             let mut twist_new = nalgebra::Vector6::<f64>::zeros();
             let mut twist_delta = nalgebra::Vector6::<f64>::zeros();
             for r in 0..6 {
@@ -304,18 +461,25 @@ impl System<'_> {
                     twist_delta[r] += jac[r * nv + c] * w.rhs[c];
                 }
             }
-            let extra = self.k6[b] * (twist_new * h) + self.d6[b] * twist_delta;
-            let o = &self.data.o_m_i[b];
-            let (f, m) = (o.rot * self.f_ext[b].lin + extra.fixed_rows::<3>(0), o.rot * self.f_ext[b].ang + extra.fixed_rows::<3>(3));
-            self.impulse.0 += f * h;
-            self.impulse.1 += (m + o.pos.cross(&f)) * h;
+            let extra = d.k6[b] * (twist_new * h) + d.d6[b] * twist_delta;
+            let o = &d.multibody.o_m_i[b];
+            let (f, m) = (o.rot * d.f_ext[b].lin + extra.fixed_rows::<3>(0), o.rot * d.f_ext[b].ang + extra.fixed_rows::<3>(3));
+            d.impulse.0 += f * h;
+            d.impulse.1 += (m + o.pos.cross(&f)) * h;
         }
-        crate::model::integrate(&self.model, &y[..nq], &w.v_new, h, &mut w.q_new);
+    }
+
+    /// Advance pass: q ← q ⊕ h·v_new, v ← v_new, and the extra states by
+    /// Rosenbrock–Euler on their own diagonal,
+    /// x ← x + h·(ẋ + h·dẋ/dt|ₓ)/(1 − h·∂ẋ/∂x): stable for stiff fibres,
+    /// which then follow their musculotendon length without lag.
+    fn advance(&mut self, y: &mut [f64], dy: &[f64], h: f64) {
+        let (nq, nv) = (self.nq(), self.nv());
+        let n = dy.len();
+        let w = &mut self.data.implicit;
+        integrate(&self.model.model, &y[..nq], &w.v_new, h, &mut w.q_new);
         y[..nq].copy_from_slice(&w.q_new);
         y[nq..nq + nv].copy_from_slice(&w.v_new);
-        // The extra states by Rosenbrock–Euler on their own diagonal,
-        // x ← x + h·(ẋ + h·dẋ/dt|ₓ)/(1 − h·∂ẋ/∂x): stable for stiff fibres,
-        // which then follow their musculotendon length without lag.
         let (diagonal, forcing) = self.actuation.as_ref().map_or((&[][..], &[][..]), |a| a.rate_linearisation());
         for i in nq + nv..n {
             let k = i - nq - nv;
@@ -324,17 +488,6 @@ impl System<'_> {
             y[i] += h * (dy[i] + h * ft) / (1.0 - h * j);
         }
         self.project(y);
-        self.scratch = dy;
-        self.implicit = Some(w);
-    }
-}
-
-impl System<'_> {
-    /// The ground's impulse and angular impulse (about the world origin)
-    /// integrated by the linearly implicit steps since the last call; resets
-    /// them.
-    pub fn take_impulse(&mut self) -> (V3, V3) {
-        std::mem::replace(&mut self.impulse, (V3::zeros(), V3::zeros()))
     }
 }
 
@@ -365,8 +518,9 @@ impl ImplicitWorkspace {
 }
 
 /// k6 += Gᵀ·A·G for G = [I, −[r]×]: [[A, −A[r]×], [[r]×A, −[r]×A[r]×]].
-fn add_point_block(k6: &mut nalgebra::Matrix6<f64>, a: &crate::spatial::M3, r: &V3) {
-    let s = crate::spatial::skew(r);
+#[inline(always)]
+fn add_point_block(k6: &mut nalgebra::Matrix6<f64>, a: &M3, r: &V3) {
+    let s = skew(r);
     let a_s = a * s;
     let mut tl = k6.fixed_view_mut::<3, 3>(0, 0);
     tl += a;
@@ -448,12 +602,12 @@ impl System<'_> {
     /// joint's constraint components included) in state `y` at time `t`:
     /// the accelerations of the dynamics, then RNEA with the contact forces.
     pub fn joint_wrenches(&mut self, t: f64, y: &[f64]) -> Vec<Force> {
-        let (nq, nv) = (self.model.nq, self.model.nv);
+        let (nq, nv) = (self.nq(), self.nv());
         let mut dy = vec![0.0; self.dim()];
         self.rhs(t, y, &mut dy);
         let a = dy[nq..nq + nv].to_vec();
-        let f_ext = self.f_ext.clone();
-        crate::algorithms::rnea(&self.model, &mut self.data, &y[..nq], &y[nq..nq + nv], &a, Some(&f_ext));
-        self.data.f.clone()
+        let d = &mut *self.data;
+        rnea(&self.model.model, &mut d.multibody, &y[..nq], &y[nq..nq + nv], &a, Some(&d.f_ext));
+        d.multibody.f.clone()
     }
 }

@@ -6,7 +6,7 @@ use stance_body::contact::{ContactParameters, ground_force, static_penetration};
 use stance_body::integrate::{Tolerances, Workspace, dopri5};
 use stance_body::model::{JointKind, Model};
 use stance_body::spatial::{Inertia, M3, Se3, V3};
-use stance_body::system::{ContactPoint, System};
+use stance_body::system::{ContactPoint, System, SystemData, SystemModel};
 use stance_body::wobbling::add_wobbling_mass;
 
 fn block(mass: f64) -> Model {
@@ -18,8 +18,8 @@ fn block(mass: f64) -> Model {
 
 /// A block on four corner contacts, 2 cm above the ground, falling at 1 m/s
 /// and sliding sideways at 0.3 m/s.
-fn dropped_block(mass: f64) -> (System<'static>, Vec<f64>) {
-    let mut sys = System::new(block(mass));
+fn dropped_block(mass: f64) -> (SystemModel, Vec<f64>) {
+    let mut sys = SystemModel::new(block(mass));
     for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
         sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
     }
@@ -35,11 +35,13 @@ fn dropped_block(mass: f64) -> (System<'static>, Vec<f64>) {
 #[test]
 fn dropped_block_settles_at_the_static_penetration() {
     let mass = 10.0;
-    let (mut sys, mut y) = dropped_block(mass);
+    let (model, mut y) = dropped_block(mass);
+    let mut data = SystemData::new(&model);
+    let mut sys = System::new(&model, &mut data);
     let mut ws = Workspace::new(13);
     let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 2_000_000 };
     let mut worst_ratio: f64 = 0.0;
-    let params = sys.contact;
+    let params = model.contact;
     let last_grf;
     let (t, stats) = dopri5(&mut sys, 0.0, &mut y, 1.5, &tol, &mut ws, |_, y| {
         // Friction bound at the state's contact points.
@@ -51,7 +53,7 @@ fn dropped_block_settles_at_the_static_penetration() {
         true
     })
     .unwrap();
-    last_grf = sys.grf;
+    last_grf = sys.data.grf;
     let expected = static_penetration(&params, mass * 9.81, 4);
     let penetration = 0.05 - y[2];
     eprintln!("settled after {t} s ({} steps, {} rejected): penetration {:.4} mm vs static {:.4} mm; GRF {:.3} N vs weight {:.3} N; friction ≤ {worst_ratio:.3}·F_n", stats.accepted, stats.rejected, penetration * 1e3, expected * 1e3, last_grf.z, mass * 9.81);
@@ -69,9 +71,11 @@ fn wobbling_mass_rings_at_its_frequency_and_decays_at_its_rate() {
     let host = m.add_joint("host", JointKind::Prismatic { axis: V3::z() }, None, Se3::identity(), Inertia { mass: 1e9, com: V3::zeros(), rot_inertia: M3::identity() }).unwrap();
     let (f_n, sigma) = (15.0, 30.0);
     let w = add_wobbling_mass(&mut m, "wob", host, V3::zeros(), 10.0, f_n, sigma).unwrap();
-    let mut sys = System::new(m);
-    sys.wobbles.push(w);
-    let n = sys.model.nq + sys.model.nv;
+    let mut model = SystemModel::new(m);
+    model.wobbles.push(w);
+    let n = model.nq() + model.nv();
+    let mut data = SystemData::new(&model);
+    let mut sys = System::new(&model, &mut data);
     let mut y = vec![0.0; n];
     y[1] = 0.01; // x displaced 1 cm
     let mut ws = Workspace::new(n);
@@ -100,8 +104,10 @@ fn first_contact_is_located_as_an_event() {
     // A block falling from rest, its lowest point 0.1 m up: first contact at
     // √(2·0.1/g), the event located on the step's interpolant.
     use stance_body::integrate::dopri5_until;
-    let mut sys = System::new(block(2.0));
-    sys.contacts.push(ContactPoint { body: 0, point: V3::new(0.0, 0.0, -0.05) });
+    let mut model = SystemModel::new(block(2.0));
+    model.contacts.push(ContactPoint { body: 0, point: V3::new(0.0, 0.0, -0.05) });
+    let mut data = SystemData::new(&model);
+    let mut sys = System::new(&model, &mut data);
     let mut y = vec![0.0; 13];
     y[2] = 0.15;
     y[6] = 1.0;
@@ -121,18 +127,21 @@ fn adaptive_integration_conserves_energy_without_damping() {
     let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
     let host = m.add_joint("host", JointKind::Free, None, Se3::identity(), Inertia { mass: 5.0, com: V3::new(0.01, 0.0, 0.02), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.06, 0.07)) }).unwrap();
     let w = add_wobbling_mass(&mut m, "wob", host, V3::new(0.05, 0.0, 0.0), 2.0, 10.0, 0.0).unwrap();
-    let mut sys = System::new(m);
-    sys.wobbles.push(w);
-    let (nq, nv) = (sys.model.nq, sys.model.nv);
+    let mut model = SystemModel::new(m);
+    model.wobbles.push(w);
+    let (nq, nv) = (model.nq(), model.nv());
+    let mut data = SystemData::new(&model);
+    let mut sys = System::new(&model, &mut data);
     let mut y = vec![0.0; nq + nv];
     y[6] = 1.0;
     y[7] = 0.01; // wobble x displaced
     y[nq + 3] = 1.5; // spinning
     y[nq + 1] = 0.3;
     let energy = |sys: &mut System, y: &[f64]| {
-        stance_body::algorithms::forward_kinematics(&sys.model, &mut sys.data, &y[..nq], &y[nq..], &vec![0.0; nv]);
-        let spring: f64 = (0..3).map(|k| 0.5 * w.stiffness * y[sys.model.joints[w.joints[k]].idx_q].powi(2)).sum();
-        stance_body::algorithms::energy(&sys.model, &sys.data) + spring
+        let m = &sys.model.model;
+        stance_body::algorithms::forward_kinematics(m, &mut sys.data.multibody, &y[..nq], &y[nq..], &vec![0.0; nv]);
+        let spring: f64 = (0..3).map(|k| 0.5 * w.stiffness * y[m.joints[w.joints[k]].idx_q].powi(2)).sum();
+        stance_body::algorithms::energy(m, &sys.data.multibody) + spring
     };
     let e0 = energy(&mut sys, &y);
     let mut ws = Workspace::new(nq + nv);
@@ -148,12 +157,14 @@ fn linearly_implicit_steps_hold_stiff_contact_at_millisecond_steps() {
     // The dropped block again, with 1 ms linearly implicit steps: it settles
     // at the static penetration and friction stops the slide.
     let mass = 10.0;
-    let (mut sys, mut y) = dropped_block(mass);
+    let (model, mut y) = dropped_block(mass);
+    let mut data = SystemData::new(&model);
+    let mut sys = System::new(&model, &mut data);
     let h = 1e-3;
     for k in 0..1500 {
         sys.step_linearly_implicit(k as f64 * h, &mut y, h);
     }
-    let expected = static_penetration(&sys.contact, mass * 9.81, 4);
+    let expected = static_penetration(&model.contact, mass * 9.81, 4);
     let penetration = 0.05 - y[2];
     eprintln!("implicit 1 ms steps: penetration {:.4} mm vs static {:.4} mm, sliding {:.1e} m/s", penetration * 1e3, expected * 1e3, y[7]);
     assert!((penetration - expected).abs() < 1e-3 * expected);

@@ -20,11 +20,12 @@ fn polynomials_against_opensim() {
     let (mut worst_poly, mut worst_len, mut worst_arm) = (0.0f64, 0.0f64, (0.0f64, String::new()));
     // The shared-monomial evaluation used in simulation agrees with the
     // term-by-term one.
-    let mut basis = stance_body::muscles::PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
+    let basis = stance_body::muscles::PathBasis::new(&muscles.iter().map(|m| &m.path).collect::<Vec<_>>());
+    let mut values = basis.values();
     for qk in &q {
-        basis.update(qk);
+        basis.update(qk, &mut values);
         for (k, m) in muscles.iter().enumerate() {
-            let ((l1, g1), (l2, g2)) = (m.path.eval(qk), basis.eval(k));
+            let ((l1, g1), (l2, g2)) = (m.path.eval(qk), basis.eval(k, &values));
             assert!((l1 - l2).abs() < 1e-14 && (0..6).all(|i| (g1[i] - g2[i]).abs() < 1e-13), "{}", m.params.name);
         }
     }

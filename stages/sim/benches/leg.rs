@@ -24,7 +24,7 @@ fn main() {
         let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
         sim.muscles.rigid_tendons = rigid;
         let mut y = sim.initial_state.clone();
-        let mut sys = sim.system();
+        let mut sys = sim.start();
         let mut ws = Workspace::new(sys.dim());
         let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 10_000_000 };
         dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
@@ -42,7 +42,7 @@ fn main() {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             sim.muscles.rigid_tendons = rigid;
             let mut y = sim.initial_state.clone();
-            let mut sys = sim.system();
+            let mut sys = sim.start();
             let mut ws = Workspace::new(sys.dim());
             let tol = Tolerances { rtol, atol: rtol * 1e-2, h_init: 1e-5, h_max: 1e-3, max_steps: 10_000_000 };
             let start = Instant::now();
@@ -60,10 +60,10 @@ fn main() {
         for _ in 0..5 {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             let mut y = sim.initial_state.clone();
-            let model = sim.model.clone();
+            let model = sim.system.model.clone();
             let nq = model.nq;
             let nv = model.nv;
-            let mut sys = sim.system();
+            let mut sys = sim.start();
             let start = Instant::now();
             let qdot = |y: &[f64], dq: &mut [f64]| configuration_rate(&model, &y[..nq], &y[nq..nq + nv], dq);
             let proj = |y: &mut [f64]| stance_body::model::normalize(&model, &mut y[..nq]);
@@ -83,7 +83,7 @@ fn main() {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             sim.muscles.rigid_tendons = rigid;
             let mut y = sim.initial_state.clone();
-            let mut sys = sim.system();
+            let mut sys = sim.start();
             let steps = (0.2 / h).round() as usize;
             let start = Instant::now();
             for k in 0..steps {

@@ -27,7 +27,7 @@ fn main() {
         for _ in 0..repeats {
             let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
             let mut y = sim.initial_state.clone();
-            let mut sys = sim.system();
+            let mut sys = sim.start();
             let steps = (0.2 / h).round() as usize;
             let start = Instant::now();
             for k in 0..steps {

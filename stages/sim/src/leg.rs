@@ -5,7 +5,8 @@
 
 use stance_body::model::{Model, ModelError};
 use stance_body::spatial::V3;
-use stance_body::system::{ContactPoint, System};
+use stance_body::muscles::{Muscle, MuscleSet, Stimulation, gait2392_muscles};
+use stance_body::system::{ContactPoint, System, SystemData, SystemModel};
 use stance_body::wobbling::{Wobble, add_wobbling_mass};
 
 const LEG_TOML: &str = include_str!("../../../data/models/gait2392_right_leg.toml");
@@ -92,25 +93,21 @@ mod tests {
     }
 }
 
-/// A ready-to-run stance simulation of the right leg: the model with soft
-/// tissue and contacts, the muscles, and an initial state (heel just above
-/// the ground, the given pelvis velocity in the world).
+/// A ready-to-run stance simulation of the right leg: the system (the
+/// model with soft tissue and contacts), the muscles, an initial state
+/// (heel just above the ground, the given pelvis velocity in the world) and
+/// a workspace.
 pub struct LegSimulation {
-    pub model: Model,
-    pub contacts: Vec<ContactPoint>,
-    pub wobbles: Vec<Wobble>,
-    pub muscles: stance_body::muscles::MuscleSet,
+    pub system: SystemModel,
+    pub muscles: MuscleSet,
     pub initial_state: Vec<f64>,
+    pub data: SystemData,
 }
 
 impl LegSimulation {
-    /// The ODE of this simulation, its muscles acting.
-    pub fn system(&mut self) -> System<'_> {
-        let mut sys = System::new(self.model.clone());
-        sys.contacts = self.contacts.clone();
-        sys.wobbles = self.wobbles.clone();
-        sys.actuation = Some(&mut self.muscles);
-        sys
+    /// Start a simulation of this leg in its workspace, its muscles acting.
+    pub fn start(&mut self) -> System<'_> {
+        System::actuated(&self.system, &mut self.data, &mut self.muscles)
     }
 }
 
@@ -141,15 +138,15 @@ impl Default for Posture {
     }
 }
 
-pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: stance_body::muscles::Stimulation) -> Result<LegSimulation, ModelError> {
+pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: Stimulation) -> Result<LegSimulation, ModelError> {
     let (model, contacts, wobbles) = model_with_soft_tissue(spec)?;
-    Ok(stance_from(model, contacts, wobbles, stance_body::muscles::gait2392_muscles(), posture, stimulation))
+    Ok(stance_from(model, contacts, wobbles, gait2392_muscles(), posture, stimulation))
 }
 
 /// A stance simulation of a leg from its parts (e.g. a subject's scaled
 /// leg, [`crate::subject::subject_stance`]): the initial state at the
 /// posture, the lowest contact element 1 mm above the ground.
-pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, muscles: Vec<stance_body::muscles::Muscle>, posture: &Posture, stimulation: stance_body::muscles::Stimulation) -> LegSimulation {
+pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, muscles: Vec<Muscle>, posture: &Posture, stimulation: Stimulation) -> LegSimulation {
     use stance_body::algorithms::{Data, forward_kinematics, point_kinematics};
     let j = joints(&model);
     let mut q = model.neutral();
@@ -200,11 +197,13 @@ pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobbl
         }
     }
     let names = ["hip_r_1", "hip_r_2", "hip_r_3", "knee_r", "ankle_r", "subtalar_r"];
-    let muscles = stance_body::muscles::MuscleSet::with_muscles(&model, names, muscles, stimulation);
+    let muscles = MuscleSet::with_muscles(&model, names, muscles, stimulation);
     let mut y = q.clone();
     y.extend(&v);
     y.extend(muscles.initial_states(&q));
-    LegSimulation { model, contacts, wobbles, muscles, initial_state: y }
+    let system = SystemModel { contacts, wobbles, ..SystemModel::new(model) };
+    let data = SystemData::new(&system);
+    LegSimulation { system, muscles, initial_state: y, data }
 }
 
 /// Seed 000's wobbling masses for a model of this pelvis and thigh: 90 % of

@@ -42,10 +42,10 @@ use stance_dynamics::inertia::Sex;
 
 use crate::control::{Controlled, Tracking};
 use crate::leg::{LegSimulation, Posture, joints};
-use stance_body::muscles::{GROUPS, Stimulation};
+use stance_body::muscles::{GROUPS, MuscleSet, Stimulation};
 use stance_body::spatial::V3;
 use crate::subject::{Anthropometrics, subject_leg_with, subject_stance};
-use stance_body::system::System;
+use stance_body::system::{System, SystemData, SystemModel};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -333,10 +333,10 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     let tracking = match &params.control {
         None => None,
         Some(c) => {
-            let j = joints(&sim.model);
+            let j = joints(&sim.system.model);
             let ids = [j.hip[0], j.hip[1], j.hip[2], j.knee, j.ankle, j.subtalar];
-            let q_index = ids.map(|i| sim.model.joints[i].idx_q);
-            let v_index = ids.map(|i| sim.model.joints[i].idx_v);
+            let q_index = ids.map(|i| sim.system.model.joints[i].idx_q);
+            let v_index = ids.map(|i| sim.system.model.joints[i].idx_v);
             let start: [f64; 6] = std::array::from_fn(|k| sim.initial_state[q_index[k]]);
             let target = coordinates(&c.target(), &start);
             let t = c.time_to_target_s.unwrap_or(0.15);
@@ -363,7 +363,7 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
                 }
                 tracking.then = Some((coordinates(next, &target), at));
             }
-            let nq = sim.model.nq;
+            let nq = sim.system.model.nq;
             tracking.start_rate = std::array::from_fn(|k| sim.initial_state[nq + v_index[k]]);
             Some(tracking)
         }
@@ -374,31 +374,47 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
 impl Prepared {
     /// Integrate from initial contact, calling `observe` at every
     /// millisecond (t = 0, 1 ms, …, duration) before stepping on.
-    pub fn simulate(&mut self, mut observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
-        let per_ms = (1e-3 / self.step_s).round() as usize;
-        let step = self.step_s;
-        let mut y = self.sim.initial_state.clone();
-        let ms = (self.duration_s * 1e3).round() as usize;
-        let mut act = Controlled { muscles: &mut self.sim.muscles, tracking: self.tracking.as_mut() };
-        let mut sys = System::new(self.sim.model.clone());
-        sys.contacts = self.sim.contacts.clone();
-        sys.wobbles = self.sim.wobbles.clone();
-        sys.actuation = Some(&mut act);
-        for k in 0..=ms {
-            let t = k as f64 * 1e-3;
-            observe(Observation { time_s: t, system: &mut sys, state: &y });
-            if k == ms {
-                break;
-            }
-            for s in 0..per_ms {
-                sys.step_linearly_implicit(t + s as f64 * step, &mut y, step);
-            }
-            if y.iter().any(|v| !v.is_finite()) {
-                return Err(err(format!("the simulation diverged at {:.3} s: check the posture, stimulation and step", t)));
-            }
-        }
-        Ok(())
+    pub fn simulate(&mut self, observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
+        let sim = &mut self.sim;
+        integrate_scenario(&sim.system, &mut sim.data, &mut sim.muscles, self.tracking.as_mut(), &sim.initial_state, self.duration_s, self.step_s, observe)
     }
+
+    /// One simulation of the prepared scenario with its own stimulation and
+    /// initial state (a Monte Carlo sample, a calibration's candidate) in a
+    /// given workspace. The prepared system is only read, so one `Prepared`
+    /// serves many simulations on many threads, each thread with its own
+    /// workspace; the results do not depend on which workspace or thread.
+    pub fn simulate_with(&self, stimulation: &Stimulation, initial_state: &[f64], data: &mut SystemData, observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
+        let mut muscles = MuscleSet::of(self.sim.muscles.model.clone(), stimulation.clone());
+        muscles.rigid_tendons = self.sim.muscles.rigid_tendons;
+        let mut tracking = self.tracking.clone();
+        integrate_scenario(&self.sim.system, data, &mut muscles, tracking.as_mut(), initial_state, self.duration_s, self.step_s, observe)
+    }
+}
+
+/// The scenario's integration: linearly implicit steps of `step` from the
+/// initial state, `observe` at every millisecond.
+#[allow(clippy::too_many_arguments)]
+fn integrate_scenario(system: &SystemModel, data: &mut SystemData, muscles: &mut MuscleSet, tracking: Option<&mut Tracking>, initial_state: &[f64], duration_s: f64, step: f64, mut observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
+    let per_ms = (1e-3 / step).round() as usize;
+    let mut y = initial_state.to_vec();
+    let ms = (duration_s * 1e3).round() as usize;
+    let mut act = Controlled { muscles, tracking };
+    let mut sys = System::actuated(system, data, &mut act);
+    for k in 0..=ms {
+        let t = k as f64 * 1e-3;
+        observe(Observation { time_s: t, system: &mut sys, state: &y });
+        if k == ms {
+            break;
+        }
+        for s in 0..per_ms {
+            sys.step_linearly_implicit(t + s as f64 * step, &mut y, step);
+        }
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(err(format!("the simulation diverged at {:.3} s: check the posture, stimulation and step", t)));
+        }
+    }
+    Ok(())
 }
 
 /// External loads on the knee from the femur–tibia joint wrench (the
@@ -446,15 +462,15 @@ impl MuscleDrawer {
 /// Run a scenario (deterministic: no randomness in it).
 pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     let mut prepared = prepare(params)?;
-    let names: Vec<(String, String)> = prepared.sim.muscles.muscles.iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
-    let groups: Vec<usize> = prepared.sim.muscles.muscles.iter().map(|m| m.group).collect();
+    let names: Vec<(String, String)> = prepared.sim.muscles.muscles().iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
+    let groups: Vec<usize> = prepared.sim.muscles.muscles().iter().map(|m| m.group).collect();
     let stim = prepared.sim.muscles.stimulation.clone();
-    let model = prepared.sim.model.clone();
+    let model = prepared.sim.system.model.clone();
     let j = joints(&model);
     let (nq, nv) = (model.nq, model.nv);
     let mut samples = Vec::new();
     let coord = |y: &[f64], joint: usize| y[model.joints[joint].idx_q];
-    let drawer = MuscleDrawer::new(&prepared.sim.muscles.muscles);
+    let drawer = MuscleDrawer::new(prepared.sim.muscles.muscles());
     prepared.simulate(|o| {
         let (t, y) = (o.time_s, o.state);
         // Record: loads from the joint wrenches at this state.
@@ -477,7 +493,7 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         let activations: Vec<f64> = (0..nm).map(|m| y[nq + nv + 2 * m]).collect();
         let excitations: Vec<f64> = groups.iter().map(|&g| stance_body::muscle::stimulation(&stim.times_s, &stim.values[g], t)).collect();
         let knee_muscle_drawer = drawer.contributions(angles_deg[6], &forces);
-        samples.push(Sample { time_s: t, grf: o.system.grf, cop: o.system.cop, angles_deg, knee, knee_muscle_drawer, muscle_forces: forces, activations, excitations });
+        samples.push(Sample { time_s: t, grf: o.system.data.grf, cop: o.system.data.cop, angles_deg, knee, knee_muscle_drawer, muscle_forces: forces, activations, excitations });
     })?;
     Ok(Outcome { params: params.clone(), muscles: names, samples })
 }

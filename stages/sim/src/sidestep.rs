@@ -394,7 +394,7 @@ pub fn assess(params: &Params) -> Result<Features, ScenarioError> {
     }
     // Only the stance's 200 ms are assessed.
     prepared.duration_s = 0.2;
-    let model = prepared.sim.model.clone();
+    let model = prepared.sim.system.model.clone();
     let (nq, nv) = (model.nq, model.nv);
     let weight = model.total_mass() * 9.81;
     let knee = joints(&model).knee;

@@ -13,11 +13,11 @@ fn a_subjects_leg_lands_stably_at_millisecond_steps() {
     let a = Anthropometrics { sex: stance_dynamics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
     let mut sim = subject_stance(subject_leg(&a).unwrap(), &Posture::default(), Stimulation::constant(0.3));
     let mut y = sim.initial_state.clone();
-    let mut sys = sim.system();
+    let mut sys = sim.start();
     let (mut peak, h) = (0.0f64, 1e-3);
     for k in 0..200 {
         sys.step_linearly_implicit(k as f64 * h, &mut y, h);
-        peak = peak.max(sys.grf.z);
+        peak = peak.max(sys.data.grf.z);
     }
     eprintln!("peak vertical GRF {:.0} N ({:.2} body weights), pelvis at {:.3} m", peak, peak / (81.9 * 9.81), y[2]);
     assert!(y.iter().all(|v| v.is_finite()));
@@ -36,7 +36,7 @@ fn compliant_tendons_step_stably_at_two_milliseconds() {
     let run = |h: f64| {
         let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
         let mut y = sim.initial_state.clone();
-        let mut sys = sim.system();
+        let mut sys = sim.start();
         let mut peak_force = 0.0f64;
         for k in 0..(0.1 / h).round() as usize {
             sys.step_linearly_implicit(k as f64 * h, &mut y, h);
@@ -77,8 +77,8 @@ fn friction_does_not_chatter_at_half_millisecond_steps() {
         let mut p = prepare(&params(step)).unwrap();
         let (mut z, mut lateral) = (0.0f64, 0.0f64);
         p.simulate(|o| {
-            z = z.max(o.system.grf.z);
-            lateral = lateral.max(o.system.grf.y.abs());
+            z = z.max(o.system.data.grf.z);
+            lateral = lateral.max(o.system.data.grf.y.abs());
         })
         .unwrap();
         (z, lateral)

@@ -518,11 +518,11 @@ pub struct Recorded {
 
 /// Simulate a prepared trial with `pre_s` of ballistic flight before it.
 pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> Result<Recorded> {
-    let model = prepared.sim.model.clone();
+    let model = prepared.sim.system.model.clone();
     let (nq, nv) = (model.nq, model.nv);
     let pelvis = joints(&model).pelvis;
-    let emg_index: Vec<usize> = EMG.iter().map(|(_, m, _)| prepared.sim.muscles.muscles.iter().position(|x| x.params.name == *m).expect("a Gait2392 muscle")).collect();
-    let groups: Vec<usize> = emg_index.iter().map(|&k| prepared.sim.muscles.muscles[k].group).collect();
+    let emg_index: Vec<usize> = EMG.iter().map(|(_, m, _)| prepared.sim.muscles.muscles().iter().position(|x| x.params.name == *m).expect("a Gait2392 muscle")).collect();
+    let groups: Vec<usize> = emg_index.iter().map(|&k| prepared.sim.muscles.muscles()[k].group).collect();
     let stim = prepared.sim.muscles.stimulation.clone();
     let excitation = |t: f64| -> [f64; 4] { std::array::from_fn(|c| stance_body::muscle::stimulation(&stim.times_s, &stim.values[groups[c]], t).max(stance_body::muscle::MIN_ACTIVATION)) };
     let y0 = prepared.sim.initial_state.clone();
@@ -544,7 +544,7 @@ pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> R
     let rates: Vec<(usize, usize, f64)> = model.joints.iter().enumerate().filter(|(i, j)| *i != pelvis && j.kind != stance_body::model::JointKind::Free).map(|(_, j)| (j.idx_q, j.idx_v, y0[nq + j.idx_v])).filter(|(_, _, r)| *r != 0.0).collect();
     let flight_wrench = if rates.is_empty() { stance_body::spatial::Force::zero() } else { stance_body::spatial::Force { lin: V3::repeat(f64::NAN), ang: V3::repeat(f64::NAN) } };
     let zero_wrenches = vec![flight_wrench; model.joints.len()];
-    let drawer = stance_sim::scenario::MuscleDrawer::new(&prepared.sim.muscles.muscles);
+    let drawer = stance_sim::scenario::MuscleDrawer::new(&prepared.sim.muscles.muscles());
     let knee_q = model.joints[joints(&model).knee].idx_q;
     for k in 0..pre_ms {
         let tau = (k as f64 - pre_ms as f64) * 1e-3;
@@ -587,8 +587,8 @@ pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> R
             out.grf.push(impulse / 1e-3);
             out.ground_moment.push(angular / 1e-3);
         } else {
-            out.grf.push(o.system.grf);
-            out.ground_moment.push(o.system.ground_moment);
+            out.grf.push(o.system.data.grf);
+            out.ground_moment.push(o.system.data.ground_moment);
         }
         out.wrenches.push(w);
         let forces = o.system.actuation.as_ref().map_or(&[][..], |a| a.outputs());
@@ -869,7 +869,7 @@ pub fn simulate_trial(opts: &SynthOptions, subject: &Subject, k: usize) -> Resul
             },
         };
         let contact = (rec.contact_s * 1e3).round() as usize;
-        let c = sole_centre(&prepared.sim.model, &prepared.sim.contacts, &rec.states[contact]);
+        let c = sole_centre(&prepared.sim.system.model, &prepared.sim.system.contacts, &rec.states[contact]);
         let plate_centre = V3::new(PLATE.centre_mm[0] * 1e-3, PLATE.centre_mm[1] * 1e-3, 0.0);
         let offset = V3::new(plate_centre.x - c.x, plate_centre.y - c.y, 0.0);
         if !sidestep {
@@ -979,14 +979,14 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
         control: None,
     };
     let stand = prepare(&standing)?;
-    let model = stand.sim.model.clone();
+    let model = stand.sim.system.model.clone();
     let q_static = stand.sim.initial_state[..model.nq].to_vec();
-    let markers = marker_layout(&model, &stand.sim.contacts, subject.height_m, &q_static);
+    let markers = marker_layout(&model, &stand.sim.system.contacts, subject.height_m, &q_static);
     let labels: Vec<String> = markers.iter().map(|m| m.label.to_string()).collect();
     // Lab placement: the standing foot's sole centre on the plate centre
     // (static), and each landing's contact on it.
     let plate_centre = V3::new(PLATE.centre_mm[0] * 1e-3, PLATE.centre_mm[1] * 1e-3, 0.0);
-    let centre = sole_centre(&model, &stand.sim.contacts, &q_static);
+    let centre = sole_centre(&model, &stand.sim.system.contacts, &q_static);
     let static_offset = V3::new(plate_centre.x - centre.x, plate_centre.y - centre.y, 0.0);
     let (video_hz, per_frame) = (opts.marker_rate_hz, opts.analog_per_frame());
     let static_states = vec![stand.sim.initial_state.clone(); video_hz as usize / 2];

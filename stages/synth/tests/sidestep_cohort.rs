@@ -25,7 +25,7 @@ fn a_sidestep_cohort_holds_typical_sidesteps() {
             assert!(sim.rec.grf[..(sim.rec.contact_s * 1e3) as usize].iter().all(|f| f.norm() == 0.0));
             // The flight's joints start from rest and reach their contact
             // rates at heel strike (continuous marker velocities).
-            let model = stance_sim::scenario::prepare(&sim.params).unwrap().sim.model;
+            let model = stance_sim::scenario::prepare(&sim.params).unwrap().sim.system.model;
             let (nq, contact) = (model.nq, (sim.rec.contact_s * 1e3).round() as usize);
             let hip = model.joints.iter().find(|j| j.name == "hip_r_1").unwrap().idx_v;
             let (first, before, at) = (sim.rec.states[0][nq + hip], sim.rec.states[contact - 1][nq + hip], sim.rec.states[contact][nq + hip]);

@@ -59,7 +59,7 @@ fn momentum_balance(kind: Kind, step_s: Option<f64>) -> (f64, f64) {
         let mut prepared = stance_sim::scenario::prepare(&sim.params).unwrap();
         sim.rec = stance_synth::record(&mut prepared, sim.rec.contact_s, opts.analog_per_frame()).unwrap();
     }
-    let model = stance_sim::scenario::prepare(&sim.params).unwrap().sim.model;
+    let model = stance_sim::scenario::prepare(&sim.params).unwrap().sim.system.model;
     let mass = model.total_mass();
     let g = V3::new(0.0, 0.0, -9.81);
     let rec = &sim.rec;
@@ -171,8 +171,8 @@ fn the_soft_tissue_artefact_moves_only_thigh_and_shank_markers_with_knee_flexion
     let subject = &draw_subjects(Kind::DropLanding, 1, 9)[0];
     let sim = simulate_trial(&opts, subject, 0).unwrap();
     let prepared = stance_sim::scenario::prepare(&sim.params).unwrap();
-    let model = prepared.sim.model.clone();
-    let markers = marker_layout(&model, &prepared.sim.contacts, subject.height_m, &prepared.sim.initial_state[..model.nq]);
+    let model = prepared.sim.system.model.clone();
+    let markers = marker_layout(&model, &prepared.sim.system.contacts, subject.height_m, &prepared.sim.initial_state[..model.nq]);
     let sta = SoftTissue::new(&model, &markers, 0.02, &mut stance_sim::random::SplitMix64::new(1));
     let (clean, moved) = (trajectories(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0), trajectories_with_artefact(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0, &sta));
     let j = stance_sim::leg::joints(&model);
