@@ -45,15 +45,15 @@ fn acl_stage_in_the_default_pipeline_and_bad_input() {
     let p = demo_project("acl", 2, 1);
     let r = p.stance(&["run"]);
     assert_eq!(r.code, Some(0), "{r:?}");
-    let m = stance_table::read_table(&p.path("out/acl/S01_T01_metrics.parquet")).unwrap();
+    let m = stance_table::read_table(&p.path("out/acl/S01_T01_acl_metrics.parquet")).unwrap();
     let id = stance_table::read_table(&p.path("out/id/S01_T01_metrics.parquet")).unwrap();
     use arrow_array::Array;
-    // stance-id leaves the ACL columns empty; stance-acl fills them and keeps
-    // the rest.
-    assert!(id.f64("paf_n").unwrap().is_null(0) && id.bool("acl_injury_valgus").unwrap().is_null(0));
-    assert_eq!(m.f64("ted_j_kg").unwrap().value(0), id.f64("ted_j_kg").unwrap().value(0));
+    // One writer per column: stance-id's landing_metrics has no ACL column,
+    // stance-acl's acl_metrics none of stance-id's but the keys.
+    assert!(id.batch.column_by_name("paf_n").is_none() && m.batch.column_by_name("ted_j_kg").is_none());
+    assert_eq!(m.table_name.as_deref(), Some("acl_metrics"));
     let paf = m.f64("paf_n").unwrap().value(0);
-    let mass = m.f64("body_mass_kg").unwrap().value(0);
+    let mass = id.f64("body_mass_kg").unwrap().value(0);
     assert!(paf >= 0.0 && (m.f64("paf_n_kg").unwrap().value(0) - paf / mass).abs() < 1e-9);
     assert!(!m.bool("acl_injury_anterior_shear").unwrap().is_null(0));
     let prov = m.provenance.as_ref().unwrap();

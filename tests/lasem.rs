@@ -27,9 +27,10 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     let r = run();
     // 8 recordings imported and their markers filtered; for the 6 dynamic
     // trials angles, filtered forces, inverse dynamics and the ACL in both
-    // scalings; the correlations, their SPSS export and the report.
-    assert_eq!(r.counts(), (49, 0, 0), "{r:?}");
-    assert_eq!(run().counts(), (0, 49, 0));
+    // scalings; the normality and correlations, the correlations' SPSS
+    // export and the report.
+    assert_eq!(r.counts(), (50, 0, 0), "{r:?}");
+    assert_eq!(run().counts(), (0, 50, 0));
     // The report of the real trials: one quality-control plot per landing,
     // the import warnings listed, trial-level scatter plots.
     let html = std::fs::read_to_string(out.join("reports/index.html")).unwrap();
@@ -80,13 +81,17 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
             v("body_mass_kg"), v("aica_deg"), v("arom_deg"), v("pvgrf_n_kg"), v("ted_j_kg"), v("ankle_energy_j_kg"), v("knee_energy_j_kg"), v("hip_energy_j_kg"), v("energy_balance_ratio")
         );
         // The ACL, scaled (F_max at 15 % strain) and absolute: the same
-        // strains, forces in the ratio of the scalings; the landing metrics
-        // carried over unchanged.
-        let scaled = stance_table::read_table(&out.join(format!("acl/FAILT01_{trial}_metrics.parquet"))).unwrap();
-        let absolute = stance_table::read_table(&out.join(format!("acl_absolute/FAILT01_{trial}_metrics.parquet"))).unwrap();
+        // strains, forces in the ratio of the scalings; the ACL stage's own
+        // row, keyed as the landing metrics' for the join, none of their
+        // columns.
+        let scaled = stance_table::read_table(&out.join(format!("acl/FAILT01_{trial}_acl_metrics.parquet"))).unwrap();
+        let absolute = stance_table::read_table(&out.join(format!("acl_absolute/FAILT01_{trial}_acl_metrics.parquet"))).unwrap();
         let s = |c: &str| scaled.f64(c).unwrap().value(0);
         let a = |c: &str| absolute.f64(c).unwrap().value(0);
-        assert_eq!(s("ted_j_kg"), v("ted_j_kg"));
+        for key in ["subject", "trial", "side"] {
+            assert_eq!(scaled.str(key).unwrap().value(0), m.str(key).unwrap().value(0));
+        }
+        assert!(scaled.batch.column_by_name("ted_j_kg").is_none() && m.batch.column_by_name("paf_n").is_none(), "one writer per column");
         assert_eq!(s("peak_am_strain"), a("peak_am_strain"));
         // Skin-marker knee rotations about the condyles' centre strain the
         // bundles by a few per cent at most (the posterolateral slackens

@@ -46,6 +46,17 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         }
     }
     assert_eq!(checked, 16);
+    // The landing-metrics summary is the statistics tables' numbers: the
+    // mean ± SD (n) over all trials from the normality table, per group
+    // from the group comparison.
+    let norm = read_table(&p.path("out/stats/normality.parquet")).unwrap();
+    let cmp = read_table(&p.path("out/stats/compare_group.parquet")).unwrap();
+    let cell = |t: &stance_table::Table, i: usize| format!("<td>{:.3} ± {:.3} ({})</td>", t.f64("mean").unwrap().value(i), t.f64("sd").unwrap().value(i), t.i64("n").unwrap().value(i));
+    for (t, name) in [(&norm, "normality"), (&cmp, "comparison")] {
+        use arrow_array::Array;
+        let i = (0..t.num_rows()).find(|&i| t.str("variable").unwrap().value(i) == "pvgrf_n_kg" && t.f64("sd").unwrap().is_valid(i)).unwrap();
+        assert!(html.contains(&cell(t, i)), "the {name} table's pvgrf_n_kg {} is not in the summary", cell(t, i));
+    }
     // Quality control: no figure for the static and MVC trials (no plate),
     // and each landing's Foot Strike named in its caption.
     assert!(!html.contains("qc_S01_static") && !html.contains("qc_S01_MVC"));

@@ -152,7 +152,7 @@ fn the_measured_chain_recovers_the_simulated_truth() {
             let s: Vec<(i64, f64)> = series(&truth, &format!("{j}_sagittal_power_w_kg"), None).range(ic..=end).map(|(t, v)| (*t, v.min(0.0))).collect();
             ted_true -= s.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0) as f64 * 1e-3).sum::<f64>();
         }
-        let ted_of = |out: &str| read_table(&p.path(&format!("{out}/acl/{trial}_metrics.parquet"))).unwrap().f64("ted_j_kg").unwrap().value(0);
+        let ted_of = |out: &str| read_table(&p.path(&format!("{out}/id/{trial}_metrics.parquet"))).unwrap().f64("ted_j_kg").unwrap().value(0);
         let (ted, matched) = (ted_of("out"), ted_of("out_matched"));
         let (rel, rel_matched) = ((ted - ted_true) / ted_true, (matched - ted_true) / ted_true);
         eprintln!("{trial} TED {ted:.3} J/kg (10/20 Hz, {:+.1} %), {matched:.3} J/kg (20/20 Hz, {:+.1} %) vs truth {ted_true:.3} J/kg", 100.0 * rel, 100.0 * rel_matched);

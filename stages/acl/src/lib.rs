@@ -23,6 +23,7 @@ use stance_kinematics::model::LimbFrames;
 pub use geometry::Translation;
 use geometry::{BundleId, Fibre, KneePose, bundle_lengths};
 use law::{BundleParameters, Law, Scaling};
+use loads::{InjuryCheck, KneeLoads, Thresholds, injury_check};
 
 /// Where a bundle's rest length comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -122,4 +123,61 @@ pub fn bundle_states(fibres: &[Fibre], poses: &[Option<KneePose>], side: Side, s
             Some(out)
         })
         .collect()
+}
+
+/// One landing's ACL summary (the `acl_metrics` row): peak force and
+/// strains over the landing phase, peak loads and the injury flags over
+/// the injury window from initial contact.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AclPeaks {
+    pub paf_n: f64,
+    pub paf_n_kg: f64,
+    pub peak_acl_strain: f64,
+    pub peak_am_strain: f64,
+    pub peak_pl_strain: f64,
+    pub injury: InjuryCheck,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PeakError {
+    #[error("no frame of the landing phase ({start_s:.3}–{end_s:.3} s) has the knee's pose")]
+    NoPose { start_s: f64, end_s: f64 },
+    #[error("no knee loads in the {window_ms} ms after initial contact")]
+    NoLoads { window_ms: f64 },
+}
+
+/// The peaks of one landing from the per-frame bundle states and knee loads
+/// (frames at `time`), its landing phase [initial contact, end] and the
+/// body mass.
+pub fn landing_peaks(time: &[f64], states: &[Option<[BundleState; 2]>], loads: &[Option<KneeLoads>], phase: (f64, f64), mass_kg: f64, thresholds: &Thresholds) -> Result<AclPeaks, PeakError> {
+    let (ic, end) = phase;
+    let in_landing: Vec<[BundleState; 2]> = time.iter().zip(states).filter(|(t, _)| **t >= ic - 1e-9 && **t <= end + 1e-9).filter_map(|(_, s)| *s).collect();
+    if in_landing.is_empty() {
+        return Err(PeakError::NoPose { start_s: ic, end_s: end });
+    }
+    let peak = |f: &dyn Fn(&[BundleState; 2]) -> f64| in_landing.iter().map(f).fold(f64::MIN, f64::max);
+    let paf = peak(&|s| s[0].force_n + s[1].force_n);
+    let (am, pl) = (peak(&|s| s[0].strain), peak(&|s| s[1].strain));
+    let injury = injury_check(time, loads, ic, thresholds).ok_or(PeakError::NoLoads { window_ms: thresholds.window_s * 1e3 })?;
+    Ok(AclPeaks { paf_n: paf, paf_n_kg: paf / mass_kg, peak_acl_strain: am.max(pl), peak_am_strain: am, peak_pl_strain: pl, injury })
+}
+
+#[cfg(test)]
+mod peak_tests {
+    use super::*;
+
+    #[test]
+    fn peaks_over_the_phase_and_the_window() {
+        let time: Vec<f64> = (0..50).map(|k| k as f64 * 0.01).collect();
+        let state = |force: f64, strain: f64| [BundleState { force_n: force, strain, ..Default::default() }, BundleState { force_n: 0.5 * force, strain: 0.5 * strain, ..Default::default() }];
+        // Force peaks at 0.3 s (inside the phase 0.1–0.35 s) and higher at 0.45 s (outside it).
+        let states: Vec<Option<[BundleState; 2]>> = time.iter().map(|t| Some(if (*t - 0.3).abs() < 1e-9 { state(100.0, 0.04) } else if (*t - 0.45).abs() < 1e-9 { state(900.0, 0.09) } else { state(10.0, 0.01) })).collect();
+        let loads: Vec<Option<KneeLoads>> = time.iter().map(|t| Some(KneeLoads { anterior_shear_n: 100.0 * t, valgus_moment_nm: 130.0, ..Default::default() })).collect();
+        let p = landing_peaks(&time, &states, &loads, (0.1, 0.35), 80.0, &Thresholds::default()).unwrap();
+        assert_eq!((p.paf_n, p.paf_n_kg, p.peak_am_strain, p.peak_pl_strain, p.peak_acl_strain), (150.0, 150.0 / 80.0, 0.04, 0.02, 0.04));
+        assert!(p.injury.valgus_injury && !p.injury.anterior_shear_injury);
+        assert!((p.injury.peak_anterior_shear_n - 20.0).abs() < 1e-9, "window 0.1–0.2 s");
+        assert_eq!(landing_peaks(&time, &vec![None; 50], &loads, (0.1, 0.35), 80.0, &Thresholds::default()), Err(PeakError::NoPose { start_s: 0.1, end_s: 0.35 }));
+        assert_eq!(landing_peaks(&time, &states, &vec![None; 50], (0.1, 0.35), 80.0, &Thresholds::default()), Err(PeakError::NoLoads { window_ms: 100.0 }));
+    }
 }

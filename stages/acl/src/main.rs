@@ -1,21 +1,20 @@
 //! `stance-acl`: thin command-line shell around [`stance_acl`].
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
-use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow_array::{Array, ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use clap::{Parser, Subcommand, ValueEnum};
 use stance_acl::geometry::{self, Translation};
 use stance_acl::law::{self, Law, Scaling};
-use stance_acl::loads::{KneeLoads, Thresholds, injury_check, knee_loads};
-use stance_acl::{Options, RestLength, bundle_states, femur_scale, knee_poses, mean_lengths};
+use stance_acl::loads::{KneeLoads, Thresholds, knee_loads};
+use stance_acl::{Options, RestLength, bundle_states, femur_scale, knee_poses, landing_peaks, mean_lengths};
 use stance_kinematics::jcs::Side;
 use stance_kinematics::cli::{Calibration, Loaded};
 use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames};
-use stance_table::schema::{ACL, LANDING_METRICS};
-use stance_table::{Provenance, read_table, write_table};
+use stance_table::schema::{ACL, ACL_METRICS};
+use stance_table::{Provenance, TableBuilder, read_table, write_table};
 
 #[derive(Parser)]
 #[command(name = "stance-acl", version, about = "ACL bundle strain and force (seed 001's strain-rate-dependent law), knee loads and injury thresholds")]
@@ -106,7 +105,8 @@ enum Command {
         law: LawArgs,
     },
     /// One landing: bundle strain, rate, stress and force per frame, knee
-    /// loads, and the ACL columns of the landing metrics.
+    /// loads (the `acl` table), and its peaks and injury flags (the
+    /// `acl_metrics` row).
     Run(RunArgs),
 }
 
@@ -162,7 +162,7 @@ struct RunArgs {
     /// The per-frame `acl` table.
     #[arg(long)]
     out: PathBuf,
-    /// The landing metrics with the ACL columns filled in.
+    /// The landing's `acl_metrics` row (peaks and injury flags).
     #[arg(long)]
     out_metrics: PathBuf,
 }
@@ -352,40 +352,14 @@ fn run(args: RunArgs) -> Result<()> {
     columns.push(col(&|k| loads[k].map(|l| l.external_rotation_moment_nm)));
     let batch = RecordBatch::try_new(Arc::new(ACL.arrow_schema()), columns).context("building the acl table")?;
 
-    // Peaks: force and strain over the landing phase, loads over the window.
-    let in_landing: Vec<[stance_acl::BundleState; 2]> = (0..n).filter(|&k| time[k] >= ic - 1e-9 && time[k] <= end + 1e-9).filter_map(|k| states[k]).collect();
-    if in_landing.is_empty() {
-        bail!("{trial_name}: no frame of the landing phase ({ic:.3}–{end:.3} s) has the knee's pose");
-    }
-    let peak = |f: &dyn Fn(&[stance_acl::BundleState; 2]) -> f64| in_landing.iter().map(f).fold(f64::MIN, f64::max);
-    let paf = peak(&|s| s[0].force_n + s[1].force_n);
-    let (peak_am, peak_pl) = (peak(&|s| s[0].strain), peak(&|s| s[1].strain));
-    let check = injury_check(&time, &loads, ic, &thresholds).with_context(|| format!("{kname}: no knee loads in the {} ms after initial contact", args.window_ms))?;
-    let acl_values: BTreeMap<&str, f64> = [
-        ("paf_n", paf),
-        ("paf_n_kg", paf / mass),
-        ("peak_acl_strain", peak_am.max(peak_pl)),
-        ("peak_am_strain", peak_am),
-        ("peak_pl_strain", peak_pl),
-        ("peak_anterior_shear_n", check.peak_anterior_shear_n),
-        ("peak_valgus_moment_nm", check.peak_valgus_moment_nm),
-    ]
-    .into_iter()
-    .collect();
-    let mut mcols: Vec<ArrayRef> = Vec::new();
-    for c in LANDING_METRICS.columns {
-        let array: ArrayRef = if let Some(v) = acl_values.get(c.name) {
-            Arc::new(Float64Array::from(vec![v.is_finite().then_some(*v)]))
-        } else if c.name == "acl_injury_anterior_shear" {
-            Arc::new(BooleanArray::from(vec![Some(check.anterior_shear_injury)]))
-        } else if c.name == "acl_injury_valgus" {
-            Arc::new(BooleanArray::from(vec![Some(check.valgus_injury)]))
-        } else {
-            metrics.batch.column_by_name(c.name).cloned().with_context(|| format!("{mname}: column `{}` is missing; is it stance-id's landing_metrics?", c.name))?
-        };
-        mcols.push(array);
-    }
-    let metrics_batch = RecordBatch::try_new(Arc::new(LANDING_METRICS.arrow_schema()), mcols).with_context(|| format!("{mname}: columns of unexpected types"))?;
+    let peaks = landing_peaks(&time, &states, &loads, (ic, end), mass, &thresholds).with_context(|| format!("{trial_name} with {kname}"))?;
+    let mut row = TableBuilder::new(&ACL_METRICS, 1);
+    row.text("subject", &subject)?.text("trial", &trial)?.text("side", side_s)?;
+    row.float("paf_n", peaks.paf_n)?.float("paf_n_kg", peaks.paf_n_kg)?.float("peak_acl_strain", peaks.peak_acl_strain)?;
+    row.float("peak_am_strain", peaks.peak_am_strain)?.float("peak_pl_strain", peaks.peak_pl_strain)?;
+    row.float("peak_anterior_shear_n", peaks.injury.peak_anterior_shear_n)?.float("peak_valgus_moment_nm", peaks.injury.peak_valgus_moment_nm)?;
+    row.flags("acl_injury_anterior_shear", [Some(peaks.injury.anterior_shear_injury)])?.flags("acl_injury_valgus", [Some(peaks.injury.valgus_injury)])?;
+    let metrics_batch = row.finish()?;
 
     let params = serde_json::json!({
         "law": opts.law,
@@ -416,6 +390,6 @@ fn run(args: RunArgs) -> Result<()> {
         provenance = provenance.with_input(p)?;
     }
     write_table(&args.out, &ACL, &batch, &provenance)?;
-    write_table(&args.out_metrics, &LANDING_METRICS, &metrics_batch, &provenance)?;
+    write_table(&args.out_metrics, &ACL_METRICS, &metrics_batch, &provenance)?;
     Ok(())
 }

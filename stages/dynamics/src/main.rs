@@ -16,7 +16,7 @@ use stance_kinematics::jcs::Side;
 use stance_kinematics::cli::{Calibration, Loaded};
 use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames};
 use stance_table::schema::{JOINT_KINETICS, LANDING_CURVES, LANDING_METRICS};
-use stance_table::{Provenance, Table, read_table, write_table};
+use stance_table::{Provenance, Table, TableBuilder, read_table, write_table};
 
 #[derive(Parser)]
 #[command(
@@ -263,19 +263,33 @@ fn main() -> Result<()> {
         _ => f64::NAN,
     };
     let m = metrics;
-    let values = [
-        m.ic_time_s, m.landing_end_time_s, m.aica_deg, m.arom_deg, m.pvgrf_n_kg, m.ted_j_kg, m.ankle_energy_j_kg, m.knee_energy_j_kg,
-        m.hip_energy_j_kg, m.positive_work_j_kg, m.peak_ankle_sagittal_moment_nm_kg, m.peak_knee_sagittal_moment_nm_kg,
-        m.peak_hip_sagittal_moment_nm_kg, m.paia_deg, m.paim_nm_kg, m.peak_knee_valgus_moment_nm_kg, m.peak_knee_flexion_deg, mass,
-        com_loss, m.ted_j_kg / com_loss,
-    ];
-    let mut mcols: Vec<ArrayRef> = vec![rep(&subject, 1), rep(&trial, 1), rep(side_s, 1)];
-    mcols.extend(values.iter().map(|v| Arc::new(Float64Array::from(vec![v.is_finite().then_some(*v)])) as ArrayRef));
-    // The ACL columns are stance-acl's: null here.
-    for c in &LANDING_METRICS.columns[mcols.len()..] {
-        mcols.push(arrow_array::new_null_array(&c.ty.data_type(), 1));
+    let mut row = TableBuilder::new(&LANDING_METRICS, 1);
+    row.text("subject", &subject)?.text("trial", &trial)?.text("side", side_s)?;
+    for (name, v) in [
+        ("ic_time_s", m.ic_time_s),
+        ("landing_end_time_s", m.landing_end_time_s),
+        ("aica_deg", m.aica_deg),
+        ("arom_deg", m.arom_deg),
+        ("pvgrf_n_kg", m.pvgrf_n_kg),
+        ("ted_j_kg", m.ted_j_kg),
+        ("ankle_energy_j_kg", m.ankle_energy_j_kg),
+        ("knee_energy_j_kg", m.knee_energy_j_kg),
+        ("hip_energy_j_kg", m.hip_energy_j_kg),
+        ("positive_work_j_kg", m.positive_work_j_kg),
+        ("peak_ankle_sagittal_moment_nm_kg", m.peak_ankle_sagittal_moment_nm_kg),
+        ("peak_knee_sagittal_moment_nm_kg", m.peak_knee_sagittal_moment_nm_kg),
+        ("peak_hip_sagittal_moment_nm_kg", m.peak_hip_sagittal_moment_nm_kg),
+        ("paia_deg", m.paia_deg),
+        ("paim_nm_kg", m.paim_nm_kg),
+        ("peak_knee_valgus_moment_nm_kg", m.peak_knee_valgus_moment_nm_kg),
+        ("peak_knee_flexion_deg", m.peak_knee_flexion_deg),
+        ("body_mass_kg", mass),
+        ("com_energy_loss_j_kg", com_loss),
+        ("energy_balance_ratio", m.ted_j_kg / com_loss),
+    ] {
+        row.float(name, v)?;
     }
-    let metrics_batch = RecordBatch::try_new(Arc::new(LANDING_METRICS.arrow_schema()), mcols)?;
+    let metrics_batch = row.finish()?;
     let params = serde_json::json!({
         "body_mass_kg": mass,
         "body_mass_source": mass_source,

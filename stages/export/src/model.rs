@@ -84,7 +84,12 @@ impl Dataset {
     pub fn from_table(table: &Table) -> Result<Dataset, ExportError> {
         let schema = table.schema();
         let name = table.table_name.clone().unwrap_or_else(|| "table".into());
-        let label = schema.map_or_else(|| name.clone(), |s| s.description.to_string());
+        // A gathered table of several kinds is named `a+b` (stance_table::gather).
+        let label = match schema {
+            Some(s) => s.description.to_string(),
+            None if name.contains('+') => format!("{}, joined on their keys", name.split('+').collect::<Vec<_>>().join(" and ")),
+            None => name.clone(),
+        };
         let mut variables = Vec::new();
         for field in table.batch.schema().fields() {
             let col_name = field.name().as_str();

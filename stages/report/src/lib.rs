@@ -82,6 +82,9 @@ pub struct Inputs {
     pub metrics: Vec<PathBuf>,
     pub correlations: Option<PathBuf>,
     pub compare: Option<PathBuf>,
+    /// The `normality` table (stance-stats normality): each metric's mean ±
+    /// SD over all trials, for the metrics summary.
+    pub normality: Option<PathBuf>,
     pub curves: Vec<PathBuf>,
     pub trials: Vec<PathBuf>,
     /// `risk` tables, one per predictor (seed 001's Fig. 9).
@@ -143,6 +146,12 @@ fn rows(table: &Table) -> Vec<Row> {
                     row.values.insert(field.name().clone(), f.value(r) as f64);
                 }
             }
+        } else if let Some(b) = col.as_any().downcast_ref::<arrow_array::BooleanArray>() {
+            for (r, row) in out.iter_mut().enumerate() {
+                if b.is_valid(r) {
+                    row.keys.insert(field.name().clone(), b.value(r).to_string());
+                }
+            }
         }
     }
     out
@@ -154,6 +163,50 @@ fn read_all(paths: &[PathBuf]) -> Result<Vec<Row>> {
         out.extend(rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?));
     }
     Ok(out)
+}
+
+/// The landing-metrics summary's header and rows: per variable, "mean ± SD
+/// (n)" over all trials (the normality table's) and per group (the group
+/// comparison's), in the tables' variable order.
+struct Summary {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+fn metrics_summary(normality: &[Row], comparison: &[Row]) -> Summary {
+    let cell = |r: &Row| format!("{} ± {} ({})", fmt(r.values.get("mean").copied().unwrap_or(f64::NAN)), fmt(r.values.get("sd").copied().unwrap_or(f64::NAN)), r.values.get("n").map_or("–".into(), |n| format!("{n:.0}")));
+    let mut variables: Vec<String> = Vec::new();
+    let mut groups: Vec<String> = Vec::new();
+    for r in normality.iter().chain(comparison) {
+        if let Some(v) = r.keys.get("variable").filter(|v| !variables.contains(v)) {
+            variables.push(v.clone());
+        }
+    }
+    for r in comparison {
+        if let Some(g) = r.keys.get("group").filter(|g| !groups.contains(g)) {
+            groups.push(g.clone());
+        }
+    }
+    let mut header = vec!["metric (trials)".to_string()];
+    if !normality.is_empty() {
+        header.push("all".into());
+    }
+    header.extend(groups.iter().cloned());
+    let rows = variables
+        .iter()
+        .map(|v| {
+            let of = |r: &&Row| r.keys.get("variable") == Some(v);
+            let mut row = vec![v.clone()];
+            if !normality.is_empty() {
+                row.push(normality.iter().find(of).map_or("–".into(), cell));
+            }
+            for g in &groups {
+                row.push(comparison.iter().filter(of).find(|r| r.keys.get("group") == Some(g)).map_or("–".into(), cell));
+            }
+            row
+        })
+        .collect();
+    Summary { header, rows }
 }
 
 fn mean_sd(v: &[f64]) -> (f64, f64) {
@@ -522,7 +575,12 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         }
         synthetic_tables |= r.keys.get("manufacturer").is_some_and(|m| m.contains("SYNTHETIC"));
     }
-    let metrics = read_all(&inputs.metrics)?;
+    let metrics = if inputs.metrics.is_empty() {
+        Vec::new()
+    } else {
+        let tables: Vec<Table> = inputs.metrics.iter().map(|p| read_table(p).with_context(|| format!("reading {}", p.display()))).collect::<Result<_>>()?;
+        rows(&stance_table::gather(tables)?)
+    };
     let subjects: Vec<String> = {
         let mut v: Vec<String> = metrics.iter().filter_map(|r| r.keys.get("subject").cloned()).collect();
         v.sort();
@@ -561,41 +619,15 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             sections.push(Section { title: "Not imported".into(), note: "Manifest rows whose imported trial table was not given to the report (in a pipeline run a failed import stops the report; see .stance/logs).".into(), header: ["file", "subject", "trial"].map(String::from).to_vec(), rows: missing });
         }
     }
-    // Metrics summary per group.
-    let group_names: Vec<String> = {
-        let mut g: Vec<String> = subjects.iter().map(|s| group_of(s)).collect();
-        g.sort();
-        g.dedup();
-        g
-    };
-    let metric_columns: Vec<String> = {
-        let mut c: Vec<String> = metrics.iter().flat_map(|r| r.values.keys().cloned()).collect();
-        c.sort();
-        c.dedup();
-        c
-    };
-    let mut header = vec!["metric (trials)".to_string(), "all".to_string()];
-    header.extend(group_names.iter().cloned());
-    let summary_rows = metric_columns
-        .iter()
-        .map(|c| {
-            let cell = |filter: &dyn Fn(&Row) -> bool| {
-                let v: Vec<f64> = metrics.iter().filter(|r| filter(r)).filter_map(|r| r.values.get(c).copied()).collect();
-                if v.is_empty() {
-                    "–".to_string()
-                } else {
-                    let (m, sd) = mean_sd(&v);
-                    format!("{} ± {}", fmt(m), fmt(sd))
-                }
-            };
-            let mut row = vec![c.clone(), cell(&|_| true)];
-            for g in &group_names {
-                row.push(cell(&|r: &Row| r.keys.get("subject").is_some_and(|s| &group_of(s) == g)));
-            }
-            row
-        })
-        .collect();
-    sections.push(Section { title: "Landing metrics".into(), note: format!("Mean ± SD over trials, by `{}`.", inputs.group), header, rows: summary_rows });
+    // Metrics summary: the statistics stages' numbers (overall from the
+    // normality table, per group from the group comparison), not the
+    // report's own.
+    let normality = inputs.normality.as_ref().map(|p| read_table(p).with_context(|| format!("reading {}", p.display())).map(|t| rows(&t))).transpose()?.unwrap_or_default();
+    let comparison = inputs.compare.as_ref().map(|p| read_table(p).with_context(|| format!("reading {}", p.display())).map(|t| rows(&t))).transpose()?.unwrap_or_default();
+    let summary = metrics_summary(&normality, &comparison);
+    if !summary.rows.is_empty() {
+        sections.push(Section { title: "Landing metrics".into(), note: format!("Mean ± SD (n) over trials: all from the normality table, by `{}` from the group comparison.", inputs.group), header: summary.header, rows: summary.rows });
+    }
     // Correlations beside the paper, and the scatter plots.
     if let Some(p) = &inputs.correlations {
         let table = read_table(p).with_context(|| format!("reading {}", p.display()))?;
@@ -803,21 +835,20 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         }
     }
     // Group comparison.
-    if let Some(p) = &inputs.compare {
-        let cmp = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
+    if inputs.compare.is_some() {
         let mut seen = Vec::new();
         let mut table_rows = Vec::new();
-        for r in &cmp {
+        for r in &comparison {
             let Some(v) = r.keys.get("variable") else { continue };
             if seen.contains(v) {
                 continue;
             }
             seen.push(v.clone());
-            let groups: Vec<String> = cmp.iter().filter(|x| x.keys.get("variable") == Some(v)).map(|x| format!("{}: {} ± {} (n = {})", x.keys.get("group").cloned().unwrap_or_default(), fmt(x.values.get("mean").copied().unwrap_or(f64::NAN)), fmt(x.values.get("sd").copied().unwrap_or(f64::NAN)), x.values.get("n").copied().unwrap_or(f64::NAN))).collect();
             let g = |k: &str| r.values.get(k).copied().unwrap_or(f64::NAN);
-            table_rows.push(vec![v.clone(), groups.join("; "), fmt(g("f")), fmt_p(g("p")), fmt(g("cohen_d"))]);
+            let significant = r.keys.get("significant").is_some_and(|s| s == "true");
+            table_rows.push(vec![v.clone(), fmt(g("f")), fmt_p(g("p")), if significant { "yes".into() } else { "no".into() }, fmt(g("cohen_d"))]);
         }
-        sections.push(Section { title: "Group comparison".into(), note: "One-way ANOVA over trials, Cohen's d between the first two groups.".into(), header: ["variable", "groups (mean ± SD)", "F", "P", "Cohen's d"].map(String::from).to_vec(), rows: table_rows });
+        sections.push(Section { title: "Group comparison".into(), note: "One-way ANOVA over trials (group means in the landing metrics above), significance at the Bonferroni alpha, Cohen's d between the first two groups.".into(), header: ["variable", "F", "P", "significant", "Cohen's d"].map(String::from).to_vec(), rows: table_rows });
     }
     // Curves.
     if !inputs.curves.is_empty() {
@@ -845,7 +876,7 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     }
     // Provenance.
     let mut provenance = Vec::new();
-    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).chain(&inputs.emg).chain(&inputs.markers_raw).chain(&inputs.markers_filtered).chain(&inputs.truth).collect();
+    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.normality).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).chain(&inputs.emg).chain(&inputs.markers_raw).chain(&inputs.markers_filtered).chain(&inputs.truth).collect();
     for p in &all_inputs {
         provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(plot)?]);
     }
@@ -856,19 +887,30 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     // The parameters each stage ran with, from its tables' provenance (the
     // first table of each kind; a stage's tasks share its parameters).
     let mut parameters = Vec::new();
-    let kinds: [(&str, &[PathBuf]); 9] = [
-        ("filtered forces", &inputs.forces_filtered),
-        ("EMG", &inputs.emg),
-        ("curves (stance-id)", &inputs.curves),
-        ("landing metrics (stance-acl)", &inputs.metrics),
-        ("correlations", inputs.correlations.as_slice()),
-        ("comparison", inputs.compare.as_slice()),
-        ("risk", &inputs.risk),
-        ("trial (stance-import)", &inputs.trials),
-        ("raw forces (stance-import)", &inputs.forces_raw),
+    // The first table of each kind; the metrics are of two kinds
+    // (landing_metrics, acl_metrics), the first of each.
+    let first = |paths: &[PathBuf]| paths.first().cloned().into_iter().collect::<Vec<_>>();
+    let mut metric_firsts: Vec<(String, PathBuf)> = Vec::new();
+    for p in &inputs.metrics {
+        let name = read_table(p).with_context(|| format!("reading {}", p.display()))?.table_name.unwrap_or_default();
+        if !metric_firsts.iter().any(|(n, _)| *n == name) {
+            metric_firsts.push((name, p.clone()));
+        }
+    }
+    let kinds: Vec<(&str, Vec<PathBuf>)> = vec![
+        ("filtered forces", first(&inputs.forces_filtered)),
+        ("EMG", first(&inputs.emg)),
+        ("curves (stance-id)", first(&inputs.curves)),
+        ("landing and ACL metrics (stance-id, stance-acl)", metric_firsts.into_iter().map(|(_, p)| p).collect()),
+        ("normality", first(inputs.normality.as_slice())),
+        ("correlations", first(inputs.correlations.as_slice())),
+        ("comparison", first(inputs.compare.as_slice())),
+        ("risk", first(&inputs.risk)),
+        ("trial (stance-import)", first(&inputs.trials)),
+        ("raw forces (stance-import)", first(&inputs.forces_raw)),
     ];
     for (what, paths) in kinds {
-        if let Some(p) = paths.first() {
+        for p in &paths {
             let t = read_table(p).with_context(|| format!("reading {}", p.display()))?;
             if let Some(prov) = &t.provenance {
                 parameters.push(vec![what.to_string(), format!("{} {}", prov.stage, prov.stage_version), serde_json::to_string(&prov.params).unwrap_or_default()]);

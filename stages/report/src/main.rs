@@ -11,15 +11,21 @@ struct Args {
     /// The cohort manifest (groups, trial kinds, SYNTHETIC marking).
     #[arg(long)]
     manifest: Option<PathBuf>,
-    /// `landing_metrics` tables (one per trial).
+    /// `landing_metrics` and `acl_metrics` tables (one of each per trial),
+    /// joined on subject, trial and side.
     #[arg(long, num_args = 1..)]
     metrics: Vec<PathBuf>,
     /// The `correlations` table (stance-stats correlate).
     #[arg(long)]
     correlations: Option<PathBuf>,
-    /// The `group_comparison` table (stance-stats compare).
+    /// The `group_comparison` table (stance-stats compare): the metrics'
+    /// group means and the comparison.
     #[arg(long)]
     compare: Option<PathBuf>,
+    /// The `normality` table (stance-stats normality): the metrics' means
+    /// over all trials.
+    #[arg(long)]
+    normality: Option<PathBuf>,
     /// `landing_curves` tables.
     #[arg(long, num_args = 1..)]
     curves: Vec<PathBuf>,
@@ -67,7 +73,7 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, curves: a.curves, trials: a.trials, risk: a.risk, forces_raw: a.forces_raw, forces_filtered: a.forces_filtered, events: a.events, emg: a.emg, markers_raw: a.markers_raw, markers_filtered: a.markers_filtered, qc_markers: a.qc_markers, truth: a.truth, group: a.group };
+    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, normality: a.normality, curves: a.curves, trials: a.trials, risk: a.risk, forces_raw: a.forces_raw, forces_filtered: a.forces_filtered, events: a.events, emg: a.emg, markers_raw: a.markers_raw, markers_filtered: a.markers_filtered, qc_markers: a.qc_markers, truth: a.truth, group: a.group };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
     eprintln!("stance-report: {} with {} figures", a.out.display(), report.figures.len());

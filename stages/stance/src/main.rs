@@ -75,8 +75,10 @@ enum Cmd {
     /// Feather) or anything (CSV with a data dictionary): variable labels
     /// with units, value labels for categories, missing values.
     Export {
-        /// The table (Parquet), e.g. out/acl/S01_T01_metrics.parquet; more
-        /// tables of the same kind are appended as rows, in the order given.
+        /// The tables (Parquet): tables of one kind are appended as rows, in
+        /// the order given; different kinds are joined on the key columns
+        /// they share, e.g. out/id/*_metrics.parquet with
+        /// out/acl/*_acl_metrics.parquet on subject, trial and side.
         #[arg(required = true)]
         tables: Vec<PathBuf>,
         /// csv, parquet, feather, sav or dta.
@@ -259,15 +261,12 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
             let Some(fmt) = stance_export::Format::parse(&format) else {
                 anyhow::bail!("--format `{format}`: expected csv, parquet, feather, sav or dta");
             };
-            let (table, more) = tables.split_first().expect("clap requires one");
-            let mut t = stance_table::read_table(table)?;
-            for extra in more {
-                let u = stance_table::read_table(extra)?;
-                if u.batch.schema().fields() != t.batch.schema().fields() {
-                    anyhow::bail!("{}: its columns differ from {}'s; export tables of one kind together", extra.display(), table.display());
-                }
-                t.batch = arrow_select::concat::concat_batches(&t.batch.schema(), [&t.batch, &u.batch])?;
-            }
+            let read: Vec<stance_table::Table> = tables.iter().map(|p| stance_table::read_table(p)).collect::<Result<_, _>>()?;
+            // One provenance for the export: the first table's (a gathered
+            // table has none of its own).
+            let provenance = read[0].provenance.clone();
+            let mut t = stance_table::gather(read)?;
+            t.provenance = t.provenance.or(provenance);
             let w = stance_export::export(&t, fmt, &out, wide.as_deref())?;
             println!("wrote {} ({} rows, {} variables)", w.files.join(", "), w.rows, w.variables);
             Ok(ExitCode::SUCCESS)

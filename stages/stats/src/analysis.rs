@@ -42,62 +42,49 @@ pub struct Dataset {
 }
 
 impl Dataset {
-    /// Concatenate tables with the same columns (e.g. one landing_metrics
-    /// file per trial).
-    pub fn from_tables(tables: &[Table]) -> Result<Dataset, StatsError> {
-        let first = tables.first().ok_or_else(|| input("no input tables"))?;
-        let mut ds = Dataset { source: if tables.len() == 1 { first.path.display().to_string() } else { format!("{} tables ({} …)", tables.len(), first.path.display()) }, ..Default::default() };
-        let schema = first.batch.schema();
-        for t in tables {
-            let names: Vec<String> = t.batch.schema().fields().iter().map(|f| f.name().clone()).collect();
-            let expected: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
-            if names != expected {
-                return Err(input(format!("{}: its columns differ from {}'s; gather tables of one kind", t.path.display(), first.path.display())));
-            }
-        }
-        for field in schema.fields() {
+    /// Rows of the input tables ([`stance_table::gather`]): tables of one
+    /// kind appended (one `landing_metrics` file per trial), kinds joined on
+    /// their shared keys (`landing_metrics` with `acl_metrics` on subject,
+    /// trial and side).
+    pub fn from_tables(tables: Vec<Table>) -> Result<Dataset, StatsError> {
+        let joined = stance_table::gather(tables)?;
+        Dataset::from_table(&joined)
+    }
+
+    /// The text, boolean and numeric value columns of one table.
+    pub fn from_table(table: &Table) -> Result<Dataset, StatsError> {
+        let mut ds = Dataset { source: table.path.display().to_string(), rows: table.num_rows(), ..Default::default() };
+        let schema = table.batch.schema();
+        for (field, a) in schema.fields().iter().zip(table.batch.columns()) {
             let name = field.name();
-            let role = first.role(name);
+            let present = |r: usize| !a.is_null(r);
             match field.data_type() {
                 DataType::Utf8 | DataType::Boolean => {
-                    let mut col = Vec::new();
-                    for t in tables {
-                        let a = t.batch.column_by_name(name).expect("checked");
-                        for r in 0..a.len() {
-                            col.push(if a.is_null(r) {
-                                None
-                            } else if let Some(s) = a.as_any().downcast_ref::<StringArray>() {
-                                Some(s.value(r).to_string())
-                            } else {
-                                Some(a.as_any().downcast_ref::<BooleanArray>().expect("bool").value(r).to_string())
-                            });
-                        }
-                    }
+                    let col = (0..a.len())
+                        .map(|r| {
+                            present(r).then(|| match a.as_any().downcast_ref::<StringArray>() {
+                                Some(s) => s.value(r).to_string(),
+                                None => a.as_any().downcast_ref::<BooleanArray>().expect("bool").value(r).to_string(),
+                            })
+                        })
+                        .collect();
                     ds.keys.insert(name.clone(), col);
                 }
-                DataType::Float64 | DataType::Int64 if role == Some(Role::Value) => {
-                    let mut col = Vec::new();
-                    for t in tables {
-                        let a = t.batch.column_by_name(name).expect("checked");
-                        if a.data_type() != field.data_type() {
-                            return Err(input(format!("{}: column `{name}` is {:?}, expected {:?}", t.path.display(), a.data_type(), field.data_type())));
-                        }
-                        for r in 0..a.len() {
-                            col.push(if a.is_null(r) {
-                                None
-                            } else if let Some(f) = a.as_any().downcast_ref::<Float64Array>() {
-                                Some(f.value(r)).filter(|v| v.is_finite())
-                            } else {
-                                Some(a.as_any().downcast_ref::<Int64Array>().expect("int").value(r) as f64)
-                            });
-                        }
-                    }
-                    ds.values.push((name.clone(), first.unit(name), col));
+                DataType::Float64 | DataType::Int64 if table.role(name) == Some(Role::Value) => {
+                    let col = (0..a.len())
+                        .map(|r| {
+                            present(r).then(|| match a.as_any().downcast_ref::<Float64Array>() {
+                                Some(f) => f.value(r),
+                                None => a.as_any().downcast_ref::<Int64Array>().expect("int").value(r) as f64,
+                            })
+                        })
+                        .map(|v| v.filter(|v| v.is_finite()))
+                        .collect();
+                    ds.values.push((name.clone(), table.unit(name), col));
                 }
                 _ => {}
             }
         }
-        ds.rows = tables.iter().map(|t| t.num_rows()).sum();
         Ok(ds)
     }
 

@@ -18,7 +18,9 @@ struct Args {
 /// The data an analysis runs on.
 #[derive(clap::Args)]
 struct Data {
-    /// Input tables (Parquet) of one kind, e.g. every trial's landing_metrics.
+    /// Input tables (Parquet): tables of one kind are appended (every
+    /// trial's landing_metrics), different kinds joined on the key columns
+    /// they share (landing_metrics with acl_metrics on subject, trial, side).
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// Cohort manifest (CSV) whose columns join each row by subject (and
@@ -49,7 +51,7 @@ impl Data {
             synthetic |= t.provenance.as_ref().is_some_and(|p| p.synthetic);
             tables.push(t);
         }
-        let mut ds = Dataset::from_tables(&tables)?;
+        let mut ds = Dataset::from_tables(tables)?;
         if let Some(m) = &self.manifest {
             ds.join_manifest(m)?;
         }

@@ -19,6 +19,8 @@
 //! Parquet, not a DataFrame engine; polars roughly triples the build time.
 
 pub mod atomic;
+pub mod builder;
+pub mod gather;
 pub mod hash;
 pub mod io;
 pub mod provenance;
@@ -26,6 +28,8 @@ pub mod schema;
 pub mod series;
 pub mod testdata;
 
+pub use builder::TableBuilder;
+pub use gather::gather;
 pub use hash::{hash_bytes, hash_file};
 pub use io::{Table, read_table, write_named, write_table, write_table_with_metadata};
 pub use series::Series;
@@ -63,6 +67,8 @@ pub enum TableError {
         column: String,
         expected: String,
     },
+    #[error("{path}: {message}")]
+    Join { path: PathBuf, message: String },
     #[error("{path}: metadata `{key}`: {message}")]
     Metadata {
         path: PathBuf,

@@ -535,10 +535,11 @@ pub static JOINT_KINETICS: TableSchema = TableSchema {
 
 pub static LANDING_METRICS: TableSchema = TableSchema {
     name: "landing_metrics",
-    version: 2,
+    version: 3,
     layout: Layout::Summary,
-    description: "One row per landing: seed 001's outcome variables (`stance-id`), with the ACL \
-                  columns filled in by `stance-acl`.",
+    description: "One row per landing: seed 001's outcome variables from the inverse dynamics \
+                  (`stance-id`). The ACL stage's peaks are in `acl_metrics`; the statistics \
+                  stages and `stance export` join the two on subject, trial and side.",
     conventions: "Landing phase from initial contact (landing plate vertical force > 10 N) to the \
                   maximum knee flexion within 1 s. Energies are the negative sagittal work, \
                   reported positive. Moments are internal, per kg; the knee valgus moment is the \
@@ -567,15 +568,34 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
         value("body_mass_kg", "kg", "Body mass used for normalisation"),
         value("com_energy_loss_j_kg", "J/kg", "Loss of potential + kinetic energy of the pelvis centre (proxy for the body's centre of mass) over the landing phase"),
         value("energy_balance_ratio", "1", "TED / com_energy_loss: the share of the body's energy loss the leg's joints absorb"),
-        value("paf_n", "N", "Peak ACL force (both bundles) over the landing phase (`stance-acl`; null from `stance-id`)"),
-        value("paf_n_kg", "N/kg", "Peak ACL force per kg (`stance-acl`)"),
-        value("peak_acl_strain", "1", "Peak strain of either ACL bundle over the landing phase (`stance-acl`)"),
-        value("peak_am_strain", "1", "Peak anteromedial bundle strain over the landing phase (`stance-acl`)"),
-        value("peak_pl_strain", "1", "Peak posterolateral bundle strain over the landing phase (`stance-acl`)"),
-        value("peak_anterior_shear_n", "N", "Peak anterior tibial shear (drawer) over the injury window from initial contact (`stance-acl`)"),
-        value("peak_valgus_moment_nm", "N m", "Peak external knee valgus moment over the injury window (`stance-acl`)"),
-        flag("acl_injury_anterior_shear", "Peak anterior shear above its threshold (seed 000: 2000 N) (`stance-acl`)"),
-        flag("acl_injury_valgus", "Peak valgus moment above its threshold (seed 000: 125 N m) (`stance-acl`)"),
+    ],
+    open: false,
+};
+
+pub static ACL_METRICS: TableSchema = TableSchema {
+    name: "acl_metrics",
+    version: 1,
+    layout: Layout::Summary,
+    description: "One row per landing: the ACL stage's peaks and injury flags (`stance-acl run`), \
+                  joined with `landing_metrics` on subject, trial and side by the statistics \
+                  stages and `stance export`.",
+    conventions: "Peak force and strains over the landing phase of `landing_metrics` (initial \
+                  contact to peak knee flexion); peak loads over the injury window from initial \
+                  contact (100 ms by default). Anterior shear and valgus moment are external \
+                  loads in the tibial frame with seed 000's signs (see the `acl` table).",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("side", "Landing side, `R` or `L`"),
+        value("paf_n", "N", "Peak ACL force (both bundles) over the landing phase"),
+        value("paf_n_kg", "N/kg", "Peak ACL force per kg"),
+        value("peak_acl_strain", "1", "Peak strain of either ACL bundle over the landing phase"),
+        value("peak_am_strain", "1", "Peak anteromedial bundle strain over the landing phase"),
+        value("peak_pl_strain", "1", "Peak posterolateral bundle strain over the landing phase"),
+        value("peak_anterior_shear_n", "N", "Peak anterior tibial shear (drawer) over the injury window from initial contact"),
+        value("peak_valgus_moment_nm", "N m", "Peak external knee valgus moment over the injury window"),
+        flag("acl_injury_anterior_shear", "Peak anterior shear above its threshold (seed 000: 2000 N)"),
+        flag("acl_injury_valgus", "Peak valgus moment above its threshold (seed 000: 125 N m)"),
     ],
     open: false,
 };
@@ -951,8 +971,8 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 24] = [
-        &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &LANDING_CURVES, &ACL,
+    static ALL: [&TableSchema; 25] = [
+        &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &ACL_METRICS, &LANDING_CURVES, &ACL,
         &KNEE_MUSCLE_FORCES, &SIM_STANCE, &SIM_MUSCLES, &SYNTH_TRUTH, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
     ];
     &ALL
