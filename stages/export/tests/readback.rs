@@ -17,7 +17,7 @@ use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch,
 use serde_json::Value;
 use stance_export::model::{Data, Dataset};
 use stance_export::{Format, export};
-use stance_table::schema::{ColumnType, LANDING_CURVES, LANDING_METRICS, TableSchema};
+use stance_table::schema::{ACL_METRICS, ColumnType, LANDING_CURVES, LANDING_METRICS, TableSchema};
 use stance_table::{Provenance, Table, read_table, write_table};
 
 fn fixtures() -> PathBuf {
@@ -50,12 +50,15 @@ fn sample(schema: &'static TableSchema, rows: usize, key: &dyn Fn(&str, usize) -
     read_table(&path).unwrap()
 }
 
+/// The landing metrics as a pipeline exports them: `landing_metrics` and
+/// `acl_metrics` joined on subject, trial and side.
 fn metrics() -> Table {
-    sample(&LANDING_METRICS, 4, &|name, r| match name {
+    let key = |name: &str, r: usize| match name {
         "subject" => format!("S{:02}", r / 2 + 1),
         "trial" => format!("T{:02}", r % 2 + 1),
         _ => if r == 1 { "L".into() } else { "R".into() },
-    }, &|r| r as i64)
+    };
+    stance_table::gather(vec![sample(&LANDING_METRICS, 4, &key, &|r| r as i64), sample(&ACL_METRICS, 4, &key, &|r| r as i64)]).unwrap()
 }
 
 fn curves() -> Table {
@@ -153,7 +156,8 @@ fn programs_read_back_what_we_wrote() {
             }
         }
     }
-    assert!(sav["file_label"].as_str().unwrap().starts_with("One row per landing"));
+    assert_eq!(sav["file_label"].as_str(), Some(m.label.as_str()), "the joined table's label");
+    assert!(m.label.starts_with("landing_metrics and acl_metrics"));
     expect_values(&wide, &got["curves_wide.sav"], "wide sav", false);
     assert!(got["curves_wide.sav"]["columns"].get("knee_flexion_deg_002").is_some());
 
