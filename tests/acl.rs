@@ -78,7 +78,7 @@ fn acl_stage_in_the_default_pipeline_and_bad_input() {
 
     // Bad input, each named.
     let base = |extra: &[&str]| -> Vec<String> {
-        let mut a: Vec<String> = ["run", "out/filtered/S01_T01_markers.parquet", "--static", "out/filtered/S01_static_markers.parquet", "--marker-set", "data/markersets/lasem.toml", "--kinetics", "out/id/S01_T01_kinetics.parquet", "--metrics", "out/id/S01_T01_metrics.parquet", "--out", "out/x_acl.parquet", "--out-metrics", "out/x_metrics.parquet"]
+        let mut a: Vec<String> = ["run", "--poses", "out/kinematics/S01_T01_poses.parquet", "--static-poses", "out/subjects/S01_static_poses.parquet", "--kinetics", "out/id/S01_T01_kinetics.parquet", "--metrics", "out/id/S01_T01_metrics.parquet", "--out", "out/x_acl.parquet", "--out-metrics", "out/x_metrics.parquet"]
             .iter()
             .map(|s| s.to_string())
             .collect();
@@ -97,9 +97,10 @@ fn acl_stage_in_the_default_pipeline_and_bad_input() {
     assert!(!ok && err.contains("--window-ms"), "{err}");
     // Metrics of another table kind: the column it needs is named.
     let mut wrong = base(&[]);
-    wrong[10] = "out/id/S01_T01_kinetics.parquet".into();
+    assert_eq!(wrong[7], "--metrics");
+    wrong[8] = "out/id/S01_T01_kinetics.parquet".into();
     let (ok, _, err) = acl(&wrong.iter().map(String::as_str).collect::<Vec<_>>(), &p.path("."));
-    assert!(!ok && err.contains("S01_T01_kinetics.parquet"), "{err}");
+    assert!(!ok && err.contains("S01_T01_kinetics.parquet") && err.contains("expected `landing_metrics`"), "{err}");
     // Muscle forces: a constant 1000 N quadriceps pull at a constant 20°
     // patellar-tendon angle adds 1000·sin 20° to the drawer in every frame.
     let base_acl = stance_table::read_table(&p.path("out/x_acl.parquet")).unwrap();

@@ -25,12 +25,13 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
         )
     };
     let r = run();
-    // 8 recordings imported and their markers filtered; for the 6 dynamic
-    // trials angles, filtered forces, inverse dynamics and the ACL in both
+    // 8 recordings imported and their markers filtered; a subject model
+    // from each of the two static trials; for the 6 dynamic trials poses
+    // and angles, filtered forces, inverse dynamics and the ACL in both
     // scalings; the normality and correlations, the correlations' SPSS
     // export and the report.
-    assert_eq!(r.counts(), (50, 0, 0), "{r:?}");
-    assert_eq!(run().counts(), (0, 50, 0));
+    assert_eq!(r.counts(), (52, 0, 0), "{r:?}");
+    assert_eq!(run().counts(), (0, 52, 0));
     // The report of the real trials: one quality-control plot per landing,
     // the import warnings listed, trial-level scatter plots.
     let html = std::fs::read_to_string(out.join("reports/index.html")).unwrap();

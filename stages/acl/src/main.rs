@@ -1,18 +1,18 @@
 //! `stance-acl`: thin command-line shell around [`stance_acl`].
 
 use std::path::PathBuf;
-use std::sync::Arc;
+
 
 use anyhow::{Context, Result, bail};
-use arrow_array::{Array, ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow_array::{Array, Float64Array};
 use clap::{Parser, Subcommand, ValueEnum};
 use stance_acl::geometry::{self, Translation};
 use stance_acl::law::{self, Law, Scaling};
 use stance_acl::loads::{KneeLoads, Thresholds, knee_loads};
 use stance_acl::{Options, RestLength, bundle_states, femur_scale, knee_poses, landing_peaks, mean_lengths};
 use stance_kinematics::jcs::Side;
-use stance_kinematics::cli::{Calibration, Loaded};
-use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, limb_frames};
+use stance_kinematics::model::angles_of;
+use stance_kinematics::poses::read_poses;
 use stance_table::schema::{ACL, ACL_METRICS};
 use stance_table::{Provenance, TableBuilder, read_table, write_table};
 
@@ -112,12 +112,13 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RunArgs {
-    /// The trial's (filtered) markers table.
-    markers: PathBuf,
-    /// The static trial (rest lengths, femur length), marker set and subject
-    /// measurements.
-    #[command(flatten)]
-    calibration: Calibration,
+    /// The trial's `segment_poses` table (stance-kinematics run).
+    #[arg(long)]
+    poses: PathBuf,
+    /// The static trial's `segment_poses` table: the rest lengths and the
+    /// femur's length.
+    #[arg(long)]
+    static_poses: PathBuf,
     /// `stance-id`'s joint_kinetics table of the trial.
     #[arg(long)]
     kinetics: PathBuf,
@@ -231,6 +232,9 @@ fn run(args: RunArgs) -> Result<()> {
     // The landing this is about.
     let metrics = read_table(&args.metrics)?;
     let mname = args.metrics.display().to_string();
+    if metrics.table_name.as_deref() != Some("landing_metrics") {
+        bail!("{mname}: a `{}` table, expected `landing_metrics` (stance-id --out-metrics)", metrics.table_name.as_deref().unwrap_or("foreign"));
+    }
     if metrics.num_rows() != 1 {
         bail!("{mname}: expected one landing_metrics row, found {}", metrics.num_rows());
     }
@@ -249,17 +253,20 @@ fn run(args: RunArgs) -> Result<()> {
     let (ic, end, mass) = (mval("ic_time_s")?, mval("landing_end_time_s")?, mval("body_mass_kg")?);
 
     // Kinematics of the landing leg, static and dynamic.
-    let Loaded { set, measurements, static_trajectories: static_t, static_name } = args.calibration.load()?;
-    let model = calibrate_with(&static_t, &static_name, &set, &[side], &measurements)?;
-    let table = read_table(&args.markers)?;
-    let trial_name = args.markers.display().to_string();
-    let t = Trajectories::from_table(&table)?;
-    check_tracked(&model, &[side], &t, &trial_name)?;
-    if !(t.rate_hz > 0.0 && t.rate_hz.is_finite()) {
+    let poses_table = read_table(&args.poses)?;
+    let poses = read_poses(&poses_table)?;
+    let static_poses = read_poses(&read_table(&args.static_poses)?)?;
+    let (trial_name, static_name) = (args.poses.display().to_string(), args.static_poses.display().to_string());
+    if static_poses.subject != poses.subject {
+        bail!("{static_name}: subject {}'s static trial, but {trial_name} is {}'s", static_poses.subject, poses.subject);
+    }
+    if !(poses.rate_hz > 0.0 && poses.rate_hz.is_finite()) {
         bail!("{trial_name}: cannot tell the frame rate from time_s");
     }
+    let side_s = if side == Side::Right { "R" } else { "L" };
+    let frames = poses.side(side).with_context(|| format!("{trial_name}: no {side_s} leg: the landing side must be tracked"))?.to_vec();
+    let static_frames = static_poses.side(side).with_context(|| format!("{static_name}: no {side_s} leg in the static trial"))?.to_vec();
     let flexion = |frames: &[Option<stance_kinematics::model::LimbFrames>]| -> Vec<Option<f64>> { angles_of(side, frames).iter().map(|a| a.map(|a| a[1][0])).collect() };
-    let static_frames = limb_frames(&model, side, &static_t);
     let scale = femur_scale(&static_frames).with_context(|| format!("{static_name}: the static trial has no frame with the whole leg tracked"))?;
     let rest_m = match opts.rest_length {
         RestLength::Given { am_m, pl_m } => [am_m, pl_m],
@@ -268,25 +275,24 @@ fn run(args: RunArgs) -> Result<()> {
             mean_lengths(&fibres, &poses, side, scale).with_context(|| format!("{static_name}: no static frame gives the knee's pose"))?
         }
     };
-    let frames = limb_frames(&model, side, &t);
     let knee_flexion = flexion(&frames);
-    let poses = knee_poses(&frames, opts.translation);
-    let states = bundle_states(&fibres, &poses, side, scale, rest_m, t.rate_hz, &opts);
+    let knee = knee_poses(&frames, opts.translation);
+    let (n, rate_hz) = (poses.frames, poses.rate_hz);
+    let states = bundle_states(&fibres, &knee, side, scale, rest_m, rate_hz, &opts);
 
     // Knee loads from the inverse dynamics, by frame.
     let kin = read_table(&args.kinetics)?;
     let kname = args.kinetics.display().to_string();
-    let side_s = if side == Side::Right { "R" } else { "L" };
     let (kside, kframe) = (kin.str("side")?, kin.i64("frame")?);
     let cols: Vec<&Float64Array> = ["knee_force_x_n_kg", "knee_force_y_n_kg", "knee_force_z_n_kg", "knee_moment_x_nm_kg", "knee_moment_y_nm_kg", "knee_moment_z_nm_kg"]
         .iter()
         .map(|c| kin.f64(c))
         .collect::<Result<_, _>>()?;
-    let mut loads: Vec<Option<KneeLoads>> = vec![None; t.frames];
+    let mut loads: Vec<Option<KneeLoads>> = vec![None; n];
     let mut matched = 0;
     for r in 0..kin.num_rows() {
         let f = kframe.value(r);
-        if kside.value(r) != side_s || f < 0 || f as usize >= t.frames || cols.iter().any(|c| c.is_null(r)) {
+        if kside.value(r) != side_s || f < 0 || f as usize >= n || cols.iter().any(|c| c.is_null(r)) {
             continue;
         }
         let v: Vec<f64> = cols.iter().map(|c| c.value(r)).collect();
@@ -329,28 +335,25 @@ fn run(args: RunArgs) -> Result<()> {
     }
 
     // Per-frame table.
-    let n = t.frames;
-    let time: Vec<f64> = (0..n).map(|f| f as f64 / t.rate_hz).collect();
-    let subject = table.str("subject")?.value(0).to_string();
-    let trial = table.str("trial")?.value(0).to_string();
-    let rep = |v: &str| Arc::new(StringArray::from(vec![v; n])) as ArrayRef;
-    let col = |f: &dyn Fn(usize) -> Option<f64>| Arc::new(Float64Array::from((0..n).map(|k| f(k).filter(|v| v.is_finite())).collect::<Vec<_>>())) as ArrayRef;
-    let mut columns: Vec<ArrayRef> = vec![rep(&subject), rep(&trial), rep(side_s), Arc::new(Int64Array::from((0..n as i64).collect::<Vec<_>>())), Arc::new(Float64Array::from(time.clone()))];
-    columns.push(col(&|k| knee_flexion[k]));
-    for b in 0..2 {
-        columns.push(col(&|k| states[k].map(|s| s[b].length_m)));
-        columns.push(col(&|k| states[k].map(|s| s[b].strain)));
-        columns.push(col(&|k| states[k].map(|s| s[b].length_m / rest_m[b])));
-        columns.push(col(&|k| states[k].map(|s| s[b].strain_rate_per_s)));
-        columns.push(col(&|k| states[k].map(|s| s[b].stress_pa)));
-        columns.push(col(&|k| states[k].map(|s| s[b].force_n)));
+    let time: Vec<f64> = (0..n).map(|f| f as f64 / rate_hz).collect();
+    let (subject, trial) = (poses.subject.clone(), poses.trial.clone());
+    let mut acl = TableBuilder::new(&ACL, n);
+    acl.text("subject", &subject)?.text("trial", &trial)?.text("side", side_s)?.ints("frame", 0..n as i64)?.floats("time_s", time.iter().map(|t| Some(*t)))?;
+    acl.floats("knee_flexion_deg", knee_flexion.iter().copied())?;
+    for (b, bundle) in ["am", "pl"].iter().enumerate() {
+        acl.floats(&format!("{bundle}_length_m"), states.iter().map(|s| s.map(|s| s[b].length_m)))?;
+        acl.floats(&format!("{bundle}_strain"), states.iter().map(|s| s.map(|s| s[b].strain)))?;
+        acl.floats(&format!("{bundle}_stretch"), states.iter().map(|s| s.map(|s| s[b].length_m / rest_m[b])))?;
+        acl.floats(&format!("{bundle}_strain_rate_per_s"), states.iter().map(|s| s.map(|s| s[b].strain_rate_per_s)))?;
+        acl.floats(&format!("{bundle}_stress_pa"), states.iter().map(|s| s.map(|s| s[b].stress_pa)))?;
+        acl.floats(&format!("{bundle}_force_n"), states.iter().map(|s| s.map(|s| s[b].force_n)))?;
     }
-    columns.push(col(&|k| states[k].map(|s| s[0].force_n + s[1].force_n)));
-    columns.push(col(&|k| loads[k].map(|l| l.anterior_shear_n)));
-    columns.push(col(&|k| loads[k].map(|l| l.extension_moment_nm)));
-    columns.push(col(&|k| loads[k].map(|l| l.valgus_moment_nm)));
-    columns.push(col(&|k| loads[k].map(|l| l.external_rotation_moment_nm)));
-    let batch = RecordBatch::try_new(Arc::new(ACL.arrow_schema()), columns).context("building the acl table")?;
+    acl.floats("acl_force_n", states.iter().map(|s| s.map(|s| s[0].force_n + s[1].force_n)))?;
+    acl.floats("anterior_shear_n", loads.iter().map(|l| l.map(|l| l.anterior_shear_n)))?;
+    acl.floats("knee_extension_moment_nm", loads.iter().map(|l| l.map(|l| l.extension_moment_nm)))?;
+    acl.floats("knee_valgus_moment_nm", loads.iter().map(|l| l.map(|l| l.valgus_moment_nm)))?;
+    acl.floats("knee_external_rotation_moment_nm", loads.iter().map(|l| l.map(|l| l.external_rotation_moment_nm)))?;
+    let batch = acl.finish()?;
 
     let peaks = landing_peaks(&time, &states, &loads, (ic, end), mass, &thresholds).with_context(|| format!("{trial_name} with {kname}"))?;
     let mut row = TableBuilder::new(&ACL_METRICS, 1);
@@ -374,18 +377,15 @@ fn run(args: RunArgs) -> Result<()> {
         "thresholds": thresholds,
         "side": side_s,
         "body_mass_kg": mass,
-        "marker_set": set.name,
-        "measurements_m": measurements,
         "muscle_contributions": muscle_source,
     });
-    let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
+    let synthetic = poses_table.provenance.as_ref().is_some_and(|p| p.synthetic);
     let mut provenance = Provenance::new("stance-acl", env!("CARGO_PKG_VERSION"), params)
         .synthetic(synthetic)
-        .with_input(&args.markers)?
-        .with_input(&args.calibration.static_markers)?
+        .with_input(&args.poses)?
+        .with_input(&args.static_poses)?
         .with_input(&args.kinetics)?
-        .with_input(&args.metrics)?
-        .with_input(&args.calibration.marker_set)?;
+        .with_input(&args.metrics)?;
     for p in [&args.fibres, &args.muscle_forces, &args.tendon_angles].into_iter().flatten() {
         provenance = provenance.with_input(p)?;
     }

@@ -7,7 +7,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use stance_dynamics::inertia::Sex;
+use stance_kinematics::inertia::Sex;
 use stance_dynamics::limb::leg_kinetics;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
@@ -32,13 +32,14 @@ fn main() {
     let st = Trajectories::from_table(&markers(&base.join("FAILT01_static02.c3d"))).unwrap();
     let t = Trajectories::from_table(&markers(&base.join("FAILT01_SLDJ01.c3d"))).unwrap();
     let model = calibrate(&st, "static", &set, &[Side::Right, Side::Left]).unwrap();
+    let segments = stance_kinematics::subject::leg_segments(&model, Side::Right, Sex::Male).unwrap();
     let ground = vec![None; t.frames];
     let mut times = Vec::new();
     for _ in 0..20 {
         let start = Instant::now();
         let frames = limb_frames(&model, Side::Right, &t);
         let angles = joint_angles(&model, Side::Right, &t);
-        let k = leg_kinetics(&frames, &ground, t.rate_hz, 75.0, Sex::Male);
+        let k = leg_kinetics(&frames, &ground, t.rate_hz, 75.0, &segments);
         std::hint::black_box((angles, k));
         times.push(start.elapsed().as_secs_f64());
     }

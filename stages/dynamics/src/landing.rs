@@ -133,3 +133,89 @@ pub fn landing_metrics(
         peak_knee_flexion_deg: max(over(&|f| ang(f, 1, 0))),
     })
 }
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MassError {
+    #[error("initial contact after the last frame")]
+    ContactAfterEnd,
+    #[error("the pelvis is not tracked after contact")]
+    Untracked,
+    #[error("no pelvis velocity at {0}")]
+    Velocity(&'static str),
+    #[error("the landing gives no usable impulse (∫Fz dt = {impulse_n_s:.1} N·s, g·T + Δv = {denominator_m_s:.3} m/s)")]
+    NoImpulse { impulse_n_s: f64, denominator_m_s: f64 },
+}
+
+/// Impulse–momentum body mass: from initial contact to the pelvis's lowest
+/// point within 0.6 s, m = ∫ΣFz dt / (g·T + v_end − v_ic), the pelvis
+/// centre's vertical velocity (central differences) standing in for the
+/// centre of mass's; ΣFz over every plate's samples `(time, fz)` inside
+/// that window (trapezoidal). An estimate (a few % on real data).
+pub fn impulse_mass(pelvis_z: &[Option<f64>], frame_time: &[f64], plates: &[(&[f64], Vec<f64>)], ic: f64) -> Result<f64, MassError> {
+    let z = pelvis_z;
+    let f_ic = frame_time.iter().position(|t| *t >= ic).ok_or(MassError::ContactAfterEnd)?;
+    let last = frame_time.iter().position(|t| *t > ic + 0.6).unwrap_or(frame_time.len() - 1);
+    let f_end = (f_ic..=last).filter_map(|f| z[f].map(|v| (f, v))).min_by(|a, b| a.1.total_cmp(&b.1)).map(|(f, _)| f).ok_or(MassError::Untracked)?;
+    let h = frame_time[1] - frame_time[0];
+    let velocity = |f: usize| -> Option<f64> { Some((z.get(f + 1).copied().flatten()? - z.get(f.checked_sub(1)?).copied().flatten()?) / (2.0 * h)) };
+    let (v_ic, v_end) = (velocity(f_ic).ok_or(MassError::Velocity("contact"))?, velocity(f_end).ok_or(MassError::Velocity("the lowest point"))?);
+    let (t0, t1) = (frame_time[f_ic], frame_time[f_end]);
+    let mut impulse = 0.0;
+    for (time, fz) in plates {
+        for k in 1..time.len() {
+            if time[k - 1] >= t0 && time[k] <= t1 {
+                impulse += 0.5 * (fz[k - 1] + fz[k]) * (time[k] - time[k - 1]);
+            }
+        }
+    }
+    let denominator = 9.81 * (t1 - t0) + v_end - v_ic;
+    if denominator.is_nan() || impulse.is_nan() || denominator <= 0.0 || impulse <= 0.0 {
+        return Err(MassError::NoImpulse { impulse_n_s: impulse, denominator_m_s: denominator });
+    }
+    Ok(impulse / denominator)
+}
+
+/// What the body loses over the landing phase, per kg: potential and
+/// kinetic energy of the pelvis centre (mid-ASIS, standing in for the
+/// centre of mass) between initial contact and the end of the landing,
+/// g·(z₀ − z₁) + ½·v₀², v₀ by central differences at contact (the body is
+/// at rest at peak knee flexion). NaN where the pelvis is not tracked.
+pub fn com_energy_loss(pelvis: &[Option<nalgebra::Vector3<f64>>], frame_time: &[f64], rate_hz: f64, ic: f64, end: f64) -> f64 {
+    let at = |time: f64| frame_time.iter().position(|t| *t >= time).unwrap_or(frame_time.len() - 1);
+    let (f0, f1) = (at(ic), at(end));
+    match (f0.checked_sub(1).and_then(|a| pelvis[a]), pelvis.get(f0 + 1).copied().flatten(), pelvis[f0], pelvis[f1]) {
+        (Some(before), Some(after), Some(p0), Some(p1)) => {
+            let v = (after - before) * rate_hz / 2.0;
+            9.81 * (p0.z - p1.z) + 0.5 * v.norm_squared()
+        }
+        _ => f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod energy_tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    /// A body falling at 2 m/s onto a plate and stopped uniformly in 0.2 s:
+    /// the plate's impulse gives back its mass, and the energy it loses is
+    /// its kinetic energy at contact plus the potential energy of the drop.
+    #[test]
+    fn impulse_mass_and_energy_of_a_uniform_stop() {
+        let (m, v0, stop, rate) = (70.0, 2.0, 0.2, 200.0);
+        let frame_time: Vec<f64> = (0..200).map(|f| f as f64 / rate).collect();
+        let ic = 0.2;
+        let a = v0 / stop;
+        let z = |t: f64| if t <= ic { 1.0 + v0 * (ic - t) } else if t <= ic + stop { 1.0 - v0 * (t - ic) + 0.5 * a * (t - ic).powi(2) } else { 1.0 - 0.5 * v0 * stop };
+        let pelvis: Vec<Option<Vector3<f64>>> = frame_time.iter().map(|&t| Some(Vector3::new(0.0, 0.0, z(t)))).collect();
+        let plate_time: Vec<f64> = (0..1000).map(|k| k as f64 / 1000.0).collect();
+        let fz: Vec<f64> = plate_time.iter().map(|&t| if t >= ic && t <= ic + stop { m * (9.81 + a) } else if t > ic + stop { m * 9.81 } else { 0.0 }).collect();
+        let pz: Vec<Option<f64>> = pelvis.iter().map(|p| p.map(|p| p.z)).collect();
+        let mass = impulse_mass(&pz, &frame_time, &[(&plate_time, fz)], ic).unwrap();
+        assert!((mass - m).abs() < 0.02 * m, "{mass}");
+        let loss = com_energy_loss(&pelvis, &frame_time, rate, ic, ic + stop);
+        let expected = 9.81 * 0.5 * v0 * stop + 0.5 * v0 * v0;
+        assert!((loss - expected).abs() < 0.01 * expected, "{loss} vs {expected}");
+        assert!(matches!(impulse_mass(&pz, &frame_time, &[], ic), Err(MassError::NoImpulse { impulse_n_s, .. }) if impulse_n_s == 0.0));
+    }
+}

@@ -1,14 +1,21 @@
-//! `stance-dynamics`: inverse dynamics of the leg (issue 5, in progress).
+//! `stance-dynamics`: inverse dynamics of the landing leg (the `stance-id`
+//! stage).
 //!
-//! Here so far: segment inertial parameters ([`inertia`], de Leva 1996),
-//! velocities and accelerations of sampled poses ([`derivatives`]), and the
-//! Newton–Euler recursion from the ground up ([`newton_euler`]). Not yet:
-//! the `stance-id` stage (ground-reaction assignment to the foot, joint
-//! moments resolved in the distal segment's axes, power and energy), the
-//! landing metrics, and the check against Pinocchio.
+//! * [`plates`] — the force plates of a `forces` table, which foot is over
+//!   each loaded plate, the ground reaction on the landing foot per frame;
+//! * [`derivatives`] — velocities and accelerations of sampled poses;
+//! * [`newton_euler`] — one segment's proximal load from its distal load;
+//! * [`limb`] — the leg from the ground up (de Leva 1996 segments from the
+//!   subject model's `segment_parameters`): joint loads in the distal
+//!   segment's axes, joint powers;
+//! * [`landing`] — initial contact, the landing phase, Xu et al. 2024's
+//!   outcome variables, the impulse–momentum body mass and the energy the
+//!   body loses.
+//!
+//! Checked against Pinocchio on a leg it drives (`tests/pinocchio_truth.rs`).
 
 pub mod derivatives;
-pub mod inertia;
 pub mod landing;
 pub mod limb;
 pub mod newton_euler;
+pub mod plates;

@@ -3,7 +3,10 @@
 //!
 //! Segment centres of mass lie on the line between the segment's endpoints
 //! (thigh HJC→KJC, shank KJC→AJC, foot HEEL→TOE) at de Leva's fractions;
-//! lengths are the medians over the tracked frames. Joint loads are the
+//! lengths, masses and inertias are the subject model's (the static
+//! calibration's lengths, as Visual3D takes a model's segment properties
+//! from its standing trial), so every trial of a subject has the same
+//! segments. Joint loads are the
 //! internal loads the proximal segment applies on the distal one, about the
 //! joint centre; they are also given resolved in the distal segment's axes.
 
@@ -11,7 +14,8 @@ use nalgebra::{Matrix3, Vector3};
 use stance_kinematics::model::LimbFrames;
 
 use crate::derivatives::{acceleration, angular_velocity, central_difference};
-use crate::inertia::{Segment, Sex, de_leva, scaled};
+use stance_kinematics::inertia::scaled;
+use stance_kinematics::subject::LegSegments;
 use crate::newton_euler::{GRAVITY, Load, SegmentState, proximal_load, reversed};
 
 /// The ground reaction on the foot in one frame (lab, SI), or none in swing.
@@ -56,32 +60,23 @@ pub struct SegmentGeometry {
 /// Centre-of-mass acceleration, angular velocity and angular acceleration.
 type Motion = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
-}
-
-/// Segment masses, inertias and lengths of a leg from its tracked frames.
-pub fn geometry(frames: &[Option<LimbFrames>], body_mass_kg: f64, sex: Sex) -> [SegmentGeometry; 3] {
-    let lengths = [
-        median(frames.iter().flatten().map(|l| (l.hip_centre - l.knee_centre).norm()).collect()),
-        median(frames.iter().flatten().map(|l| (l.knee_centre - l.ankle_centre).norm()).collect()),
-        median(frames.iter().flatten().map(|l| (l.toe - l.heel).norm()).collect()),
-    ];
+/// Segment masses, inertias and lengths of a leg from the subject model's
+/// segment parameters and the body mass.
+pub fn geometry(segments: &LegSegments, body_mass_kg: f64) -> [SegmentGeometry; 3] {
     let mut out = [SegmentGeometry { length_m: 0.0, mass_kg: 0.0, inertia_local: Matrix3::zeros(), com_fraction: 0.0 }; 3];
-    for (k, segment) in [Segment::Thigh, Segment::Shank, Segment::Foot].into_iter().enumerate() {
-        let p = de_leva(sex, segment);
-        let (m, i) = scaled(p, body_mass_kg, lengths[k]);
-        out[k] = SegmentGeometry { length_m: lengths[k], mass_kg: m, inertia_local: i, com_fraction: p.com_fraction };
+    for k in 0..3 {
+        let p = segments.parameters[k];
+        let (m, i) = scaled(p, body_mass_kg, segments.lengths_m[k]);
+        out[k] = SegmentGeometry { length_m: segments.lengths_m[k], mass_kg: m, inertia_local: i, com_fraction: p.com_fraction };
     }
     out
 }
 
 /// Inverse dynamics of one leg for every frame that has kinematics on both
 /// sides of it (central differences) and, in stance, a ground reaction.
-pub fn leg_kinetics(frames: &[Option<LimbFrames>], ground: &[Option<GroundLoad>], rate_hz: f64, body_mass_kg: f64, sex: Sex) -> Vec<Option<LegKinetics>> {
+pub fn leg_kinetics(frames: &[Option<LimbFrames>], ground: &[Option<GroundLoad>], rate_hz: f64, body_mass_kg: f64, segments: &LegSegments) -> Vec<Option<LegKinetics>> {
     let h = 1.0 / rate_hz;
-    let geo = geometry(frames, body_mass_kg, sex);
+    let geo = geometry(segments, body_mass_kg);
     // Centres of mass and axes per segment (thigh, shank, foot), plus pelvis axes.
     let com = |k: usize, l: &LimbFrames| match k {
         0 => l.hip_centre + geo[0].com_fraction * (l.knee_centre - l.hip_centre),

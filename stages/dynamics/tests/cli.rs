@@ -9,7 +9,8 @@ use std::process::Command;
 use stance_table::read_table;
 
 mod common;
-use common::prepare;
+use common::{model_and_poses, prepare};
+use stance_kinematics::inertia::Sex;
 
 #[test]
 fn real_drop_jump_metrics_and_bad_input() {
@@ -21,10 +22,11 @@ fn real_drop_jump_metrics_and_bad_input() {
     let (sm, sf) = prepare(&dir, "FAILT01", "static02", &base.join("FAILT01_static02.c3d"));
     let (dm, df) = prepare(&dir, "FAILT01", "SLDJ01", &base.join("FAILT01_SLDJ01.c3d"));
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    let (model, segments, poses) = model_and_poses(&dir, &sm, &dm, &set, Sex::Male, &[]);
     let id_with = |forces: &Path, mass: &str, extra: &[&str]| {
         let mut c = Command::new(env!("CARGO_BIN_EXE_stance-id"));
         c.args(extra);
-        c.arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(forces).arg("--sex").arg("M");
+        c.arg("--poses").arg(&poses).arg("--subject-model").arg(&model).arg("--segments").arg(&segments).arg("--forces").arg(forces);
         if !mass.is_empty() {
             c.args(["--mass-kg", mass]);
         }

@@ -7,13 +7,15 @@
 
 use std::path::Path;
 
-use stance_dynamics::inertia::Sex;
+use stance_kinematics::inertia::Sex;
 use stance_dynamics::limb::{GroundLoad, leg_kinetics};
 use stance_kinematics::Vector3;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
 use stance_kinematics::model::{Trajectories, calibrate, joint_angles, limb_frames};
 use stance_table::Table;
+
+mod common;
 
 fn dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/reference/fixtures/leg_truth")
@@ -68,7 +70,8 @@ fn recovers_pinocchios_angles_moments_and_powers() {
             assert!((g.cop - true_cop).norm() < 1e-5, "frame {f}: COP");
         }
     }
-    let kinetics = leg_kinetics(&frames, &ground, t.rate_hz, 75.0, Sex::Male);
+    let segments = stance_kinematics::subject::leg_segments(&model, Side::Right, Sex::Male).unwrap();
+    let kinetics = leg_kinetics(&frames, &ground, t.rate_hz, 75.0, &segments);
     let joints = ["hip", "knee", "ankle"];
     let mut worst_angle = 0.0f64;
     let mut compared = 0;
@@ -126,7 +129,8 @@ fn recovers_pinocchios_angles_moments_and_powers() {
     eprintln!("angles within {worst_angle:.2e}°; {}", report.join("; "));
 }
 
-/// Write the tables to `dir` and run `stance-id` on them (75 kg, male).
+/// Write the tables to `dir`, the subject model and poses as
+/// `stance-kinematics` writes them, and run `stance-id` on them (75 kg, male).
 fn run_stance_id(dir: &Path, static_markers: &arrow_array::RecordBatch, markers: &arrow_array::RecordBatch, forces: &arrow_array::RecordBatch) -> std::process::Output {
     let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
     let write = |name: &str, schema: &stance_table::TableSchema, b: &arrow_array::RecordBatch| {
@@ -138,9 +142,10 @@ fn run_stance_id(dir: &Path, static_markers: &arrow_array::RecordBatch, markers:
     let dm = write("markers.parquet", &stance_table::schema::MARKERS, markers);
     let df = write("forces.parquet", &stance_table::schema::FORCES, forces);
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
+    let (model, segments, poses) = common::model_and_poses(dir, &sm, &dm, &set, Sex::Male, &[]);
     std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
-        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
-        .args(["--mass-kg", "75", "--sex", "M"])
+        .arg("--poses").arg(&poses).arg("--subject-model").arg(&model).arg("--segments").arg(&segments).arg("--forces").arg(&df)
+        .args(["--mass-kg", "75"])
         .arg("--out").arg(dir.join("k.parquet")).arg("--out-metrics").arg(dir.join("m.parquet"))
         .output()
         .unwrap()

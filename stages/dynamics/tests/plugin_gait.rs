@@ -9,7 +9,8 @@ use std::process::Command;
 use stance_table::read_table;
 
 mod common;
-use common::prepare;
+use common::{model_and_poses, prepare};
+use stance_kinematics::inertia::Sex;
 
 #[test]
 fn moments_follow_vicons_plugin_gait() {
@@ -22,10 +23,11 @@ fn moments_follow_vicons_plugin_gait() {
     let walk = base.join("PiG_Motion-FlatFoot-Full.c3d");
     let (dm, df) = prepare(&dir, "BELT_C", "walk", &walk);
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/plugin_gait_lower.toml");
+    // PROCESSING:RKneeWidth, RAnkleWidth and Bodymass of the recording.
+    let (model, segments, poses) = model_and_poses(&dir, &sm, &dm, &set, Sex::Female, &["knee_width=0.105", "ankle_width=0.055"]);
     let o = Command::new(env!("CARGO_BIN_EXE_stance-id"))
-        .arg(&dm).arg("--static").arg(&sm).arg("--marker-set").arg(&set).arg("--forces").arg(&df)
-        // PROCESSING:Bodymass, RKneeWidth, RAnkleWidth of the recording.
-        .args(["--mass-kg", "47.5", "--sex", "F", "--measurement", "knee_width=0.105", "--measurement", "ankle_width=0.055"])
+        .arg("--poses").arg(&poses).arg("--subject-model").arg(&model).arg("--segments").arg(&segments).arg("--forces").arg(&df)
+        .args(["--mass-kg", "47.5"])
         .arg("--out").arg(dir.join("k.parquet")).arg("--out-metrics").arg(dir.join("m.parquet"))
         .output()
         .unwrap();

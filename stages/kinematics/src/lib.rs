@@ -12,10 +12,12 @@
 //! Linear algebra is nalgebra's (its 3×3 SVD and rotations are well tested;
 //! the later inverse and forward dynamics need the same types).
 
-pub mod cli;
+pub mod inertia;
 pub mod jcs;
 pub mod markerset;
 pub mod model;
 pub mod pose;
+pub mod poses;
+pub mod subject;
 
 pub use nalgebra::{Matrix3, Vector3};

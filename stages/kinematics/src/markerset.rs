@@ -186,6 +186,17 @@ impl MarkerSet {
         }
     }
 
+    /// Every marker label of one leg (thigh, shank and foot; tracking and
+    /// landmarks), the side filled in.
+    pub fn leg_labels(&self, side: char) -> Vec<String> {
+        let mut out = Vec::new();
+        for seg in [&self.thigh, &self.shank, &self.foot] {
+            out.extend(seg.tracking.iter().filter(|m| !m.starts_with('@')).map(|m| label(m, side)));
+            out.extend(seg.landmarks.values().flat_map(|l| l.labels(side)));
+        }
+        out
+    }
+
     /// The subject measurements the set needs (chord widths).
     pub fn measurements(&self) -> Vec<String> {
         [&self.thigh, &self.shank].iter().filter_map(|s| s.chord.as_ref().map(|c| c.width.clone())).collect()

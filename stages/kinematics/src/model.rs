@@ -77,6 +77,22 @@ impl Trajectories {
     }
 }
 
+/// Each frame's time in a `markers` table (the first row of the frame's),
+/// `frame / rate` for a frame with no row.
+pub fn frame_times(table: &stance_table::Table, t: &Trajectories) -> Result<Vec<f64>, stance_table::TableError> {
+    let (frame, time) = (table.i64("frame")?, table.f64("time_s")?);
+    let mut out: Vec<Option<f64>> = vec![None; t.frames];
+    for r in 0..table.num_rows() {
+        let f = frame.value(r);
+        if let Some(slot) = usize::try_from(f).ok().and_then(|f| out.get_mut(f))
+            && slot.is_none()
+        {
+            *slot = Some(time.value(r));
+        }
+    }
+    Ok(out.into_iter().enumerate().map(|(f, v)| v.unwrap_or(f as f64 / t.rate_hz)).collect())
+}
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ModelError {
     #[error("{trial}: segment `{segment}`: marker `{marker}` ({role}) is not in the trial")]

@@ -38,7 +38,7 @@
 use std::collections::BTreeMap;
 
 use serde::Deserialize;
-use stance_dynamics::inertia::Sex;
+use stance_kinematics::inertia::Sex;
 
 use crate::control::{Controlled, Tracking};
 use crate::leg::{LegSimulation, Posture, joints};

@@ -28,7 +28,7 @@
 //!   mean of thigh and shank for those crossing the knee, the shank's for
 //!   muscles crossing only the ankle.
 
-use stance_dynamics::inertia::{Segment, Sex, de_leva};
+use stance_kinematics::inertia::{Segment, Sex, de_leva};
 
 use crate::leg::{LegSimulation, Posture, add_soft_tissue, joints, seed_wobbles, stance_from};
 use stance_body::model::{Model, ModelError};

@@ -10,7 +10,7 @@ fn a_subjects_leg_lands_stably_at_millisecond_steps() {
     use stance_sim::leg::Posture;
     use stance_body::muscles::Stimulation;
     use stance_sim::subject::{Anthropometrics, subject_leg, subject_stance};
-    let a = Anthropometrics { sex: stance_dynamics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
+    let a = Anthropometrics { sex: stance_kinematics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
     let mut sim = subject_stance(subject_leg(&a).unwrap(), &Posture::default(), Stimulation::constant(0.3));
     let mut y = sim.initial_state.clone();
     let mut sys = sim.start();

@@ -500,6 +500,158 @@ const fn columns<const N: usize>(parts: &[&[Column]]) -> [Column; N] {
     out
 }
 
+/// Per frame and side: each segment's anatomical frame and the joint
+/// centres and landmarks the later stages use.
+const SEGMENT_POSE_VALUES: [Column; 66] = [
+        value("pelvis_origin_x_m", "m", "Origin of the pelvis (origin mid-ASIS), lab x"),
+        value("pelvis_origin_y_m", "m", "Origin of the pelvis (origin mid-ASIS), lab y"),
+        value("pelvis_origin_z_m", "m", "Origin of the pelvis (origin mid-ASIS), lab z"),
+        value("pelvis_x_axis_x", "1", "The pelvis's X axis, lab x component"),
+        value("pelvis_x_axis_y", "1", "The pelvis's X axis, lab y component"),
+        value("pelvis_x_axis_z", "1", "The pelvis's X axis, lab z component"),
+        value("pelvis_y_axis_x", "1", "The pelvis's Y axis, lab x component"),
+        value("pelvis_y_axis_y", "1", "The pelvis's Y axis, lab y component"),
+        value("pelvis_y_axis_z", "1", "The pelvis's Y axis, lab z component"),
+        value("pelvis_z_axis_x", "1", "The pelvis's Z axis, lab x component"),
+        value("pelvis_z_axis_y", "1", "The pelvis's Z axis, lab y component"),
+        value("pelvis_z_axis_z", "1", "The pelvis's Z axis, lab z component"),
+        value("thigh_origin_x_m", "m", "Origin of the thigh (origin the hip centre), lab x"),
+        value("thigh_origin_y_m", "m", "Origin of the thigh (origin the hip centre), lab y"),
+        value("thigh_origin_z_m", "m", "Origin of the thigh (origin the hip centre), lab z"),
+        value("thigh_x_axis_x", "1", "The thigh's X axis, lab x component"),
+        value("thigh_x_axis_y", "1", "The thigh's X axis, lab y component"),
+        value("thigh_x_axis_z", "1", "The thigh's X axis, lab z component"),
+        value("thigh_y_axis_x", "1", "The thigh's Y axis, lab x component"),
+        value("thigh_y_axis_y", "1", "The thigh's Y axis, lab y component"),
+        value("thigh_y_axis_z", "1", "The thigh's Y axis, lab z component"),
+        value("thigh_z_axis_x", "1", "The thigh's Z axis, lab x component"),
+        value("thigh_z_axis_y", "1", "The thigh's Z axis, lab y component"),
+        value("thigh_z_axis_z", "1", "The thigh's Z axis, lab z component"),
+        value("shank_origin_x_m", "m", "Origin of the shank (origin the ankle centre), lab x"),
+        value("shank_origin_y_m", "m", "Origin of the shank (origin the ankle centre), lab y"),
+        value("shank_origin_z_m", "m", "Origin of the shank (origin the ankle centre), lab z"),
+        value("shank_x_axis_x", "1", "The shank's X axis, lab x component"),
+        value("shank_x_axis_y", "1", "The shank's X axis, lab y component"),
+        value("shank_x_axis_z", "1", "The shank's X axis, lab z component"),
+        value("shank_y_axis_x", "1", "The shank's Y axis, lab x component"),
+        value("shank_y_axis_y", "1", "The shank's Y axis, lab y component"),
+        value("shank_y_axis_z", "1", "The shank's Y axis, lab z component"),
+        value("shank_z_axis_x", "1", "The shank's Z axis, lab x component"),
+        value("shank_z_axis_y", "1", "The shank's Z axis, lab y component"),
+        value("shank_z_axis_z", "1", "The shank's Z axis, lab z component"),
+        value("foot_origin_x_m", "m", "Origin of the foot (origin the heel), lab x"),
+        value("foot_origin_y_m", "m", "Origin of the foot (origin the heel), lab y"),
+        value("foot_origin_z_m", "m", "Origin of the foot (origin the heel), lab z"),
+        value("foot_x_axis_x", "1", "The foot's X axis, lab x component"),
+        value("foot_x_axis_y", "1", "The foot's X axis, lab y component"),
+        value("foot_x_axis_z", "1", "The foot's X axis, lab z component"),
+        value("foot_y_axis_x", "1", "The foot's Y axis, lab x component"),
+        value("foot_y_axis_y", "1", "The foot's Y axis, lab y component"),
+        value("foot_y_axis_z", "1", "The foot's Y axis, lab z component"),
+        value("foot_z_axis_x", "1", "The foot's Z axis, lab x component"),
+        value("foot_z_axis_y", "1", "The foot's Z axis, lab y component"),
+        value("foot_z_axis_z", "1", "The foot's Z axis, lab z component"),
+        value("hip_centre_x_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab x"),
+        value("hip_centre_y_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab y"),
+        value("hip_centre_z_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab z"),
+        value("knee_centre_x_m", "m", "Knee joint centre as the thigh carries it (femoral), lab x"),
+        value("knee_centre_y_m", "m", "Knee joint centre as the thigh carries it (femoral), lab y"),
+        value("knee_centre_z_m", "m", "Knee joint centre as the thigh carries it (femoral), lab z"),
+        value("tibial_knee_centre_x_m", "m", "Knee joint centre as the shank carries it (tibial), lab x"),
+        value("tibial_knee_centre_y_m", "m", "Knee joint centre as the shank carries it (tibial), lab y"),
+        value("tibial_knee_centre_z_m", "m", "Knee joint centre as the shank carries it (tibial), lab z"),
+        value("ankle_centre_x_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab x"),
+        value("ankle_centre_y_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab y"),
+        value("ankle_centre_z_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab z"),
+        value("heel_x_m", "m", "Heel landmark, lab x"),
+        value("heel_y_m", "m", "Heel landmark, lab y"),
+        value("heel_z_m", "m", "Heel landmark, lab z"),
+        value("toe_x_m", "m", "Toe landmark, lab x"),
+        value("toe_y_m", "m", "Toe landmark, lab y"),
+        value("toe_z_m", "m", "Toe landmark, lab z"),
+];
+
+pub static SEGMENT_POSES: TableSchema = TableSchema {
+    name: "segment_poses",
+    version: 1,
+    layout: Layout::Wide,
+    description: "Each segment's anatomical frame and the joint centres per side and frame \
+                  (`stance-kinematics run`), from the subject model and the trial's markers: \
+                  computed once per trial, read by the joint angles, inverse dynamics and ACL \
+                  stages.",
+    conventions: "Lab frame of the recording, metres. ISB anatomical frames (Wu et al. 2002): X \
+                  anterior, Y superior (along the segment), Z to the right on both sides; \
+                  `thigh_x_axis_y` is the lab y component of the thigh's X axis, so the three \
+                  `{segment}_{X}_axis_*` triples are the columns of the segment's rotation from \
+                  its axes to the lab's. The pelvis appears on each side's rows. Null where a \
+                  segment of that side is not tracked in the frame. `time_s` is the markers \
+                  table's time of the frame.",
+    columns: &columns::<71>(&[&[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME], &SEGMENT_POSE_VALUES]),
+    open: false,
+};
+
+pub static SUBJECT_MODEL: TableSchema = TableSchema {
+    name: "subject_model",
+    version: 1,
+    layout: Layout::Long,
+    description: "A subject's static calibration (`stance-kinematics calibrate`): per segment its \
+                  tracking markers and anatomical landmarks in the segment's technical frame, \
+                  the CAST model every later trial of the subject is tracked with.",
+    conventions: "One row per segment, role and point. The technical frame of a segment has \
+                  its origin at the static mean of its tracking markers and the lab's axes in \
+                  the static trial. `tracking` rows are the cluster in its fitting order \
+                  (`@hip_centre`, `@knee_centre`, `@ankle_centre`: a joint centre the proximal \
+                  segment carries, as Plug-in Gait's chain-tracked segments); `landmark` rows \
+                  are the anatomical points (hip centre by Harrington 2007; knee and ankle \
+                  centres at the epicondyles' and malleoli's midpoints or by the chord \
+                  function). Segments: `pelvis`, `right_thigh`, `right_shank`, `right_foot` and \
+                  the left ones where calibrated.",
+    columns: &[
+        SUBJECT,
+        key("trial", "The static trial the model was calibrated from"),
+        key("segment", "`pelvis`, `right_thigh`, `right_shank`, `right_foot`, `left_…`"),
+        key("role", "`tracking` (a cluster marker) or `landmark` (an anatomical point)"),
+        key("point", "The marker label (tracking) or the landmark's name"),
+        index("order", "Position in the segment's tracking cluster (landmarks: in name order)"),
+        value("x_m", "m", "Position in the segment's technical frame, x"),
+        value("y_m", "m", "Position in the segment's technical frame, y"),
+        value("z_m", "m", "Position in the segment's technical frame, z"),
+    ],
+    open: false,
+};
+
+pub static SEGMENT_PARAMETERS: TableSchema = TableSchema {
+    name: "segment_parameters",
+    version: 1,
+    layout: Layout::Summary,
+    description: "The leg segments' inertial parameters and definitions from the static \
+                  calibration (`stance-kinematics calibrate`): lengths between the segment's \
+                  endpoints and de Leva's (1996) fractions for the subject's sex.",
+    conventions: "Thigh hip centre → knee centre, shank knee centre → ankle centre (de Leva's \
+                  KJC–AJC shank), foot heel → toe, each length between the static calibration's \
+                  points. Mass as a fraction of body mass (the body mass is the inverse \
+                  dynamics'); centre of mass as a fraction of the length from the proximal \
+                  endpoint; radii of gyration as fractions of the length about the sagittal \
+                  (medio-lateral), transverse (antero-posterior) and long axes.",
+    columns: &[
+        SUBJECT,
+        key("trial", "The static trial the parameters were calibrated from"),
+        key("side", "`R` or `L`"),
+        key("segment", "`thigh`, `shank` or `foot`"),
+        key("sex", "`F` or `M`: which of de Leva's tables"),
+        key("proximal", "The proximal endpoint"),
+        key("distal", "The distal endpoint"),
+        key("mediolateral_axis", "Where the segment's Z axis comes from in each frame: `landmarks` (its own), or `shank` (a Plug-in Gait foot)"),
+        scalar("length_m", "m", "Static distance between the endpoints"),
+        scalar("mass_fraction", "1", "Segment mass / body mass"),
+        scalar("com_fraction", "1", "Centre of mass from the proximal endpoint / length"),
+        scalar("rg_sagittal", "1", "Radius of gyration about the medio-lateral axis / length"),
+        scalar("rg_transverse", "1", "Radius of gyration about the antero-posterior axis / length"),
+        scalar("rg_longitudinal", "1", "Radius of gyration about the long axis / length"),
+    ],
+    open: false,
+};
+
 pub static JOINT_ANGLES: TableSchema = TableSchema {
     name: "joint_angles",
     version: 1,
@@ -971,8 +1123,8 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 25] = [
-        &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &ACL_METRICS, &LANDING_CURVES, &ACL,
+    static ALL: [&TableSchema; 28] = [
+        &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &SUBJECT_MODEL, &SEGMENT_PARAMETERS, &SEGMENT_POSES, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &ACL_METRICS, &LANDING_CURVES, &ACL,
         &KNEE_MUSCLE_FORCES, &SIM_STANCE, &SIM_MUSCLES, &SYNTH_TRUTH, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
     ];
     &ALL
