@@ -16,9 +16,11 @@ fn law_alone_prints_json() {
     let (ok, out, err) = acl(&["law", "--strain", "0.1", "--scaling", "absolute"], &dir);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    // σ(0.1, 0) with the seed's constants, as SciPy's quadrature gives it
+    // σ(0.1, 0) with Xu et al. 2024's constants, as SciPy's quadrature gives it
     // (tests/reference/fixtures/acl_law.json); × 20.7 mm².
-    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(stance_e2e::repo_root().join("tests/reference/fixtures/acl_law.json")).unwrap()).unwrap();
+    let fixture: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(stance_e2e::repo_root().join("tests/reference/fixtures/acl_law.json")).unwrap())
+            .unwrap();
     let scipy = fixture["cases"]
         .as_array()
         .unwrap()
@@ -78,10 +80,24 @@ fn acl_stage_in_the_default_pipeline_and_bad_input() {
 
     // Bad input, each named.
     let base = |extra: &[&str]| -> Vec<String> {
-        let mut a: Vec<String> = ["run", "--poses", "out/kinematics/S01_T01_poses.parquet", "--static-poses", "out/subjects/S01_static_poses.parquet", "--kinetics", "out/id/S01_T01_kinetics.parquet", "--metrics", "out/id/S01_T01_metrics.parquet", "--out", "out/x_acl.parquet", "--out-metrics", "out/x_metrics.parquet"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+        let mut a: Vec<String> = [
+            "run",
+            "--poses",
+            "out/kinematics/S01_T01_poses.parquet",
+            "--static-poses",
+            "out/subjects/S01_static_poses.parquet",
+            "--kinetics",
+            "out/id/S01_T01_kinetics.parquet",
+            "--metrics",
+            "out/id/S01_T01_metrics.parquet",
+            "--out",
+            "out/x_acl.parquet",
+            "--out-metrics",
+            "out/x_metrics.parquet",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
         a.extend(extra.iter().map(|s| s.to_string()));
         a
     };
@@ -120,7 +136,13 @@ fn acl_stage_in_the_default_pipeline_and_bad_input() {
         ],
     )
     .unwrap();
-    stance_table::write_table(&p.path("out/muscles.parquet"), &stance_table::schema::KNEE_MUSCLE_FORCES, &batch, &stance_table::Provenance::new("test", "0", serde_json::json!({}))).unwrap();
+    stance_table::write_table(
+        &p.path("out/muscles.parquet"),
+        &stance_table::schema::KNEE_MUSCLE_FORCES,
+        &batch,
+        &stance_table::Provenance::new("test", "0", serde_json::json!({})),
+    )
+    .unwrap();
     p.write("angles.csv", "# constant, for the test\nknee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg\n0,20,0\n150,20,0\n");
     let (ok, _, err) = run(&["--muscle-forces", "out/muscles.parquet"]);
     assert!(!ok && err.contains("--tendon-angles"), "{err}");

@@ -14,14 +14,7 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     let pipeline = repo_root().join("tests/pipelines/lasem/pipeline.toml");
     let run = || {
         Run::from_output(
-            std::process::Command::new(stance_bin())
-                .arg("-p")
-                .arg(&pipeline)
-                .arg("--out-dir")
-                .arg(&out)
-                .arg("run")
-                .output()
-                .unwrap(),
+            std::process::Command::new(stance_bin()).arg("-p").arg(&pipeline).arg("--out-dir").arg(&out).arg("run").output().unwrap(),
         )
     };
     let r = run();
@@ -44,7 +37,8 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     }
     assert!(html.contains("<h2>Import warnings</h2>") && html.contains("one point per trial"));
     let corr = stance_table::read_table(&out.join("stats/correlations.parquet")).unwrap();
-    let (var, pred, n, rr) = (corr.str("variable").unwrap(), corr.str("predictor").unwrap(), corr.i64("n").unwrap(), corr.f64("r").unwrap());
+    let (var, pred, n, rr) =
+        (corr.str("variable").unwrap(), corr.str("predictor").unwrap(), corr.i64("n").unwrap(), corr.f64("r").unwrap());
     let row = (0..corr.num_rows()).find(|&i| var.value(i) == "ted_j_kg" && pred.value(i) == "arom_deg").unwrap();
     assert_eq!(n.value(row), 6);
     eprintln!("TED vs AROM over the six drop jumps: r = {:.3}, P = {:.3}", rr.value(row), corr.f64("p").unwrap().value(row));
@@ -54,15 +48,12 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
         let t = stance_table::read_table(&out.join(format!("kinematics/FAILT01_{trial}_angles.parquet"))).unwrap();
         let side = t.str("side").unwrap();
         let knee = t.f64("knee_flexion_deg").unwrap();
-        let peak = (0..t.num_rows())
-            .filter(|&i| side.value(i) == "R")
-            .map(|i| knee.value(i))
-            .fold(f64::MIN, f64::max);
+        let peak = (0..t.num_rows()).filter(|&i| side.value(i) == "R").map(|i| knee.value(i)).fold(f64::MIN, f64::max);
         // A landing flexes the knee well past 60°, and never past 160°.
         assert!((60.0..160.0).contains(&peak), "{trial}: peak right knee flexion {peak}");
         // The landing metrics, with the mass estimated from the landing (the
         // data set publishes none): physiological ranges for a drop landing
-        // (Zhang et al. 2000; seed 001 reports PVGRF 36.6 ± 5.1 N/kg and TED
+        // (Zhang et al. 2000; Xu et al. 2024 reports PVGRF 36.6 ± 5.1 N/kg and TED
         // 6.0 ± 0.8 J/kg for its own protocol).
         let m = stance_table::read_table(&out.join(format!("id/FAILT01_{trial}_metrics.parquet"))).unwrap();
         let v = |c: &str| m.f64(c).unwrap().value(0);
@@ -79,7 +70,15 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
         }
         eprintln!(
             "{trial}: mass {:.1} kg, AICA {:.1}°, AROM {:.1}°, PVGRF {:.1} N/kg, TED {:.2} J/kg (ankle {:.2}, knee {:.2}, hip {:.2}), energy balance {:.2}",
-            v("body_mass_kg"), v("aica_deg"), v("arom_deg"), v("pvgrf_n_kg"), v("ted_j_kg"), v("ankle_energy_j_kg"), v("knee_energy_j_kg"), v("hip_energy_j_kg"), v("energy_balance_ratio")
+            v("body_mass_kg"),
+            v("aica_deg"),
+            v("arom_deg"),
+            v("pvgrf_n_kg"),
+            v("ted_j_kg"),
+            v("ankle_energy_j_kg"),
+            v("knee_energy_j_kg"),
+            v("hip_energy_j_kg"),
+            v("energy_balance_ratio")
         );
         // The ACL, scaled (F_max at 15 % strain) and absolute: the same
         // strains, forces in the ratio of the scalings; the ACL stage's own
@@ -96,14 +95,25 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
         assert_eq!(s("peak_am_strain"), a("peak_am_strain"));
         // Skin-marker knee rotations about the condyles' centre strain the
         // bundles by a few per cent at most (the posterolateral slackens
-        // with flexion); shear and valgus well under seed 000's thresholds.
-        assert!((-0.05..0.08).contains(&s("peak_am_strain")) && (-0.15..0.08).contains(&s("peak_pl_strain")), "{trial}: strains {} {}", s("peak_am_strain"), s("peak_pl_strain"));
+        // with flexion); shear and valgus well under McLean et al. 2008's thresholds.
+        assert!(
+            (-0.05..0.08).contains(&s("peak_am_strain")) && (-0.15..0.08).contains(&s("peak_pl_strain")),
+            "{trial}: strains {} {}",
+            s("peak_am_strain"),
+            s("peak_pl_strain")
+        );
         assert!(s("paf_n") >= 0.0 && a("paf_n") >= 0.0 && a("paf_n") <= s("paf_n"));
         assert!(s("peak_anterior_shear_n").abs() < 2000.0 && s("peak_valgus_moment_nm").abs() < 125.0);
         assert!(!scaled.bool("acl_injury_anterior_shear").unwrap().value(0) && !scaled.bool("acl_injury_valgus").unwrap().value(0));
         eprintln!(
             "{trial}: ACL peak strain AM {:.4}, PL {:.4}; PAF {:.3} N scaled ({:.4} N/kg), {:.2e} N absolute; peak anterior shear {:.0} N, valgus {:.1} N m in the first 100 ms",
-            s("peak_am_strain"), s("peak_pl_strain"), s("paf_n"), s("paf_n_kg"), a("paf_n"), s("peak_anterior_shear_n"), s("peak_valgus_moment_nm")
+            s("peak_am_strain"),
+            s("peak_pl_strain"),
+            s("paf_n"),
+            s("paf_n_kg"),
+            a("paf_n"),
+            s("peak_anterior_shear_n"),
+            s("peak_valgus_moment_nm")
         );
     }
     std::fs::remove_dir_all(&out).unwrap();

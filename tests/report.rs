@@ -15,7 +15,10 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         assert!(html.contains(&format!("<h2>{section}")), "no section {section}");
     }
     assert!(html.contains("SYNTHETIC data"), "the synthetic data are not flagged");
-    assert!(!html.contains("http://") || html.matches("http://").count() == html.matches("http://www.w3.org/2000/svg").count(), "the page loads nothing from the network");
+    assert!(
+        !html.contains("http://") || html.matches("http://").count() == html.matches("http://www.w3.org/2000/svg").count(),
+        "the page loads nothing from the network"
+    );
     // 8 outcomes × AICA and AROM, Fig. 9 twice, 9 curves (angles, moments
     // and powers), GRF and marker QC per landing, 4 EMG figures.
     let expected: Vec<String> = stance_report::PAPER
@@ -51,10 +54,13 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
     // from the group comparison.
     let norm = read_table(&p.path("out/stats/normality.parquet")).unwrap();
     let cmp = read_table(&p.path("out/stats/compare_group.parquet")).unwrap();
-    let cell = |t: &stance_table::Table, i: usize| format!("<td>{:.3} ± {:.3} ({})</td>", t.f64("mean").unwrap().value(i), t.f64("sd").unwrap().value(i), t.i64("n").unwrap().value(i));
+    let cell = |t: &stance_table::Table, i: usize| {
+        format!("<td>{:.3} ± {:.3} ({})</td>", t.f64("mean").unwrap().value(i), t.f64("sd").unwrap().value(i), t.i64("n").unwrap().value(i))
+    };
     for (t, name) in [(&norm, "normality"), (&cmp, "comparison")] {
         use arrow_array::Array;
-        let i = (0..t.num_rows()).find(|&i| t.str("variable").unwrap().value(i) == "pvgrf_n_kg" && t.f64("sd").unwrap().is_valid(i)).unwrap();
+        let i =
+            (0..t.num_rows()).find(|&i| t.str("variable").unwrap().value(i) == "pvgrf_n_kg" && t.f64("sd").unwrap().is_valid(i)).unwrap();
         assert!(html.contains(&cell(t, i)), "the {name} table's pvgrf_n_kg {} is not in the summary", cell(t, i));
     }
     // Quality control: no figure for the static and MVC trials (no plate),
@@ -64,10 +70,19 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
     // Marker QC for the landings only, with the pipeline's three markers;
     // the synthetic recordings have no gaps to fill.
     assert!(!html.contains("qcm_S01_static") && !html.contains("qcm_S01_MVC"));
-    assert_eq!(html.matches("vertical coordinate of RHEEL, RLEPI, RASI, raw (grey) and filtered (coloured); gap-filled stretches shaded: none.").count(), 3);
+    assert_eq!(
+        html.matches("vertical coordinate of RHEEL, RLEPI, RASI, raw (grey) and filtered (coloured); gap-filled stretches shaded: none.")
+            .count(),
+        3
+    );
     // Provenance: the parameters the stages ran with (the kinetics filter's
     // 20 Hz cutoff, stance-acl's scaling) and every input's hash.
-    assert!(html.contains("<h3>Parameters</h3>") && html.contains("cutoff_hz&quot;:[20.0]") && html.contains("max_isometric_at_reference_strain"), "parameters missing");
+    assert!(
+        html.contains("<h3>Parameters</h3>")
+            && html.contains("cutoff_hz&quot;:[20.0]")
+            && html.contains("max_isometric_at_reference_strain"),
+        "parameters missing"
+    );
     assert!(html.matches("<td><code>").count() > 20, "input hashes missing");
     // The EMG figures average every trial.
     assert_eq!(html.matches("mean ± SD over 3 trials.").count(), 4);
@@ -77,7 +92,11 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
         use arrow_array::Array;
         let b = t.f64("balanced_value").unwrap();
         if b.is_valid(0) {
-            assert!(html.contains(&format!("cross at {:.3} {pred}", b.value(0))), "{pred}: balanced value {} not in the caption", b.value(0));
+            assert!(
+                html.contains(&format!("cross at {:.3} {pred}", b.value(0))),
+                "{pred}: balanced value {} not in the caption",
+                b.value(0)
+            );
         } else {
             assert!(html.contains(&format!("against {pred}: the fitted risks do not cross")));
         }
@@ -85,8 +104,15 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
     assert!(!html.contains("<h2>Not imported"), "every manifest row was imported");
     // A report given only some of the imported trials lists the others as
     // not imported, with their files.
-    let trials: Vec<std::path::PathBuf> = ["S01_T01", "S02_static"].iter().map(|t| p.path(&format!("out/import/{t}/trial.parquet"))).collect();
-    let partial = stance_report::build(&stance_report::Inputs { manifest: Some(p.path("data/cohort.csv")), trials, group: "group".into(), ..Default::default() }).unwrap();
+    let trials: Vec<std::path::PathBuf> =
+        ["S01_T01", "S02_static"].iter().map(|t| p.path(&format!("out/import/{t}/trial.parquet"))).collect();
+    let partial = stance_report::build(&stance_report::Inputs {
+        manifest: Some(p.path("data/cohort.csv")),
+        trials,
+        group: "group".into(),
+        ..Default::default()
+    })
+    .unwrap();
     let section = &partial.html[partial.html.find("<h2>Not imported").expect("a Not imported section")..];
     for file in ["trials/S01_static.c3d", "trials/S01_MVC.c3d", "trials/S02_T01.c3d", "trials/S03_T01.c3d"] {
         // The page escapes '/' as &#x2f;.
@@ -101,7 +127,9 @@ fn the_report_has_every_figure_and_the_statistics_tables_numbers() {
 /// screenshot is taken. Skipped, loudly, where Chromium is absent — except
 /// under CI=true.
 fn chromium_renders(page: &std::path::Path, figures: usize) {
-    let browser = ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|b| std::process::Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()));
+    let browser = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|b| std::process::Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()));
     let Some(browser) = browser else {
         assert!(std::env::var("CI").as_deref() != Ok("true"), "CI=true but no Chromium: install Debian's `chromium`");
         eprintln!("SKIPPED: no Chromium on this machine; the report was not rendered in a browser (apt-get install chromium)");
@@ -118,7 +146,11 @@ fn chromium_renders(page: &std::path::Path, figures: usize) {
         assert!(!stderr.contains(bad), "console: {bad}\n{stderr}");
     }
     let shot = page.with_file_name("screenshot.png");
-    let out = std::process::Command::new(browser).args(base).args(["--window-size=1200,3000", &format!("--screenshot={}", shot.display()), &url]).output().unwrap();
+    let out = std::process::Command::new(browser)
+        .args(base)
+        .args(["--window-size=1200,3000", &format!("--screenshot={}", shot.display()), &url])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let png = std::fs::read(&shot).unwrap();
     assert!(png.len() > 10_000 && png.starts_with(b"\x89PNG"), "screenshot {} bytes", png.len());

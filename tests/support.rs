@@ -20,9 +20,7 @@ pub fn bin_dir() -> &'static Path {
         let release = profile_dir.file_name().is_some_and(|n| n == "release");
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
-        cmd.args(["build", "--quiet", "--bins", "--workspace", "--target-dir"])
-            .arg(&target_dir)
-            .current_dir(env!("CARGO_MANIFEST_DIR"));
+        cmd.args(["build", "--quiet", "--bins", "--workspace", "--target-dir"]).arg(&target_dir).current_dir(env!("CARGO_MANIFEST_DIR"));
         if release {
             cmd.arg("--release");
         }
@@ -171,7 +169,20 @@ impl Drop for Project {
 pub fn demo_project(name: &str, subjects: usize, trials: usize) -> Project {
     let p = Project::new(name);
     let out = Command::new(bin_dir().join("stance-sim"))
-        .args(["synth", "--scenario", "drop-landing", "--out", "data", "--seed", "1", "--no-truth", "--subjects", &subjects.to_string(), "--trials", &trials.to_string()])
+        .args([
+            "synth",
+            "--scenario",
+            "drop-landing",
+            "--out",
+            "data",
+            "--seed",
+            "1",
+            "--no-truth",
+            "--subjects",
+            &subjects.to_string(),
+            "--trials",
+            &trials.to_string(),
+        ])
         .current_dir(&p.dir)
         .output()
         .unwrap();

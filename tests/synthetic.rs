@@ -14,7 +14,7 @@
 //! figures are printed for the notes):
 //! * Activations r ≥ 0.9 (the target) with 1 mm marker noise.
 //! * Angles ≤ 1° and TED ≤ 5 % (the targets) hold with matched
-//!   20 Hz cutoffs. Seed 001's 10 Hz marker cutoff smooths the impact — the
+//!   20 Hz cutoffs. Xu et al. 2024's 10 Hz marker cutoff smooths the impact — the
 //!   ankle's rotation as the heel comes down after a forefoot contact — to
 //!   ≈ 1.4° RMS, and flattens the joint velocities so TED reads 3–6 % low.
 //! * Moments: after the first 60 ms of contact the sagittal moments agree
@@ -115,7 +115,12 @@ fn the_measured_chain_recovers_the_simulated_truth() {
             let mut worst = 0.0f64;
             let mut line = String::new();
             for a in angles {
-                let pr = paired(&series(&p.path(&format!("{out}/kinematics/{trial}_angles.parquet")), a, None), &series(&truth, a, None), ic, ic + 300);
+                let pr = paired(
+                    &series(&p.path(&format!("{out}/kinematics/{trial}_angles.parquet")), a, None),
+                    &series(&truth, a, None),
+                    ic,
+                    ic + 300,
+                );
                 assert!(pr.len() > 50, "{trial} {a}: {} paired frames", pr.len());
                 let e = rms(&pr);
                 worst = worst.max(e);
@@ -136,34 +141,50 @@ fn the_measured_chain_recovers_the_simulated_truth() {
             (worst, rel, hip)
         };
         let (seed_filters, matched_filters) = (chain("out"), chain("out_matched"));
-        // The issue's ≤ 1° on matched 20 Hz cutoffs; seed 001's 10 Hz marker
+        // The issue's ≤ 1° on matched 20 Hz cutoffs; Xu et al. 2024's 10 Hz marker
         // filter smooths the ankle's impact rotation (a heel slap after the
         // forefoot contact) to ≈ 1.4° RMS.
         assert!(matched_filters.0 <= 1.0, "{trial}: an angle's RMS error is {:.2}° (> 1°) with matched 20 Hz cutoffs", matched_filters.0);
-        assert!(seed_filters.0 <= 1.6, "{trial}: an angle's RMS error is {:.2}° (> 1.6°) with seed 001's filters", seed_filters.0);
-        for (run, (_, rel, hip)) in [("seed 001's", seed_filters), ("matched", matched_filters)] {
-            assert!(rel[0] <= 0.12 && rel[1] <= 0.12, "{trial}, {run} filters: knee and ankle moment RMS {:.1} % and {:.1} % of peak (> 12 %)", 100.0 * rel[0], 100.0 * rel[1]);
+        assert!(seed_filters.0 <= 1.6, "{trial}: an angle's RMS error is {:.2}° (> 1.6°) with Xu et al. 2024's filters", seed_filters.0);
+        for (run, (_, rel, hip)) in [("Xu et al. 2024's", seed_filters), ("matched", matched_filters)] {
+            assert!(
+                rel[0] <= 0.12 && rel[1] <= 0.12,
+                "{trial}, {run} filters: knee and ankle moment RMS {:.1} % and {:.1} % of peak (> 12 %)",
+                100.0 * rel[0],
+                100.0 * rel[1]
+            );
             assert!(hip <= 0.8, "{trial}, {run} filters: hip sagittal moment RMS {hip:.2} N m/kg");
         }
         // Total energy dissipation, as stance-id defines it: the negative
         // sagittal work of the three joints from contact to peak knee flexion.
         let mut ted_true = 0.0;
         for j in ["hip", "knee", "ankle"] {
-            let s: Vec<(i64, f64)> = series(&truth, &format!("{j}_sagittal_power_w_kg"), None).range(ic..=end).map(|(t, v)| (*t, v.min(0.0))).collect();
+            let s: Vec<(i64, f64)> =
+                series(&truth, &format!("{j}_sagittal_power_w_kg"), None).range(ic..=end).map(|(t, v)| (*t, v.min(0.0))).collect();
             ted_true -= s.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0) as f64 * 1e-3).sum::<f64>();
         }
-        let ted_of = |out: &str| read_table(&p.path(&format!("{out}/id/{trial}_metrics.parquet"))).unwrap().f64("ted_j_kg").unwrap().value(0);
+        let ted_of =
+            |out: &str| read_table(&p.path(&format!("{out}/id/{trial}_metrics.parquet"))).unwrap().f64("ted_j_kg").unwrap().value(0);
         let (ted, matched) = (ted_of("out"), ted_of("out_matched"));
         let (rel, rel_matched) = ((ted - ted_true) / ted_true, (matched - ted_true) / ted_true);
-        eprintln!("{trial} TED {ted:.3} J/kg (10/20 Hz, {:+.1} %), {matched:.3} J/kg (20/20 Hz, {:+.1} %) vs truth {ted_true:.3} J/kg", 100.0 * rel, 100.0 * rel_matched);
-        assert!(rel.abs() <= 0.08, "{trial}: TED off by {:.1} % with seed 001's filters", 100.0 * rel);
+        eprintln!(
+            "{trial} TED {ted:.3} J/kg (10/20 Hz, {:+.1} %), {matched:.3} J/kg (20/20 Hz, {:+.1} %) vs truth {ted_true:.3} J/kg",
+            100.0 * rel,
+            100.0 * rel_matched
+        );
+        assert!(rel.abs() <= 0.08, "{trial}: TED off by {:.1} % with Xu et al. 2024's filters", 100.0 * rel);
         assert!(rel_matched.abs() <= 0.05, "{trial}: TED off by {:.1} % with matched 20 Hz cutoffs", 100.0 * rel_matched);
-        // Activations: stance-emg's (seed 001's model on the EMG) against the
+        // Activations: stance-emg's (Xu et al. 2024's model on the EMG) against the
         // simulated muscles'.
         let emg = p.path(&format!("out/emg/{trial}_emg.parquet"));
         let mut line = String::new();
         for (_, _, muscle) in stance_synth::EMG {
-            let pr = paired(&series(&emg, "activation", Some(("muscle", muscle))), &series(&truth, &format!("activation_{muscle}"), None), ic - 150, ic + 400);
+            let pr = paired(
+                &series(&emg, "activation", Some(("muscle", muscle))),
+                &series(&truth, &format!("activation_{muscle}"), None),
+                ic - 150,
+                ic + 400,
+            );
             let r = pearson(&pr);
             line += &format!(" {muscle} r = {r:.3};");
             assert!(r >= 0.9, "{trial} {muscle}: activation r = {r:.3}");
@@ -174,7 +195,17 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     // Foot Strike from the matched-cutoff angles is the truth's, and the
     // parameters run.
     let initial = |extra: &[&str]| {
-        let base = ["initial", "--angles", "out_matched/kinematics/S02_T01_angles.parquet", "--events", "out/import/S02_T01/events.parquet", "--scenario", "drop-landing", "--subject", "M,80,1.8"];
+        let base = [
+            "initial",
+            "--angles",
+            "out_matched/kinematics/S02_T01_angles.parquet",
+            "--events",
+            "out/import/S02_T01/events.parquet",
+            "--scenario",
+            "drop-landing",
+            "--subject",
+            "M,80,1.8",
+        ];
         std::process::Command::new(stance_e2e::bin_dir().join("stance-sim")).args(base).args(extra).current_dir(&p.dir).output().unwrap()
     };
     let out = initial(&["--c3d", "data/trials/S02_T01.c3d", "--out", "S02_T01_initial.toml"]);
@@ -185,27 +216,44 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     let ic = (0..truth.num_rows()).find(|&r| contact.value(r)).unwrap();
     for (column, got) in [("hip_flexion_deg", params.posture.hip_flexion_deg), ("knee_flexion_deg", params.posture.knee_flexion_deg)] {
         let want = truth.f64(column).unwrap().value(ic);
-        assert!((got.unwrap() - want).abs() < 1.5, "{column} at contact ({:.3} s): {:.2}° from the recording, {want:.2}° true", time.value(ic), got.unwrap());
+        assert!(
+            (got.unwrap() - want).abs() < 1.5,
+            "{column} at contact ({:.3} s): {:.2}° from the recording, {want:.2}° true",
+            time.value(ic),
+            got.unwrap()
+        );
     }
     let v = params.velocity.pelvis_m_s.unwrap();
     assert!(v[2] < -2.3 && v[2] > -3.1, "pelvis velocity at contact {v:?}");
     // The right foot's strike is not the left's.
     let out = initial(&["--side", "L", "--out", "left.toml"]);
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no `Foot Strike` event of the Left side"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        !out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no `Foot Strike` event of the Left side"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(!p.path("left.toml").exists());
     // The report with the truth tables: the simulated activations beside
     // the EMG's in every EMG figure.
-    let list = |pattern: &str| -> Vec<std::path::PathBuf> { ["S01_T01", "S02_T01"].iter().map(|t| p.path(&pattern.replace("{t}", t))).collect() };
-    let inputs = stance_report::Inputs { emg: list("out/emg/{t}_emg.parquet"), events: list("out/import/{t}/events.parquet"), truth: list("data/truth/{t}.parquet"), group: "group".into(), ..Default::default() };
+    let list =
+        |pattern: &str| -> Vec<std::path::PathBuf> { ["S01_T01", "S02_T01"].iter().map(|t| p.path(&pattern.replace("{t}", t))).collect() };
+    let inputs = stance_report::Inputs {
+        emg: list("out/emg/{t}_emg.parquet"),
+        events: list("out/import/{t}/events.parquet"),
+        truth: list("data/truth/{t}.parquet"),
+        group: "group".into(),
+        ..Default::default()
+    };
     let report = stance_report::build(&inputs).unwrap();
     for (_, _, muscle) in stance_synth::EMG {
-        let (_, svg) = report.figures.iter().find(|(id, _)| *id == format!("emg_{muscle}")).unwrap_or_else(|| panic!("no EMG figure for {muscle}"));
+        let (_, svg) =
+            report.figures.iter().find(|(id, _)| *id == format!("emg_{muscle}")).unwrap_or_else(|| panic!("no EMG figure for {muscle}"));
         assert!(svg.matches("<text").count() > 0 && svg.contains("\nsimulated\n"), "{muscle}: no simulated activation in the figure");
     }
     assert_eq!(report.html.matches("truth, green; 2 trials)").count(), 4);
 }
 
-/// The measured chain on simulated sidesteps (seed 000's task: a man and a
+/// The measured chain on simulated sidesteps (McLean et al. 2008's task: a man and a
 /// woman, one cut each): the whole default pipeline runs on them, and with
 /// matched 20 Hz cutoffs the angles and the knee and ankle sagittal moments
 /// over the stance's first 180 ms (the recording ends at 200 ms, inside the
@@ -237,8 +285,20 @@ fn the_measured_chain_recovers_simulated_sidesteps() {
         let ic = (0..t.num_rows()).find(|&r| contact.value(r)).map(|r| (time.value(r) * 1e3).round() as i64).unwrap();
         let mut worst = 0.0f64;
         let mut line = String::new();
-        for a in ["hip_flexion_deg", "hip_adduction_deg", "hip_internal_rotation_deg", "knee_flexion_deg", "ankle_dorsiflexion_deg", "ankle_inversion_deg"] {
-            let e = rms(&paired(&series(&p.path(&format!("out_matched/kinematics/{trial}_angles.parquet")), a, None), &series(&truth, a, None), ic, ic + 180));
+        for a in [
+            "hip_flexion_deg",
+            "hip_adduction_deg",
+            "hip_internal_rotation_deg",
+            "knee_flexion_deg",
+            "ankle_dorsiflexion_deg",
+            "ankle_inversion_deg",
+        ] {
+            let e = rms(&paired(
+                &series(&p.path(&format!("out_matched/kinematics/{trial}_angles.parquet")), a, None),
+                &series(&truth, a, None),
+                ic,
+                ic + 180,
+            ));
             worst = worst.max(e);
             line += &format!(" {}={e:.2}", a.trim_end_matches("_deg"));
         }

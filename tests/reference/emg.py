@@ -1,6 +1,6 @@
 """Reference fixtures for stance-emg, on real EMG channels of the public corpus.
 
-The chain of seed 001 with scipy.signal: remove the mean; band-pass with
+The chain of Xu et al. 2024 with scipy.signal: remove the mean; band-pass with
 sosfiltfilt(butter(2, [lo, hi], btype='band', fs=fs, output='sos')); full-wave
 rectify; low-pass sosfiltfilt(butter(2, 6, fs=fs, output='sos')); normalise by
 the trial's own peak envelope (stance-emg --mvc-fallback trial-peak); neural

@@ -71,5 +71,10 @@ fn main() {
         times.push(start.elapsed().as_secs_f64());
     }
     let t = median(times);
-    println!("bundle states: {:.0} k frames/s ({} frames in {:.2} ms, median of 20; segment frames excluded)", tr.frames as f64 / t / 1e3, tr.frames, t * 1e3);
+    println!(
+        "bundle states: {:.0} k frames/s ({} frames in {:.2} ms, median of 20; segment frames excluded)",
+        tr.frames as f64 / t / 1e3,
+        tr.frames,
+        t * 1e3
+    );
 }

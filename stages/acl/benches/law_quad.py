@@ -1,4 +1,4 @@
-"""Times SciPy's adaptive quadrature of seed 001's eq. 13 for comparison with
+"""Times SciPy's adaptive quadrature of Xu et al. 2024's eq. 13 for comparison with
 `cargo bench -p stance-acl --bench acl` (pinned: scipy 1.14.1, numpy 2.1.3).
 
     python3 stages/acl/benches/law_quad.py

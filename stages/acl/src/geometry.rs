@@ -22,11 +22,11 @@
 //! static trial) / Lenhart's (0.37423 m, the femur_r origin at the hip
 //! centre to femur_distal_r). Strain with the rest length taken from the
 //! static trial does not depend on s; strain against a given rest length
-//! (the seed's 30 and 23.36 mm) does.
+//! (Xu et al. 2024's 30 and 23.36 mm) does.
 //!
 //! **Bundle length** is the mean length of its six fibres (Lenhart's
 //! fibres at the neutral pose: anteromedial 29.0 mm, posterolateral
-//! 24.4 mm; the seed's rest lengths are 30 and 23.36 mm).
+//! 24.4 mm; Xu et al. 2024's rest lengths are 30 and 23.36 mm).
 
 use std::path::Path;
 
@@ -70,7 +70,10 @@ fn records(text: &str, source_name: &str, columns: &[&str]) -> Result<Vec<csv::S
     let header = rdr.headers().map_err(|e| table_err(source_name, e.to_string()))?.clone();
     for (i, c) in columns.iter().enumerate() {
         if header.get(i) != Some(*c) {
-            return Err(table_err(source_name, format!("column {} must be `{c}` (found {:?}); expected columns {columns:?}", i + 1, header.get(i))));
+            return Err(table_err(
+                source_name,
+                format!("column {} must be `{c}` (found {:?}); expected columns {columns:?}", i + 1, header.get(i)),
+            ));
         }
     }
     rdr.records().map(|r| r.map_err(|e| table_err(source_name, e.to_string()))).collect()
@@ -98,7 +101,10 @@ pub fn parse_fibres(text: &str, source_name: &str) -> Result<Vec<Fibre>, Geometr
         let v = |k: usize| number(&r, k, source_name, cols[k]);
         let (femur, tibia) = (Vector3::new(v(2)?, v(3)?, v(4)?), Vector3::new(v(5)?, v(6)?, v(7)?));
         if femur.norm() > 0.1 || tibia.norm() > 0.1 {
-            return Err(table_err(source_name, format!("fibre {}: attachments more than 10 cm from the knee centre; coordinates must be metres", &r[0])));
+            return Err(table_err(
+                source_name,
+                format!("fibre {}: attachments more than 10 cm from the knee centre; coordinates must be metres", &r[0]),
+            ));
         }
         out.push(Fibre { name: r[0].to_string(), bundle, femur, tibia });
     }
@@ -194,10 +200,12 @@ mod tests {
     #[test]
     fn analytic_flexion_and_valgus() {
         let (d, a) = (0.02, 0.015);
-        let fibre = |femur: Vector3<f64>| vec![
-            Fibre { name: "t".into(), bundle: BundleId::Anteromedial, femur, tibia: Vector3::new(a, -d, 0.0) },
-            Fibre { name: "u".into(), bundle: BundleId::Posterolateral, femur, tibia: Vector3::new(a, -d, 0.0) },
-        ];
+        let fibre = |femur: Vector3<f64>| {
+            vec![
+                Fibre { name: "t".into(), bundle: BundleId::Anteromedial, femur, tibia: Vector3::new(a, -d, 0.0) },
+                Fibre { name: "u".into(), bundle: BundleId::Posterolateral, femur, tibia: Vector3::new(a, -d, 0.0) },
+            ]
+        };
         let theta = 40f64.to_radians();
         let flex = Rotation3::from_axis_angle(&Vector3::z_axis(), -theta).into_inner();
         let on_axis = fibre(Vector3::zeros());

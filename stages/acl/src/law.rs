@@ -1,4 +1,4 @@
-//! The ACL's nonlinear, strain-rate-dependent constitutive law (seed 001,
+//! The ACL's nonlinear, strain-rate-dependent constitutive law (Xu et al. 2024,
 //! eq. 13; De Vita & Slaughter 2006): collagen fibres straighten one by one,
 //! their straightening strains Weibull-distributed, and each straight fibre
 //! is a spring K in parallel with a dashpot η:
@@ -27,10 +27,10 @@
 //! A ligament cannot push: when fast shortening (ε̇ < 0) would make the sum
 //! negative, σ is 0.
 //!
-//! **Magnitudes.** With the seed's literal constants (K = 70 MPa,
+//! **Magnitudes.** With Xu et al. 2024's literal constants (K = 70 MPa,
 //! η = 20 MPa·s, α = 4.5, β = 0.3) and A = 20.7 mm², σ·A at 10 % strain and
 //! no strain rate is 0.19 N — the fibres have barely begun to straighten —
-//! while the seed reports peak ACL forces near 1200 N. The seed scales the
+//! while the study reports peak ACL forces near 1200 N. The study scales the
 //! law so the bundle reaches its maximum isometric force at a reference
 //! strain (15 %); [`Scaling`] offers both.
 
@@ -46,7 +46,7 @@ pub struct Law {
 }
 
 impl Default for Law {
-    /// Seed 001's values.
+    /// Xu et al. 2024's values.
     fn default() -> Self {
         Law { k_pa: 70e6, eta_pa_s: 20e6, alpha: 4.5, beta: 0.3 }
     }
@@ -114,10 +114,12 @@ pub struct BundleParameters {
     pub seed_rest_length_m: f64,
 }
 
-/// Seed 001: anteromedial bundle, 20.7 mm², 1500 N, rest length 30 mm.
-pub const ANTEROMEDIAL: BundleParameters = BundleParameters { name: "am", area_m2: 20.7e-6, max_isometric_n: 1500.0, seed_rest_length_m: 0.030 };
-/// Seed 001: posterolateral bundle, 19.3 mm², 1600 N, rest length 23.36 mm.
-pub const POSTEROLATERAL: BundleParameters = BundleParameters { name: "pl", area_m2: 19.3e-6, max_isometric_n: 1600.0, seed_rest_length_m: 0.02336 };
+/// Xu et al. 2024: anteromedial bundle, 20.7 mm², 1500 N, rest length 30 mm.
+pub const ANTEROMEDIAL: BundleParameters =
+    BundleParameters { name: "am", area_m2: 20.7e-6, max_isometric_n: 1500.0, seed_rest_length_m: 0.030 };
+/// Xu et al. 2024: posterolateral bundle, 19.3 mm², 1600 N, rest length 23.36 mm.
+pub const POSTEROLATERAL: BundleParameters =
+    BundleParameters { name: "pl", area_m2: 19.3e-6, max_isometric_n: 1600.0, seed_rest_length_m: 0.02336 };
 
 /// How stress becomes force.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -126,7 +128,7 @@ pub enum Scaling {
     /// F = σ·A with the literal constants.
     Absolute,
     /// F = F_max · σ(ε, ε̇) / σ(ε_ref, ε̇_ref): the bundle carries its
-    /// maximum isometric force at the reference strain and rate (seed 001:
+    /// maximum isometric force at the reference strain and rate (Xu et al. 2024:
     /// 15 %).
     MaxIsometricAtReferenceStrain { reference_strain: f64, reference_strain_rate_per_s: f64 },
 }
@@ -160,8 +162,13 @@ mod tests {
             if s <= 0.0 {
                 return 0.0;
             }
-            law.alpha * law.beta.powf(-law.alpha) * s.powf(law.alpha - 1.0) * (-(s / law.beta).powf(law.alpha)).exp() * (law.k_pa * (e - s) + law.eta_pa_s * rate)
+            law.alpha
+                * law.beta.powf(-law.alpha)
+                * s.powf(law.alpha - 1.0)
+                * (-(s / law.beta).powf(law.alpha)).exp()
+                * (law.k_pa * (e - s) + law.eta_pa_s * rate)
         };
+        #[allow(clippy::too_many_arguments)] // the adaptive Simpson recursion carries its interval's values
         fn simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64, fa: f64, fm: f64, fb: f64, whole: f64, tol: f64, depth: u32) -> f64 {
             let m = (a + b) / 2.0;
             let (lm, rm) = ((a + m) / 2.0, (m + b) / 2.0);

@@ -1,13 +1,13 @@
 //! `stance-acl`: ACL bundle strain and force, knee loads in the tibial
 //! frame, anterior shear and injury thresholds.
 //!
-//! * [`law`] — seed 001's strain-rate-dependent ligament law (eq. 13) in
+//! * [`law`] — Xu et al. 2024's strain-rate-dependent ligament law (eq. 13) in
 //!   closed form, and the two ways of turning stress into force;
 //! * [`geometry`] — the Lenhart 2015 ACL fibres placed in the subject's
 //!   thigh and shank, bundle lengths from the knee's relative pose;
 //! * [`loads`] — external knee moments and anterior tibial shear from the
 //!   inverse dynamics, with optional quadriceps and hamstring contributions,
-//!   and seed 000's injury thresholds;
+//!   and McLean et al. 2008's injury thresholds;
 //! * [`analyse`] — one trial: per-frame bundle strain, rate, stress, force
 //!   and knee loads, and the peak values for the landing metrics.
 
@@ -31,7 +31,7 @@ use loads::{InjuryCheck, KneeLoads, Thresholds, injury_check};
 pub enum RestLength {
     /// Its mean length over the static trial.
     Static,
-    /// Given lengths (m), e.g. the seed's 30 and 23.36 mm.
+    /// Given lengths (m), e.g. Xu et al. 2024's 30 and 23.36 mm.
     Given { am_m: f64, pl_m: f64 },
 }
 
@@ -104,7 +104,15 @@ pub fn mean_lengths(fibres: &[Fibre], poses: &[Option<KneePose>], side: Side, sc
 /// Per-frame states of both bundles: lengths from the poses, strain against
 /// the rest lengths, strain rate by central differences of the strain (the
 /// kinematics are already low-pass filtered), stress and force by the law.
-pub fn bundle_states(fibres: &[Fibre], poses: &[Option<KneePose>], side: Side, scale: f64, rest_m: [f64; 2], rate_hz: f64, opts: &Options) -> Vec<Option<[BundleState; 2]>> {
+pub fn bundle_states(
+    fibres: &[Fibre],
+    poses: &[Option<KneePose>],
+    side: Side,
+    scale: f64,
+    rest_m: [f64; 2],
+    rate_hz: f64,
+    opts: &Options,
+) -> Vec<Option<[BundleState; 2]>> {
     let lengths: Vec<Option<[f64; 2]>> = poses.iter().map(|p| p.map(|p| bundle_lengths(fibres, &p, side, scale))).collect();
     let strain = |k: usize, b: usize| lengths.get(k).copied().flatten().map(|l| (l[b] - rest_m[b]) / rest_m[b]);
     (0..lengths.len())
@@ -118,7 +126,13 @@ pub fn bundle_states(fibres: &[Fibre], poses: &[Option<KneePose>], side: Side, s
                 let e = strain(k, b)?;
                 let rate = (strain(k + 1, b)? - strain(k - 1, b)?) * rate_hz / 2.0;
                 let force = law::force(&opts.law, &opts.bundles[b], &opts.scaling, e, rate);
-                out[b] = BundleState { length_m: l[b], strain: e, strain_rate_per_s: rate, stress_pa: force / opts.bundles[b].area_m2, force_n: force };
+                out[b] = BundleState {
+                    length_m: l[b],
+                    strain: e,
+                    strain_rate_per_s: rate,
+                    stress_pa: force / opts.bundles[b].area_m2,
+                    force_n: force,
+                };
             }
             Some(out)
         })
@@ -149,9 +163,17 @@ pub enum PeakError {
 /// The peaks of one landing from the per-frame bundle states and knee loads
 /// (frames at `time`), its landing phase [initial contact, end] and the
 /// body mass.
-pub fn landing_peaks(time: &[f64], states: &[Option<[BundleState; 2]>], loads: &[Option<KneeLoads>], phase: (f64, f64), mass_kg: f64, thresholds: &Thresholds) -> Result<AclPeaks, PeakError> {
+pub fn landing_peaks(
+    time: &[f64],
+    states: &[Option<[BundleState; 2]>],
+    loads: &[Option<KneeLoads>],
+    phase: (f64, f64),
+    mass_kg: f64,
+    thresholds: &Thresholds,
+) -> Result<AclPeaks, PeakError> {
     let (ic, end) = phase;
-    let in_landing: Vec<[BundleState; 2]> = time.iter().zip(states).filter(|(t, _)| **t >= ic - 1e-9 && **t <= end + 1e-9).filter_map(|(_, s)| *s).collect();
+    let in_landing: Vec<[BundleState; 2]> =
+        time.iter().zip(states).filter(|(t, _)| **t >= ic - 1e-9 && **t <= end + 1e-9).filter_map(|(_, s)| *s).collect();
     if in_landing.is_empty() {
         return Err(PeakError::NoPose { start_s: ic, end_s: end });
     }
@@ -169,15 +191,38 @@ mod peak_tests {
     #[test]
     fn peaks_over_the_phase_and_the_window() {
         let time: Vec<f64> = (0..50).map(|k| k as f64 * 0.01).collect();
-        let state = |force: f64, strain: f64| [BundleState { force_n: force, strain, ..Default::default() }, BundleState { force_n: 0.5 * force, strain: 0.5 * strain, ..Default::default() }];
+        let state = |force: f64, strain: f64| {
+            [
+                BundleState { force_n: force, strain, ..Default::default() },
+                BundleState { force_n: 0.5 * force, strain: 0.5 * strain, ..Default::default() },
+            ]
+        };
         // Force peaks at 0.3 s (inside the phase 0.1–0.35 s) and higher at 0.45 s (outside it).
-        let states: Vec<Option<[BundleState; 2]>> = time.iter().map(|t| Some(if (*t - 0.3).abs() < 1e-9 { state(100.0, 0.04) } else if (*t - 0.45).abs() < 1e-9 { state(900.0, 0.09) } else { state(10.0, 0.01) })).collect();
-        let loads: Vec<Option<KneeLoads>> = time.iter().map(|t| Some(KneeLoads { anterior_shear_n: 100.0 * t, valgus_moment_nm: 130.0, ..Default::default() })).collect();
+        let states: Vec<Option<[BundleState; 2]>> = time
+            .iter()
+            .map(|t| {
+                Some(if (*t - 0.3).abs() < 1e-9 {
+                    state(100.0, 0.04)
+                } else if (*t - 0.45).abs() < 1e-9 {
+                    state(900.0, 0.09)
+                } else {
+                    state(10.0, 0.01)
+                })
+            })
+            .collect();
+        let loads: Vec<Option<KneeLoads>> =
+            time.iter().map(|t| Some(KneeLoads { anterior_shear_n: 100.0 * t, valgus_moment_nm: 130.0, ..Default::default() })).collect();
         let p = landing_peaks(&time, &states, &loads, (0.1, 0.35), 80.0, &Thresholds::default()).unwrap();
         assert_eq!((p.paf_n, p.paf_n_kg, p.peak_am_strain, p.peak_pl_strain, p.peak_acl_strain), (150.0, 150.0 / 80.0, 0.04, 0.02, 0.04));
         assert!(p.injury.valgus_injury && !p.injury.anterior_shear_injury);
         assert!((p.injury.peak_anterior_shear_n - 20.0).abs() < 1e-9, "window 0.1–0.2 s");
-        assert_eq!(landing_peaks(&time, &vec![None; 50], &loads, (0.1, 0.35), 80.0, &Thresholds::default()), Err(PeakError::NoPose { start_s: 0.1, end_s: 0.35 }));
-        assert_eq!(landing_peaks(&time, &states, &vec![None; 50], (0.1, 0.35), 80.0, &Thresholds::default()), Err(PeakError::NoLoads { window_ms: 100.0 }));
+        assert_eq!(
+            landing_peaks(&time, &vec![None; 50], &loads, (0.1, 0.35), 80.0, &Thresholds::default()),
+            Err(PeakError::NoPose { start_s: 0.1, end_s: 0.35 })
+        );
+        assert_eq!(
+            landing_peaks(&time, &states, &vec![None; 50], (0.1, 0.35), 80.0, &Thresholds::default()),
+            Err(PeakError::NoLoads { window_ms: 100.0 })
+        );
     }
 }

@@ -1,9 +1,9 @@
-//! Knee loads in the tibial frame and seed 000's injury thresholds.
+//! Knee loads in the tibial frame and McLean et al. 2008's injury thresholds.
 //!
 //! From `stance-id`'s internal knee load (what the femur applies on the
 //! tibia, resolved in the shank's ISB axes — X anterior, Y proximal, Z to
 //! the right on both legs — per kg), the **external** loads the joint
-//! resists, with seed 000's signs (anterior shear, extension, valgus and
+//! resists, with McLean et al. 2008's signs (anterior shear, extension, valgus and
 //! external rotation positive):
 //!
 //! * anterior tibial shear (intersegmental) = −F_x: the load pushing the
@@ -78,12 +78,18 @@ impl TendonAngles {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
             if !header {
                 if cells != ["knee_flexion_deg", "patellar_tendon_angle_deg", "hamstring_angle_deg"] {
-                    return Err(format!("{source}: header must be knee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg (found `{line}`)"));
+                    return Err(format!(
+                        "{source}: header must be knee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg (found `{line}`)"
+                    ));
                 }
                 header = true;
                 continue;
             }
-            let v: Vec<f64> = cells.iter().map(|c| c.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| format!("{source}: line {}: `{line}` is not three numbers", i + 1))?;
+            let v: Vec<f64> = cells
+                .iter()
+                .map(|c| c.parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| format!("{source}: line {}: `{line}` is not three numbers", i + 1))?;
             if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
                 return Err(format!("{source}: line {}: expected three finite numbers", i + 1));
             }
@@ -117,7 +123,7 @@ impl TendonAngles {
     }
 }
 
-/// Seed 000's injury thresholds, evaluated over a window from initial
+/// McLean et al. 2008's injury thresholds, evaluated over a window from initial
 /// contact.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Thresholds {
@@ -156,7 +162,12 @@ pub fn injury_check(times: &[f64], loads: &[Option<KneeLoads>], start_s: f64, th
     }
     let shear = inside.iter().map(|l| l.anterior_shear_n).fold(f64::MIN, f64::max);
     let valgus = inside.iter().map(|l| l.valgus_moment_nm).fold(f64::MIN, f64::max);
-    Some(InjuryCheck { peak_anterior_shear_n: shear, peak_valgus_moment_nm: valgus, anterior_shear_injury: shear > th.anterior_shear_n, valgus_injury: valgus > th.valgus_moment_nm })
+    Some(InjuryCheck {
+        peak_anterior_shear_n: shear,
+        peak_valgus_moment_nm: valgus,
+        anterior_shear_injury: shear > th.anterior_shear_n,
+        valgus_injury: valgus > th.valgus_moment_nm,
+    })
 }
 
 #[cfg(test)]
@@ -173,7 +184,10 @@ mod tests {
         assert_eq!(r.valgus_moment_nm, 80.0);
         assert_eq!(r.external_rotation_moment_nm, 40.0);
         let l = knee_loads(Side::Left, [-5.0, 0.0, 0.0], [1.0, 0.5, 2.0], 80.0);
-        assert_eq!((l.anterior_shear_n, l.extension_moment_nm, l.valgus_moment_nm, l.external_rotation_moment_nm), (400.0, -160.0, -80.0, -40.0));
+        assert_eq!(
+            (l.anterior_shear_n, l.extension_moment_nm, l.valgus_moment_nm, l.external_rotation_moment_nm),
+            (400.0, -160.0, -80.0, -40.0)
+        );
     }
 
     #[test]
@@ -182,7 +196,13 @@ mod tests {
         // A valgus spike at 0.25 s, outside the first 100 ms after 0.1 s.
         let loads: Vec<Option<KneeLoads>> = times
             .iter()
-            .map(|t| Some(KneeLoads { anterior_shear_n: 1000.0 + 5000.0 * t, valgus_moment_nm: if (*t - 0.25).abs() < 1e-9 { 200.0 } else { 50.0 }, ..Default::default() }))
+            .map(|t| {
+                Some(KneeLoads {
+                    anterior_shear_n: 1000.0 + 5000.0 * t,
+                    valgus_moment_nm: if (*t - 0.25).abs() < 1e-9 { 200.0 } else { 50.0 },
+                    ..Default::default()
+                })
+            })
             .collect();
         let c = injury_check(&times, &loads, 0.1, &Thresholds::default()).unwrap();
         assert!((c.peak_anterior_shear_n - 2000.0).abs() < 1e-9 && !c.anterior_shear_injury);
@@ -212,12 +232,17 @@ mod tests {
 
     #[test]
     fn tendon_angles() {
-        let t = TendonAngles::parse("# src\nknee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg\n0,20,10\n90,0,50\n", "t.csv").unwrap();
+        let t = TendonAngles::parse("# src\nknee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg\n0,20,10\n90,0,50\n", "t.csv")
+            .unwrap();
         let s = t.muscle_shear_n(45.0, 1000.0, 0.0);
         assert!((s - 1000.0 * 10f64.to_radians().sin()).abs() < 1e-9);
         let h = t.muscle_shear_n(90.0, 0.0, 1000.0);
         assert!((h + 1000.0 * 50f64.to_radians().sin()).abs() < 1e-9);
         assert!(TendonAngles::parse("a,b,c\n", "t.csv").unwrap_err().contains("header"));
-        assert!(TendonAngles::parse("knee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg\n10,1,1\n5,1,1\n", "t.csv").unwrap_err().contains("increase"));
+        assert!(
+            TendonAngles::parse("knee_flexion_deg,patellar_tendon_angle_deg,hamstring_angle_deg\n10,1,1\n5,1,1\n", "t.csv")
+                .unwrap_err()
+                .contains("increase")
+        );
     }
 }

@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-
 use anyhow::{Context, Result, bail};
 use arrow_array::{Array, Float64Array};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -17,7 +16,11 @@ use stance_table::schema::{ACL, ACL_METRICS};
 use stance_table::{Provenance, TableBuilder, read_table, write_table};
 
 #[derive(Parser)]
-#[command(name = "stance-acl", version, about = "ACL bundle strain and force (seed 001's strain-rate-dependent law), knee loads and injury thresholds")]
+#[command(
+    name = "stance-acl",
+    version,
+    about = "ACL bundle strain and force (Xu et al. 2024's strain-rate-dependent law), knee loads and injury thresholds"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -82,7 +85,10 @@ impl LawArgs {
                 if !(self.reference_strain > 0.0 && self.reference_strain < 1.0) {
                     bail!("--reference-strain = {}: expected a strain between 0 and 1 (15 % is 0.15)", self.reference_strain);
                 }
-                Scaling::MaxIsometricAtReferenceStrain { reference_strain: self.reference_strain, reference_strain_rate_per_s: self.reference_strain_rate }
+                Scaling::MaxIsometricAtReferenceStrain {
+                    reference_strain: self.reference_strain,
+                    reference_strain_rate_per_s: self.reference_strain_rate,
+                }
             }
         };
         Ok((law, scaling))
@@ -107,7 +113,7 @@ enum Command {
     /// One landing: bundle strain, rate, stress and force per frame, knee
     /// loads (the `acl` table), and its peaks and injury flags (the
     /// `acl_metrics` row).
-    Run(RunArgs),
+    Run(Box<RunArgs>),
 }
 
 #[derive(clap::Args)]
@@ -129,7 +135,8 @@ struct RunArgs {
     #[command(flatten)]
     law: LawArgs,
     /// Rest lengths: `static` (mean bundle length in the static trial),
-    /// `seed` (30 and 23.36 mm), or `AM_MM,PL_MM`.
+    /// `study` (Xu et al. 2024's 30 and 23.36 mm; `seed` is the same), or
+    /// `AM_MM,PL_MM`.
     #[arg(long, default_value = "static")]
     rest_length: String,
     /// Tibiofemoral translation: none (rotations about the knee centre), or
@@ -190,16 +197,20 @@ fn main() -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&out)?);
             Ok(())
         }
-        Command::Run(args) => run(args),
+        Command::Run(args) => run(*args),
     }
 }
 
 fn rest_length(s: &str) -> Result<RestLength> {
     Ok(match s.trim() {
         "static" => RestLength::Static,
-        "seed" => RestLength::Given { am_m: law::ANTEROMEDIAL.seed_rest_length_m, pl_m: law::POSTEROLATERAL.seed_rest_length_m },
+        "study" | "seed" => RestLength::Given { am_m: law::ANTEROMEDIAL.seed_rest_length_m, pl_m: law::POSTEROLATERAL.seed_rest_length_m },
         other => {
-            let v: Vec<f64> = other.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("--rest-length `{other}`: expected `static`, `seed` or AM_MM,PL_MM"))?;
+            let v: Vec<f64> = other
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| anyhow::anyhow!("--rest-length `{other}`: expected `static`, `study` or AM_MM,PL_MM"))?;
             if v.len() != 2 || v.iter().any(|x| !(5.0..80.0).contains(x)) {
                 bail!("--rest-length `{other}`: expected two lengths in millimetres (5–80 mm), e.g. 30,23.36");
             }
@@ -220,7 +231,8 @@ fn run(args: RunArgs) -> Result<()> {
         rest_length: rest_length(&args.rest_length)?,
         ..Options::default()
     };
-    let thresholds = Thresholds { anterior_shear_n: args.shear_threshold_n, valgus_moment_nm: args.valgus_threshold_nm, window_s: args.window_ms / 1e3 };
+    let thresholds =
+        Thresholds { anterior_shear_n: args.shear_threshold_n, valgus_moment_nm: args.valgus_threshold_nm, window_s: args.window_ms / 1e3 };
     if !(thresholds.window_s > 0.0 && thresholds.window_s.is_finite()) {
         bail!("--window-ms = {}: expected a positive duration in milliseconds", args.window_ms);
     }
@@ -233,7 +245,10 @@ fn run(args: RunArgs) -> Result<()> {
     let metrics = read_table(&args.metrics)?;
     let mname = args.metrics.display().to_string();
     if metrics.table_name.as_deref() != Some("landing_metrics") {
-        bail!("{mname}: a `{}` table, expected `landing_metrics` (stance-id --out-metrics)", metrics.table_name.as_deref().unwrap_or("foreign"));
+        bail!(
+            "{mname}: a `{}` table, expected `landing_metrics` (stance-id --out-metrics)",
+            metrics.table_name.as_deref().unwrap_or("foreign")
+        );
     }
     if metrics.num_rows() != 1 {
         bail!("{mname}: expected one landing_metrics row, found {}", metrics.num_rows());
@@ -266,8 +281,11 @@ fn run(args: RunArgs) -> Result<()> {
     let side_s = if side == Side::Right { "R" } else { "L" };
     let frames = poses.side(side).with_context(|| format!("{trial_name}: no {side_s} leg: the landing side must be tracked"))?.to_vec();
     let static_frames = static_poses.side(side).with_context(|| format!("{static_name}: no {side_s} leg in the static trial"))?.to_vec();
-    let flexion = |frames: &[Option<stance_kinematics::model::LimbFrames>]| -> Vec<Option<f64>> { angles_of(side, frames).iter().map(|a| a.map(|a| a[1][0])).collect() };
-    let scale = femur_scale(&static_frames).with_context(|| format!("{static_name}: the static trial has no frame with the whole leg tracked"))?;
+    let flexion = |frames: &[Option<stance_kinematics::model::LimbFrames>]| -> Vec<Option<f64>> {
+        angles_of(side, frames).iter().map(|a| a.map(|a| a[1][0])).collect()
+    };
+    let scale =
+        femur_scale(&static_frames).with_context(|| format!("{static_name}: the static trial has no frame with the whole leg tracked"))?;
     let rest_m = match opts.rest_length {
         RestLength::Given { am_m, pl_m } => [am_m, pl_m],
         RestLength::Static => {
@@ -284,10 +302,17 @@ fn run(args: RunArgs) -> Result<()> {
     let kin = read_table(&args.kinetics)?;
     let kname = args.kinetics.display().to_string();
     let (kside, kframe) = (kin.str("side")?, kin.i64("frame")?);
-    let cols: Vec<&Float64Array> = ["knee_force_x_n_kg", "knee_force_y_n_kg", "knee_force_z_n_kg", "knee_moment_x_nm_kg", "knee_moment_y_nm_kg", "knee_moment_z_nm_kg"]
-        .iter()
-        .map(|c| kin.f64(c))
-        .collect::<Result<_, _>>()?;
+    let cols: Vec<&Float64Array> = [
+        "knee_force_x_n_kg",
+        "knee_force_y_n_kg",
+        "knee_force_z_n_kg",
+        "knee_moment_x_nm_kg",
+        "knee_moment_y_nm_kg",
+        "knee_moment_z_nm_kg",
+    ]
+    .iter()
+    .map(|c| kin.f64(c))
+    .collect::<Result<_, _>>()?;
     let mut loads: Vec<Option<KneeLoads>> = vec![None; n];
     let mut matched = 0;
     for r in 0..kin.num_rows() {
@@ -309,7 +334,8 @@ fn run(args: RunArgs) -> Result<()> {
         let angles = stance_acl::loads::TendonAngles::parse(&text, &ta.display().to_string()).map_err(anyhow::Error::msg)?;
         let forces = read_table(mf)?;
         let fname = mf.display().to_string();
-        let (fs, ff, q, h) = (forces.str("side")?, forces.i64("frame")?, forces.f64("quadriceps_force_n")?, forces.f64("hamstrings_force_n")?);
+        let (fs, ff, q, h) =
+            (forces.str("side")?, forces.i64("frame")?, forces.f64("quadriceps_force_n")?, forces.f64("hamstrings_force_n")?);
         let mut added = 0;
         for r in 0..forces.num_rows() {
             let f = ff.value(r);
@@ -317,7 +343,11 @@ fn run(args: RunArgs) -> Result<()> {
                 continue;
             }
             if q.value(r) < 0.0 || h.value(r) < 0.0 {
-                bail!("{fname}: frame {f}: muscle forces must be tensile (≥ 0 N), found quadriceps {} N, hamstrings {} N", q.value(r), h.value(r));
+                bail!(
+                    "{fname}: frame {f}: muscle forces must be tensile (≥ 0 N), found quadriceps {} N, hamstrings {} N",
+                    q.value(r),
+                    h.value(r)
+                );
             }
             if let (Some(l), Some(flex)) = (loads[f as usize].as_mut(), knee_flexion[f as usize]) {
                 l.anterior_shear_n += angles.muscle_shear_n(flex, q.value(r), h.value(r));
@@ -329,7 +359,9 @@ fn run(args: RunArgs) -> Result<()> {
         }
         let with_loads = loads.iter().filter(|l| l.is_some()).count();
         if added < with_loads {
-            eprintln!("warning: {fname}: muscle forces for {added} of the {with_loads} frames with knee loads; the others' anterior shear is intersegmental only");
+            eprintln!(
+                "warning: {fname}: muscle forces for {added} of the {with_loads} frames with knee loads; the others' anterior shear is intersegmental only"
+            );
         }
         muscle_source = format!("{fname} with tendon angles {}", angles.source);
     }
@@ -338,7 +370,11 @@ fn run(args: RunArgs) -> Result<()> {
     let time: Vec<f64> = (0..n).map(|f| f as f64 / rate_hz).collect();
     let (subject, trial) = (poses.subject.clone(), poses.trial.clone());
     let mut acl = TableBuilder::new(&ACL, n);
-    acl.text("subject", &subject)?.text("trial", &trial)?.text("side", side_s)?.ints("frame", 0..n as i64)?.floats("time_s", time.iter().map(|t| Some(*t)))?;
+    acl.text("subject", &subject)?
+        .text("trial", &trial)?
+        .text("side", side_s)?
+        .ints("frame", 0..n as i64)?
+        .floats("time_s", time.iter().map(|t| Some(*t)))?;
     acl.floats("knee_flexion_deg", knee_flexion.iter().copied())?;
     for (b, bundle) in ["am", "pl"].iter().enumerate() {
         acl.floats(&format!("{bundle}_length_m"), states.iter().map(|s| s.map(|s| s[b].length_m)))?;
@@ -355,13 +391,16 @@ fn run(args: RunArgs) -> Result<()> {
     acl.floats("knee_external_rotation_moment_nm", loads.iter().map(|l| l.map(|l| l.external_rotation_moment_nm)))?;
     let batch = acl.finish()?;
 
-    let peaks = landing_peaks(&time, &states, &loads, (ic, end), mass, &thresholds).with_context(|| format!("{trial_name} with {kname}"))?;
+    let peaks =
+        landing_peaks(&time, &states, &loads, (ic, end), mass, &thresholds).with_context(|| format!("{trial_name} with {kname}"))?;
     let mut row = TableBuilder::new(&ACL_METRICS, 1);
     row.text("subject", &subject)?.text("trial", &trial)?.text("side", side_s)?;
     row.float("paf_n", peaks.paf_n)?.float("paf_n_kg", peaks.paf_n_kg)?.float("peak_acl_strain", peaks.peak_acl_strain)?;
     row.float("peak_am_strain", peaks.peak_am_strain)?.float("peak_pl_strain", peaks.peak_pl_strain)?;
-    row.float("peak_anterior_shear_n", peaks.injury.peak_anterior_shear_n)?.float("peak_valgus_moment_nm", peaks.injury.peak_valgus_moment_nm)?;
-    row.flags("acl_injury_anterior_shear", [Some(peaks.injury.anterior_shear_injury)])?.flags("acl_injury_valgus", [Some(peaks.injury.valgus_injury)])?;
+    row.float("peak_anterior_shear_n", peaks.injury.peak_anterior_shear_n)?
+        .float("peak_valgus_moment_nm", peaks.injury.peak_valgus_moment_nm)?;
+    row.flags("acl_injury_anterior_shear", [Some(peaks.injury.anterior_shear_injury)])?
+        .flags("acl_injury_valgus", [Some(peaks.injury.valgus_injury)])?;
     let metrics_batch = row.finish()?;
 
     let params = serde_json::json!({

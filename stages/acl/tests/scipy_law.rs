@@ -16,7 +16,9 @@ fn closed_form_matches_scipy_quad() {
         let law = Law { k_pa: f("K_pa"), eta_pa_s: f("eta_pa_s"), alpha: f("alpha"), beta: f("beta") };
         let (e, r) = (f("strain"), f("strain_rate_per_s"));
         let (elastic, viscous) = law.parts(e, r);
-        for (ours, theirs, what) in [(law.stress(e, r), f("stress_pa"), "stress"), (elastic, f("elastic_pa"), "elastic"), (viscous, f("viscous_pa"), "viscous")] {
+        for (ours, theirs, what) in
+            [(law.stress(e, r), f("stress_pa"), "stress"), (elastic, f("elastic_pa"), "elastic"), (viscous, f("viscous_pa"), "viscous")]
+        {
             let rel = if theirs == 0.0 { ours.abs() } else { (ours - theirs).abs() / theirs.abs() };
             worst = worst.max(rel);
             assert!(rel <= 1e-8, "{what} at ε {e}, ε̇ {r}, {law:?}: {ours} vs SciPy {theirs} ({rel:e})");

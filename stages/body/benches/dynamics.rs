@@ -3,7 +3,7 @@
 //! thread; `pinocchio_timing.py` beside this file times Pinocchio on the
 //! same model and states.
 //!
-//!     cargo bench -p stance-sim --bench dynamics
+//!     cargo bench -p stance-body --bench dynamics
 
 use std::hint::black_box;
 use std::path::Path;
@@ -25,7 +25,15 @@ fn main() {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
-    let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..64).map(|_| ((0..model.nq).map(|_| 3.0 * rnd()).collect(), (0..model.nv).map(|_| rnd()).collect(), (0..model.nv).map(|_| 5.0 * rnd()).collect())).collect();
+    let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..64)
+        .map(|_| {
+            (
+                (0..model.nq).map(|_| 3.0 * rnd()).collect(),
+                (0..model.nv).map(|_| rnd()).collect(),
+                (0..model.nv).map(|_| 5.0 * rnd()).collect(),
+            )
+        })
+        .collect();
     let mut time = |name: &str, f: &mut dyn FnMut(&mut Data, &(Vec<f64>, Vec<f64>, Vec<f64>))| {
         let mut times = Vec::new();
         for _ in 0..20 {

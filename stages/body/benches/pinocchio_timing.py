@@ -22,7 +22,7 @@ of them, reported in microseconds per state.
   noisy whenever anything else runs on the machine.
 Results of the batched calls are checked against the per-call ones.
 
-    python3 stages/sim/benches/pinocchio_timing.py
+    python3 stages/body/benches/pinocchio_timing.py
 
 Needs pin==4.1.0 (tests/reference/requirements.txt). Timings depend on the machine.
 """

@@ -102,7 +102,15 @@ impl Workspace {
 /// Integrate from t0 to t_end. `observe(t, y)` is called at t0 and after
 /// every accepted step; returning `false` stops the integration there.
 /// Returns the final time and the statistics.
-pub fn dopri5<O: Ode>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tolerances, ws: &mut Workspace, observe: impl FnMut(f64, &[f64]) -> bool) -> Result<(f64, Stats), IntegrationError> {
+pub fn dopri5<O: Ode>(
+    ode: &mut O,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    tol: &Tolerances,
+    ws: &mut Workspace,
+    observe: impl FnMut(f64, &[f64]) -> bool,
+) -> Result<(f64, Stats), IntegrationError> {
     dopri5_until(ode, t0, y, t_end, tol, ws, observe, None::<fn(f64, &[f64]) -> f64>)
 }
 
@@ -110,7 +118,16 @@ pub fn dopri5<O: Ode>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tol
 /// the step as described in the module doc; `y` is then the interpolated
 /// state at the event and the returned time the event's).
 #[allow(clippy::too_many_arguments)]
-pub fn dopri5_until<O: Ode, E: Fn(f64, &[f64]) -> f64>(ode: &mut O, t0: f64, y: &mut [f64], t_end: f64, tol: &Tolerances, ws: &mut Workspace, mut observe: impl FnMut(f64, &[f64]) -> bool, event: Option<E>) -> Result<(f64, Stats), IntegrationError> {
+pub fn dopri5_until<O: Ode, E: Fn(f64, &[f64]) -> f64>(
+    ode: &mut O,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    tol: &Tolerances,
+    ws: &mut Workspace,
+    mut observe: impl FnMut(f64, &[f64]) -> bool,
+    event: Option<E>,
+) -> Result<(f64, Stats), IntegrationError> {
     let n = ode.dim();
     let mut stats = Stats::default();
     let mut t = t0;
@@ -224,7 +241,18 @@ pub fn dopri5_until<O: Ode, E: Fn(f64, &[f64]) -> f64>(ode: &mut O, t0: f64, y: 
 /// Fixed-step symplectic Euler for a state [q (nq), v and first-order
 /// extras]: `rhs` fills the derivative of the whole state; v and the extras
 /// step first, then q with q̇ of the new velocities (`qdot(y, dq)`).
-pub fn semi_implicit_euler(nq: usize, y: &mut [f64], t0: f64, t_end: f64, h: f64, rhs: &mut dyn FnMut(f64, &[f64], &mut [f64]), qdot: &dyn Fn(&[f64], &mut [f64]), project: &dyn Fn(&mut [f64]), mut observe: impl FnMut(f64, &[f64]) -> bool) -> Stats {
+#[allow(clippy::too_many_arguments)]
+pub fn semi_implicit_euler(
+    nq: usize,
+    y: &mut [f64],
+    t0: f64,
+    t_end: f64,
+    h: f64,
+    rhs: &mut dyn FnMut(f64, &[f64], &mut [f64]),
+    qdot: &dyn Fn(&[f64], &mut [f64]),
+    project: &dyn Fn(&mut [f64]),
+    mut observe: impl FnMut(f64, &[f64]) -> bool,
+) -> Stats {
     let n = y.len();
     let mut dy = vec![0.0; n];
     let mut dq = vec![0.0; nq];

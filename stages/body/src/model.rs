@@ -78,7 +78,14 @@ impl Model {
     }
 
     /// Append a joint and its body; returns its index.
-    pub fn add_joint(&mut self, name: &str, kind: JointKind, parent: Option<usize>, placement: Se3, inertia: Inertia) -> Result<usize, ModelError> {
+    pub fn add_joint(
+        &mut self,
+        name: &str,
+        kind: JointKind,
+        parent: Option<usize>,
+        placement: Se3,
+        inertia: Inertia,
+    ) -> Result<usize, ModelError> {
         let err = |m: &str| ModelError::Joint { joint: name.into(), message: m.into() };
         if let Some(p) = parent
             && p >= self.joints.len()
@@ -86,7 +93,11 @@ impl Model {
             return Err(err("its parent must come before it"));
         }
         let kind = match kind {
-            JointKind::Revolute { axis } | JointKind::Prismatic { axis } if !(axis.norm() > 1e-12) || !axis.iter().all(|v| v.is_finite()) => return Err(err("its axis is zero or not finite")),
+            JointKind::Revolute { axis } | JointKind::Prismatic { axis }
+                if !(axis.norm() > 1e-12) || !axis.iter().all(|v| v.is_finite()) =>
+            {
+                return Err(err("its axis is zero or not finite"));
+            }
             JointKind::Revolute { axis } => JointKind::Revolute { axis: axis.normalize() },
             JointKind::Prismatic { axis } => JointKind::Prismatic { axis: axis.normalize() },
             k => k,
@@ -189,7 +200,11 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], dt: f64, out: &mut [f64]) 
                 let ang = V3::new(v[iv + 3], v[iv + 4], v[iv + 5]) * dt;
                 // SE(3) exponential of the local twist (Pinocchio's integrate).
                 let theta = ang.norm();
-                let (a, b) = if theta < 1e-8 { (1.0 - theta * theta / 6.0, 0.5 - theta * theta / 24.0) } else { (theta.sin() / theta, (1.0 - theta.cos()) / (theta * theta)) };
+                let (a, b) = if theta < 1e-8 {
+                    (1.0 - theta * theta / 6.0, 0.5 - theta * theta / 24.0)
+                } else {
+                    (theta.sin() / theta, (1.0 - theta.cos()) / (theta * theta))
+                };
                 let c = if theta < 1e-8 { 1.0 / 6.0 - theta * theta / 120.0 } else { (1.0 - a) / (theta * theta) };
                 let w = crate::spatial::skew(&ang);
                 let vmat = M3::identity() + w * b + w * w * c;

@@ -100,7 +100,11 @@ pub fn tendon_force_length(strain: f64) -> f64 {
     let (f_toe, k_toe): (f64, f64) = (0.33, 3.0);
     let eps_toe = 0.609 * EPS0_T;
     let k_lin = 1.712 / EPS0_T;
-    if strain <= eps_toe { f_toe / (k_toe.exp() - 1.0) * ((k_toe * strain / eps_toe).exp() - 1.0) } else { k_lin * (strain - eps_toe) + f_toe }
+    if strain <= eps_toe {
+        f_toe / (k_toe.exp() - 1.0) * ((k_toe * strain / eps_toe).exp() - 1.0)
+    } else {
+        k_lin * (strain - eps_toe) + f_toe
+    }
 }
 
 /// Activation rate ȧ for excitation u and activation a.
@@ -286,7 +290,14 @@ mod tests {
     use super::*;
 
     fn vastus() -> MuscleParameters {
-        MuscleParameters { name: "vas_lat_r".into(), max_isometric_force_n: 1871.0, optimal_fiber_length_m: 0.084, tendon_slack_length_m: 0.157, pennation_angle_rad: 0.0872665, max_contraction_velocity: 10.0 }
+        MuscleParameters {
+            name: "vas_lat_r".into(),
+            max_isometric_force_n: 1871.0,
+            optimal_fiber_length_m: 0.084,
+            tendon_slack_length_m: 0.157,
+            pennation_angle_rad: 0.0872665,
+            max_contraction_velocity: 10.0,
+        }
     }
 
     #[test]

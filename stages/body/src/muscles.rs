@@ -1,4 +1,4 @@
-//! The 31 Gait2392 right-leg muscles in seed 000's 12 functional groups
+//! The 31 Gait2392 right-leg muscles in McLean et al. 2008's 12 functional groups
 //! (`data/muscles/gait2392_right_leg_muscles.csv`; our grouping, since the
 //! seed does not list it), with musculotendon lengths as polynomials of the
 //! six leg coordinates fitted to OpenSim 4.6 (`data/muscles/
@@ -23,7 +23,9 @@
 use std::sync::Arc;
 
 use crate::model::Model;
-use crate::muscle::{MuscleParameters, activation_rate, activation_time_constant, contraction_with_slope, equilibrium_fiber_length, stimulation};
+use crate::muscle::{
+    MuscleParameters, activation_rate, activation_time_constant, contraction_with_slope, equilibrium_fiber_length, stimulation,
+};
 use crate::system::Actuation;
 
 const MUSCLES_CSV: &str = include_str!("../../../data/muscles/gait2392_right_leg_muscles.csv");
@@ -238,7 +240,7 @@ pub struct Muscle {
 impl Muscle {
     /// The muscle on bones `s` times as long: optimal fibre and tendon slack
     /// lengths and the whole path (so its length and moment arms) scaled by
-    /// `s` (seed 000 scales each muscle to the bone closest to it).
+    /// `s` (McLean et al. 2008 scales each muscle to the bone closest to it).
     pub fn scaled(&self, s: f64) -> Muscle {
         let mut m = self.clone();
         m.params.optimal_fiber_length_m *= s;
@@ -258,7 +260,14 @@ pub fn gait2392_muscles() -> Vec<Muscle> {
         let num = |k: usize| c[k].trim().parse::<f64>().expect("committed table");
         let group = GROUPS.iter().position(|g| *g == c[1]).unwrap_or_else(|| panic!("group {}", c[1]));
         muscles.push(Muscle {
-            params: MuscleParameters { name: c[0].to_string(), max_isometric_force_n: num(2), optimal_fiber_length_m: num(3), tendon_slack_length_m: num(4), pennation_angle_rad: num(5), max_contraction_velocity: num(6) },
+            params: MuscleParameters {
+                name: c[0].to_string(),
+                max_isometric_force_n: num(2),
+                optimal_fiber_length_m: num(3),
+                tendon_slack_length_m: num(4),
+                pennation_angle_rad: num(5),
+                max_contraction_velocity: num(6),
+            },
             group,
             path: LengthPolynomial::default(),
         });
@@ -285,7 +294,7 @@ pub struct Stimulation {
 }
 
 impl Stimulation {
-    /// Seed 000: 5 nodes at 0, 50, 100, 150, 200 ms, all groups at `level`.
+    /// McLean et al. 2008: 5 nodes at 0, 50, 100, 150, 200 ms, all groups at `level`.
     pub fn constant(level: f64) -> Stimulation {
         Stimulation { times_s: vec![0.0, 0.05, 0.1, 0.15, 0.2], values: vec![vec![level; 5]; GROUPS.len()] }
     }
@@ -348,7 +357,15 @@ impl MuscleSet {
     pub fn of(model: Arc<MuscleModel>, stimulation: Stimulation) -> MuscleSet {
         let n = model.muscles.len();
         let paths = model.basis.values();
-        MuscleSet { model, stimulation, rigid_tendons: false, forces: vec![0.0; n], diagonal: vec![0.0; 2 * n], forcing: vec![0.0; 2 * n], paths }
+        MuscleSet {
+            model,
+            stimulation,
+            rigid_tendons: false,
+            forces: vec![0.0; n],
+            diagonal: vec![0.0; 2 * n],
+            forcing: vec![0.0; 2 * n],
+            paths,
+        }
     }
 
     /// The muscles, in the model's order.

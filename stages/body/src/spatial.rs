@@ -234,7 +234,8 @@ mod tests {
         let back = x.act_inv_motion(&x.act_motion(&m));
         assert!((back.lin - m.lin).norm() < 1e-14 && (back.ang - m.ang).norm() < 1e-14);
         assert!((x.motion_matrix() * m.to_vector() - x.act_motion(&m).to_vector()).norm() < 1e-13);
-        let inertia = Inertia { mass: 2.0, com: V3::new(0.1, 0.2, -0.1), rot_inertia: M3::new(0.3, 0.01, 0.0, 0.01, 0.2, 0.02, 0.0, 0.02, 0.1) };
+        let inertia =
+            Inertia { mass: 2.0, com: V3::new(0.1, 0.2, -0.1), rot_inertia: M3::new(0.3, 0.01, 0.0, 0.01, 0.2, 0.02, 0.0, 0.02, 0.1) };
         assert!((inertia.matrix() * m.to_vector() - inertia.apply(&m).to_vector()).norm() < 1e-13);
         // Transforming the inertia commutes with transforming the motion.
         let moved = inertia.transformed(&x);

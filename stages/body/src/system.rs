@@ -41,6 +41,7 @@ pub trait Actuation {
     /// Number of extra states.
     fn states(&self) -> usize;
     /// Add generalized forces to `tau` and fill the extra states' rates.
+    #[allow(clippy::too_many_arguments)] // the state as (q, v, x) and the outputs (τ, ẋ), as the ODE splits them
     fn apply(&mut self, model: &Model, t: f64, q: &[f64], v: &[f64], x: &[f64], tau: &mut [f64], dx: &mut [f64]);
     /// Per-actuator outputs of the last evaluation (muscle forces), for records.
     fn outputs(&self) -> &[f64] {
@@ -577,6 +578,22 @@ fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     true
 }
 
+impl System<'_> {
+    /// The force each body receives from its parent across its joint (local
+    /// joint frame, about the joint origin; the full spatial wrench, the
+    /// joint's constraint components included) in state `y` at time `t`:
+    /// the accelerations of the dynamics, then RNEA with the contact forces.
+    pub fn joint_wrenches(&mut self, t: f64, y: &[f64]) -> Vec<Force> {
+        let (nq, nv) = (self.nq(), self.nv());
+        let mut dy = vec![0.0; self.dim()];
+        self.rhs(t, y, &mut dy);
+        let a = dy[nq..nq + nv].to_vec();
+        let d = &mut *self.data;
+        rnea(&self.model.model, &mut d.multibody, &y[..nq], &y[nq..nq + nv], &a, Some(&d.f_ext));
+        d.multibody.f.clone()
+    }
+}
+
 #[cfg(test)]
 mod solve_tests {
     #[test]
@@ -593,21 +610,5 @@ mod solve_tests {
         }
         let mut singular = vec![1.0, 2.0, 2.0, 4.0];
         assert!(!super::solve_in_place(&mut singular, &mut [1.0, 2.0], 2));
-    }
-}
-
-impl System<'_> {
-    /// The force each body receives from its parent across its joint (local
-    /// joint frame, about the joint origin; the full spatial wrench, the
-    /// joint's constraint components included) in state `y` at time `t`:
-    /// the accelerations of the dynamics, then RNEA with the contact forces.
-    pub fn joint_wrenches(&mut self, t: f64, y: &[f64]) -> Vec<Force> {
-        let (nq, nv) = (self.nq(), self.nv());
-        let mut dy = vec![0.0; self.dim()];
-        self.rhs(t, y, &mut dy);
-        let a = dy[nq..nq + nv].to_vec();
-        let d = &mut *self.data;
-        rnea(&self.model.model, &mut d.multibody, &y[..nq], &y[nq..nq + nv], &a, Some(&d.f_ext));
-        d.multibody.f.clone()
     }
 }

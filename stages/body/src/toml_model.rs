@@ -95,7 +95,8 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
         let (parent, parent_frame) = match &b.parent {
             None => (None, Se3::identity()),
             Some(p) => {
-                let (_, idx, frame) = bodies.iter().find(|(n, _, _)| n == p).ok_or_else(|| berr(format!("parent `{p}` is not defined above it")))?;
+                let (_, idx, frame) =
+                    bodies.iter().find(|(n, _, _)| n == p).ok_or_else(|| berr(format!("parent `{p}` is not defined above it")))?;
                 (*idx, *frame)
             }
         };
@@ -127,7 +128,9 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
                 // (ZXZ, …) is singular at its neutral pose, where its first
                 // and third axes coincide.
                 if axes.len() != 3 || axes[0] == axes[1] || axes[1] == axes[2] || axes[0] == axes[2] {
-                    return Err(berr(format!("spherical sequence `{sequence}`: expected a Cardan sequence of three different axes (e.g. ZXY)")));
+                    return Err(berr(format!(
+                        "spherical sequence `{sequence}`: expected a Cardan sequence of three different axes (e.g. ZXY)"
+                    )));
                 }
                 axes.into_iter().map(|axis| JointKind::Revolute { axis }).collect()
             }
@@ -136,9 +139,9 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
         };
         if chain.is_empty() {
             let moved = inertia.transformed(&placement);
-            match parent {
-                Some(p) => model.inertias[p] = model.inertias[p].add(&moved),
-                None => {} // fixed to the world: no dynamics
+            // Fixed to the world (no parent): no dynamics.
+            if let Some(p) = parent {
+                model.inertias[p] = model.inertias[p].add(&moved);
             }
             bodies.push((b.name.clone(), parent, placement));
             continue;
@@ -147,26 +150,16 @@ pub fn parse(text: &str, source: &str) -> Result<Model, ModelError> {
         let n = chain.len();
         for (k, kind) in chain.into_iter().enumerate() {
             let name = if n == 1 { b.name.clone() } else { format!("{}_{}", b.name, k + 1) };
-            let (pl, inert) = if k == 0 { (placement, if n == 1 { inertia } else { Inertia::zero() }) } else { (Se3::identity(), if k == n - 1 { inertia } else { Inertia::zero() }) };
+            let (pl, inert) = if k == 0 {
+                (placement, if n == 1 { inertia } else { Inertia::zero() })
+            } else {
+                (Se3::identity(), if k == n - 1 { inertia } else { Inertia::zero() })
+            };
             last = Some(model.add_joint(&name, kind, last, pl, inert)?);
         }
         bodies.push((b.name.clone(), last, Se3::identity()));
     }
     Ok(model)
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn euler_sequences_and_parallel_universal_axes_are_refused() {
-        let body = |joint: &str| format!("[[body]]\nname = \"a\"\njoint = {{ type = \"free\" }}\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[[body]]\nname = \"b\"\nparent = \"a\"\njoint = {joint}\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n");
-        let e = super::parse(&body("{ type = \"spherical\", sequence = \"ZXZ\" }"), "m.toml").unwrap_err().to_string();
-        assert!(e.contains("Cardan"), "{e}");
-        let e = super::parse(&body("{ type = \"universal\", axes = [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]] }"), "m.toml").unwrap_err().to_string();
-        assert!(e.contains("parallel"), "{e}");
-        let m = super::parse(&body("{ type = \"spherical\", sequence = \"ZXY\" }"), "m.toml").unwrap();
-        assert_eq!((m.nq, m.nv, m.joints.len()), (10, 9, 4));
-    }
 }
 
 /// Load a model from `.urdf` or `.toml` by extension.
@@ -177,5 +170,24 @@ pub fn load(path: &std::path::Path, root: crate::urdf::Root) -> Result<Model, Mo
         Some("urdf") => crate::urdf::parse(&text, root).map_err(|e| ModelError::Structure(format!("{name}: {e}"))),
         Some("toml") => parse(&text, &name),
         _ => Err(ModelError::Structure(format!("{name}: expected a .urdf or .toml model"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn euler_sequences_and_parallel_universal_axes_are_refused() {
+        let body = |joint: &str| {
+            format!(
+                "[[body]]\nname = \"a\"\njoint = {{ type = \"free\" }}\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n[[body]]\nname = \"b\"\nparent = \"a\"\njoint = {joint}\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n"
+            )
+        };
+        let e = super::parse(&body("{ type = \"spherical\", sequence = \"ZXZ\" }"), "m.toml").unwrap_err().to_string();
+        assert!(e.contains("Cardan"), "{e}");
+        let e =
+            super::parse(&body("{ type = \"universal\", axes = [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]] }"), "m.toml").unwrap_err().to_string();
+        assert!(e.contains("parallel"), "{e}");
+        let m = super::parse(&body("{ type = \"spherical\", sequence = \"ZXY\" }"), "m.toml").unwrap();
+        assert_eq!((m.nq, m.nv, m.joints.len()), (10, 9, 4));
     }
 }

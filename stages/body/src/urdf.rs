@@ -29,7 +29,11 @@ fn err(m: impl Into<String>) -> ModelError {
 fn triple(node: Option<roxmltree::Node>, attr: &str, default: V3, what: &str) -> Result<V3, ModelError> {
     let Some(n) = node else { return Ok(default) };
     let Some(text) = n.attribute(attr) else { return Ok(default) };
-    let v: Vec<f64> = text.split_whitespace().map(|t| t.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| err(format!("{what}: `{attr}=\"{text}\"` is not three numbers")))?;
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|t| t.parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| err(format!("{what}: `{attr}=\"{text}\"` is not three numbers")))?;
     if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
         return Err(err(format!("{what}: `{attr}=\"{text}\"` is not three finite numbers")));
     }
@@ -67,14 +71,18 @@ pub fn parse(text: &str, root: Root) -> Result<Model, ModelError> {
     if !robot.has_tag_name("robot") {
         return Err(err("the root element is not <robot>"));
     }
-    let links: BTreeMap<&str, roxmltree::Node> = robot.children().filter(|c| c.has_tag_name("link")).filter_map(|l| Some((l.attribute("name")?, l))).collect();
+    let links: BTreeMap<&str, roxmltree::Node> =
+        robot.children().filter(|c| c.has_tag_name("link")).filter_map(|l| Some((l.attribute("name")?, l))).collect();
     let joints: Vec<roxmltree::Node> = robot.children().filter(|c| c.has_tag_name("joint")).collect();
     let mut children: BTreeMap<&str, Vec<roxmltree::Node>> = BTreeMap::new();
     let mut is_child = std::collections::BTreeSet::new();
     for j in &joints {
         let name = j.attribute("name").unwrap_or("?");
         let link_of = |tag: &str| -> Result<&str, ModelError> {
-            j.children().find(|c| c.has_tag_name(tag)).and_then(|c| c.attribute("link")).ok_or_else(|| err(format!("joint `{name}`: no <{tag} link=…>")))
+            j.children()
+                .find(|c| c.has_tag_name(tag))
+                .and_then(|c| c.attribute("link"))
+                .ok_or_else(|| err(format!("joint `{name}`: no <{tag} link=…>")))
         };
         let (p, c) = (link_of("parent")?, link_of("child")?);
         for l in [p, c] {
@@ -130,7 +138,11 @@ fn visit<'a>(
             Some("prismatic") => Some(JointKind::Prismatic { axis }),
             Some("floating") => Some(JointKind::Free),
             Some("fixed") => None,
-            other => return Err(err(format!("joint `{name}`: type {other:?} is not supported (revolute, continuous, prismatic, fixed, floating)"))),
+            other => {
+                return Err(err(format!(
+                    "joint `{name}`: type {other:?} is not supported (revolute, continuous, prismatic, fixed, floating)"
+                )));
+            }
         };
         match kind {
             Some(kind) => {

@@ -2,7 +2,7 @@
 //! (x, y, z of its host segment) held by linear spring–dampers. With mass m,
 //! undamped natural frequency f_n and damping rate σ (the free oscillation's
 //! envelope decays as e^{−σt}), k = m(2πf_n)² and c = 2mσ; the free
-//! oscillation then rings at √((2πf_n)² − σ²). Seed 000: 90 % of the pelvis
+//! oscillation then rings at √((2πf_n)² − σ²). McLean et al. 2008: 90 % of the pelvis
 //! mass, f_n = 15 Hz, σ = 30 s⁻¹.
 
 use crate::model::{JointKind, Model, ModelError};
@@ -18,9 +18,20 @@ pub struct Wobble {
 
 /// Add a wobbling mass to `host` at `position` (host frame). The host keeps
 /// the rest of its mass; returns the spring–damper to apply each step.
-pub fn add_wobbling_mass(model: &mut Model, name: &str, host: usize, position: V3, mass: f64, natural_frequency_hz: f64, damping_rate: f64) -> Result<Wobble, ModelError> {
+pub fn add_wobbling_mass(
+    model: &mut Model,
+    name: &str,
+    host: usize,
+    position: V3,
+    mass: f64,
+    natural_frequency_hz: f64,
+    damping_rate: f64,
+) -> Result<Wobble, ModelError> {
     if !(mass > 0.0 && natural_frequency_hz > 0.0 && damping_rate >= 0.0) {
-        return Err(ModelError::Body { body: name.into(), message: format!("wobbling mass {mass} kg, {natural_frequency_hz} Hz, {damping_rate} 1/s: expected positive values") });
+        return Err(ModelError::Body {
+            body: name.into(),
+            message: format!("wobbling mass {mass} kg, {natural_frequency_hz} Hz, {damping_rate} 1/s: expected positive values"),
+        });
     }
     let place = Se3::new(M3::identity(), position);
     let jx = model.add_joint(&format!("{name}_x"), JointKind::Prismatic { axis: V3::x() }, Some(host), place, Inertia::zero())?;

@@ -32,7 +32,11 @@ fn random_model(rng: &mut Rng, n: usize, free_root: bool) -> Model {
         };
         let (a, b, c) = (0.05 + 0.2 * rng.next().abs(), 0.05 + 0.2 * rng.next().abs(), 0.05 + 0.2 * rng.next().abs());
         let r = Se3::from_xyz_rpy(V3::zeros(), rng.v3() * 3.0).rot;
-        let inertia = Inertia { mass: 0.5 + 3.0 * rng.next().abs(), com: rng.v3() * 0.2, rot_inertia: r * M3::from_diagonal(&V3::new(b + c, a + c, a + b)) * r.transpose() };
+        let inertia = Inertia {
+            mass: 0.5 + 3.0 * rng.next().abs(),
+            com: rng.v3() * 0.2,
+            rot_inertia: r * M3::from_diagonal(&V3::new(b + c, a + c, a + b)) * r.transpose(),
+        };
         m.add_joint(&format!("j{i}"), kind, parent, Se3::from_xyz_rpy(rng.v3() * 0.4, rng.v3() * 3.0), inertia).unwrap();
     }
     m

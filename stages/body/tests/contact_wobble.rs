@@ -42,7 +42,6 @@ fn dropped_block_settles_at_the_static_penetration() {
     let tol = Tolerances { rtol: 1e-8, atol: 1e-10, h_init: 1e-5, h_max: 1e-3, max_steps: 2_000_000 };
     let mut worst_ratio: f64 = 0.0;
     let params = model.contact;
-    let last_grf;
     let (t, stats) = dopri5(&mut sys, 0.0, &mut y, 1.5, &tol, &mut ws, |_, y| {
         // Friction bound at the state's contact points.
         let z = y[2] - 0.05;
@@ -53,10 +52,18 @@ fn dropped_block_settles_at_the_static_penetration() {
         true
     })
     .unwrap();
-    last_grf = sys.data.grf;
+    let last_grf = sys.data.grf;
     let expected = static_penetration(&params, mass * 9.81, 4);
     let penetration = 0.05 - y[2];
-    eprintln!("settled after {t} s ({} steps, {} rejected): penetration {:.4} mm vs static {:.4} mm; GRF {:.3} N vs weight {:.3} N; friction ≤ {worst_ratio:.3}·F_n", stats.accepted, stats.rejected, penetration * 1e3, expected * 1e3, last_grf.z, mass * 9.81);
+    eprintln!(
+        "settled after {t} s ({} steps, {} rejected): penetration {:.4} mm vs static {:.4} mm; GRF {:.3} N vs weight {:.3} N; friction ≤ {worst_ratio:.3}·F_n",
+        stats.accepted,
+        stats.rejected,
+        penetration * 1e3,
+        expected * 1e3,
+        last_grf.z,
+        mass * 9.81
+    );
     assert!((penetration - expected).abs() < 1e-3 * expected, "{penetration} vs {expected}");
     assert!((last_grf.z - mass * 9.81).abs() < 1e-3 * mass * 9.81);
     assert!(worst_ratio <= params.friction + 1e-12);
@@ -68,7 +75,15 @@ fn dropped_block_settles_at_the_static_penetration() {
 fn wobbling_mass_rings_at_its_frequency_and_decays_at_its_rate() {
     // A heavy fixed host (world) and a 10 kg wobbling mass, no gravity.
     let mut m = Model::new(V3::zeros());
-    let host = m.add_joint("host", JointKind::Prismatic { axis: V3::z() }, None, Se3::identity(), Inertia { mass: 1e9, com: V3::zeros(), rot_inertia: M3::identity() }).unwrap();
+    let host = m
+        .add_joint(
+            "host",
+            JointKind::Prismatic { axis: V3::z() },
+            None,
+            Se3::identity(),
+            Inertia { mass: 1e9, com: V3::zeros(), rot_inertia: M3::identity() },
+        )
+        .unwrap();
     let (f_n, sigma) = (15.0, 30.0);
     let w = add_wobbling_mass(&mut m, "wob", host, V3::zeros(), 10.0, f_n, sigma).unwrap();
     let mut model = SystemModel::new(m);
@@ -87,7 +102,11 @@ fn wobbling_mass_rings_at_its_frequency_and_decays_at_its_rate() {
     })
     .unwrap();
     // Zero crossings give the damped period; peaks the decay.
-    let crossings: Vec<f64> = samples.windows(2).filter(|w| w[0].1 > 0.0 && w[1].1 <= 0.0).map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1)).collect();
+    let crossings: Vec<f64> = samples
+        .windows(2)
+        .filter(|w| w[0].1 > 0.0 && w[1].1 <= 0.0)
+        .map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
+        .collect();
     let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let expected_period = 2.0 * std::f64::consts::PI / ((2.0 * std::f64::consts::PI * f_n).powi(2) - sigma * sigma).sqrt();
     // Decay: the analytic free response x(t) = e^{−σt}(A cos ωd t + B sin ωd t).
@@ -125,7 +144,15 @@ fn adaptive_integration_conserves_energy_without_damping() {
     // Dormand–Prince at tight tolerances keeps kinetic + potential + spring
     // energy to 1e-8 relative over 0.5 s.
     let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
-    let host = m.add_joint("host", JointKind::Free, None, Se3::identity(), Inertia { mass: 5.0, com: V3::new(0.01, 0.0, 0.02), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.06, 0.07)) }).unwrap();
+    let host = m
+        .add_joint(
+            "host",
+            JointKind::Free,
+            None,
+            Se3::identity(),
+            Inertia { mass: 5.0, com: V3::new(0.01, 0.0, 0.02), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.06, 0.07)) },
+        )
+        .unwrap();
     let w = add_wobbling_mass(&mut m, "wob", host, V3::new(0.05, 0.0, 0.0), 2.0, 10.0, 0.0).unwrap();
     let mut model = SystemModel::new(m);
     model.wobbles.push(w);

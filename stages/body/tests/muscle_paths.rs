@@ -49,7 +49,12 @@ fn polynomials_against_opensim() {
             }
         }
     }
-    eprintln!("vs the script's polynomial {worst_poly:.1e} m; vs OpenSim: length ≤ {:.2} mm, moment arm ≤ {:.1} mm ({}) at 50 held-out postures (iliopsoas excluded)", worst_len * 1e3, worst_arm.0 * 1e3, worst_arm.1);
+    eprintln!(
+        "vs the script's polynomial {worst_poly:.1e} m; vs OpenSim: length ≤ {:.2} mm, moment arm ≤ {:.1} mm ({}) at 50 held-out postures (iliopsoas excluded)",
+        worst_len * 1e3,
+        worst_arm.0 * 1e3,
+        worst_arm.1
+    );
     assert!(worst_poly < 1e-12);
     assert!(worst_len < 5e-3);
     assert!(worst_arm.0 < 0.017, "{worst_arm:?}");

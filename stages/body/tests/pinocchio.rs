@@ -54,13 +54,26 @@ fn matches_pinocchio_on_random_trees() {
             let m: Vec<f64> = (0..nv * nv).map(|k| d.mass[(k / nv, k % nv)]).collect();
             w(close(&m, &nums(&st["crba"]), &format!("{name}[{s}] crba")));
             forward_kinematics(&model, &mut d, &q, &v, &a);
-            let omi: Vec<f64> = d.o_m_i.iter().flat_map(|x| { let r = DMatrix::from_column_slice(3, 3, x.rot.as_slice()); let mut o: Vec<f64> = (0..9).map(|k| r[(k / 3, k % 3)]).collect(); o.extend(x.pos.iter()); o }).collect();
+            let omi: Vec<f64> = d
+                .o_m_i
+                .iter()
+                .flat_map(|x| {
+                    let r = DMatrix::from_column_slice(3, 3, x.rot.as_slice());
+                    let mut o: Vec<f64> = (0..9).map(|k| r[(k / 3, k % 3)]).collect();
+                    o.extend(x.pos.iter());
+                    o
+                })
+                .collect();
             let theirs_omi: Vec<f64> = st["oMi"].as_array().unwrap().iter().flat_map(nums).collect();
             w(close(&omi, &theirs_omi, &format!("{name}[{s}] placements")));
             let vl: Vec<f64> = d.v.iter().flat_map(|m| m.to_vector().iter().copied().collect::<Vec<_>>()).collect();
             w(close(&vl, &st["v_local"].as_array().unwrap().iter().flat_map(nums).collect::<Vec<_>>(), &format!("{name}[{s}] velocities")));
             let al: Vec<f64> = d.a.iter().flat_map(|m| m.to_vector().iter().copied().collect::<Vec<_>>()).collect();
-            w(close(&al, &st["a_local"].as_array().unwrap().iter().flat_map(nums).collect::<Vec<_>>(), &format!("{name}[{s}] accelerations")));
+            w(close(
+                &al,
+                &st["a_local"].as_array().unwrap().iter().flat_map(nums).collect::<Vec<_>>(),
+                &format!("{name}[{s}] accelerations"),
+            ));
             let mut jac = vec![0.0; 6 * nv];
             let last = model.joints.iter().position(|j| j.name == fx["jacobian_joint"].as_str().unwrap()).unwrap();
             point_jacobian(&model, &d, last, &V3::zeros(), &mut jac);

@@ -21,7 +21,10 @@ fn main() {
                 Ok(w) => {
                     let peak = w.iter().enumerate().max_by(|a, b| a.1.force_n[2].total_cmp(&b.1.force_n[2])).map(|(i, _)| i);
                     if let Some(i) = peak {
-                        println!("plate {} type {} peak Fz {:.1} N at sample {i}: COP {:?} Tz {:?}; corners {:?}", p.index, p.kind, w[i].force_n[2], w[i].cop_m, w[i].tz_nm, p.corners_m);
+                        println!(
+                            "plate {} type {} peak Fz {:.1} N at sample {i}: COP {:?} Tz {:?}; corners {:?}",
+                            p.index, p.kind, w[i].force_n[2], w[i].cop_m, w[i].tz_nm, p.corners_m
+                        );
                     }
                 }
                 Err(e) => println!("plate {}: {e}", p.index),

@@ -1,5 +1,5 @@
 //! Building a [`C3d`] from data, for the synthetic recordings stance writes
-//! itself (`stance demo-cohort`, `stance-sim synth`): markers in metres, any
+//! itself (`stance-sim synth`): markers in metres, any
 //! analog channels, an optional type-2 force platform, events; marked as
 //! synthetic (MANUFACTURER:SOFTWARE and STANCE:SYNTHETIC = 1, which
 //! `stance-import` carries into every table's provenance).
@@ -103,7 +103,7 @@ pub struct RecordingSpec {
 /// Assemble the recording (Intel, float storage).
 pub fn recording(spec: &RecordingSpec) -> C3d {
     let markers = spec.labels.len();
-    let frames = if markers == 0 { 0 } else { spec.xyz_m.len() / markers };
+    let frames = spec.xyz_m.len().checked_div(markers).unwrap_or(0);
     let channels = spec.analog_labels.len();
     let mut p = Parameters::default();
     let text = |name: &str, value: &str| strings(name, &[value.to_string()]);
@@ -126,7 +126,14 @@ pub fn recording(spec: &RecordingSpec) -> C3d {
             p.set("FORCE_PLATFORM", param("CHANNEL", vec![6, 1], ParamData::Int(vec![1, 2, 3, 4, 5, 6])));
             let (c, h) = (plate.centre_mm, plate.half_mm);
             let corners = [[c[0] + h[0], c[1] - h[1]], [c[0] - h[0], c[1] - h[1]], [c[0] - h[0], c[1] + h[1]], [c[0] + h[0], c[1] + h[1]]];
-            p.set("FORCE_PLATFORM", param("CORNERS", vec![3, 4, 1], ParamData::Float(corners.iter().flat_map(|k| [k[0] as f32, k[1] as f32, c[2] as f32]).collect())));
+            p.set(
+                "FORCE_PLATFORM",
+                param(
+                    "CORNERS",
+                    vec![3, 4, 1],
+                    ParamData::Float(corners.iter().flat_map(|k| [k[0] as f32, k[1] as f32, c[2] as f32]).collect()),
+                ),
+            );
             p.set("FORCE_PLATFORM", param("ORIGIN", vec![3, 1], ParamData::Float(plate.origin_mm.map(|v| v as f32).to_vec())));
         }
     }
@@ -134,7 +141,7 @@ pub fn recording(spec: &RecordingSpec) -> C3d {
     // A gap: residual −1, no cameras.
     let residual = spec.xyz_m.iter().map(|v| if v.iter().all(|x| x.is_finite()) { 0.5 } else { -1.0 }).collect();
     let cameras = spec.xyz_m.iter().map(|v| if v.iter().all(|x| x.is_finite()) { 0b111 } else { 0 }).collect();
-    let samples = if channels == 0 { 0 } else { spec.analog_values.len() / channels };
+    let samples = spec.analog_values.len().checked_div(channels).unwrap_or(0);
     C3d {
         processor: Processor::Intel,
         header: Header {
@@ -155,7 +162,17 @@ pub fn recording(spec: &RecordingSpec) -> C3d {
         float_storage: true,
         scale: 0.1,
         first_frame: 1,
-        points: Points { descriptions: vec![String::new(); markers], count: markers, labels: spec.labels.clone(), units: "mm".into(), rate_hz: spec.video_hz, frames, xyz, residual, cameras },
+        points: Points {
+            descriptions: vec![String::new(); markers],
+            count: markers,
+            labels: spec.labels.clone(),
+            units: "mm".into(),
+            rate_hz: spec.video_hz,
+            frames,
+            xyz,
+            residual,
+            cameras,
+        },
         analogs: Analogs {
             labels: spec.analog_labels.clone(),
             descriptions: vec![String::new(); channels],
@@ -182,7 +199,11 @@ mod tests {
         let mut cal = [[0.0; 6]; 6];
         for (r, row) in cal.iter_mut().enumerate() {
             for (k, v) in row.iter_mut().enumerate() {
-                *v = if r == k { [500.0, 500.0, 1000.0, 3e5, 3e5, 1.5e5][r] } else { 0.01 * (1.0 + r as f64 - k as f64) * if r < 3 { 500.0 } else { 3e5 } };
+                *v = if r == k {
+                    [500.0, 500.0, 1000.0, 3e5, 3e5, 1.5e5][r]
+                } else {
+                    0.01 * (1.0 + r as f64 - k as f64) * if r < 3 { 500.0 } else { 3e5 }
+                };
             }
         }
         for cal_matrix in [None, Some(cal)] {
@@ -191,7 +212,13 @@ mod tests {
     }
 
     fn built_plate_reads_back(cal_matrix: Option<[[f64; 6]; 6]>) {
-        let plate = PlateSpec { centre_mm: [300.0, 200.0, 0.0], half_mm: [300.0, 200.0], origin_mm: [0.0, 0.0, -40.0], zero_frames: [1, 2], cal_matrix };
+        let plate = PlateSpec {
+            centre_mm: [300.0, 200.0, 0.0],
+            half_mm: [300.0, 200.0],
+            origin_mm: [0.0, 0.0, -40.0],
+            zero_frames: [1, 2],
+            cal_matrix,
+        };
         // A 700 N upward reaction at (0.35, 0.15) m with a 2 N m free moment.
         let (f, cop, tz) = ([20.0, -10.0, 700.0], [0.35, 0.15, 0.0], 2.0);
         let m = [cop[1] * f[2] - cop[2] * f[1], cop[2] * f[0] - cop[0] * f[2], cop[0] * f[1] - cop[1] * f[0] + tz];

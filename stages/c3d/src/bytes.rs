@@ -120,12 +120,7 @@ impl<'a> Bytes<'a> {
             .checked_add(len)
             .filter(|&end| end <= self.data.len())
             .map(|end| &self.data[offset..end])
-            .ok_or_else(|| C3dError::Truncated {
-                field: field.to_string(),
-                offset,
-                needed: len,
-                len: self.data.len(),
-            })
+            .ok_or_else(|| C3dError::Truncated { field: field.to_string(), offset, needed: len, len: self.data.len() })
     }
 
     pub fn u8(&self, offset: usize, field: &str) -> Result<u8, C3dError> {

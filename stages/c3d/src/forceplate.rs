@@ -36,7 +36,6 @@
 
 use crate::{C3d, C3dError, length_to_m};
 
-
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForcePlatform {
     /// 1-based, in FORCE_PLATFORM order.
@@ -84,10 +83,7 @@ pub struct WrenchOptions {
 
 impl Default for WrenchOptions {
     fn default() -> Self {
-        WrenchOptions {
-            cop_threshold_n: 10.0,
-            zero_baseline: true,
-        }
+        WrenchOptions { cop_threshold_n: 10.0, zero_baseline: true }
     }
 }
 
@@ -126,10 +122,7 @@ fn chans_moment(kind: i64) -> &'static [usize] {
 }
 
 fn chans_opt(channels: &[f64], plate: usize, per_plate: usize, k: usize) -> Option<usize> {
-    channels
-        .get(plate * per_plate + k)
-        .filter(|c| **c >= 1.0)
-        .map(|c| *c as usize - 1)
+    channels.get(plate * per_plate + k).filter(|c| **c >= 1.0).map(|c| *c as usize - 1)
 }
 
 /// Newtons per unit of a force channel.
@@ -150,21 +143,14 @@ impl C3d {
             return Ok(Vec::new());
         }
         let field = |name: &str| format!("FORCE_PLATFORM:{name}");
-        let invalid = |name: &str, message: String| C3dError::Invalid {
-            field: field(name),
-            message,
-        };
-        let types = p
-            .numbers("FORCE_PLATFORM", "TYPE")
-            .ok_or_else(|| invalid("TYPE", "missing though FORCE_PLATFORM:USED > 0".into()))?;
-        let channel_param = p
-            .get("FORCE_PLATFORM", "CHANNEL")
-            .ok_or_else(|| invalid("CHANNEL", "missing though FORCE_PLATFORM:USED > 0".into()))?;
+        let invalid = |name: &str, message: String| C3dError::Invalid { field: field(name), message };
+        let types = p.numbers("FORCE_PLATFORM", "TYPE").ok_or_else(|| invalid("TYPE", "missing though FORCE_PLATFORM:USED > 0".into()))?;
+        let channel_param =
+            p.get("FORCE_PLATFORM", "CHANNEL").ok_or_else(|| invalid("CHANNEL", "missing though FORCE_PLATFORM:USED > 0".into()))?;
         let channels = channel_param.numbers().unwrap_or_default();
         let per_plate = channel_param.dims.first().copied().unwrap_or(6).max(1);
-        let corners = p
-            .numbers("FORCE_PLATFORM", "CORNERS")
-            .ok_or_else(|| invalid("CORNERS", "missing though FORCE_PLATFORM:USED > 0".into()))?;
+        let corners =
+            p.numbers("FORCE_PLATFORM", "CORNERS").ok_or_else(|| invalid("CORNERS", "missing though FORCE_PLATFORM:USED > 0".into()))?;
         let origins = p.numbers("FORCE_PLATFORM", "ORIGIN").unwrap_or_default();
         let cal = p.numbers("FORCE_PLATFORM", "CAL_MATRIX");
         let zero = p.numbers("FORCE_PLATFORM", "ZERO");
@@ -174,10 +160,7 @@ impl C3d {
         })?;
         let mut out = Vec::new();
         for i in 0..used {
-            let kind = *types
-                .get(i)
-                .ok_or_else(|| invalid("TYPE", format!("has {} values for {used} platforms", types.len())))?
-                as i64;
+            let kind = *types.get(i).ok_or_else(|| invalid("TYPE", format!("has {} values for {used} platforms", types.len())))? as i64;
             let needed = match kind {
                 1 | 2 | 4 => 6,
                 3 => 8,
@@ -246,18 +229,20 @@ impl C3d {
             // them N and N·(POINT:UNITS), whatever their labels say.
             if kind != 4
                 && let Some(u) = moment_units.iter().find(|u| {
-                let u: String = u.chars().filter(|c| !matches!(c, '.' | '*' | ' ' | '·')).collect();
-                !u.is_empty() && !u.eq_ignore_ascii_case(&expected)
-            }) {
+                    let u: String = u.chars().filter(|c| !matches!(c, '.' | '*' | ' ' | '·')).collect();
+                    !u.is_empty() && !u.eq_ignore_ascii_case(&expected)
+                })
+            {
                 warnings.push(format!(
                     "platform {}: moment channels are labelled `{u}`; read as {expected} (N × POINT:UNITS), which puts the centre of pressure on the plate",
                     i + 1
                 ));
             }
             let cal_matrix = if kind == 4 {
-                let m = cal.as_ref().and_then(|m| m.get(i * 36..i * 36 + 36)).ok_or_else(|| {
-                    invalid("CAL_MATRIX", format!("platform {} is type 4 but has no 6×6 calibration matrix", i + 1))
-                })?;
+                let m = cal
+                    .as_ref()
+                    .and_then(|m| m.get(i * 36..i * 36 + 36))
+                    .ok_or_else(|| invalid("CAL_MATRIX", format!("platform {} is type 4 but has no 6×6 calibration matrix", i + 1)))?;
                 // Stored first index fastest: element (row r, column k) at r + 6k.
                 let mut rows = [[0.0; 6]; 6];
                 for (r, row) in rows.iter_mut().enumerate() {
@@ -280,10 +265,7 @@ impl C3d {
             }
             let rotation = [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]];
             let centre_m = [0, 1, 2].map(|d| (c[0][d] + c[1][d] + c[2][d] + c[3][d]) / 4.0);
-            let zero = zero
-                .as_ref()
-                .filter(|z| z.len() >= 2 && z[0] >= 1.0 && z[1] >= z[0])
-                .map(|z| (z[0] as usize, z[1] as usize));
+            let zero = zero.as_ref().filter(|z| z.len() >= 2 && z[0] >= 1.0 && z[1] >= z[0]).map(|z| (z[0] as usize, z[1] as usize));
             out.push(ForcePlatform {
                 index: i + 1,
                 kind,
@@ -367,11 +349,7 @@ impl C3d {
                     let (fx12, fx34, fy14, fy23) = (v[0], v[1], v[2], v[3]);
                     let (fz1, fz2, fz3, fz4) = (v[4], v[5], v[6], v[7]);
                     let f = [fx12 + fx34, fy14 + fy23, fz1 + fz2 + fz3 + fz4];
-                    let m = [
-                        pb * (fz1 + fz2 - fz3 - fz4),
-                        pa * (-fz1 + fz2 + fz3 - fz4),
-                        pb * (-fx12 + fx34) + pa * (fy14 - fy23),
-                    ];
+                    let m = [pb * (fz1 + fz2 - fz3 - fz4), pa * (-fz1 + fz2 + fz3 - fz4), pb * (-fx12 + fx34) + pa * (fy14 - fy23)];
                     let m_c = sub(m, cross([0.0, 0.0, az0], f));
                     out.push(finish(plate, f, m_c, options));
                 }
@@ -400,10 +378,5 @@ fn finish(plate: &ForcePlatform, f: [f64; 3], m_c: [f64; 3], options: &WrenchOpt
     } else {
         (None, None)
     };
-    Wrench {
-        force_n: force,
-        moment_nm,
-        cop_m,
-        tz_nm,
-    }
+    Wrench { force_n: force, moment_nm, cop_m, tz_nm }
 }

@@ -73,16 +73,7 @@ impl Parameter {
         if bytes.is_empty() {
             return Some(Vec::new());
         }
-        Some(
-            bytes
-                .chunks(len)
-                .map(|c| {
-                    String::from_utf8_lossy(c)
-                        .trim_end_matches(['\0', ' '])
-                        .to_string()
-                })
-                .collect(),
-        )
+        Some(bytes.chunks(len).map(|c| String::from_utf8_lossy(c).trim_end_matches(['\0', ' ']).to_string()).collect())
     }
 }
 
@@ -111,10 +102,7 @@ impl Parameters {
     }
 
     pub fn get(&self, group: &str, name: &str) -> Option<&Parameter> {
-        self.group(group)?
-            .parameters
-            .iter()
-            .find(|p| p.name.eq_ignore_ascii_case(name))
+        self.group(group)?.parameters.iter().find(|p| p.name.eq_ignore_ascii_case(name))
     }
 
     pub fn numbers(&self, group: &str, name: &str) -> Option<Vec<f64>> {
@@ -150,13 +138,7 @@ impl Parameters {
     pub fn set(&mut self, group: &str, parameter: Parameter) {
         if self.group(group).is_none() {
             let id = self.groups.iter().map(|g| g.id).max().unwrap_or(0) + 1;
-            self.groups.push(Group {
-                id,
-                name: group.to_string(),
-                description: String::new(),
-                locked: false,
-                parameters: Vec::new(),
-            });
+            self.groups.push(Group { id, name: group.to_string(), description: String::new(), locked: false, parameters: Vec::new() });
         }
         let g = self.group_mut(group).expect("just added");
         match g.parameters.iter_mut().find(|p| p.name.eq_ignore_ascii_case(&parameter.name)) {
@@ -210,29 +192,16 @@ pub fn parse(bytes: &Bytes, start: usize, data_start: Option<usize>, warnings: &
                 Some(g) => {
                     warnings.push(format!("parameter section: group id {gid} defined twice ({} and {name})", g.name));
                 }
-                None => groups.push(Group {
-                    id: gid,
-                    name,
-                    description,
-                    locked: nchar < 0,
-                    parameters: Vec::new(),
-                }),
+                None => groups.push(Group { id: gid, name, description, locked: nchar < 0, parameters: Vec::new() }),
             }
         } else if id > 0 {
             let type_code = bytes.i8(body, &field("type"))?;
             let ndims = bytes.u8(body + 1, &field("number of dimensions"))? as usize;
-            let dims: Vec<usize> = bytes
-                .slice(body + 2, ndims, &field("dimensions"))?
-                .iter()
-                .map(|&d| d as usize)
-                .collect();
-            let count = dims
-                .iter()
-                .try_fold(1usize, |acc, &d| acc.checked_mul(d))
-                .ok_or_else(|| C3dError::Invalid {
-                    field: field("dimensions"),
-                    message: format!("{dims:?} multiply beyond any file size"),
-                })?;
+            let dims: Vec<usize> = bytes.slice(body + 2, ndims, &field("dimensions"))?.iter().map(|&d| d as usize).collect();
+            let count = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d)).ok_or_else(|| C3dError::Invalid {
+                field: field("dimensions"),
+                message: format!("{dims:?} multiply beyond any file size"),
+            })?;
             let elem = match type_code {
                 -1 | 1 => 1,
                 2 => 2,
@@ -250,11 +219,7 @@ pub fn parse(bytes: &Bytes, start: usize, data_start: Option<usize>, warnings: &
                 -1 => ParamData::Char(raw.to_vec()),
                 1 => ParamData::Byte(raw.to_vec()),
                 2 => ParamData::Int(raw.chunks_exact(2).map(|c| bytes.processor.i16([c[0], c[1]])).collect()),
-                _ => ParamData::Float(
-                    raw.chunks_exact(4)
-                        .map(|c| bytes.processor.f32([c[0], c[1], c[2], c[3]]))
-                        .collect(),
-                ),
+                _ => ParamData::Float(raw.chunks_exact(4).map(|c| bytes.processor.f32([c[0], c[1], c[2], c[3]])).collect()),
             };
             let desc_pos = data_pos + count * elem;
             let desc_len = bytes.u8(desc_pos, &field("description length")).unwrap_or(0) as usize;
@@ -262,16 +227,7 @@ pub fn parse(bytes: &Bytes, start: usize, data_start: Option<usize>, warnings: &
                 .slice(desc_pos + 1, desc_len, &field("description"))
                 .map(|d| String::from_utf8_lossy(d).trim_end().to_string())
                 .unwrap_or_default();
-            orphans.push((
-                id,
-                Parameter {
-                    name,
-                    description,
-                    locked: nchar < 0,
-                    dims,
-                    data,
-                },
-            ));
+            orphans.push((id, Parameter { name, description, locked: nchar < 0, dims, data }));
         } else {
             warnings.push(format!("parameter section: record `{name}` has id 0; skipped"));
         }
@@ -292,7 +248,8 @@ pub fn parse(bytes: &Bytes, start: usize, data_start: Option<usize>, warnings: &
         match groups.iter_mut().find(|g| g.id == gid) {
             Some(g) => g.parameters.push(p),
             None => {
-                warnings.push(format!("parameter `{}` belongs to group id {gid}, which is not defined; kept in group UNNAMED{gid}", p.name));
+                warnings
+                    .push(format!("parameter `{}` belongs to group id {gid}, which is not defined; kept in group UNNAMED{gid}", p.name));
                 groups.push(Group {
                     id: gid,
                     name: format!("UNNAMED{gid}"),

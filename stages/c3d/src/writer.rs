@@ -11,13 +11,7 @@ use crate::parameters::{ParamData, Parameter, serialise};
 use crate::{C3d, Processor};
 
 pub(crate) fn param(name: &str, dims: Vec<usize>, data: ParamData) -> Parameter {
-    Parameter {
-        name: name.to_string(),
-        description: String::new(),
-        locked: false,
-        dims,
-        data,
-    }
+    Parameter { name: name.to_string(), description: String::new(), locked: false, dims, data }
 }
 
 fn int(name: &str, v: i16) -> Parameter {
@@ -65,7 +59,13 @@ impl C3d {
         // A scale that maps the largest coordinate onto the int16 range, as
         // integer readers of the residual word expect.
         let max = pts.xyz.iter().flatten().fold(0f32, |m, v| if v.is_finite() { m.max(v.abs()) } else { m });
-        let scale = if self.scale > 0.0 { self.scale } else if max > 0.0 { max / 32000.0 } else { 0.1 };
+        let scale = if self.scale > 0.0 {
+            self.scale
+        } else if max > 0.0 {
+            max / 32000.0
+        } else {
+            0.1
+        };
 
         let mut p = self.parameters.clone();
         p.set("POINT", int("USED", pts.count as i16));

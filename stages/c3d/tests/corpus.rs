@@ -4,9 +4,6 @@
 mod common;
 use common::*;
 
-
-
-
 #[test]
 fn every_corpus_file_is_read_or_rejected_without_panic() {
     let Some(dir) = corpus() else { return };
@@ -17,9 +14,9 @@ fn every_corpus_file_is_read_or_rejected_without_panic() {
         let rel = f.strip_prefix(&dir).unwrap().display().to_string();
         let result = std::panic::catch_unwind(|| {
             stance_c3d::read_file(f).map(|c| {
-                let plates = c.force_platforms().map(|ps| {
-                    ps.iter().map(|p| c.wrenches(p, &Default::default()).map(|w| w.len())).collect::<Vec<_>>()
-                });
+                let plates = c
+                    .force_platforms()
+                    .map(|ps| ps.iter().map(|p| c.wrenches(p, &Default::default()).map(|w| w.len())).collect::<Vec<_>>());
                 (c.points.count, c.points.frames, c.analogs.channels, c.warnings.len(), format!("{plates:?}"))
             })
         });

@@ -6,10 +6,8 @@
 mod common;
 use common::*;
 
-
 use serde_json::Value;
 use stance_c3d::forceplate::WrenchOptions;
-
 
 fn fixture() -> Value {
     let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/c3d_ezc3d.json");
@@ -176,10 +174,7 @@ fn agrees_with_ezc3d_on_every_file_it_reads() {
             fail(format!("{} platforms vs ezc3d {}", ours.len(), plats.len()));
             continue;
         }
-        let options = WrenchOptions {
-            cop_threshold_n: 0.0,
-            zero_baseline: false,
-        };
+        let options = WrenchOptions { cop_threshold_n: 0.0, zero_baseline: false };
         let unsigned = c.parameters.string("ANALOG", "FORMAT").is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
         for (plate, theirs) in ours.iter().zip(plats) {
             // ezc3d departs from the specification here (C3D_EZC3D_NOTES.md):
@@ -188,7 +183,11 @@ fn agrees_with_ezc3d_on_every_file_it_reads() {
             let bad_offset = unsigned && plate.channels.iter().any(|&ch| offsets.get(ch).is_some_and(|o| *o < 0.0));
             let flipped_type3 = plate.kind == 3 && plate.warnings.iter().any(|w| w.contains("az0 > 0"));
             if bad_offset || flipped_type3 {
-                t.skipped_plates.push(format!("{rel} platform {} ({})", plate.index, if bad_offset { "UNSIGNED offset > 32767" } else { "type 3 with az0 > 0" }));
+                t.skipped_plates.push(format!(
+                    "{rel} platform {} ({})",
+                    plate.index,
+                    if bad_offset { "UNSIGNED offset > 32767" } else { "type 3 with az0 > 0" }
+                ));
                 continue;
             }
             let w = match c.wrenches(plate, &options) {
@@ -224,7 +223,12 @@ fn agrees_with_ezc3d_on_every_file_it_reads() {
                         let err = ((ours.moment_nm[d] - cxf[d]) - m * unit).abs();
                         t.worst_moment = t.worst_moment.max(err / mscale);
                         if err > 1e-6 * mscale {
-                            fail(format!("platform {} sample {smp} moment[{d}]: {} vs ezc3d {} N·m", plate.index, ours.moment_nm[d] - cxf[d], m * unit));
+                            fail(format!(
+                                "platform {} sample {smp} moment[{d}]: {} vs ezc3d {} N·m",
+                                plate.index,
+                                ours.moment_nm[d] - cxf[d],
+                                m * unit
+                            ));
                         }
                     }
                 }
@@ -260,7 +264,10 @@ fn agrees_with_ezc3d_on_every_file_it_reads() {
     );
     eprintln!(
         "not compared: {} files ezc3d misreads {:?}; {} analog values on channels with a negative OFFSET; {} gap words (65535.0) ezc3d takes as valid",
-        t.skipped.len(), t.skipped, t.negative_offsets, t.gap_words
+        t.skipped.len(),
+        t.skipped,
+        t.negative_offsets,
+        t.gap_words
     );
     eprintln!("platforms not compared: {} {:?}", t.skipped_plates.len(), t.skipped_plates);
     let n = t.failures.len();

@@ -9,8 +9,6 @@ use std::path::{Path, PathBuf};
 
 use stance_c3d::{Analogs, C3d, Event, Header, Parameters, Points, Processor};
 
-
-
 fn assert_same_data(a: &C3d, b: &C3d, what: &str) {
     assert_eq!(a.points.count, b.points.count, "{what}: points");
     assert_eq!(a.points.frames, b.points.frames, "{what}: frames");

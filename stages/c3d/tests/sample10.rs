@@ -58,6 +58,10 @@ fn type2_and_type4_give_the_same_wrench_up_to_the_files_gains() {
         }
     }
     let rms = (rms / m as f64).sqrt();
-    eprintln!("{m} loaded samples, peak Fz {peak:.0} N: max |ΔF| {df:.1} N ({:.1} % of peak), rms ΔFz {rms:.1} N, max |ΔCOP| {:.1} mm", 100.0 * df / peak, dcop * 1e3);
+    eprintln!(
+        "{m} loaded samples, peak Fz {peak:.0} N: max |ΔF| {df:.1} N ({:.1} % of peak), rms ΔFz {rms:.1} N, max |ΔCOP| {:.1} mm",
+        100.0 * df / peak,
+        dcop * 1e3
+    );
     assert!(df < 0.03 * peak && dcop < 0.025);
 }

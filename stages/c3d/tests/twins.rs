@@ -44,7 +44,8 @@ fn same_trial(a: &Path, b: &Path) {
     for (k, (p, q)) in x.analogs.values.iter().zip(&y.analogs.values).enumerate() {
         let e = (p - q).abs();
         if e > 1.2e-7 * p.abs().max(1.0) {
-            let step = if x.float_storage { 0.0 } else { (scales.get(k % x.analogs.channels).copied().unwrap_or(1.0) * gen_scale).abs() * 1.001 };
+            let step =
+                if x.float_storage { 0.0 } else { (scales.get(k % x.analogs.channels).copied().unwrap_or(1.0) * gen_scale).abs() * 1.001 };
             assert!(e <= step, "{what}: analog value {k}: {p} vs {q}");
             one_count += 1;
         }
@@ -60,7 +61,9 @@ fn same_trial(a: &Path, b: &Path) {
             }
         }
     }
-    eprintln!("{what}: the same trial (worst relative difference: points {worst:.1e}, analogs {worst_analog:.1e}; {one_count} values one count apart)");
+    eprintln!(
+        "{what}: the same trial (worst relative difference: points {worst:.1e}, analogs {worst_analog:.1e}; {one_count} values one count apart)"
+    );
 }
 
 #[test]

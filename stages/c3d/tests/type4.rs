@@ -22,7 +22,13 @@ fn spec() -> RecordingSpec {
             *v = if r == k { gain[r] } else { 0.004 * (r as f64 - 2.5 * k as f64) * gain[r] };
         }
     }
-    let plate = PlateSpec { centre_mm: [300.0, 200.0, 0.0], half_mm: [300.0, 200.0], origin_mm: [1.5, -2.0, -41.0], zero_frames: [1, 2], cal_matrix: Some(cal) };
+    let plate = PlateSpec {
+        centre_mm: [300.0, 200.0, 0.0],
+        half_mm: [300.0, 200.0],
+        origin_mm: [1.5, -2.0, -41.0],
+        zero_frames: [1, 2],
+        cal_matrix: Some(cal),
+    };
     let (frames, per) = (20usize, 10usize);
     let mut values = Vec::new();
     for s in 0..frames * per {
@@ -55,10 +61,18 @@ fn a_written_type4_plate_reads_as_ezc3d_reads_it() {
         std::fs::write(fixture("stance_type4.c3d"), &bytes).unwrap();
     }
     let committed = std::fs::read(fixture("stance_type4.c3d")).expect("fixture present");
-    assert!(committed == bytes, "the writer's output changed: regenerate with STANCE_REGENERATE_FIXTURES=1 cargo test -p stance-c3d --test type4, then run tests/reference/c3d_type4.py");
-    let fx: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fixture("stance_type4_ezc3d.json")).expect("fixture present")).unwrap();
+    assert!(
+        committed == bytes,
+        "the writer's output changed: regenerate with STANCE_REGENERATE_FIXTURES=1 cargo test -p stance-c3d --test type4, then run tests/reference/c3d_type4.py"
+    );
+    let fx: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("stance_type4_ezc3d.json")).expect("fixture present")).unwrap();
     use sha2::Digest;
-    assert_eq!(fx["sha256"].as_str().unwrap(), format!("{:x}", sha2::Sha256::digest(&committed)), "the ezc3d fixture describes another file: rerun tests/reference/c3d_type4.py");
+    assert_eq!(
+        fx["sha256"].as_str().unwrap(),
+        format!("{:x}", sha2::Sha256::digest(&committed)),
+        "the ezc3d fixture describes another file: rerun tests/reference/c3d_type4.py"
+    );
     let c = stance_c3d::C3d::from_bytes(&committed).unwrap();
     let plates = c.force_platforms().unwrap();
     assert_eq!((plates[0].kind, plates[0].warnings.len()), (4, 0), "{:?}", plates[0].warnings);

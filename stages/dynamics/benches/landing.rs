@@ -7,8 +7,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use stance_kinematics::inertia::Sex;
 use stance_dynamics::limb::leg_kinetics;
+use stance_kinematics::inertia::Sex;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
 use stance_kinematics::model::{Trajectories, calibrate, joint_angles, limb_frames};

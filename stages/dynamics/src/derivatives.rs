@@ -53,7 +53,8 @@ mod tests {
     fn constant_rotation_and_parabola() {
         let (h, w) = (0.01, 2.0);
         let axis = Unit::new_normalize(Vector3::new(0.2, 0.5, 1.0));
-        let r: Vec<Option<Matrix3<f64>>> = (0..50).map(|k| Some(Rotation3::from_axis_angle(&axis, w * k as f64 * h).into_inner())).collect();
+        let r: Vec<Option<Matrix3<f64>>> =
+            (0..50).map(|k| Some(Rotation3::from_axis_angle(&axis, w * k as f64 * h).into_inner())).collect();
         let omega = angular_velocity(&r, h);
         assert!(omega[0].is_none() && omega[49].is_none());
         let o = omega[20].unwrap();

@@ -1,4 +1,4 @@
-//! Landing events and the outcome variables of seed `001_…`'s Table.
+//! Landing events and the outcome variables of Xu et al. 2024's Table.
 //!
 //! * Initial contact: the first analog sample where the landing plate's
 //!   vertical force exceeds 10 N. Landing phase: from initial contact to the
@@ -111,8 +111,10 @@ pub fn landing_metrics(
     if kin(&|_| 0.0).is_empty() {
         return Err(LandingError::Empty);
     }
-    let (ea, ek, eh) = (energy(&|k| k.ankle.sagittal_power, true), energy(&|k| k.knee.sagittal_power, true), energy(&|k| k.hip.sagittal_power, true));
-    let positive = energy(&|k| k.ankle.sagittal_power, false) + energy(&|k| k.knee.sagittal_power, false) + energy(&|k| k.hip.sagittal_power, false);
+    let (ea, ek, eh) =
+        (energy(&|k| k.ankle.sagittal_power, true), energy(&|k| k.knee.sagittal_power, true), energy(&|k| k.hip.sagittal_power, true));
+    let positive =
+        energy(&|k| k.ankle.sagittal_power, false) + energy(&|k| k.knee.sagittal_power, false) + energy(&|k| k.hip.sagittal_power, false);
     Ok(LandingMetrics {
         ic_time_s,
         landing_end_time_s: frame_time[end],
@@ -155,10 +157,16 @@ pub fn impulse_mass(pelvis_z: &[Option<f64>], frame_time: &[f64], plates: &[(&[f
     let z = pelvis_z;
     let f_ic = frame_time.iter().position(|t| *t >= ic).ok_or(MassError::ContactAfterEnd)?;
     let last = frame_time.iter().position(|t| *t > ic + 0.6).unwrap_or(frame_time.len() - 1);
-    let f_end = (f_ic..=last).filter_map(|f| z[f].map(|v| (f, v))).min_by(|a, b| a.1.total_cmp(&b.1)).map(|(f, _)| f).ok_or(MassError::Untracked)?;
+    let f_end = (f_ic..=last)
+        .filter_map(|f| z[f].map(|v| (f, v)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(f, _)| f)
+        .ok_or(MassError::Untracked)?;
     let h = frame_time[1] - frame_time[0];
-    let velocity = |f: usize| -> Option<f64> { Some((z.get(f + 1).copied().flatten()? - z.get(f.checked_sub(1)?).copied().flatten()?) / (2.0 * h)) };
-    let (v_ic, v_end) = (velocity(f_ic).ok_or(MassError::Velocity("contact"))?, velocity(f_end).ok_or(MassError::Velocity("the lowest point"))?);
+    let velocity =
+        |f: usize| -> Option<f64> { Some((z.get(f + 1).copied().flatten()? - z.get(f.checked_sub(1)?).copied().flatten()?) / (2.0 * h)) };
+    let (v_ic, v_end) =
+        (velocity(f_ic).ok_or(MassError::Velocity("contact"))?, velocity(f_end).ok_or(MassError::Velocity("the lowest point"))?);
     let (t0, t1) = (frame_time[f_ic], frame_time[f_end]);
     let mut impulse = 0.0;
     for (time, fz) in plates {
@@ -206,10 +214,29 @@ mod energy_tests {
         let frame_time: Vec<f64> = (0..200).map(|f| f as f64 / rate).collect();
         let ic = 0.2;
         let a = v0 / stop;
-        let z = |t: f64| if t <= ic { 1.0 + v0 * (ic - t) } else if t <= ic + stop { 1.0 - v0 * (t - ic) + 0.5 * a * (t - ic).powi(2) } else { 1.0 - 0.5 * v0 * stop };
+        let z = |t: f64| {
+            if t <= ic {
+                1.0 + v0 * (ic - t)
+            } else if t <= ic + stop {
+                1.0 - v0 * (t - ic) + 0.5 * a * (t - ic).powi(2)
+            } else {
+                1.0 - 0.5 * v0 * stop
+            }
+        };
         let pelvis: Vec<Option<Vector3<f64>>> = frame_time.iter().map(|&t| Some(Vector3::new(0.0, 0.0, z(t)))).collect();
         let plate_time: Vec<f64> = (0..1000).map(|k| k as f64 / 1000.0).collect();
-        let fz: Vec<f64> = plate_time.iter().map(|&t| if t >= ic && t <= ic + stop { m * (9.81 + a) } else if t > ic + stop { m * 9.81 } else { 0.0 }).collect();
+        let fz: Vec<f64> = plate_time
+            .iter()
+            .map(|&t| {
+                if t >= ic && t <= ic + stop {
+                    m * (9.81 + a)
+                } else if t > ic + stop {
+                    m * 9.81
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         let pz: Vec<Option<f64>> = pelvis.iter().map(|p| p.map(|p| p.z)).collect();
         let mass = impulse_mass(&pz, &frame_time, &[(&plate_time, fz)], ic).unwrap();
         assert!((mass - m).abs() < 0.02 * m, "{mass}");

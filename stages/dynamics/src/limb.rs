@@ -14,9 +14,9 @@ use nalgebra::{Matrix3, Vector3};
 use stance_kinematics::model::LimbFrames;
 
 use crate::derivatives::{acceleration, angular_velocity, central_difference};
+use crate::newton_euler::{GRAVITY, Load, SegmentState, proximal_load, reversed};
 use stance_kinematics::inertia::scaled;
 use stance_kinematics::subject::LegSegments;
-use crate::newton_euler::{GRAVITY, Load, SegmentState, proximal_load, reversed};
 
 /// The ground reaction on the foot in one frame (lab, SI), or none in swing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,7 +74,13 @@ pub fn geometry(segments: &LegSegments, body_mass_kg: f64) -> [SegmentGeometry; 
 
 /// Inverse dynamics of one leg for every frame that has kinematics on both
 /// sides of it (central differences) and, in stance, a ground reaction.
-pub fn leg_kinetics(frames: &[Option<LimbFrames>], ground: &[Option<GroundLoad>], rate_hz: f64, body_mass_kg: f64, segments: &LegSegments) -> Vec<Option<LegKinetics>> {
+pub fn leg_kinetics(
+    frames: &[Option<LimbFrames>],
+    ground: &[Option<GroundLoad>],
+    rate_hz: f64,
+    body_mass_kg: f64,
+    segments: &LegSegments,
+) -> Vec<Option<LegKinetics>> {
     let h = 1.0 / rate_hz;
     let geo = geometry(segments, body_mass_kg);
     // Centres of mass and axes per segment (thigh, shank, foot), plus pelvis axes.

@@ -112,7 +112,11 @@ fn main() -> Result<()> {
         Some(other) => bail!("--side: `{other}` is neither R nor L"),
     }
     let Some(segments) = subject.leg(side) else {
-        bail!("{trial_name}: the landing side has no markers in the static trial ({} calibrates {:?})", args.subject_model.display(), subject.sides());
+        bail!(
+            "{trial_name}: the landing side has no markers in the static trial ({} calibrates {:?})",
+            args.subject_model.display(),
+            subject.sides()
+        );
     };
     let p = &plates[&landing_plate];
     let ground = ground_loads(p, &frame_time, args.contact_threshold);
@@ -126,8 +130,10 @@ fn main() -> Result<()> {
         Some(m) => (m, "given".to_string()),
         None => {
             let pelvis_z: Vec<Option<f64>> = pelvis.iter().map(|p| p.map(|p| p.z)).collect();
-            let vertical: Vec<(&[f64], Vec<f64>)> = plates.values().map(|p| (p.time.as_slice(), p.force.iter().map(|f| f.z).collect())).collect();
-            let m = impulse_mass(&pelvis_z, &frame_time, &vertical, ic).with_context(|| format!("{trial_name}: estimating the body mass from the landing"))?;
+            let vertical: Vec<(&[f64], Vec<f64>)> =
+                plates.values().map(|p| (p.time.as_slice(), p.force.iter().map(|f| f.z).collect())).collect();
+            let m = impulse_mass(&pelvis_z, &frame_time, &vertical, ic)
+                .with_context(|| format!("{trial_name}: estimating the body mass from the landing"))?;
             (m, format!("impulse-momentum estimate from this landing: {m:.1} kg"))
         }
     };
@@ -144,10 +150,16 @@ fn main() -> Result<()> {
         _ => k.ankle,
     };
     let mut table = TableBuilder::new(&JOINT_KINETICS, n);
-    table.text("subject", &subject_id)?.text("trial", &trial)?.text("side", side_s)?.ints("frame", 0..n as i64)?.floats("time_s", frame_time.iter().map(|t| Some(*t)))?;
+    table
+        .text("subject", &subject_id)?
+        .text("trial", &trial)?
+        .text("side", side_s)?
+        .ints("frame", 0..n as i64)?
+        .floats("time_s", frame_time.iter().map(|t| Some(*t)))?;
     for (j, name) in JOINTS.iter().enumerate() {
         for (c, axis) in ["x", "y", "z"].iter().enumerate() {
-            table.floats(&format!("{name}_moment_{axis}_nm_kg"), kinetics.iter().map(|k| k.map(|k| joint(&k, j).moment_distal[c] / mass)))?;
+            table
+                .floats(&format!("{name}_moment_{axis}_nm_kg"), kinetics.iter().map(|k| k.map(|k| joint(&k, j).moment_distal[c] / mass)))?;
             table.floats(&format!("{name}_force_{axis}_n_kg"), kinetics.iter().map(|k| k.map(|k| joint(&k, j).force_distal[c] / mass)))?;
         }
         table.floats(&format!("{name}_power_w_kg"), kinetics.iter().map(|k| k.map(|k| joint(&k, j).power / mass)))?;
@@ -208,16 +220,26 @@ fn main() -> Result<()> {
         // time-normalised.
         let mut curves = TableBuilder::new(&LANDING_CURVES, 101);
         curves.text("subject", &subject_id)?.text("trial", &trial)?.text("side", side_s)?.ints("percent", 0..=100)?;
-        let normalised = |y: Vec<Option<f64>>| stance_filter::normalise::normalise(&frame_time, &y, metrics.ic_time_s.max(frame_time[0]), metrics.landing_end_time_s, 101).with_context(|| format!("{trial_name}: time normalisation"));
+        let normalised = |y: Vec<Option<f64>>| {
+            stance_filter::normalise::normalise(&frame_time, &y, metrics.ic_time_s.max(frame_time[0]), metrics.landing_end_time_s, 101)
+                .with_context(|| format!("{trial_name}: time normalisation"))
+        };
         for (j, name) in JOINTS.iter().enumerate() {
-            let axes = if j == 2 { ["dorsiflexion", "inversion", "internal_rotation"] } else { ["flexion", "adduction", "internal_rotation"] };
+            let axes =
+                if j == 2 { ["dorsiflexion", "inversion", "internal_rotation"] } else { ["flexion", "adduction", "internal_rotation"] };
             for (k, axis) in axes.iter().enumerate() {
                 curves.floats(&format!("{name}_{axis}_deg"), normalised(angles.iter().map(|a| a.map(|a| a[j][k])).collect())?)?;
             }
             for (c, axis) in ["x", "y", "z"].iter().enumerate() {
-                curves.floats(&format!("{name}_moment_{axis}_nm_kg"), normalised(kinetics.iter().map(|k| k.map(|k| joint(&k, j).moment_distal[c] / mass)).collect())?)?;
+                curves.floats(
+                    &format!("{name}_moment_{axis}_nm_kg"),
+                    normalised(kinetics.iter().map(|k| k.map(|k| joint(&k, j).moment_distal[c] / mass)).collect())?,
+                )?;
             }
-            curves.floats(&format!("{name}_sagittal_power_w_kg"), normalised(kinetics.iter().map(|k| k.map(|k| joint(&k, j).sagittal_power / mass)).collect())?)?;
+            curves.floats(
+                &format!("{name}_sagittal_power_w_kg"),
+                normalised(kinetics.iter().map(|k| k.map(|k| joint(&k, j).sagittal_power / mass)).collect())?,
+            )?;
         }
         write_table(path, &LANDING_CURVES, &curves.finish()?, &provenance)?;
     }

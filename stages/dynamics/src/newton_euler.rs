@@ -45,10 +45,7 @@ pub fn proximal_load(s: &SegmentState, distal: &Load, proximal_point: Vector3<f6
     let inertia = s.axes * s.inertia_local * s.axes.transpose();
     let force = s.mass * s.com_acceleration - s.mass * gravity - distal.force;
     let euler = inertia * s.alpha + s.omega.cross(&(inertia * s.omega));
-    let moment = euler
-        - (proximal_point - s.com).cross(&force)
-        - distal.moment
-        - (distal.point - s.com).cross(&distal.force);
+    let moment = euler - (proximal_point - s.com).cross(&force) - distal.moment - (distal.point - s.com).cross(&distal.force);
     Load { force, moment, point: proximal_point }
 }
 

@@ -66,7 +66,13 @@ pub enum AssignError {
 
 /// Which foot is over each loaded plate (peak vertical force above the
 /// threshold), from the right and left legs' frames at `rate_hz`.
-pub fn assign(plates: &BTreeMap<i64, Plate>, right: &[Option<LimbFrames>], left: &[Option<LimbFrames>], rate_hz: f64, threshold_n: f64) -> Result<Vec<Assignment>, AssignError> {
+pub fn assign(
+    plates: &BTreeMap<i64, Plate>,
+    right: &[Option<LimbFrames>],
+    left: &[Option<LimbFrames>],
+    rate_hz: f64,
+    threshold_n: f64,
+) -> Result<Vec<Assignment>, AssignError> {
     let frames = right.len().max(left.len());
     let mut out = Vec::new();
     for (&n, p) in plates {
@@ -132,7 +138,18 @@ mod tests {
     fn foot_at(x: f64, y: f64) -> Option<LimbFrames> {
         let f = AnatomicalFrame { origin: Vector3::zeros(), axes: Matrix3::identity() };
         let p = Vector3::new(x, y, 0.0);
-        Some(LimbFrames { pelvis: f, thigh: f, shank: f, foot: f, hip_centre: p, knee_centre: p, tibial_knee_centre: p, ankle_centre: p, heel: p - Vector3::new(0.1, 0.0, 0.0), toe: p + Vector3::new(0.1, 0.0, 0.0) })
+        Some(LimbFrames {
+            pelvis: f,
+            thigh: f,
+            shank: f,
+            foot: f,
+            hip_centre: p,
+            knee_centre: p,
+            tibial_knee_centre: p,
+            ankle_centre: p,
+            heel: p - Vector3::new(0.1, 0.0, 0.0),
+            toe: p + Vector3::new(0.1, 0.0, 0.0),
+        })
     }
 
     fn plate(peak: f64, cop: [f64; 2]) -> Plate {
@@ -146,11 +163,18 @@ mod tests {
         let plates = BTreeMap::from([(1, plate(800.0, [0.0, -0.1])), (2, plate(300.0, [0.0, 0.3])), (3, plate(5.0, [2.0, 2.0]))]);
         let (right, left) = (vec![foot_at(0.0, -0.1); 10], vec![foot_at(0.0, 0.3); 10]);
         let a = assign(&plates, &right, &left, 100.0, 10.0).unwrap();
-        assert_eq!(a.iter().map(|a| (a.plate, a.side)).collect::<Vec<_>>(), vec![(1, Side::Right), (2, Side::Left)], "the unloaded plate 3 is skipped");
+        assert_eq!(
+            a.iter().map(|a| (a.plate, a.side)).collect::<Vec<_>>(),
+            vec![(1, Side::Right), (2, Side::Left)],
+            "the unloaded plate 3 is skipped"
+        );
         assert_eq!(landing(&a, 10.0).unwrap().plate, 1);
         // Both feet over one plate, and a plate no foot is over.
         let both = BTreeMap::from([(1, plate(800.0, [0.0, 0.0]))]);
-        assert_eq!(assign(&both, &vec![foot_at(0.0, -0.05); 10], &vec![foot_at(0.0, 0.05); 10], 100.0, 10.0), Err(AssignError::BothFeet { plate: 1, time_s: 0.05 }));
+        assert_eq!(
+            assign(&both, &vec![foot_at(0.0, -0.05); 10], &vec![foot_at(0.0, 0.05); 10], 100.0, 10.0),
+            Err(AssignError::BothFeet { plate: 1, time_s: 0.05 })
+        );
         let far = BTreeMap::from([(1, plate(800.0, [1.0, 1.0]))]);
         assert!(matches!(assign(&far, &right, &left, 100.0, 10.0), Err(AssignError::NoFoot { plate: 1, .. })));
         assert_eq!(landing(&[], 10.0), Err(AssignError::Unloaded { threshold_n: 10.0 }));

@@ -30,7 +30,12 @@ fn real_drop_jump_metrics_and_bad_input() {
         if !mass.is_empty() {
             c.args(["--mass-kg", mass]);
         }
-        c.arg("--out").arg(dir.join("kin.parquet")).arg("--out-metrics").arg(dir.join("metrics.parquet")).arg("--out-curves").arg(dir.join("curves.parquet"));
+        c.arg("--out")
+            .arg(dir.join("kin.parquet"))
+            .arg("--out-metrics")
+            .arg(dir.join("metrics.parquet"))
+            .arg("--out-curves")
+            .arg(dir.join("curves.parquet"));
         let o = c.output().unwrap();
         (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
@@ -41,7 +46,7 @@ fn real_drop_jump_metrics_and_bad_input() {
     let v = |c: &str| m.f64(c).unwrap().value(0);
     assert_eq!(m.str("side").unwrap().value(0), "R", "the right foot lands on plate 1");
     // Physiological ranges for a drop landing (Zhang et al. 2000 at 0.32 m:
-    // eccentric work ankle 0.52, knee 1.21, hip 0.94 J/kg; seed 001: TED
+    // eccentric work ankle 0.52, knee 1.21, hip 0.94 J/kg; Xu et al. 2024: TED
     // 6.0 ± 0.8 J/kg over its own phase definition).
     for (c, lo, hi) in [
         ("aica_deg", 5.0, 45.0),

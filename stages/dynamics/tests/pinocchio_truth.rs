@@ -7,9 +7,9 @@
 
 use std::path::Path;
 
-use stance_kinematics::inertia::Sex;
 use stance_dynamics::limb::{GroundLoad, leg_kinetics};
 use stance_kinematics::Vector3;
+use stance_kinematics::inertia::Sex;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
 use stance_kinematics::model::{Trajectories, calibrate, joint_angles, limb_frames};
@@ -50,7 +50,8 @@ fn recovers_pinocchios_angles_moments_and_powers() {
     // The ground reaction as imported from the plate, at analog sample 10·f.
     let forces = Table { path: "truth".into(), batch: landing.forces.clone(), table_name: Some("forces".into()), provenance: None };
     let (fx, fy, fz) = (forces.f64("fx_n").unwrap(), forces.f64("fy_n").unwrap(), forces.f64("fz_n").unwrap());
-    let (cx, cy, cz, tz) = (forces.f64("cop_x_m").unwrap(), forces.f64("cop_y_m").unwrap(), forces.f64("cop_z_m").unwrap(), forces.f64("tz_nm").unwrap());
+    let (cx, cy, cz, tz) =
+        (forces.f64("cop_x_m").unwrap(), forces.f64("cop_y_m").unwrap(), forces.f64("cop_z_m").unwrap(), forces.f64("tz_nm").unwrap());
     use arrow_array::Array;
     let ground: Vec<Option<GroundLoad>> = (0..t.frames)
         .map(|f| {
@@ -103,7 +104,11 @@ fn recovers_pinocchios_angles_moments_and_powers() {
             worst_p = worst_p.max((jk.power - truth_p[f]).abs());
             compared += 1;
         }
-        report.push(format!("{name}: moment {:.2} % of its {peak_m:.0} N·m peak, power {:.2} % of its {peak_p:.0} W peak", 100.0 * worst_m / peak_m, 100.0 * worst_p / peak_p));
+        report.push(format!(
+            "{name}: moment {:.2} % of its {peak_m:.0} N·m peak, power {:.2} % of its {peak_p:.0} W peak",
+            100.0 * worst_m / peak_m,
+            100.0 * worst_p / peak_p
+        ));
         assert!(worst_m <= 0.02 * peak_m, "{name}: moment off by {worst_m} N·m (peak {peak_m})");
         assert!(worst_p <= 0.02 * peak_p, "{name}: power off by {worst_p} W (peak {peak_p})");
     }
@@ -131,7 +136,12 @@ fn recovers_pinocchios_angles_moments_and_powers() {
 
 /// Write the tables to `dir`, the subject model and poses as
 /// `stance-kinematics` writes them, and run `stance-id` on them (75 kg, male).
-fn run_stance_id(dir: &Path, static_markers: &arrow_array::RecordBatch, markers: &arrow_array::RecordBatch, forces: &arrow_array::RecordBatch) -> std::process::Output {
+fn run_stance_id(
+    dir: &Path,
+    static_markers: &arrow_array::RecordBatch,
+    markers: &arrow_array::RecordBatch,
+    forces: &arrow_array::RecordBatch,
+) -> std::process::Output {
     let prov = stance_table::Provenance::new("test", "0", serde_json::json!({}));
     let write = |name: &str, schema: &stance_table::TableSchema, b: &arrow_array::RecordBatch| {
         let p = dir.join(name);
@@ -144,9 +154,19 @@ fn run_stance_id(dir: &Path, static_markers: &arrow_array::RecordBatch, markers:
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml");
     let (model, segments, poses) = common::model_and_poses(dir, &sm, &dm, &set, Sex::Male, &[]);
     std::process::Command::new(env!("CARGO_BIN_EXE_stance-id"))
-        .arg("--poses").arg(&poses).arg("--subject-model").arg(&model).arg("--segments").arg(&segments).arg("--forces").arg(&df)
+        .arg("--poses")
+        .arg(&poses)
+        .arg("--subject-model")
+        .arg(&model)
+        .arg("--segments")
+        .arg(&segments)
+        .arg("--forces")
+        .arg(&df)
         .args(["--mass-kg", "75"])
-        .arg("--out").arg(dir.join("k.parquet")).arg("--out-metrics").arg(dir.join("m.parquet"))
+        .arg("--out")
+        .arg(dir.join("k.parquet"))
+        .arg("--out-metrics")
+        .arg(dir.join("m.parquet"))
         .output()
         .unwrap()
 }

@@ -26,9 +26,19 @@ fn moments_follow_vicons_plugin_gait() {
     // PROCESSING:RKneeWidth, RAnkleWidth and Bodymass of the recording.
     let (model, segments, poses) = model_and_poses(&dir, &sm, &dm, &set, Sex::Female, &["knee_width=0.105", "ankle_width=0.055"]);
     let o = Command::new(env!("CARGO_BIN_EXE_stance-id"))
-        .arg("--poses").arg(&poses).arg("--subject-model").arg(&model).arg("--segments").arg(&segments).arg("--forces").arg(&df)
+        .arg("--poses")
+        .arg(&poses)
+        .arg("--subject-model")
+        .arg(&model)
+        .arg("--segments")
+        .arg(&segments)
+        .arg("--forces")
+        .arg(&df)
         .args(["--mass-kg", "47.5"])
-        .arg("--out").arg(dir.join("k.parquet")).arg("--out-metrics").arg(dir.join("m.parquet"))
+        .arg("--out")
+        .arg(dir.join("k.parquet"))
+        .arg("--out-metrics")
+        .arg(dir.join("m.parquet"))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -40,7 +50,14 @@ fn moments_follow_vicons_plugin_gait() {
     // are internal moments on the distal segment's ISB axes (Z to the
     // right on both sides), Plug-in Gait's are clinical components
     // (sagittal, frontal, transverse) with its own left-side mirroring.
-    let pairs = [("hip", "z", 0, -1.0), ("knee", "z", 0, 1.0), ("ankle", "z", 0, -1.0), ("hip", "x", 1, 1.0), ("knee", "x", 1, 1.0), ("ankle", "x", 1, 1.0)];
+    let pairs = [
+        ("hip", "z", 0, -1.0),
+        ("knee", "z", 0, 1.0),
+        ("ankle", "z", 0, -1.0),
+        ("hip", "x", 1, 1.0),
+        ("knee", "x", 1, 1.0),
+        ("ankle", "x", 1, 1.0),
+    ];
     for (joint, axis, theirs, sign) in pairs {
         let name = format!("{landing}{}Moment", [joint[..1].to_uppercase(), joint[1..].to_string()].concat());
         let kk = c.points.labels.iter().position(|l| *l == name).unwrap();
@@ -58,7 +75,12 @@ fn moments_follow_vicons_plugin_gait() {
         let r = sign * common::pearson(&a, &b);
         let peak = |v: &[f64]| v.iter().fold(0f64, |m, x| m.max(x.abs()));
         let ratio = peak(&a) / peak(&b);
-        eprintln!("{name}[{theirs}] vs our {joint}_moment_{axis}: {} frames, r = {r:.3}, peak {:.2} vs {:.2} N m/kg", a.len(), peak(&a), peak(&b));
+        eprintln!(
+            "{name}[{theirs}] vs our {joint}_moment_{axis}: {} frames, r = {r:.3}, peak {:.2} vs {:.2} N m/kg",
+            a.len(),
+            peak(&a),
+            peak(&b)
+        );
         // Measured: r 0.954–0.999, peaks within 22 % (the hip centres and
         // segment parameters differ: Harrington and de Leva here, Davis and
         // Dempster in Plug-in Gait).

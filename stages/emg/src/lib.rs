@@ -1,9 +1,9 @@
-//! `stance-emg`: EMG to muscle activation, as seed `001_…` does it.
+//! `stance-emg`: EMG to muscle activation, as Xu et al. 2024 does it.
 //!
 //! Per muscle (an analog channel):
 //! 1. remove the offset (the channel's mean);
 //! 2. band-pass 10–400 Hz: a 2nd-order Butterworth design, which the band
-//!    transform makes 4 poles (the seed's "fourth-order"), run both ways;
+//!    transform makes 4 poles (Xu et al. 2024's "fourth-order"), run both ways;
 //! 3. full-wave rectify;
 //! 4. low-pass 6 Hz (2nd-order design, both ways): the linear envelope;
 //! 5. normalise by the muscle's MVC reference → excitation e(t): the peak of
@@ -165,12 +165,7 @@ pub fn process(raw: &[f64], fs: f64, mvc: f64, p: &EmgParams) -> Result<Activati
     let excitation: Vec<f64> = envelope.iter().map(|v| v / mvc).collect();
     let neural = neural_activation(&excitation, fs, p.delay_s, p.c1, p.c2)?;
     let activation = muscle_activation(&neural, p.shape);
-    Ok(Activation {
-        envelope,
-        excitation,
-        neural,
-        activation,
-    })
+    Ok(Activation { envelope, excitation, neural, activation })
 }
 
 #[cfg(test)]

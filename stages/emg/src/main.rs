@@ -2,14 +2,12 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
-use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use clap::{Parser, ValueEnum};
 use stance_emg::{EmgParams, MvcMethod, process};
 use stance_table::schema::{EMG, EMG_PHASE};
-use stance_table::{Provenance, Table, read_table, write_table};
+use stance_table::{Provenance, Table, TableBuilder, read_table, write_table};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum Mvc {
@@ -31,7 +29,7 @@ enum Fallback {
 #[command(
     name = "stance-emg",
     version,
-    about = "EMG to muscle activation (seed 001 eqs. 1-2)",
+    about = "EMG to muscle activation (Xu et al. 2024 eqs. 1-2)",
     long_about = "Reads an `analogs` table and, for each --muscle NAME=CHANNEL, removes the offset, \
 band-passes 10-400 Hz (2nd-order design, 4 poles, zero lag), rectifies, low-passes at 6 Hz, normalises \
 by the muscle's MVC reference (from --mvc analogs tables of MVC trials), and computes the neural \
@@ -113,15 +111,8 @@ fn channel(table: &Table, name: &str) -> Result<Option<Channel>> {
         return Ok(None);
     }
     rows.sort_by_key(|&r| sample.value(r));
-    let values: Vec<f64> = rows
-        .iter()
-        .map(|&r| if arrow_array::Array::is_valid(value, r) { value.value(r) } else { f64::NAN })
-        .collect();
-    Ok(Some(Channel {
-        unit: unit.value(rows[0]).to_string(),
-        time: rows.iter().map(|&r| time.value(r)).collect(),
-        values,
-    }))
+    let values: Vec<f64> = rows.iter().map(|&r| if arrow_array::Array::is_valid(value, r) { value.value(r) } else { f64::NAN }).collect();
+    Ok(Some(Channel { unit: unit.value(rows[0]).to_string(), time: rows.iter().map(|&r| time.value(r)).collect(), values }))
 }
 
 fn rate(path: &Path, t: &[f64]) -> Result<f64> {
@@ -163,9 +154,7 @@ fn main() -> Result<()> {
     let trial = table.str("trial")?.value(0).to_string();
     let mut muscles: BTreeMap<String, String> = BTreeMap::new();
     for m in &args.muscles {
-        let (name, ch) = m
-            .split_once('=')
-            .with_context(|| format!("--muscle `{m}`: expected NAME=CHANNEL"))?;
+        let (name, ch) = m.split_once('=').with_context(|| format!("--muscle `{m}`: expected NAME=CHANNEL"))?;
         muscles.insert(name.to_string(), ch.to_string());
     }
     let phase = match (&args.events, &args.from, &args.to) {
@@ -182,8 +171,8 @@ fn main() -> Result<()> {
     let mut phase_rows: (Vec<String>, Vec<i64>, [Vec<Option<f64>>; 4]) = Default::default();
     let mut references = serde_json::Map::new();
     for (muscle, ch) in &muscles {
-        let Channel { unit, time: t, values: raw } = channel(&table, ch)?
-            .with_context(|| format!("{}: muscle `{muscle}`: no analog channel `{ch}`", args.input.display()))?;
+        let Channel { unit, time: t, values: raw } =
+            channel(&table, ch)?.with_context(|| format!("{}: muscle `{muscle}`: no analog channel `{ch}`", args.input.display()))?;
         let fs = rate(&args.input, &t)?;
         // The MVC reference: the largest over the MVC tables that hold the channel.
         let mut reference: Option<(f64, String)> = None;
@@ -199,8 +188,8 @@ fn main() -> Result<()> {
         let (mvc, source) = match reference {
             Some(r) => r,
             None if args.mvc_fallback == Fallback::TrialPeak => {
-                let env = stance_emg::envelope(&raw, fs, &params)
-                    .with_context(|| format!("{}: muscle `{muscle}`", args.input.display()))?;
+                let env =
+                    stance_emg::envelope(&raw, fs, &params).with_context(|| format!("{}: muscle `{muscle}`", args.input.display()))?;
                 (env.into_iter().fold(f64::MIN, f64::max), "trial peak (no MVC trial)".to_string())
             }
             None => bail!(
@@ -233,26 +222,18 @@ fn main() -> Result<()> {
         signals[3].extend(a.activation);
     }
     let n = cols.muscle.len();
-    let s = |v: Vec<String>| Arc::new(StringArray::from(v)) as ArrayRef;
-    let rep = |v: &str, n: usize| Arc::new(StringArray::from(vec![v; n])) as ArrayRef;
-    let f = |v: Vec<f64>| Arc::new(Float64Array::from(v)) as ArrayRef;
     let [env, exc, neu, act] = signals;
-    let batch = RecordBatch::try_new(
-        Arc::new(EMG.arrow_schema()),
-        vec![
-            rep(&subject, n),
-            rep(&trial, n),
-            s(cols.muscle),
-            s(cols.channel),
-            s(cols.unit),
-            Arc::new(Int64Array::from(cols.sample)),
-            f(cols.time),
-            f(env),
-            f(exc),
-            f(neu),
-            f(act),
-        ],
-    )?;
+    let mut emg = TableBuilder::new(&EMG, n);
+    emg.text("subject", &subject)?
+        .text("trial", &trial)?
+        .texts("muscle", &cols.muscle)?
+        .texts("channel", &cols.channel)?
+        .texts("unit", &cols.unit)?;
+    emg.ints("sample", cols.sample)?.floats("time_s", cols.time.into_iter().map(Some))?;
+    for (name, v) in [("envelope", env), ("excitation", exc), ("neural_activation", neu), ("activation", act)] {
+        emg.floats(name, v.into_iter().map(Some))?;
+    }
+    let batch = emg.finish()?;
     let settings = serde_json::json!({
         "bandpass_hz": [params.bandpass_hz.0, params.bandpass_hz.1],
         "bandpass_design_order": params.bandpass_order,
@@ -275,11 +256,18 @@ fn main() -> Result<()> {
     if let (Some((_, _, from, to)), Some(path)) = (&phase, &args.out_phase) {
         let m = phase_rows.0.len();
         let [pe, px, pn, pa] = phase_rows.2;
-        let o = |v: Vec<Option<f64>>| Arc::new(Float64Array::from(v)) as ArrayRef;
-        let pb = RecordBatch::try_new(
-            Arc::new(EMG_PHASE.arrow_schema()),
-            vec![rep(&subject, m), rep(&trial, m), s(phase_rows.0), rep(from, m), rep(to, m), Arc::new(Int64Array::from(phase_rows.1)), o(pe), o(px), o(pn), o(pa)],
-        )?;
+        let mut phases = TableBuilder::new(&EMG_PHASE, m);
+        phases
+            .text("subject", &subject)?
+            .text("trial", &trial)?
+            .texts("muscle", &phase_rows.0)?
+            .text("from_event", from)?
+            .text("to_event", to)?
+            .ints("percent", phase_rows.1)?;
+        for (name, v) in [("envelope", pe), ("excitation", px), ("neural_activation", pn), ("activation", pa)] {
+            phases.floats(name, v)?;
+        }
+        let pb = phases.finish()?;
         write_table(path, &EMG_PHASE, &pb, &provenance)?;
     }
     write_table(&args.out, &EMG, &batch, &provenance)?;

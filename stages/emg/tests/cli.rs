@@ -83,8 +83,21 @@ fn time_normalised_to_101_points_between_two_events() {
     write_table(&events, &schema::EVENTS, &batch, &Provenance::new("test", "0", serde_json::json!({}))).unwrap();
     let (out, phase) = (d.join("emg.parquet"), d.join("phase.parquet"));
     let r = emg(&[
-        analogs.to_str().unwrap(), "--out", out.to_str().unwrap(), "--muscle", "vastus=LVAS", "--mvc-fallback", "trial-peak",
-        "--events", events.to_str().unwrap(), "--from", "Foot Strike:Left", "--to", "Foot Off", "--out-phase", phase.to_str().unwrap(),
+        analogs.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--muscle",
+        "vastus=LVAS",
+        "--mvc-fallback",
+        "trial-peak",
+        "--events",
+        events.to_str().unwrap(),
+        "--from",
+        "Foot Strike:Left",
+        "--to",
+        "Foot Off",
+        "--out-phase",
+        phase.to_str().unwrap(),
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let p = read_table(&phase).unwrap();

@@ -2,7 +2,6 @@
 //! (fixtures from `tests/reference/emg.py`): envelope, MVC references,
 //! excitation, neural activation and activation to 1e-9.
 
-
 use stance_emg::{EmgParams, MvcMethod, envelope, mvc_reference, process};
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {

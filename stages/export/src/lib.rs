@@ -82,7 +82,9 @@ pub fn csv(ds: &Dataset) -> Result<(Vec<u8>, Vec<u8>), ExportError> {
                 Data::Number(x) => x[r].map(|f| format!("{f:?}")).unwrap_or_default(),
                 Data::Integer(x) => x[r].map(|i| i.to_string()).unwrap_or_default(),
                 Data::Text(t) => t[r].clone().unwrap_or_default(),
-                Data::Category { codes, labels } => codes[r].and_then(|c| labels.iter().find(|(k, _)| *k == c)).map(|(_, l)| l.clone()).unwrap_or_default(),
+                Data::Category { codes, labels } => {
+                    codes[r].and_then(|c| labels.iter().find(|(k, _)| *k == c)).map(|(_, l)| l.clone()).unwrap_or_default()
+                }
             })
             .collect();
         w.write_record(&row).map_err(csv_err)?;
@@ -95,7 +97,8 @@ pub fn csv(ds: &Dataset) -> Result<(Vec<u8>, Vec<u8>), ExportError> {
             Data::Category { labels, .. } => labels.iter().map(|(_, l)| l.as_str()).collect::<Vec<_>>().join("|"),
             _ => String::new(),
         };
-        d.write_record([v.name.as_str(), v.label.as_str(), v.unit.as_str(), v.type_name(), v.measure.name(), allowed.as_str()]).map_err(csv_err)?;
+        d.write_record([v.name.as_str(), v.label.as_str(), v.unit.as_str(), v.type_name(), v.measure.name(), allowed.as_str()])
+            .map_err(csv_err)?;
     }
     Ok((data, d.into_inner().map_err(csv_err)?))
 }
@@ -110,19 +113,38 @@ pub fn to_batch(ds: &Dataset) -> Result<RecordBatch, ExportError> {
             Data::Number(x) => (DataType::Float64, Arc::new(Float64Array::from(x.clone()))),
             Data::Integer(x) => (DataType::Int64, Arc::new(Int64Array::from(x.clone()))),
             Data::Text(t) => (DataType::Utf8, Arc::new(StringArray::from(t.clone()))),
-            Data::Category { codes, labels } if labels == &[(0, "false".to_string()), (1, "true".to_string())] => (DataType::Boolean, Arc::new(BooleanArray::from(codes.iter().map(|c| c.map(|c| c == 1)).collect::<Vec<_>>()))),
-            Data::Category { codes, labels } => (DataType::Utf8, Arc::new(StringArray::from(codes.iter().map(|c| c.and_then(|c| labels.iter().find(|(k, _)| *k == c)).map(|(_, l)| l.clone())).collect::<Vec<_>>()))),
+            Data::Category { codes, labels } if labels == &[(0, "false".to_string()), (1, "true".to_string())] => {
+                (DataType::Boolean, Arc::new(BooleanArray::from(codes.iter().map(|c| c.map(|c| c == 1)).collect::<Vec<_>>())))
+            }
+            Data::Category { codes, labels } => (
+                DataType::Utf8,
+                Arc::new(StringArray::from(
+                    codes.iter().map(|c| c.and_then(|c| labels.iter().find(|(k, _)| *k == c)).map(|(_, l)| l.clone())).collect::<Vec<_>>(),
+                )),
+            ),
         };
-        let meta: std::collections::HashMap<String, String> = [("unit".to_string(), v.unit.clone()), ("label".to_string(), v.label.clone()), ("measure".to_string(), v.measure.name().to_string())].into_iter().collect();
+        let meta: std::collections::HashMap<String, String> = [
+            ("unit".to_string(), v.unit.clone()),
+            ("label".to_string(), v.label.clone()),
+            ("measure".to_string(), v.measure.name().to_string()),
+        ]
+        .into_iter()
+        .collect();
         fields.push(Field::new(v.name.clone(), ty, true).with_metadata(meta));
         arrays.push(array);
     }
-    let schema = Schema::new(fields).with_metadata([("stance.table".to_string(), ds.name.clone()), ("stance.label".to_string(), ds.label.clone())].into_iter().collect::<std::collections::HashMap<String, String>>());
+    let schema = Schema::new(fields).with_metadata(
+        [("stance.table".to_string(), ds.name.clone()), ("stance.label".to_string(), ds.label.clone())]
+            .into_iter()
+            .collect::<std::collections::HashMap<String, String>>(),
+    );
     Ok(RecordBatch::try_new(Arc::new(schema), arrays)?)
 }
 
 fn parquet_bytes(batch: &RecordBatch, provenance: Option<String>) -> Result<Vec<u8>, ExportError> {
-    let mut props = parquet::file::properties::WriterProperties::builder().set_compression(parquet::basic::Compression::SNAPPY).set_created_by("stance-export".into());
+    let mut props = parquet::file::properties::WriterProperties::builder()
+        .set_compression(parquet::basic::Compression::SNAPPY)
+        .set_created_by("stance-export".into());
     if let Some(p) = provenance {
         props = props.set_key_value_metadata(Some(vec![parquet::file::metadata::KeyValue::new("stance.provenance".into(), p)]));
     }
@@ -157,12 +179,15 @@ pub fn export(table: &Table, format: Format, out: &Path, wide_on: Option<&str>) 
     if let Some(on) = wide_on {
         ds = ds.widen(on)?;
     }
-    let provenance = table.provenance.as_ref().and_then(|p| serde_json_string(p));
+    let provenance = table.provenance.as_ref().and_then(serde_json_string);
     let mut files = vec![out.display().to_string()];
     let bytes = match format {
         Format::Csv => {
             let (data, dict) = csv(&ds)?;
-            let dict_path = out.with_file_name(format!("{}.dictionary.csv", out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "export".into())));
+            let dict_path = out.with_file_name(format!(
+                "{}.dictionary.csv",
+                out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "export".into())
+            ));
             stance_table::atomic::write_atomic(&dict_path, &dict)?;
             files.push(dict_path.display().to_string());
             data

@@ -34,7 +34,10 @@ pub enum Data {
     Text(Vec<Option<String>>),
     /// Codes 1…k with their labels (text categories in sorted order;
     /// booleans as 0 = false, 1 = true).
-    Category { codes: Vec<Option<i32>>, labels: Vec<(i32, String)> },
+    Category {
+        codes: Vec<Option<i32>>,
+        labels: Vec<(i32, String)>,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -95,22 +98,33 @@ impl Dataset {
             let col_name = field.name().as_str();
             let array = table.batch.column_by_name(col_name).expect("field exists");
             let declared = schema.and_then(|s| s.columns.iter().find(|c| c.name == col_name));
-            let description = declared.map(|c| c.description.to_string()).or_else(|| field.metadata().get("description").cloned()).unwrap_or_else(|| col_name.to_string());
+            let description = declared
+                .map(|c| c.description.to_string())
+                .or_else(|| field.metadata().get("description").cloned())
+                .unwrap_or_else(|| col_name.to_string());
             let unit = table.unit(col_name);
             let role = table.role(col_name);
             let data = match array.data_type() {
-                DataType::Float64 => Data::Number(array.as_any().downcast_ref::<Float64Array>().expect("f64").iter().map(|v| v.filter(|x| x.is_finite())).collect()),
+                DataType::Float64 => Data::Number(
+                    array.as_any().downcast_ref::<Float64Array>().expect("f64").iter().map(|v| v.filter(|x| x.is_finite())).collect(),
+                ),
                 DataType::Int64 => Data::Integer(array.as_any().downcast_ref::<Int64Array>().expect("i64").iter().collect()),
                 DataType::Boolean => Data::Category {
                     codes: array.as_any().downcast_ref::<BooleanArray>().expect("bool").iter().map(|v| v.map(i32::from)).collect(),
                     labels: vec![(0, "false".into()), (1, "true".into())],
                 },
                 DataType::Utf8 => {
-                    let values: Vec<Option<String>> = array.as_any().downcast_ref::<StringArray>().expect("utf8").iter().map(|v| v.map(str::to_string)).collect();
+                    let values: Vec<Option<String>> =
+                        array.as_any().downcast_ref::<StringArray>().expect("utf8").iter().map(|v| v.map(str::to_string)).collect();
                     let distinct: BTreeSet<&str> = values.iter().flatten().map(String::as_str).collect();
-                    if !IDENTIFIERS.contains(&col_name) && !distinct.is_empty() && distinct.len() <= MAX_CATEGORIES && distinct.iter().all(|v| !v.contains('\n')) {
+                    if !IDENTIFIERS.contains(&col_name)
+                        && !distinct.is_empty()
+                        && distinct.len() <= MAX_CATEGORIES
+                        && distinct.iter().all(|v| !v.contains('\n'))
+                    {
                         let labels: Vec<(i32, String)> = distinct.iter().enumerate().map(|(i, v)| (i as i32 + 1, v.to_string())).collect();
-                        let codes = values.iter().map(|v| v.as_ref().map(|v| labels.iter().find(|(_, l)| l == v).expect("listed").0)).collect();
+                        let codes =
+                            values.iter().map(|v| v.as_ref().map(|v| labels.iter().find(|(_, l)| l == v).expect("listed").0)).collect();
                         Data::Category { codes, labels }
                     } else {
                         Data::Text(values)
@@ -133,14 +147,24 @@ impl Dataset {
     /// `percent` → `knee_flexion_deg_000` … `_100`), as SPSS users lay out
     /// time-normalised curves.
     pub fn widen(&self, on: &str) -> Result<Dataset, ExportError> {
-        let index = self.variables.iter().find(|v| v.name == on).ok_or_else(|| ExportError::Wide(format!("no column `{on}` to spread (columns: {})", self.variables.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", "))))?;
+        let index = self.variables.iter().find(|v| v.name == on).ok_or_else(|| {
+            ExportError::Wide(format!(
+                "no column `{on}` to spread (columns: {})",
+                self.variables.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
+            ))
+        })?;
         let Data::Integer(levels_col) = &index.data else {
             return Err(ExportError::Wide(format!("`{on}` is not an integer index column")));
         };
         let levels: BTreeSet<i64> = levels_col.iter().flatten().copied().collect();
         let width = levels.iter().map(|l| l.to_string().len()).max().unwrap_or(1).max(3);
-        let keys: Vec<&Variable> = self.variables.iter().filter(|v| v.name != on && matches!(v.data, Data::Text(_) | Data::Category { .. })).collect();
-        let values: Vec<&Variable> = self.variables.iter().filter(|v| v.name != on && matches!(v.data, Data::Number(_) | Data::Integer(_)) && v.name != "time_s").collect();
+        let keys: Vec<&Variable> =
+            self.variables.iter().filter(|v| v.name != on && matches!(v.data, Data::Text(_) | Data::Category { .. })).collect();
+        let values: Vec<&Variable> = self
+            .variables
+            .iter()
+            .filter(|v| v.name != on && matches!(v.data, Data::Number(_) | Data::Integer(_)) && v.name != "time_s")
+            .collect();
         let key_of = |r: usize| -> Vec<String> {
             keys.iter()
                 .map(|k| match &k.data {
@@ -164,12 +188,19 @@ impl Dataset {
                 groups[g].1.entry(level).and_modify(|e| e.1 += 1).or_insert((r, 1));
             }
         }
-        let mut out = Dataset { name: format!("{}_wide", self.name), label: format!("{} (wide by {on})", self.label), rows: groups.len(), variables: Vec::new() };
+        let mut out = Dataset {
+            name: format!("{}_wide", self.name),
+            label: format!("{} (wide by {on})", self.label),
+            rows: groups.len(),
+            variables: Vec::new(),
+        };
         for k in &keys {
             let first: Vec<usize> = groups.iter().map(|(rows, _)| rows[0]).collect();
             let data = match &k.data {
                 Data::Text(t) => Data::Text(first.iter().map(|&r| t[r].clone()).collect()),
-                Data::Category { codes, labels } => Data::Category { codes: first.iter().map(|&r| codes[r]).collect(), labels: labels.clone() },
+                Data::Category { codes, labels } => {
+                    Data::Category { codes: first.iter().map(|&r| codes[r]).collect(), labels: labels.clone() }
+                }
                 _ => unreachable!(),
             };
             out.variables.push(Variable { data, ..(*k).clone() });
@@ -178,7 +209,9 @@ impl Dataset {
             for level in &levels {
                 let cell = |by_level: &std::collections::BTreeMap<i64, (usize, usize)>| -> Result<Option<f64>, ExportError> {
                     match by_level.get(level) {
-                        Some(&(_, n)) if n > 1 => Err(ExportError::Wide(format!("{n} rows share the keys and `{on}` = {level}: the other key columns do not identify a row"))),
+                        Some(&(_, n)) if n > 1 => Err(ExportError::Wide(format!(
+                            "{n} rows share the keys and `{on}` = {level}: the other key columns do not identify a row"
+                        ))),
                         Some(&(r, _)) => Ok(match &v.data {
                             Data::Number(x) => x[r],
                             Data::Integer(x) => x[r].map(|i| i as f64),

@@ -66,7 +66,10 @@ fn string_width(v: &Variable) -> Result<Option<usize>, ExportError> {
         Data::Text(t) => {
             let w = t.iter().flatten().map(String::len).max().unwrap_or(1).max(1);
             if w > 255 {
-                return Err(ExportError::Limit(format!("column `{}`: a text value is {w} bytes; .sav strings above 255 bytes (very long strings) are not written", v.name)));
+                return Err(ExportError::Limit(format!(
+                    "column `{}`: a text value is {w} bytes; .sav strings above 255 bytes (very long strings) are not written",
+                    v.name
+                )));
             }
             Ok(Some(w))
         }
@@ -75,8 +78,17 @@ fn string_width(v: &Variable) -> Result<Option<usize>, ExportError> {
 }
 
 fn validate_name(v: &Variable) -> Result<(), ExportError> {
-    let ok = v.name.len() <= 64 && v.name.chars().next().is_some_and(|c| c.is_ascii_alphabetic()) && v.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
-    if ok { Ok(()) } else { Err(ExportError::Limit(format!("column `{}` is not a valid SPSS variable name (a letter, then letters, digits, `_` or `.`, at most 64 bytes)", v.name))) }
+    let ok = v.name.len() <= 64
+        && v.name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && v.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
+    if ok {
+        Ok(())
+    } else {
+        Err(ExportError::Limit(format!(
+            "column `{}` is not a valid SPSS variable name (a letter, then letters, digits, `_` or `.`, at most 64 bytes)",
+            v.name
+        )))
+    }
 }
 
 /// The `.sav` bytes of a dataset.
@@ -149,7 +161,7 @@ pub fn write(ds: &Dataset, product: &str) -> Result<Vec<u8>, ExportError> {
             }
             o.i32(4);
             o.i32(1);
-            o.i32(*idx as i32);
+            o.i32(*idx);
         }
     }
     // Extension records.

@@ -47,21 +47,35 @@ pub fn write(ds: &Dataset) -> Result<Vec<u8>, ExportError> {
     let mut kinds = Vec::new();
     let mut schema = Schema::builder();
     for v in &ds.variables {
-        if v.name.len() > 32 || !v.name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') || !v.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(ExportError::Limit(format!("column `{}` is not a valid Stata variable name (letters, digits, `_`, at most 32)", v.name)));
+        if v.name.len() > 32
+            || !v.name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            || !v.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        {
+            return Err(ExportError::Limit(format!(
+                "column `{}` is not a valid Stata variable name (letters, digits, `_`, at most 32)",
+                v.name
+            )));
         }
         let (kind, ty, format, label) = match &v.data {
             Data::Number(_) => (Kind::Double, VariableType::Double, "%10.0g".to_string(), v.label.clone()),
-            Data::Integer(x) if x.iter().flatten().all(|i| (-2_147_483_647..=2_147_483_620).contains(i)) => (Kind::Long, VariableType::Long, "%12.0g".into(), v.label.clone()),
+            Data::Integer(x) if x.iter().flatten().all(|i| (-2_147_483_647..=2_147_483_620).contains(i)) => {
+                (Kind::Long, VariableType::Long, "%12.0g".into(), v.label.clone())
+            }
             Data::Integer(_) => (Kind::Double, VariableType::Double, "%20.0g".into(), v.label.clone()),
-            Data::Category { labels, .. } if labels == &[(0, "false".to_string()), (1, "true".to_string())] => (Kind::Byte, VariableType::Byte, "%8.0g".into(), format!("{} (0 = false, 1 = true)", v.label)),
+            Data::Category { labels, .. } if labels == &[(0, "false".to_string()), (1, "true".to_string())] => {
+                (Kind::Byte, VariableType::Byte, "%8.0g".into(), format!("{} (0 = false, 1 = true)", v.label))
+            }
             Data::Category { labels, .. } => {
                 let w = labels.iter().map(|(_, l)| l.len()).max().unwrap_or(1).max(1) as u16;
                 (Kind::Str, VariableType::FixedString(w), format!("%-{w}s"), v.label.clone())
             }
             Data::Text(t) => {
                 let w = t.iter().flatten().map(String::len).max().unwrap_or(1).max(1);
-                if w <= 2045 { (Kind::Str, VariableType::FixedString(w as u16), format!("%-{}s", w.min(40)), v.label.clone()) } else { (Kind::StrL, VariableType::LongString, "%-40s".into(), v.label.clone()) }
+                if w <= 2045 {
+                    (Kind::Str, VariableType::FixedString(w as u16), format!("%-{}s", w.min(40)), v.label.clone())
+                } else {
+                    (Kind::StrL, VariableType::LongString, "%-40s".into(), v.label.clone())
+                }
             }
         };
         kinds.push(kind);
@@ -69,7 +83,14 @@ pub fn write(ds: &Dataset) -> Result<Vec<u8>, ExportError> {
     }
     let schema = schema.build().map_err(err)?;
     let header = Header::builder(Release::V118, ByteOrder::LittleEndian).dataset_label(truncate_chars(&ds.label, 80)).build();
-    let mut records = DtaWriter::new().from_writer(Cursor::new(Vec::new())).write_header(header).map_err(err)?.write_schema(schema).map_err(err)?.into_record_writer().map_err(err)?;
+    let mut records = DtaWriter::new()
+        .from_writer(Cursor::new(Vec::new()))
+        .write_header(header)
+        .map_err(err)?
+        .write_schema(schema)
+        .map_err(err)?
+        .into_record_writer()
+        .map_err(err)?;
     if ds.variables.iter().zip(&kinds).any(|(_, k)| matches!(k, Kind::StrL)) {
         return Err(ExportError::Limit("text longer than 2045 bytes: strL export is not implemented".into()));
     }
@@ -78,10 +99,18 @@ pub fn write(ds: &Dataset) -> Result<Vec<u8>, ExportError> {
         for (v, k) in ds.variables.iter().zip(&kinds) {
             row.push(match (&v.data, k) {
                 (Data::Number(x), _) => Value::Double(x[r].map_or(StataDouble::Missing(MissingValue::System), StataDouble::Present)),
-                (Data::Integer(x), Kind::Long) => Value::Long(x[r].map_or(StataLong::Missing(MissingValue::System), |i| StataLong::Present(i as i32))),
-                (Data::Integer(x), _) => Value::Double(x[r].map_or(StataDouble::Missing(MissingValue::System), |i| StataDouble::Present(i as f64))),
-                (Data::Category { codes, .. }, Kind::Byte) => Value::Byte(codes[r].map_or(StataByte::Missing(MissingValue::System), |c| StataByte::Present(c as i8))),
-                (Data::Category { codes, labels }, _) => Value::string(codes[r].and_then(|c| labels.iter().find(|(k, _)| *k == c)).map_or("", |(_, l)| l.as_str())),
+                (Data::Integer(x), Kind::Long) => {
+                    Value::Long(x[r].map_or(StataLong::Missing(MissingValue::System), |i| StataLong::Present(i as i32)))
+                }
+                (Data::Integer(x), _) => {
+                    Value::Double(x[r].map_or(StataDouble::Missing(MissingValue::System), |i| StataDouble::Present(i as f64)))
+                }
+                (Data::Category { codes, .. }, Kind::Byte) => {
+                    Value::Byte(codes[r].map_or(StataByte::Missing(MissingValue::System), |c| StataByte::Present(c as i8)))
+                }
+                (Data::Category { codes, labels }, _) => {
+                    Value::string(codes[r].and_then(|c| labels.iter().find(|(k, _)| *k == c)).map_or("", |(_, l)| l.as_str()))
+                }
                 (Data::Text(t), _) => Value::string(t[r].as_deref().unwrap_or("")),
             });
         }

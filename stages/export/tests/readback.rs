@@ -37,7 +37,12 @@ fn sample(schema: &'static TableSchema, rows: usize, key: &dyn Fn(&str, usize) -
                 ColumnType::Int64 => Arc::new(Int64Array::from((0..rows).map(index).collect::<Vec<_>>())),
                 ColumnType::Bool => Arc::new(BooleanArray::from((0..rows).map(|r| (r != 2).then_some(r % 2 == 1)).collect::<Vec<_>>())),
                 ColumnType::Float64 => Arc::new(Float64Array::from(
-                    (0..rows).map(|r| (!(col.nullable && (r + c) % 7 == 3)).then(|| (r as f64 + 1.0) * (c as f64 + 0.5) * 1.125 - 3.0 + 1e-3 * c as f64)).collect::<Vec<_>>(),
+                    (0..rows)
+                        .map(|r| {
+                            (!(col.nullable && (r + c) % 7 == 3))
+                                .then_some((r as f64 + 1.0) * (c as f64 + 0.5) * 1.125 - 3.0 + 1e-3 * c as f64)
+                        })
+                        .collect::<Vec<_>>(),
                 )),
             }
         })
@@ -56,18 +61,29 @@ fn metrics() -> Table {
     let key = |name: &str, r: usize| match name {
         "subject" => format!("S{:02}", r / 2 + 1),
         "trial" => format!("T{:02}", r % 2 + 1),
-        _ => if r == 1 { "L".into() } else { "R".into() },
+        _ => {
+            if r == 1 {
+                "L".into()
+            } else {
+                "R".into()
+            }
+        }
     };
     stance_table::gather(vec![sample(&LANDING_METRICS, 4, &key, &|r| r as i64), sample(&ACL_METRICS, 4, &key, &|r| r as i64)]).unwrap()
 }
 
 fn curves() -> Table {
     // Two trials × percent 0, 1, 2.
-    sample(&LANDING_CURVES, 6, &|name, r| match name {
-        "subject" => "S01".into(),
-        "trial" => format!("T{:02}", r / 3 + 1),
-        _ => "R".into(),
-    }, &|r| (r % 3) as i64)
+    sample(
+        &LANDING_CURVES,
+        6,
+        &|name, r| match name {
+            "subject" => "S01".into(),
+            "trial" => format!("T{:02}", r / 3 + 1),
+            _ => "R".into(),
+        },
+        &|r| (r % 3) as i64,
+    )
 }
 
 const EXPORTS: [(&str, Format, Option<&str>); 6] = [
@@ -96,8 +112,13 @@ fn exports_are_the_committed_fixtures() {
                     continue;
                 }
                 let ours = std::fs::read(tmp.join(&f)).unwrap();
-                let committed = std::fs::read(fixtures().join(&f)).unwrap_or_else(|_| panic!("{f} is not committed: run with STANCE_WRITE_EXPORT_FIXTURES=1, then tests/reference/export_readback.py"));
-                assert!(ours == committed, "{f} differs from the committed fixture: if the change is intended, rewrite the fixtures (STANCE_WRITE_EXPORT_FIXTURES=1) and rerun tests/reference/export_readback.py");
+                let committed = std::fs::read(fixtures().join(&f)).unwrap_or_else(|_| {
+                    panic!("{f} is not committed: run with STANCE_WRITE_EXPORT_FIXTURES=1, then tests/reference/export_readback.py")
+                });
+                assert!(
+                    ours == committed,
+                    "{f} differs from the committed fixture: if the change is intended, rewrite the fixtures (STANCE_WRITE_EXPORT_FIXTURES=1) and rerun tests/reference/export_readback.py"
+                );
             }
         }
     }
@@ -124,7 +145,9 @@ fn expect_values(ds: &Dataset, got: &Value, what: &str, bool_as_text: bool) {
                         match (&text, g) {
                             (None, g) => assert!(g.is_null() || g.as_str() == Some(""), "{what} {}[{r}]: {g}", v.name),
                             (Some(t), g) if g.is_string() => assert_eq!(g.as_str().unwrap(), t, "{what} {}[{r}]", v.name),
-                            (Some(t), g) => assert_eq!(g.as_bool().map(|b| b.to_string()).as_deref(), Some(t.as_str()), "{what} {}[{r}]", v.name),
+                            (Some(t), g) => {
+                                assert_eq!(g.as_bool().map(|b| b.to_string()).as_deref(), Some(t.as_str()), "{what} {}[{r}]", v.name)
+                            }
                         }
                     } else {
                         assert_eq!(g.as_f64(), codes[r].map(f64::from), "{what} {}[{r}]", v.name);
@@ -166,7 +189,11 @@ fn programs_read_back_what_we_wrote() {
     expect_values(&m, dta, "dta", false);
     for v in &m.variables {
         let label = dta["columns"][&v.name]["label"].as_str().unwrap();
-        assert!(v.label.starts_with(label.trim_end_matches(" (0 = false, 1 = true)")) || label.starts_with(&v.label), "dta label of {}: {label}", v.name);
+        assert!(
+            v.label.starts_with(label.trim_end_matches(" (0 = false, 1 = true)")) || label.starts_with(&v.label),
+            "dta label of {}: {label}",
+            v.name
+        );
     }
 
     // Arrow formats and CSV: the values, with units in the field metadata.

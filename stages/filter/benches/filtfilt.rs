@@ -24,5 +24,9 @@ fn main() {
     }
     times.sort_by(f64::total_cmp);
     let m = times[times.len() / 2];
-    println!("stance-filter filtfilt, 1e6 samples, order 2 low-pass both ways: {:.2} ms = {:.1} M samples/s (checksum {check:.6})", m * 1e3, n as f64 / m / 1e6);
+    println!(
+        "stance-filter filtfilt, 1e6 samples, order 2 low-pass both ways: {:.2} ms = {:.1} M samples/s (checksum {check:.6})",
+        m * 1e3,
+        n as f64 / m / 1e6
+    );
 }

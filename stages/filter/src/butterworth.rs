@@ -77,11 +77,7 @@ pub enum DesignError {
     #[error("filter order must be at least 1, got {0}")]
     Order(usize),
     #[error("cutoff {cutoff_hz} Hz must lie strictly between 0 and the Nyquist frequency {nyquist_hz} Hz (sample rate {fs_hz} Hz)")]
-    Cutoff {
-        cutoff_hz: f64,
-        nyquist_hz: f64,
-        fs_hz: f64,
-    },
+    Cutoff { cutoff_hz: f64, nyquist_hz: f64, fs_hz: f64 },
     #[error("band edges {low_hz} and {high_hz} Hz: the lower edge must be below the upper")]
     Edges { low_hz: f64, high_hz: f64 },
 }
@@ -102,11 +98,7 @@ pub fn design(order: usize, band: Band, fs_hz: f64) -> Result<Sos, DesignError> 
     let nyquist = fs_hz / 2.0;
     for cutoff_hz in band.edges() {
         if !(cutoff_hz > 0.0 && cutoff_hz < nyquist && fs_hz.is_finite()) {
-            return Err(DesignError::Cutoff {
-                cutoff_hz,
-                nyquist_hz: nyquist,
-                fs_hz,
-            });
+            return Err(DesignError::Cutoff { cutoff_hz, nyquist_hz: nyquist, fs_hz });
         }
     }
     if let Band::Bandpass(a, b) | Band::Bandstop(a, b) = band
@@ -249,19 +241,13 @@ fn zpk_to_sos(mut z: Vec<C>, mut p: Vec<C>, k: f64) -> Sos {
     let mut p = complex_then_real(&p);
     let mut sos = vec![[0.0; 6]; n_sections];
     for si in (0..n_sections).rev() {
-        let p1_idx = (0..p.len())
-            .min_by(|&a, &b| (1.0 - p[a].norm()).abs().total_cmp(&(1.0 - p[b].norm()).abs()))
-            .expect("poles remain");
+        let p1_idx = (0..p.len()).min_by(|&a, &b| (1.0 - p[a].norm()).abs().total_cmp(&(1.0 - p[b].norm()).abs())).expect("poles remain");
         let p1 = p.remove(p1_idx);
         let reals_left = p.iter().filter(|c| is_real(c)).count();
         if is_real(&p1) && reals_left == 0 {
             let z1 = z.remove(nearest(&z, p1, "real"));
             sos[si] = section(&[z1, zero], &[p1, zero]);
-        } else if p.len() + 1 == z.len()
-            && !is_real(&p1)
-            && reals_left == 1
-            && z.iter().filter(|c| is_real(c)).count() == 1
-        {
+        } else if p.len() + 1 == z.len() && !is_real(&p1) && reals_left == 1 && z.iter().filter(|c| is_real(c)).count() == 1 {
             let z1 = z.remove(nearest(&z, p1, "complex"));
             sos[si] = section(&[z1, z1.conj()], &[p1, p1.conj()]);
         } else {
@@ -370,10 +356,7 @@ impl Sos {
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, TooShort> {
         let edge = self.padlen();
         if x.len() <= edge {
-            return Err(TooShort {
-                len: x.len(),
-                padlen: edge,
-            });
+            return Err(TooShort { len: x.len(), padlen: edge });
         }
         let n = x.len();
         let mut ext = Vec::with_capacity(n + 2 * edge);

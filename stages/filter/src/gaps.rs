@@ -60,11 +60,7 @@ pub fn fill_gaps(x: &mut [Option<f64>], t: &[f64], max_gap: usize) -> Vec<Filled
     }
     boundaries.push((segment_start, last));
     for (a, b) in boundaries {
-        let short: Vec<(usize, usize)> = gaps
-            .iter()
-            .copied()
-            .filter(|&(s, l)| l <= max_gap && s > a && s + l - 1 < b)
-            .collect();
+        let short: Vec<(usize, usize)> = gaps.iter().copied().filter(|&(s, l)| l <= max_gap && s > a && s + l - 1 < b).collect();
         if short.is_empty() {
             continue;
         }
@@ -117,11 +113,7 @@ impl NaturalSpline {
                 m[i + 1] = (rhs[i] - upper[i] * m[i + 2]) / diag[i];
             }
         }
-        NaturalSpline {
-            t: t.to_vec(),
-            y: y.to_vec(),
-            m,
-        }
+        NaturalSpline { t: t.to_vec(), y: y.to_vec(), m }
     }
 
     pub fn eval(&self, at: f64) -> f64 {

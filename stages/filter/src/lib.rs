@@ -10,7 +10,7 @@
 //! filtered separately, and stays missing — a gap never smears over its
 //! neighbours. Every filled gap is listed in the output's provenance.
 //!
-//! The default pipeline follows seed `001_…`: the "fourth-order zero-lag"
+//! The default pipeline follows Xu et al. 2024: the "fourth-order zero-lag"
 //! Butterworth — a second-order design run forward and backward — at 10 Hz
 //! for marker kinematics and 20 Hz for kinetics.
 
@@ -82,34 +82,18 @@ pub enum FilterError {
     #[error(transparent)]
     Table(#[from] stance_table::TableError),
     #[error("{path}: series {series}: {message}")]
-    Series {
-        path: PathBuf,
-        series: String,
-        message: String,
-    },
+    Series { path: PathBuf, series: String, message: String },
     #[error("{path}: column `{column}`: {message}")]
-    Column {
-        path: PathBuf,
-        column: String,
-        message: String,
-    },
+    Column { path: PathBuf, column: String, message: String },
 }
 
 fn describe_series(s: &stance_table::Series) -> String {
-    s.keys
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    s.keys.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ")
 }
 
 /// Sample rate of a series from its time column; errors unless uniform.
 fn sample_rate(table: &Table, time: &Float64Array, rows: &[usize], series: &str) -> Result<f64, FilterError> {
-    let err = |message: String| FilterError::Series {
-        path: table.path.clone(),
-        series: series.to_string(),
-        message,
-    };
+    let err = |message: String| FilterError::Series { path: table.path.clone(), series: series.to_string(), message };
     if rows.len() < 2 {
         return Err(err("fewer than two samples; no sample rate".into()));
     }
@@ -142,28 +126,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         });
     }
     let mut residual_rows = Vec::new();
-    let values = table.columns_with_role(Role::Value);
-    let targets: Vec<String> = match &spec.columns {
-        Some(cols) => {
-            for c in cols {
-                if !values.contains(c) {
-                    return Err(FilterError::Column {
-                        path: table.path.clone(),
-                        column: c.clone(),
-                        message: format!("not a value column of this table (value columns: {})", values.join(", ")),
-                    });
-                }
-            }
-            cols.clone()
-        }
-        None => values
-            .into_iter()
-            .filter(|c| table.f64(c).is_ok())
-            .collect(),
-    };
-    for c in &targets {
-        table.f64(c)?;
-    }
+    let targets = target_columns(table, spec)?;
     let time_col = table.columns_with_role(Role::Time).into_iter().next();
     if spec.sample_rate_hz.is_none() && time_col.is_none() {
         return Err(FilterError::Column {
@@ -173,10 +136,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         });
     }
     let series = table.series()?;
-    let mut out: Vec<Vec<Option<f64>>> = targets
-        .iter()
-        .map(|c| table.f64(c).map(|a| a.iter().collect()))
-        .collect::<Result<_, _>>()?;
+    let mut out: Vec<Vec<Option<f64>>> = targets.iter().map(|c| table.f64(c).map(|a| a.iter().collect())).collect::<Result<_, _>>()?;
     let mut rates: Vec<f64> = Vec::new();
     let mut design_band = spec.band;
     let mut filled_report: Vec<serde_json::Value> = Vec::new();
@@ -190,11 +150,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         if !rates.iter().any(|r| (r - fs).abs() < 1e-9 * fs) {
             rates.push(fs);
         }
-        design_band = if spec.correct_passes {
-            spec.band.map(|f| corrected_cutoff(f, fs, spec.order, 2))
-        } else {
-            spec.band
-        };
+        design_band = if spec.correct_passes { spec.band.map(|f| corrected_cutoff(f, fs, spec.order, 2)) } else { spec.band };
         // With an automatic cutoff each column gets its own design below.
         let sos = if spec.auto_cutoff {
             None
@@ -227,16 +183,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
             if spec.auto_cutoff || spec.residual_report {
                 // The analysis runs on the longest run without gaps.
                 let finite: Vec<bool> = s.rows.iter().map(|&r| col[r].is_some_and(f64::is_finite)).collect();
-                let (mut best, mut at, mut k) = ((0, 0), 0, 0);
-                while k <= finite.len() {
-                    if k == finite.len() || !finite[k] {
-                        if k - at > best.1 - best.0 {
-                            best = (at, k);
-                        }
-                        at = k + 1;
-                    }
-                    k += 1;
-                }
+                let best = longest_run(&finite);
                 let x: Vec<f64> = s.rows[best.0..best.1].iter().map(|&r| col[r].unwrap()).collect();
                 let analysis = residual::residual_analysis(&x, fs, spec.order).map_err(|e| FilterError::Series {
                     path: table.path.clone(),
@@ -268,45 +215,16 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
                 }
             }
             // Runs of finite samples, filtered separately.
-            let mut start = 0;
-            while start < s.rows.len() {
-                let finite = |k: usize| col[s.rows[k]].is_some_and(f64::is_finite);
-                if !finite(start) {
-                    col[s.rows[start]] = None;
-                    start += 1;
-                    continue;
-                }
-                let mut end = start;
-                while end < s.rows.len() && finite(end) {
-                    end += 1;
-                }
-                let x: Vec<f64> = s.rows[start..end].iter().map(|&r| col[r].unwrap()).collect();
-                match sos.as_ref().expect("designed above").filtfilt(&x) {
-                    Ok(y) => {
-                        for (k, &r) in s.rows[start..end].iter().enumerate() {
-                            col[r] = Some(y[k]);
-                        }
-                    }
-                    Err(e) if spec.short_runs == ShortRuns::Error => {
-                        return Err(FilterError::Series {
-                            path: table.path.clone(),
-                            series: label.clone(),
-                            message: format!(
-                                "column `{column}`: the run of samples {start}–{} between gaps: {e}; fill the gap, lower the order or pass --short-runs drop|keep",
-                                end - 1
-                            ),
-                        });
-                    }
-                    Err(_) => {
-                        short_report.push(serde_json::json!({"series": label, "column": column, "start": start, "samples": end - start}));
-                        if spec.short_runs == ShortRuns::Drop {
-                            for &r in &s.rows[start..end] {
-                                col[r] = None;
-                            }
-                        }
-                    }
-                }
-                start = end;
+            let sos = sos.as_ref().expect("designed above");
+            for (start, end) in filter_runs(col, &s.rows, sos, spec.short_runs).map_err(|(start, end, e)| FilterError::Series {
+                path: table.path.clone(),
+                series: label.clone(),
+                message: format!(
+                    "column `{column}`: the run of samples {start}–{} between gaps: {e}; fill the gap, lower the order or pass --short-runs drop|keep",
+                    end - 1
+                ),
+            })? {
+                short_report.push(serde_json::json!({"series": label, "column": column, "start": start, "samples": end - start}));
             }
         }
     }
@@ -325,7 +243,107 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         column: "*".into(),
         message: e.to_string(),
     })?;
-    let report = serde_json::json!({
+    let report = report(spec, design_band, &targets, &rates, filled_report, short_report, &residual_rows);
+    Ok((batch, report, residual_rows))
+}
+
+/// The columns to filter: `--columns` (each checked to be a value column),
+/// or every float value column.
+fn target_columns(table: &Table, spec: &FilterSpec) -> Result<Vec<String>, FilterError> {
+    let values = table.columns_with_role(Role::Value);
+    let targets: Vec<String> = match &spec.columns {
+        Some(cols) => {
+            for c in cols {
+                if !values.contains(c) {
+                    return Err(FilterError::Column {
+                        path: table.path.clone(),
+                        column: c.clone(),
+                        message: format!("not a value column of this table (value columns: {})", values.join(", ")),
+                    });
+                }
+            }
+            cols.clone()
+        }
+        None => values.into_iter().filter(|c| table.f64(c).is_ok()).collect(),
+    };
+    for c in &targets {
+        table.f64(c)?;
+    }
+    Ok(targets)
+}
+
+/// The longest run of `true` (first of equals): [start, end).
+fn longest_run(finite: &[bool]) -> (usize, usize) {
+    let (mut best, mut at, mut k) = ((0, 0), 0, 0);
+    while k <= finite.len() {
+        if k == finite.len() || !finite[k] {
+            if k - at > best.1 - best.0 {
+                best = (at, k);
+            }
+            at = k + 1;
+        }
+        k += 1;
+    }
+    best
+}
+
+/// Filter each run of finite samples of a series (`rows` of `col`) on its
+/// own; non-finite samples become missing. A run too short to filter is
+/// an error (its [start, end) and why) under `ShortRuns::Error`; otherwise
+/// it is dropped (`Drop`) or kept unfiltered (`Keep`) and returned.
+fn filter_runs(
+    col: &mut [Option<f64>],
+    rows: &[usize],
+    sos: &Sos,
+    short_runs: ShortRuns,
+) -> Result<Vec<(usize, usize)>, (usize, usize, String)> {
+    let mut short = Vec::new();
+    let mut start = 0;
+    while start < rows.len() {
+        let finite = |col: &[Option<f64>], k: usize| col[rows[k]].is_some_and(f64::is_finite);
+        if !finite(col, start) {
+            col[rows[start]] = None;
+            start += 1;
+            continue;
+        }
+        let mut end = start;
+        while end < rows.len() && finite(col, end) {
+            end += 1;
+        }
+        let x: Vec<f64> = rows[start..end].iter().map(|&r| col[r].unwrap()).collect();
+        match sos.filtfilt(&x) {
+            Ok(y) => {
+                for (k, &r) in rows[start..end].iter().enumerate() {
+                    col[r] = Some(y[k]);
+                }
+            }
+            Err(e) if short_runs == ShortRuns::Error => return Err((start, end, e.to_string())),
+            Err(_) => {
+                short.push((start, end));
+                if short_runs == ShortRuns::Drop {
+                    for &r in &rows[start..end] {
+                        col[r] = None;
+                    }
+                }
+            }
+        }
+        start = end;
+    }
+    Ok(short)
+}
+
+/// The filtering's provenance: the design, the rates, the gaps filled and
+/// the runs left unfiltered, the automatic cutoffs.
+fn report(
+    spec: &FilterSpec,
+    design_band: Band,
+    targets: &[String],
+    rates: &[f64],
+    filled_report: Vec<serde_json::Value>,
+    short_report: Vec<serde_json::Value>,
+    residual_rows: &[ResidualRow],
+) -> serde_json::Value {
+    serde_json::json!({
         "band": spec.band.name(),
         "cutoff_hz": spec.band.edges(),
         "design_cutoff_hz": design_band.edges(),
@@ -343,8 +361,7 @@ pub fn filter_table(table: &Table, spec: &FilterSpec) -> Result<(RecordBatch, se
         "short_runs_unfiltered": short_report,
         "automatic_cutoff": spec.auto_cutoff,
         "chosen_cutoffs_hz": residual_rows.iter().filter(|_| spec.auto_cutoff).map(|r| serde_json::json!({"series": r.series, "column": r.column, "cutoff_hz": r.chosen_cutoff_hz})).collect::<Vec<_>>(),
-    });
-    Ok((batch, report, residual_rows))
+    })
 }
 
 /// The residual rows as a `residual_analysis` table.
@@ -387,10 +404,7 @@ mod tests {
         let amp = |y: &[f64]| y[1000..3000].iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let plain = design(2, Band::Lowpass(fc), fs).unwrap().filtfilt(&x).unwrap();
         assert!((amp(&plain) - 0.5).abs() < 2e-3, "{}", amp(&plain));
-        let corrected = design(2, Band::Lowpass(corrected_cutoff(fc, fs, 2, 2)), fs)
-            .unwrap()
-            .filtfilt(&x)
-            .unwrap();
+        let corrected = design(2, Band::Lowpass(corrected_cutoff(fc, fs, 2, 2)), fs).unwrap().filtfilt(&x).unwrap();
         assert!((amp(&corrected) - std::f64::consts::FRAC_1_SQRT_2).abs() < 2e-3, "{}", amp(&corrected));
     }
 

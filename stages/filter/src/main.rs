@@ -97,9 +97,7 @@ fn main() -> Result<()> {
         .with_context(|| format!("{}: metadata `stance.table` is missing; not a stance table", args.input.display()))?;
     let (batch, report, residual_rows) = filter_table(&table, &spec)?;
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
-    let provenance = Provenance::new("stance-filter", env!("CARGO_PKG_VERSION"), report)
-        .synthetic(synthetic)
-        .with_input(&args.input)?;
+    let provenance = Provenance::new("stance-filter", env!("CARGO_PKG_VERSION"), report).synthetic(synthetic).with_input(&args.input)?;
     if let Some(path) = &args.residuals {
         let rows = stance_filter::residual_batch(&name, spec.order, &residual_rows);
         stance_table::write_table(path, &stance_table::schema::RESIDUALS, &rows, &provenance)?;

@@ -1,5 +1,5 @@
 //! Time normalisation: a series resampled to 101 points (0–100 %) between
-//! two instants, as seed `001_…` expands each landing phase "into 101 data
+//! two instants, as Xu et al. 2024 expands each landing phase "into 101 data
 //! point curves". Linear interpolation between the neighbouring samples; a
 //! point is missing when either neighbour is.
 

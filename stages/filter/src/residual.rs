@@ -42,12 +42,7 @@ pub fn residual_analysis(x: &[f64], fs_hz: f64, order: usize) -> Result<Residual
         residuals.push((ss / x.len() as f64).sqrt());
     }
     // Noise line through the high-frequency part.
-    let noise: Vec<(f64, f64)> = cutoffs
-        .iter()
-        .zip(&residuals)
-        .filter(|(f, _)| **f >= 0.25 * fs_hz)
-        .map(|(f, r)| (*f, *r))
-        .collect();
+    let noise: Vec<(f64, f64)> = cutoffs.iter().zip(&residuals).filter(|(f, _)| **f >= 0.25 * fs_hz).map(|(f, r)| (*f, *r)).collect();
     let n = noise.len() as f64;
     let (mf, mr) = (noise.iter().map(|p| p.0).sum::<f64>() / n, noise.iter().map(|p| p.1).sum::<f64>() / n);
     let sxy: f64 = noise.iter().map(|(f, r)| (f - mf) * (r - mr)).sum();
@@ -68,11 +63,5 @@ pub fn residual_analysis(x: &[f64], fs_hz: f64, order: usize) -> Result<Residual
             break;
         }
     }
-    Ok(ResidualAnalysis {
-        cutoffs_hz: cutoffs,
-        residuals,
-        noise_rms: intercept,
-        noise_slope: slope,
-        chosen_hz: chosen,
-    })
+    Ok(ResidualAnalysis { cutoffs_hz: cutoffs, residuals, noise_rms: intercept, noise_slope: slope, chosen_hz: chosen })
 }

@@ -81,7 +81,17 @@ fn automatic_cutoff_and_residual_table() {
     let d = tmp("auto");
     let (i, o, res) = (d.join("in.parquet"), d.join("out.parquet"), d.join("res.parquet"));
     markers(&i, 400, |f| f as f64 / 100.0);
-    let r = filter(&[i.to_str().unwrap(), "--out", o.to_str().unwrap(), "--lowpass", "auto", "--columns", "x_m,z_m", "--residuals", res.to_str().unwrap()]);
+    let r = filter(&[
+        i.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+        "--lowpass",
+        "auto",
+        "--columns",
+        "x_m,z_m",
+        "--residuals",
+        res.to_str().unwrap(),
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let t = read_table(&res).unwrap();
     assert_eq!(t.table_name.as_deref(), Some("residual_analysis"));

@@ -59,6 +59,8 @@ fn matches_scipy_butter_sos_and_sosfiltfilt() {
             failures.push(format!("{band:?} order {order} fs {fs}: output differs by {err:.1e} of the range"));
         }
     }
-    eprintln!("worst relative SOS error {worst_sos:.2e}, worst output error {worst_y:.2e} of the signal range ({worst_other:.2e} without the ill-conditioned case)");
+    eprintln!(
+        "worst relative SOS error {worst_sos:.2e}, worst output error {worst_y:.2e} of the signal range ({worst_other:.2e} without the ill-conditioned case)"
+    );
     assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -16,8 +16,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
-use stance_c3d::{C3d, C3dError, length_to_m};
 use stance_c3d::forceplate::WrenchOptions;
+use stance_c3d::{C3d, C3dError, length_to_m};
 use stance_table::schema::{ANALOGS, EVENTS, FORCES, MARKERS, TRIAL_INFO};
 
 #[derive(Debug, Clone)]
@@ -46,11 +46,7 @@ pub enum ImportError {
     #[error(transparent)]
     C3d(#[from] C3dError),
     #[error("{path}: {field}: {message}")]
-    Field {
-        path: String,
-        field: String,
-        message: String,
-    },
+    Field { path: String, field: String, message: String },
     #[error(transparent)]
     Table(#[from] stance_table::TableError),
 }
@@ -94,24 +90,19 @@ fn unique_labels(labels: &[String], prefix: &str, warnings: &mut Vec<String>) ->
 /// work in-process (benchmarks, tests) without writing Parquet.
 pub fn markers_table(path: &Path, options: &ImportOptions) -> Result<stance_table::Table, ImportError> {
     let imported = import(path, options)?;
-    Ok(stance_table::Table { path: path.to_path_buf(), batch: imported.markers, table_name: Some(MARKERS.name.to_string()), provenance: None })
+    Ok(stance_table::Table {
+        path: path.to_path_buf(),
+        batch: imported.markers,
+        table_name: Some(MARKERS.name.to_string()),
+        provenance: None,
+    })
 }
 
 pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportError> {
-    let bytes = std::fs::read(path).map_err(|source| C3dError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let c3d = C3d::from_bytes(&bytes).map_err(|e| C3dError::File {
-        path: path.to_path_buf(),
-        source: Box::new(e),
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| C3dError::Io { path: path.to_path_buf(), source })?;
+    let c3d = C3d::from_bytes(&bytes).map_err(|e| C3dError::File { path: path.to_path_buf(), source: Box::new(e) })?;
     let file = path.to_string_lossy().into_owned();
-    let field_err = |field: &str, message: String| ImportError::Field {
-        path: file.clone(),
-        field: field.to_string(),
-        message,
-    };
+    let field_err = |field: &str, message: String| ImportError::Field { path: file.clone(), field: field.to_string(), message };
     let mut warnings = c3d.warnings.clone();
     let (s, t) = (options.subject.as_str(), options.trial.as_str());
 
@@ -128,9 +119,8 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
     let to_m = if pts.count == 0 {
         1e-3
     } else {
-        length_to_m(&pts.units).ok_or_else(|| {
-            field_err("POINT:UNITS", format!("`{}` is not a length unit stance knows (mm, cm, m, in)", pts.units))
-        })?
+        length_to_m(&pts.units)
+            .ok_or_else(|| field_err("POINT:UNITS", format!("`{}` is not a length unit stance knows (mm, cm, m, in)", pts.units)))?
     };
     let labels = unique_labels(&pts.labels, "marker", &mut warnings);
     let n = pts.count * pts.frames;

@@ -54,12 +54,7 @@ fn run(args: Args) -> Result<()> {
     let subject = args
         .subject
         .or_else(|| std::env::var("STANCE_SUBJECT").ok())
-        .or_else(|| {
-            args.file
-                .parent()
-                .and_then(|p| p.file_name())
-                .map(|n| n.to_string_lossy().into_owned())
-        })
+        .or_else(|| args.file.parent().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()))
         .unwrap_or_else(|| "subject".into());
     let trial = args
         .trial
@@ -69,10 +64,7 @@ fn run(args: Args) -> Result<()> {
     let options = ImportOptions {
         subject,
         trial,
-        wrench: WrenchOptions {
-            cop_threshold_n: args.cop_threshold,
-            zero_baseline: !args.no_zero_baseline,
-        },
+        wrench: WrenchOptions { cop_threshold_n: args.cop_threshold, zero_baseline: !args.no_zero_baseline },
     };
     let imported = import(&args.file, &options)?;
     let params = serde_json::json!({
@@ -81,9 +73,8 @@ fn run(args: Args) -> Result<()> {
         "cop_threshold_n": options.wrench.cop_threshold_n,
         "zero_baseline": options.wrench.zero_baseline,
     });
-    let provenance = Provenance::new("stance-import", env!("CARGO_PKG_VERSION"), params)
-        .synthetic(imported.synthetic)
-        .with_input(&args.file)?;
+    let provenance =
+        Provenance::new("stance-import", env!("CARGO_PKG_VERSION"), params).synthetic(imported.synthetic).with_input(&args.file)?;
     let units = serde_json::to_string(&imported.channel_units)?;
     write_table(&args.out.join("trial.parquet"), &TRIAL_INFO, &imported.trial, &provenance)?;
     write_table(&args.out.join("markers.parquet"), &MARKERS, &imported.markers, &provenance)?;

@@ -2,7 +2,7 @@
 //! `calibrate` (a static trial → the subject model) and `run` (a trial and
 //! the subject model → segment poses and joint angles).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
@@ -16,7 +16,11 @@ use stance_table::schema::{JOINT_ANGLES, SEGMENT_PARAMETERS, SEGMENT_POSES, SUBJ
 use stance_table::{Provenance, TableBuilder, read_table, write_table};
 
 #[derive(Parser)]
-#[command(name = "stance-kinematics", version, about = "The subject model from a static trial, then segment poses and joint angles of every trial")]
+#[command(
+    name = "stance-kinematics",
+    version,
+    about = "The subject model from a static trial, then segment poses and joint angles of every trial"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -100,13 +104,26 @@ fn code(side: Side) -> &'static str {
 
 fn main() -> Result<()> {
     match Cli::parse().command {
-        Command::Calibrate { static_markers, marker_set, sex, measurements, sides, out_model, out_segments, out_poses } => calibrate(&static_markers, &marker_set, sex.as_deref(), &measurements, &sides, &out_model, &out_segments, out_poses.as_ref()),
-        Command::Run { markers, subject_model, segments, sides, out_poses, out_angles } => run(&markers, &subject_model, &segments, &sides, &out_poses, &out_angles),
+        Command::Calibrate { static_markers, marker_set, sex, measurements, sides, out_model, out_segments, out_poses } => {
+            calibrate(&static_markers, &marker_set, sex.as_deref(), &measurements, &sides, &out_model, &out_segments, out_poses.as_ref())
+        }
+        Command::Run { markers, subject_model, segments, sides, out_poses, out_angles } => {
+            run(&markers, &subject_model, &segments, &sides, &out_poses, &out_angles)
+        }
     }
 }
 
 #[allow(clippy::too_many_arguments)]
-fn calibrate(static_markers: &PathBuf, marker_set: &PathBuf, sex: Option<&str>, measurements: &[String], sides: &[String], out_model: &PathBuf, out_segments: &PathBuf, out_poses: Option<&PathBuf>) -> Result<()> {
+fn calibrate(
+    static_markers: &Path,
+    marker_set: &Path,
+    sex: Option<&str>,
+    measurements: &[String],
+    sides: &[String],
+    out_model: &Path,
+    out_segments: &Path,
+    out_poses: Option<&PathBuf>,
+) -> Result<()> {
     let name = static_markers.display().to_string();
     let sex = match sex.map(str::trim) {
         Some("F" | "f" | "female") => Sex::Female,
@@ -114,6 +131,9 @@ fn calibrate(static_markers: &PathBuf, marker_set: &PathBuf, sex: Option<&str>, 
         other => bail!("{name}: sex is {other:?}; the segment parameters need --sex F or M"),
     };
     let set = MarkerSet::load(marker_set)?;
+    for w in set.warnings() {
+        eprintln!("warning: {}: {w}", marker_set.display());
+    }
     let measurements = parse_measurements(measurements).map_err(anyhow::Error::msg)?;
     let table = read_table(static_markers)?;
     let t = Trajectories::from_table(&table)?;
@@ -125,7 +145,9 @@ fn calibrate(static_markers: &PathBuf, marker_set: &PathBuf, sex: Option<&str>, 
             match calibrate_with(&t, &name, &set, &[side], &measurements) {
                 Ok(_) => found.push(side),
                 // A leg with some of its markers but not all: say why it is left out.
-                Err(e) if set.leg_labels(if side == Side::Right { 'R' } else { 'L' }).iter().any(|m| t.markers.contains_key(m)) => eprintln!("warning: the {} leg is not calibrated: {e}", if side == Side::Right { "right" } else { "left" }),
+                Err(e) if set.leg_labels(if side == Side::Right { 'R' } else { 'L' }).iter().any(|m| t.markers.contains_key(m)) => {
+                    eprintln!("warning: the {} leg is not calibrated: {e}", if side == Side::Right { "right" } else { "left" })
+                }
                 Err(_) => {}
             }
         }
@@ -150,7 +172,10 @@ fn calibrate(static_markers: &PathBuf, marker_set: &PathBuf, sex: Option<&str>, 
         "pelvic_depth_m": model.pelvic_depth_m,
     });
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
-    let provenance = Provenance::new("stance-kinematics calibrate", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic).with_input(static_markers)?.with_input(marker_set)?;
+    let provenance = Provenance::new("stance-kinematics calibrate", env!("CARGO_PKG_VERSION"), params)
+        .synthetic(synthetic)
+        .with_input(static_markers)?
+        .with_input(marker_set)?;
     write_table(out_model, &SUBJECT_MODEL, &model_table(&model, &subject, &trial)?, &provenance)?;
     write_table(out_segments, &SEGMENT_PARAMETERS, &parameters_table(&model, &subject, &trial, sex)?, &provenance)?;
     if let Some(path) = out_poses {
@@ -160,12 +185,18 @@ fn calibrate(static_markers: &PathBuf, marker_set: &PathBuf, sex: Option<&str>, 
     Ok(())
 }
 
-fn run(markers: &PathBuf, subject_model: &PathBuf, segments: &PathBuf, sides: &[String], out_poses: &PathBuf, out_angles: &PathBuf) -> Result<()> {
+fn run(markers: &Path, subject_model: &Path, segments: &Path, sides: &[String], out_poses: &Path, out_angles: &Path) -> Result<()> {
     let subject = Subject::from_tables(&read_table(subject_model)?, &read_table(segments)?)?;
     let sides = if sides.is_empty() { subject.sides() } else { parse_sides(sides)? };
     for s in &sides {
         if !subject.sides().contains(s) {
-            bail!("--sides {}: {} has no {} leg (calibrated: {:?})", code(*s), subject_model.display(), code(*s), subject.sides().iter().map(|s| code(*s)).collect::<Vec<_>>());
+            bail!(
+                "--sides {}: {} has no {} leg (calibrated: {:?})",
+                code(*s),
+                subject_model.display(),
+                code(*s),
+                subject.sides().iter().map(|s| code(*s)).collect::<Vec<_>>()
+            );
         }
     }
     let table = read_table(markers)?;
@@ -184,13 +215,21 @@ fn run(markers: &PathBuf, subject_model: &PathBuf, segments: &PathBuf, sides: &[
     // Joint angles, by side and frame.
     let n = frames.iter().map(|(_, f)| f.len()).sum();
     let mut angles = TableBuilder::new(&JOINT_ANGLES, n);
-    let rows: Vec<(Side, usize, Option<[[f64; 3]; 3]>)> = frames.iter().flat_map(|(s, f)| angles_of(*s, f).into_iter().enumerate().map(move |(k, a)| (*s, k, a))).collect();
+    let rows: Vec<(Side, usize, Option<[[f64; 3]; 3]>)> =
+        frames.iter().flat_map(|(s, f)| angles_of(*s, f).into_iter().enumerate().map(move |(k, a)| (*s, k, a))).collect();
     angles.text("subject", &subject_id)?.text("trial", &trial)?;
     angles.texts("side", &rows.iter().map(|r| code(r.0)).collect::<Vec<_>>())?;
     angles.ints("frame", rows.iter().map(|r| r.1 as i64))?;
     angles.floats("time_s", rows.iter().map(|r| Some(r.1 as f64 / t.rate_hz)))?;
     for (j, joint) in ["hip", "knee", "ankle"].iter().enumerate() {
-        for (k, axis) in [["flexion", "adduction", "internal_rotation"], ["flexion", "adduction", "internal_rotation"], ["dorsiflexion", "inversion", "internal_rotation"]][j].iter().enumerate() {
+        for (k, axis) in [
+            ["flexion", "adduction", "internal_rotation"],
+            ["flexion", "adduction", "internal_rotation"],
+            ["dorsiflexion", "inversion", "internal_rotation"],
+        ][j]
+            .iter()
+            .enumerate()
+        {
             angles.floats(&format!("{joint}_{axis}_deg"), rows.iter().map(|r| r.2.map(|a| a[j][k])))?;
         }
     }
@@ -200,8 +239,17 @@ fn run(markers: &PathBuf, subject_model: &PathBuf, segments: &PathBuf, sides: &[
         "frames": "ISB (Wu et al. 2002); joint coordinate system (Grood & Suntay 1983)",
     });
     let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
-    let provenance = Provenance::new("stance-kinematics run", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic).with_input(markers)?.with_input(subject_model)?.with_input(segments)?;
-    write_table(out_poses, &SEGMENT_POSES, &poses_table(&subject_id, &trial, &times, &frames).context("building the segment_poses table")?, &provenance)?;
+    let provenance = Provenance::new("stance-kinematics run", env!("CARGO_PKG_VERSION"), params)
+        .synthetic(synthetic)
+        .with_input(markers)?
+        .with_input(subject_model)?
+        .with_input(segments)?;
+    write_table(
+        out_poses,
+        &SEGMENT_POSES,
+        &poses_table(&subject_id, &trial, &times, &frames).context("building the segment_poses table")?,
+        &provenance,
+    )?;
     write_table(out_angles, &JOINT_ANGLES, &angles.finish()?, &provenance)?;
     Ok(())
 }

@@ -120,6 +120,14 @@ pub const REQUIRED_LANDMARKS: [(&str, &[&str], &[&str]); 4] = [
     ("foot", &["heel", "toe"], &[]),
 ];
 
+/// Every landmark each segment's frames use; any other name is ignored.
+pub const KNOWN_LANDMARKS: [(&str, &[&str]); 4] = [
+    ("pelvis", &["right_asis", "left_asis", "sacrum"]),
+    ("thigh", &["lateral_epicondyle", "medial_epicondyle"]),
+    ("shank", &["lateral_malleolus", "medial_malleolus"]),
+    ("foot", &["heel", "toe", "first_metatarsal", "fifth_metatarsal"]),
+];
+
 /// The proximal joint centre each segment may include in its cluster.
 pub const CHAIN_POINT: [(&str, &str); 3] = [("thigh", "@hip_centre"), ("shank", "@knee_centre"), ("foot", "@ankle_centre")];
 
@@ -131,16 +139,14 @@ pub enum MarkerSetError {
 
 impl MarkerSet {
     pub fn load(path: &Path) -> Result<MarkerSet, MarkerSetError> {
-        let text = std::fs::read_to_string(path).map_err(|e| MarkerSetError::File { path: path.display().to_string(), message: e.to_string() })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| MarkerSetError::File { path: path.display().to_string(), message: e.to_string() })?;
         MarkerSet::parse(&text, &path.display().to_string())
     }
 
     /// A marker set from its TOML text; errors name `source`.
     pub fn parse(text: &str, source: &str) -> Result<MarkerSet, MarkerSetError> {
-        let err = |message: String| MarkerSetError::File {
-            path: source.to_string(),
-            message,
-        };
+        let err = |message: String| MarkerSetError::File { path: source.to_string(), message };
         let set: MarkerSet = toml::from_str(text).map_err(|e| err(format!("invalid marker set: {e}")))?;
         for (segment, always, unless_chord) in REQUIRED_LANDMARKS {
             let s = set.segment(segment);
@@ -156,14 +162,19 @@ impl MarkerSet {
             for m in s.tracking.iter().filter(|m| m.starts_with('@')) {
                 if !CHAIN_POINT.contains(&(segment, m.as_str())) {
                     let allowed = CHAIN_POINT.iter().find(|(s, _)| *s == segment).map_or("none".to_string(), |(_, p)| format!("`{p}`"));
-                    return Err(err(format!("segment `{segment}`: tracking point `{m}` is not its proximal joint centre (allowed: {allowed})")));
+                    return Err(err(format!(
+                        "segment `{segment}`: tracking point `{m}` is not its proximal joint centre (allowed: {allowed})"
+                    )));
                 }
             }
             if let Some(c) = &s.chord
                 && segment != "thigh"
                 && segment != "shank"
             {
-                return Err(err(format!("segment `{segment}`: a chord (wand `{}`) places only the knee (thigh) or ankle (shank) centre", c.wand)));
+                return Err(err(format!(
+                    "segment `{segment}`: a chord (wand `{}`) places only the knee (thigh) or ankle (shank) centre",
+                    c.wand
+                )));
             }
         }
         for segment in ["pelvis", "thigh", "shank"] {
@@ -175,6 +186,33 @@ impl MarkerSet {
             return Err(err(format!("marker_diameter_m = {} m: expected a marker diameter in metres (0–0.05)", set.marker_diameter_m)));
         }
         Ok(set)
+    }
+
+    /// What the set names but stance does not use, one line each: a
+    /// landmark name no frame uses (a typo, say), a lone metatarsal head (the
+    /// foot needs both, or places them itself), a medial landmark the chord
+    /// function replaces.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (segment, known) in KNOWN_LANDMARKS {
+            let s = self.segment(segment);
+            for name in s.landmarks.keys().filter(|n| !known.contains(&n.as_str())) {
+                out.push(format!("segment `{segment}`: landmark `{name}` is not one stance uses ({}): ignored", known.join(", ")));
+            }
+        }
+        let foot = &self.foot.landmarks;
+        for (lone, other) in [("first_metatarsal", "fifth_metatarsal"), ("fifth_metatarsal", "first_metatarsal")] {
+            if foot.contains_key(lone) && !foot.contains_key(other) {
+                out.push(format!("segment `foot`: a lone `{lone}` is ignored: the metatarsal heads need both `first_metatarsal` and `fifth_metatarsal` (without them they are placed at the toe ± the ankle centre's offset to the lateral malleolus)"));
+            }
+        }
+        for (segment, medial) in [("thigh", "medial_epicondyle"), ("shank", "medial_malleolus")] {
+            let s = self.segment(segment);
+            if s.chord.is_some() && s.landmarks.contains_key(medial) {
+                out.push(format!("segment `{segment}`: `{medial}` is replaced by the chord function's mirror of the lateral landmark"));
+            }
+        }
+        out
     }
 
     pub fn segment(&self, name: &str) -> &SegmentMarkers {
@@ -233,7 +271,8 @@ mod tests {
 
     #[test]
     fn chain_points_and_chords_are_checked() {
-        let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/plugin_gait_lower.toml")).unwrap();
+        let base =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/plugin_gait_lower.toml")).unwrap();
         let bad_chain = write("chain", &base.replace(r#"tracking = ["@knee_centre""#, r#"tracking = ["@hip_centre""#));
         let e = MarkerSet::load(&bad_chain).unwrap_err().to_string();
         assert!(e.contains("shank") && e.contains("@knee_centre"), "{e}");
@@ -249,5 +288,27 @@ mod tests {
         for p in [bad_chain, no_chord, mm, ok] {
             std::fs::remove_file(p).unwrap();
         }
+    }
+
+    #[test]
+    fn unused_landmarks_are_warned_about() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets");
+        for name in ["lasem.toml", "plugin_gait_lower.toml"] {
+            assert_eq!(MarkerSet::load(&dir.join(name)).unwrap().warnings(), Vec::<String>::new(), "{name}");
+        }
+        let base = std::fs::read_to_string(dir.join("lasem.toml")).unwrap();
+        let text = base
+            .replace(r#"first_metatarsal = "{S}P1MT", "#, "")
+            .replace(r#"medial_epicondyle = "{S}MEPI""#, r#"medial_epicondyle = "{S}MEPI", knee_medial = "{S}KNM""#);
+        let w = MarkerSet::parse(&text, "edited.toml").unwrap().warnings();
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(w[0].contains("`thigh`") && w[0].contains("`knee_medial`") && w[0].contains("ignored"), "{w:?}");
+        assert!(w[1].contains("lone `fifth_metatarsal`"), "{w:?}");
+        let pig = std::fs::read_to_string(dir.join("plugin_gait_lower.toml")).unwrap().replace(
+            r#"landmarks = { lateral_epicondyle = "{S}KNE" }"#,
+            r#"landmarks = { lateral_epicondyle = "{S}KNE", medial_epicondyle = "{S}KNM" }"#,
+        );
+        let w = MarkerSet::parse(&pig, "pig.toml").unwrap().warnings();
+        assert!(w.len() == 1 && w[0].contains("replaced by the chord"), "{w:?}");
     }
 }

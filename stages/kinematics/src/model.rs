@@ -99,11 +99,17 @@ pub enum ModelError {
     Missing { trial: String, segment: String, marker: String, role: String },
     #[error("{trial}: segment `{segment}`: marker `{marker}` ({role}) is never visible")]
     NeverVisible { trial: String, segment: String, marker: String, role: String },
-    #[error("{trial}: segment `{segment}` is not tracked in any frame (fewer than 3 of its markers {markers:?} visible at once; absent from the trial: {absent:?})")]
+    #[error(
+        "{trial}: segment `{segment}` is not tracked in any frame (fewer than 3 of its markers {markers:?} visible at once; absent from the trial: {absent:?})"
+    )]
     Untracked { trial: String, segment: String, markers: Vec<String>, absent: Vec<String> },
-    #[error("{trial}: segment `{segment}`: the marker set's chord needs the subject measurement `{name}` (or `{sided}`), in metres: pass --measurement {name}=VALUE")]
+    #[error(
+        "{trial}: segment `{segment}`: the marker set's chord needs the subject measurement `{name}` (or `{sided}`), in metres: pass --measurement {name}=VALUE"
+    )]
     Measurement { trial: String, segment: String, name: String, sided: String },
-    #[error("{trial}: segment `{segment}`: the chord function has no solution (width {width} m, offset {offset} m from the lateral marker): check the width's units (metres) and the wand marker")]
+    #[error(
+        "{trial}: segment `{segment}`: the chord function has no solution (width {width} m, offset {offset} m from the lateral marker): check the width's units (metres) and the wand marker"
+    )]
     Chord { trial: String, segment: String, width: f64, offset: f64 },
 }
 
@@ -188,7 +194,14 @@ pub fn harrington_hip(pelvic_depth_m: f64, pelvic_width_m: f64, leg_length_m: f6
 }
 
 /// Mean static position of a landmark (a marker or the midpoint of several).
-fn landmark_position(t: &Trajectories, trial: &str, segment: &str, spec: &Landmark, side: char, role: &str) -> Result<Vector3<f64>, ModelError> {
+fn landmark_position(
+    t: &Trajectories,
+    trial: &str,
+    segment: &str,
+    spec: &Landmark,
+    side: char,
+    role: &str,
+) -> Result<Vector3<f64>, ModelError> {
     let labels = spec.labels(side);
     let mut sum = Vector3::zeros();
     for m in &labels {
@@ -234,7 +247,12 @@ fn segment_model(
     for m in tracking {
         if let Some(point) = m.strip_prefix('@') {
             let Some((_, p)) = chain.iter().find(|(k, _)| *k == point) else {
-                return Err(ModelError::Missing { trial: trial.into(), segment: name.into(), marker: m.clone(), role: "chain point".into() });
+                return Err(ModelError::Missing {
+                    trial: trial.into(),
+                    segment: name.into(),
+                    marker: m.clone(),
+                    role: "chain point".into(),
+                });
             };
             means.push(*p);
         } else {
@@ -259,7 +277,8 @@ pub type Measurements = BTreeMap<String, f64>;
 pub fn parse_measurements(items: &[String]) -> Result<Measurements, String> {
     let mut m = Measurements::new();
     for item in items {
-        let (name, value) = item.split_once('=').ok_or_else(|| format!("--measurement `{item}`: expected NAME=VALUE (metres), e.g. knee_width=0.105"))?;
+        let (name, value) =
+            item.split_once('=').ok_or_else(|| format!("--measurement `{item}`: expected NAME=VALUE (metres), e.g. knee_width=0.105"))?;
         let v: f64 = value.trim().parse().map_err(|_| format!("--measurement `{item}`: `{value}` is not a number"))?;
         if !(v.is_finite() && v > 0.0 && v < 3.0) {
             return Err(format!("--measurement `{item}`: {v} is not a length in metres (expected 0–3 m; millimetres must be converted)"));
@@ -286,7 +305,13 @@ pub fn calibrate(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[Side])
 
 /// Calibrate a subject from the static trial and the subject measurements
 /// the marker set's chords need.
-pub fn calibrate_with(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[Side], measurements: &Measurements) -> Result<SubjectModel, ModelError> {
+pub fn calibrate_with(
+    t: &Trajectories,
+    trial: &str,
+    set: &MarkerSet,
+    sides: &[Side],
+    measurements: &Measurements,
+) -> Result<SubjectModel, ModelError> {
     let all = |seg: &SegmentMarkers, segment: &str, s: char| -> Result<Vec<(String, Vector3<f64>)>, ModelError> {
         seg.landmarks.iter().map(|(k, v)| Ok((k.clone(), landmark_position(t, trial, segment, v, s, k)?))).collect()
     };
@@ -312,14 +337,25 @@ pub fn calibrate_with(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[S
         let asis = if side == Side::Right { rasi } else { lasi };
         let leg_length = (asis - get(&shank_lm, "medial_malleolus").unwrap_or(lmal)).norm();
         let hjc = origin + rot * harrington_hip(pd, pw, leg_length, side);
-        let centre = |seg: &SegmentMarkers, name: &str, proximal: Vector3<f64>, lateral: Vector3<f64>, lm: &mut Vec<(String, Vector3<f64>)>, medial: &str| -> Result<Vector3<f64>, ModelError> {
+        let centre = |seg: &SegmentMarkers,
+                      name: &str,
+                      proximal: Vector3<f64>,
+                      lateral: Vector3<f64>,
+                      lm: &mut Vec<(String, Vector3<f64>)>,
+                      medial: &str|
+         -> Result<Vector3<f64>, ModelError> {
             match &seg.chord {
                 None => Ok((lateral + get(lm, medial).expect("required without a chord")) / 2.0),
                 Some(c) => {
                     let width = measurement(measurements, &c.width, side, trial, name)?;
                     let wand = mean_position(t, trial, name, &label(&c.wand, s), "chord wand")?;
                     let offset = width / 2.0 + set.marker_diameter_m / 2.0;
-                    let j = chord_centre(proximal, wand, lateral, offset).ok_or_else(|| ModelError::Chord { trial: trial.into(), segment: name.into(), width, offset })?;
+                    let j = chord_centre(proximal, wand, lateral, offset).ok_or_else(|| ModelError::Chord {
+                        trial: trial.into(),
+                        segment: name.into(),
+                        width,
+                        offset,
+                    })?;
                     lm.retain(|(k, _)| k != medial);
                     lm.push((medial.to_string(), 2.0 * j - lateral));
                     Ok(j)
@@ -337,7 +373,12 @@ pub fn calibrate_with(t: &Trajectories, trial: &str, set: &MarkerSet, sides: &[S
         }
         hips.push((side, hjc));
         thigh_lm.extend([("hip_centre".to_string(), hjc), ("knee_centre".to_string(), kjc)]);
-        shank_lm.extend([("knee_centre".to_string(), kjc), ("ankle_centre".to_string(), ajc), ("lateral_epicondyle".to_string(), lepi), ("medial_epicondyle".to_string(), mepi)]);
+        shank_lm.extend([
+            ("knee_centre".to_string(), kjc),
+            ("ankle_centre".to_string(), ajc),
+            ("lateral_epicondyle".to_string(), lepi),
+            ("medial_epicondyle".to_string(), mepi),
+        ]);
         foot_lm.push(("ankle_centre".to_string(), ajc));
         let tracking = |seg: &SegmentMarkers| -> Vec<String> { seg.tracking.iter().map(|m| label(m, s)).collect() };
         let thigh = segment_model(t, trial, &segment("thigh"), &tracking(&set.thigh), &thigh_lm, &[("hip_centre", hjc)])?;
@@ -438,7 +479,11 @@ pub fn limb_frames(model: &SubjectModel, side: Side, t: &Trajectories) -> Vec<Op
             let femur = frame_y(th["hip_centre"] - th["knee_centre"], (th["lateral_epicondyle"] - th["medial_epicondyle"]) * right);
             let tibia = frame_y(sh["knee_centre"] - sh["ankle_centre"], (sh["lateral_malleolus"] - sh["medial_malleolus"]) * right);
             let heads = (ft["first_metatarsal"] + ft["fifth_metatarsal"]) / 2.0;
-            let foot_z = if model.foot_axis_from_shank { tibia.column(2).into_owned() } else { (ft["fifth_metatarsal"] - ft["first_metatarsal"]) * right };
+            let foot_z = if model.foot_axis_from_shank {
+                tibia.column(2).into_owned()
+            } else {
+                (ft["fifth_metatarsal"] - ft["first_metatarsal"]) * right
+            };
             let foot_axes = frame_x(heads - ft["heel"], foot_z);
             Some(LimbFrames {
                 pelvis: AnatomicalFrame { origin: pelvis_origin, axes: pelvis },

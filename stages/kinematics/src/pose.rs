@@ -19,10 +19,7 @@ pub struct Pose {
 
 impl Pose {
     pub fn identity() -> Pose {
-        Pose {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        }
+        Pose { rotation: Matrix3::identity(), translation: Vector3::zeros() }
     }
 
     pub fn apply(&self, local: &Vector3<f64>) -> Vector3<f64> {
@@ -45,20 +42,15 @@ pub enum PoseError {
 
 /// The fitted pose and the RMS distance between fitted and measured markers.
 pub fn fit(local: &[Vector3<f64>], lab: &[Option<Vector3<f64>>]) -> Result<(Pose, f64), PoseError> {
-    let pairs: Vec<(Vector3<f64>, Vector3<f64>)> = local
-        .iter()
-        .zip(lab)
-        .filter_map(|(a, b)| b.filter(|b| b.iter().all(|v| v.is_finite())).map(|b| (*a, b)))
-        .collect();
+    let pairs: Vec<(Vector3<f64>, Vector3<f64>)> =
+        local.iter().zip(lab).filter_map(|(a, b)| b.filter(|b| b.iter().all(|v| v.is_finite())).map(|b| (*a, b))).collect();
     if pairs.len() < 3 {
         return Err(PoseError::TooFew { present: pairs.len() });
     }
     let n = pairs.len() as f64;
     let a_mean = pairs.iter().fold(Vector3::zeros(), |s, p| s + p.0) / n;
     let b_mean = pairs.iter().fold(Vector3::zeros(), |s, p| s + p.1) / n;
-    let c = pairs
-        .iter()
-        .fold(Matrix3::zeros(), |s, (a, b)| s + (b - b_mean) * (a - a_mean).transpose());
+    let c = pairs.iter().fold(Matrix3::zeros(), |s, (a, b)| s + (b - b_mean) * (a - a_mean).transpose());
     let svd = c.svd(true, true);
     let (u, v_t) = (svd.u.expect("requested"), svd.v_t.expect("requested"));
     // The spread of the local cluster: two singular values must be
@@ -82,12 +74,7 @@ mod tests {
     use nalgebra::{Rotation3, Unit};
 
     fn cluster() -> Vec<Vector3<f64>> {
-        vec![
-            Vector3::new(0.05, 0.0, 0.0),
-            Vector3::new(0.0, 0.07, 0.01),
-            Vector3::new(-0.04, 0.0, 0.03),
-            Vector3::new(0.01, -0.06, -0.02),
-        ]
+        vec![Vector3::new(0.05, 0.0, 0.0), Vector3::new(0.0, 0.07, 0.01), Vector3::new(-0.04, 0.0, 0.03), Vector3::new(0.01, -0.06, -0.02)]
     }
 
     #[test]

@@ -59,9 +59,15 @@ fn code(side: Side) -> &'static str {
 
 /// The `segment_poses` rows of a trial: per side (in the order given) every
 /// frame, at the markers table's times `time_s`.
-pub fn poses_table(subject: &str, trial: &str, time_s: &[f64], sides: &[(Side, Vec<Option<LimbFrames>>)]) -> Result<RecordBatch, stance_table::builder::BuildError> {
+pub fn poses_table(
+    subject: &str,
+    trial: &str,
+    time_s: &[f64],
+    sides: &[(Side, Vec<Option<LimbFrames>>)],
+) -> Result<RecordBatch, stance_table::builder::BuildError> {
     let n: usize = sides.iter().map(|(_, f)| f.len()).sum();
-    let rows: Vec<(Side, usize, Option<&LimbFrames>)> = sides.iter().flat_map(|(s, f)| f.iter().enumerate().map(move |(k, l)| (*s, k, l.as_ref()))).collect();
+    let rows: Vec<(Side, usize, Option<&LimbFrames>)> =
+        sides.iter().flat_map(|(s, f)| f.iter().enumerate().map(move |(k, l)| (*s, k, l.as_ref()))).collect();
     let mut b = TableBuilder::new(&SEGMENT_POSES, n);
     b.text("subject", subject)?.text("trial", trial)?;
     b.texts("side", &rows.iter().map(|r| code(r.0)).collect::<Vec<_>>())?;
@@ -97,7 +103,10 @@ pub enum PosesError {
 pub fn read_poses(t: &Table) -> Result<Poses, PosesError> {
     let err = |message: String| PosesError::Content { path: t.path.display().to_string(), message };
     if t.table_name.as_deref() != Some(SEGMENT_POSES.name) {
-        return Err(err(format!("is a `{}` table, expected `segment_poses` (stance-kinematics run)", t.table_name.as_deref().unwrap_or("foreign"))));
+        return Err(err(format!(
+            "is a `{}` table, expected `segment_poses` (stance-kinematics run)",
+            t.table_name.as_deref().unwrap_or("foreign")
+        )));
     }
     if t.num_rows() == 0 {
         return Err(err("has no rows".into()));
@@ -113,7 +122,10 @@ pub fn read_poses(t: &Table) -> Result<Poses, PosesError> {
         }
         seg_cols.push((origin, [axes[0], axes[1], axes[2]]));
     }
-    let point_cols: Vec<[&Float64Array; 3]> = POINTS.iter().map(|p| Ok([col(format!("{p}_x_m"))?, col(format!("{p}_y_m"))?, col(format!("{p}_z_m"))?])).collect::<Result<_, stance_table::TableError>>()?;
+    let point_cols: Vec<[&Float64Array; 3]> = POINTS
+        .iter()
+        .map(|p| Ok([col(format!("{p}_x_m"))?, col(format!("{p}_y_m"))?, col(format!("{p}_z_m"))?]))
+        .collect::<Result<_, stance_table::TableError>>()?;
     let frames = (0..t.num_rows()).map(|r| frame.value(r) + 1).max().unwrap_or(0).max(0) as usize;
     // The rate as the markers table gives it: from the first and last frames' times.
     let (mut first, mut last) = (None::<(i64, f64)>, None::<(i64, f64)>);
@@ -148,14 +160,27 @@ pub fn read_poses(t: &Table) -> Result<Poses, PosesError> {
                 sides.len() - 1
             }
         };
-        let v = |c: &[&Float64Array; 3]| -> Option<Vector3<f64>> { c.iter().all(|a| a.is_valid(r)).then(|| Vector3::new(c[0].value(r), c[1].value(r), c[2].value(r))) };
+        let v = |c: &[&Float64Array; 3]| -> Option<Vector3<f64>> {
+            c.iter().all(|a| a.is_valid(r)).then(|| Vector3::new(c[0].value(r), c[1].value(r), c[2].value(r)))
+        };
         let pose = (|| {
             let mut f4 = [AnatomicalFrame { origin: Vector3::zeros(), axes: Matrix3::zeros() }; 4];
             for (k, (origin, axes)) in seg_cols.iter().enumerate() {
                 f4[k] = AnatomicalFrame { origin: v(origin)?, axes: Matrix3::from_columns(&[v(&axes[0])?, v(&axes[1])?, v(&axes[2])?]) };
             }
             let p: Vec<Vector3<f64>> = point_cols.iter().map(v).collect::<Option<_>>()?;
-            Some(LimbFrames { pelvis: f4[0], thigh: f4[1], shank: f4[2], foot: f4[3], hip_centre: p[0], knee_centre: p[1], tibial_knee_centre: p[2], ankle_centre: p[3], heel: p[4], toe: p[5] })
+            Some(LimbFrames {
+                pelvis: f4[0],
+                thigh: f4[1],
+                shank: f4[2],
+                foot: f4[3],
+                hip_centre: p[0],
+                knee_centre: p[1],
+                tibial_knee_centre: p[2],
+                ankle_centre: p[3],
+                heel: p[4],
+                toe: p[5],
+            })
         })();
         sides[i].frames[f as usize] = pose;
     }
@@ -169,9 +194,15 @@ mod tests {
     #[test]
     fn poses_read_back_are_the_poses_written() {
         let frame = |k: f64| LimbFrames {
-            pelvis: AnatomicalFrame { origin: Vector3::new(0.1 * k, 0.2, 1.0), axes: Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.6, -0.8, 0.0, 0.8, 0.6) },
+            pelvis: AnatomicalFrame {
+                origin: Vector3::new(0.1 * k, 0.2, 1.0),
+                axes: Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.6, -0.8, 0.0, 0.8, 0.6),
+            },
             thigh: AnatomicalFrame { origin: Vector3::new(0.3, -0.1, 0.9 + k), axes: Matrix3::identity() },
-            shank: AnatomicalFrame { origin: Vector3::new(0.1, 0.2, 0.3), axes: Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0) },
+            shank: AnatomicalFrame {
+                origin: Vector3::new(0.1, 0.2, 0.3),
+                axes: Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+            },
             foot: AnatomicalFrame { origin: Vector3::new(1.0 / 3.0, 0.0, 0.05), axes: Matrix3::identity() },
             hip_centre: Vector3::new(0.3, -0.1, 0.9),
             knee_centre: Vector3::new(0.31, -0.1, 0.5),

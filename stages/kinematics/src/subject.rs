@@ -55,7 +55,8 @@ pub fn model_table(model: &SubjectModel, subject: &str, static_trial: &str) -> R
     for (_, limb) in &model.limbs {
         segments.extend(limb.iter());
     }
-    let (mut seg, mut role, mut point, mut order, mut xyz) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), [Vec::new(), Vec::new(), Vec::new()]);
+    let (mut seg, mut role, mut point, mut order, mut xyz) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), [Vec::new(), Vec::new(), Vec::new()]);
     let mut push = |s: &str, r: &str, p: &str, k: usize, v: &Vector3<f64>| {
         seg.push(s.to_string());
         role.push(r.to_string());
@@ -74,7 +75,12 @@ pub fn model_table(model: &SubjectModel, subject: &str, static_trial: &str) -> R
         }
     }
     let mut b = TableBuilder::new(&SUBJECT_MODEL, seg.len());
-    b.text("subject", subject)?.text("trial", static_trial)?.texts("segment", &seg)?.texts("role", &role)?.texts("point", &point)?.ints("order", order)?;
+    b.text("subject", subject)?
+        .text("trial", static_trial)?
+        .texts("segment", &seg)?
+        .texts("role", &role)?
+        .texts("point", &point)?
+        .ints("order", order)?;
     let [x, y, z] = xyz;
     b.floats("x_m", x)?.floats("y_m", y)?.floats("z_m", z)?;
     Ok(b.finish()?)
@@ -85,7 +91,11 @@ pub fn model_table(model: &SubjectModel, subject: &str, static_trial: &str) -> R
 /// segment's own landmarks, so in one frame).
 fn static_lengths(limb: &[SegmentModel; 3]) -> Option<[f64; 3]> {
     let lm = |s: &SegmentModel, k: &str| s.local_landmarks.get(k).copied();
-    Some([(lm(&limb[0], "hip_centre")? - lm(&limb[0], "knee_centre")?).norm(), (lm(&limb[1], "knee_centre")? - lm(&limb[1], "ankle_centre")?).norm(), (lm(&limb[2], "toe")? - lm(&limb[2], "heel")?).norm()])
+    Some([
+        (lm(&limb[0], "hip_centre")? - lm(&limb[0], "knee_centre")?).norm(),
+        (lm(&limb[1], "knee_centre")? - lm(&limb[1], "ankle_centre")?).norm(),
+        (lm(&limb[2], "toe")? - lm(&limb[2], "heel")?).norm(),
+    ])
 }
 
 /// A calibrated leg's segments for the inverse dynamics: the static
@@ -93,11 +103,20 @@ fn static_lengths(limb: &[SegmentModel; 3]) -> Option<[f64; 3]> {
 /// holds for the side).
 pub fn leg_segments(model: &SubjectModel, side: Side, sex: Sex) -> Option<LegSegments> {
     let (_, limb) = model.limbs.iter().find(|(s, _)| *s == side)?;
-    Some(LegSegments { sex, lengths_m: static_lengths(limb)?, parameters: [Segment::Thigh, Segment::Shank, Segment::Foot].map(|s| de_leva(sex, s)) })
+    Some(LegSegments {
+        sex,
+        lengths_m: static_lengths(limb)?,
+        parameters: [Segment::Thigh, Segment::Shank, Segment::Foot].map(|s| de_leva(sex, s)),
+    })
 }
 
 /// The `segment_parameters` rows: per calibrated side, thigh, shank and foot.
-pub fn parameters_table(model: &SubjectModel, subject: &str, static_trial: &str, sex: Sex) -> Result<arrow_array::RecordBatch, SubjectError> {
+pub fn parameters_table(
+    model: &SubjectModel,
+    subject: &str,
+    static_trial: &str,
+    sex: Sex,
+) -> Result<arrow_array::RecordBatch, SubjectError> {
     let mut rows: Vec<(Side, usize, f64, SegmentParameters)> = Vec::new();
     for (side, limb) in &model.limbs {
         let lengths = static_lengths(limb).expect("a calibrated limb has its joint centres, heel and toe");
@@ -167,7 +186,10 @@ impl Subject {
         let (subject, trial) = (model.str("subject")?.value(0).to_string(), model.str("trial")?.value(0).to_string());
         let (ps, pt) = (parameters.str("subject")?.value(0), parameters.str("trial")?.value(0));
         if (ps, pt) != (subject.as_str(), trial.as_str()) {
-            return Err(content(parameters, format!("is subject {ps}'s calibration from `{pt}`, but the model {} is {subject}'s from `{trial}`", model.path.display())));
+            return Err(content(
+                parameters,
+                format!("is subject {ps}'s calibration from `{pt}`, but the model {} is {subject}'s from `{trial}`", model.path.display()),
+            ));
         }
         let (seg, role, point, order) = (model.str("segment")?, model.str("role")?, model.str("point")?, model.i64("order")?);
         let (x, y, z) = (model.f64("x_m")?, model.f64("y_m")?, model.f64("z_m")?);
@@ -175,7 +197,10 @@ impl Subject {
         let mut parts: BTreeMap<String, (Vec<(i64, String, Vector3<f64>)>, BTreeMap<String, Vector3<f64>>)> = BTreeMap::new();
         for r in 0..model.num_rows() {
             if x.is_null(r) || y.is_null(r) || z.is_null(r) {
-                return Err(content(model, format!("row {r}: {} `{}` of `{}` has no position", role.value(r), point.value(r), seg.value(r))));
+                return Err(content(
+                    model,
+                    format!("row {r}: {} `{}` of `{}` has no position", role.value(r), point.value(r), seg.value(r)),
+                ));
             }
             let v = Vector3::new(x.value(r), y.value(r), z.value(r));
             let entry = parts.entry(seg.value(r).to_string()).or_default();
@@ -187,13 +212,20 @@ impl Subject {
                 other => return Err(content(model, format!("row {r}: role `{other}`: expected `tracking` or `landmark`"))),
             }
         }
-        let take = |parts: &mut BTreeMap<String, (Vec<(i64, String, Vector3<f64>)>, BTreeMap<String, Vector3<f64>>)>, name: &str| -> Result<SegmentModel, SubjectError> {
+        let take = |parts: &mut BTreeMap<String, (Vec<(i64, String, Vector3<f64>)>, BTreeMap<String, Vector3<f64>>)>,
+                    name: &str|
+         -> Result<SegmentModel, SubjectError> {
             let (mut tracking, local_landmarks) = parts.remove(name).ok_or_else(|| content(model, format!("has no segment `{name}`")))?;
             tracking.sort_by_key(|t| t.0);
             if tracking.len() < 3 {
                 return Err(content(model, format!("segment `{name}` has {} tracking markers; a cluster needs 3", tracking.len())));
             }
-            Ok(SegmentModel { name: name.to_string(), tracking: tracking.iter().map(|t| t.1.clone()).collect(), local_tracking: tracking.iter().map(|t| t.2).collect(), local_landmarks })
+            Ok(SegmentModel {
+                name: name.to_string(),
+                tracking: tracking.iter().map(|t| t.1.clone()).collect(),
+                local_tracking: tracking.iter().map(|t| t.2).collect(),
+                local_landmarks,
+            })
         };
         let pelvis = take(&mut parts, "pelvis")?;
         let mut limbs = Vec::new();
@@ -207,23 +239,39 @@ impl Subject {
         if let Some(extra) = parts.keys().next() {
             return Err(content(model, format!("segment `{extra}` is not one stance models (pelvis, right_/left_ thigh, shank, foot)")));
         }
-        let pelvis_lm = |k: &str| pelvis.local_landmarks.get(k).copied().ok_or_else(|| content(model, format!("the pelvis has no landmark `{k}`")));
+        let pelvis_lm =
+            |k: &str| pelvis.local_landmarks.get(k).copied().ok_or_else(|| content(model, format!("the pelvis has no landmark `{k}`")));
         let (rasi, lasi, sacrum) = (pelvis_lm("right_asis")?, pelvis_lm("left_asis")?, pelvis_lm("sacrum")?);
         let mid = (rasi + lasi) / 2.0;
         // The segment parameters per side.
-        let (pside, pseg, sex_col, axis) = (parameters.str("side")?, parameters.str("segment")?, parameters.str("sex")?, parameters.str("mediolateral_axis")?);
-        let cols: Vec<&arrow_array::Float64Array> = ["length_m", "mass_fraction", "com_fraction", "rg_sagittal", "rg_transverse", "rg_longitudinal"].iter().map(|c| parameters.f64(c)).collect::<Result<_, _>>()?;
+        let (pside, pseg, sex_col, axis) =
+            (parameters.str("side")?, parameters.str("segment")?, parameters.str("sex")?, parameters.str("mediolateral_axis")?);
+        let cols: Vec<&arrow_array::Float64Array> =
+            ["length_m", "mass_fraction", "com_fraction", "rg_sagittal", "rg_transverse", "rg_longitudinal"]
+                .iter()
+                .map(|c| parameters.f64(c))
+                .collect::<Result<_, _>>()?;
         let mut legs = Vec::new();
         let mut foot_axis_from_shank = false;
         for (side, _) in &limbs {
             let mut lengths = [f64::NAN; 3];
-            let mut params = [SegmentParameters { mass_fraction: 0.0, com_fraction: 0.0, rg_sagittal: 0.0, rg_transverse: 0.0, rg_longitudinal: 0.0 }; 3];
+            let mut params =
+                [SegmentParameters { mass_fraction: 0.0, com_fraction: 0.0, rg_sagittal: 0.0, rg_transverse: 0.0, rg_longitudinal: 0.0 };
+                    3];
             let mut sex = None;
             for (k, kind) in KINDS.iter().enumerate() {
-                let r = (0..parameters.num_rows()).find(|&r| pside.value(r) == side_code(*side) && pseg.value(r) == *kind).ok_or_else(|| content(parameters, format!("no {} {kind} row for the calibrated {} leg", side_code(*side), side_name(*side))))?;
+                let r = (0..parameters.num_rows()).find(|&r| pside.value(r) == side_code(*side) && pseg.value(r) == *kind).ok_or_else(
+                    || content(parameters, format!("no {} {kind} row for the calibrated {} leg", side_code(*side), side_name(*side))),
+                )?;
                 let v: Vec<f64> = cols.iter().map(|c| c.value(r)).collect();
                 lengths[k] = v[0];
-                params[k] = SegmentParameters { mass_fraction: v[1], com_fraction: v[2], rg_sagittal: v[3], rg_transverse: v[4], rg_longitudinal: v[5] };
+                params[k] = SegmentParameters {
+                    mass_fraction: v[1],
+                    com_fraction: v[2],
+                    rg_sagittal: v[3],
+                    rg_transverse: v[4],
+                    rg_longitudinal: v[5],
+                };
                 sex = Some(match sex_col.value(r) {
                     "F" => Sex::Female,
                     "M" => Sex::Male,
@@ -233,13 +281,24 @@ impl Subject {
                     foot_axis_from_shank = match axis.value(r) {
                         "shank" => true,
                         "landmarks" => false,
-                        other => return Err(content(parameters, format!("row {r}: mediolateral_axis `{other}`: expected `landmarks` or `shank`"))),
+                        other => {
+                            return Err(content(
+                                parameters,
+                                format!("row {r}: mediolateral_axis `{other}`: expected `landmarks` or `shank`"),
+                            ));
+                        }
                     };
                 }
             }
             legs.push((*side, LegSegments { sex: sex.expect("three rows"), lengths_m: lengths, parameters: params }));
         }
-        let model = SubjectModel { pelvis, limbs, pelvic_width_m: (rasi - lasi).norm(), pelvic_depth_m: (mid - sacrum).norm(), foot_axis_from_shank };
+        let model = SubjectModel {
+            pelvis,
+            limbs,
+            pelvic_width_m: (rasi - lasi).norm(),
+            pelvic_depth_m: (mid - sacrum).norm(),
+            foot_axis_from_shank,
+        };
         Ok(Subject { subject, static_trial: trial, model, legs })
     }
 }
@@ -255,12 +314,24 @@ mod tests {
     fn static_trial() -> (Trajectories, MarkerSet) {
         let set = MarkerSet::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/markersets/lasem.toml")).unwrap();
         let place: [(&str, [f64; 3]); 18] = [
-            ("RASI", [0.12, -0.12, 1.0]), ("LASI", [0.12, 0.12, 1.0]), ("SACR", [-0.05, 0.0, 1.02]),
-            ("RTHLP", [0.05, -0.15, 0.75]), ("RTHLD", [0.05, -0.15, 0.62]), ("RTHAP", [0.1, -0.11, 0.72]), ("RTHAD", [0.09, -0.11, 0.6]),
-            ("RLEPI", [0.02, -0.16, 0.52]), ("RMEPI", [0.02, -0.06, 0.52]),
-            ("RTIAP", [0.08, -0.1, 0.38]), ("RTIAD", [0.07, -0.1, 0.24]), ("RTILAT", [0.03, -0.15, 0.3]),
-            ("RLMAL", [0.0, -0.14, 0.09]), ("RMMAL", [0.0, -0.06, 0.09]),
-            ("RHEEL", [-0.05, -0.1, 0.05]), ("RMFS", [0.05, -0.08, 0.06]), ("RMFL", [0.05, -0.14, 0.05]), ("RP5MT", [0.12, -0.15, 0.03]),
+            ("RASI", [0.12, -0.12, 1.0]),
+            ("LASI", [0.12, 0.12, 1.0]),
+            ("SACR", [-0.05, 0.0, 1.02]),
+            ("RTHLP", [0.05, -0.15, 0.75]),
+            ("RTHLD", [0.05, -0.15, 0.62]),
+            ("RTHAP", [0.1, -0.11, 0.72]),
+            ("RTHAD", [0.09, -0.11, 0.6]),
+            ("RLEPI", [0.02, -0.16, 0.52]),
+            ("RMEPI", [0.02, -0.06, 0.52]),
+            ("RTIAP", [0.08, -0.1, 0.38]),
+            ("RTIAD", [0.07, -0.1, 0.24]),
+            ("RTILAT", [0.03, -0.15, 0.3]),
+            ("RLMAL", [0.0, -0.14, 0.09]),
+            ("RMMAL", [0.0, -0.06, 0.09]),
+            ("RHEEL", [-0.05, -0.1, 0.05]),
+            ("RMFS", [0.05, -0.08, 0.06]),
+            ("RMFL", [0.05, -0.14, 0.05]),
+            ("RP5MT", [0.12, -0.15, 0.03]),
         ];
         let extra: [(&str, [f64; 3]); 2] = [("RP1MT", [0.14, -0.07, 0.03]), ("RTOE", [0.17, -0.1, 0.04])];
         let mut t = Trajectories { frames: 3, rate_hz: 100.0, markers: Default::default() };
@@ -287,7 +358,10 @@ mod tests {
         assert_eq!(back.model.pelvis, model.pelvis);
         assert_eq!(back.model.limbs, model.limbs);
         assert_eq!(back.model.foot_axis_from_shank, model.foot_axis_from_shank);
-        assert!((back.model.pelvic_width_m - model.pelvic_width_m).abs() < 1e-12 && (back.model.pelvic_depth_m - model.pelvic_depth_m).abs() < 1e-12);
+        assert!(
+            (back.model.pelvic_width_m - model.pelvic_width_m).abs() < 1e-12
+                && (back.model.pelvic_depth_m - model.pelvic_depth_m).abs() < 1e-12
+        );
         let leg = back.leg(Side::Right).unwrap();
         assert_eq!(leg.sex, Sex::Female);
         assert_eq!(leg.parameters[1], de_leva(Sex::Female, Segment::Shank));

@@ -36,12 +36,36 @@ fn missing_markers_are_named() {
     };
     let (model, segments) = (tmp.join("model.parquet"), tmp.join("segments.parquet"));
     let run = |stat: &Path, dynamic: &Path| {
-        let (ok, err) = kin(&["calibrate".as_ref(), stat.as_os_str(), "--marker-set".as_ref(), set.as_os_str(), "--sex".as_ref(), "M".as_ref(), "--sides".as_ref(), "R".as_ref(), "--out-model".as_ref(), model.as_os_str(), "--out-segments".as_ref(), segments.as_os_str()]);
+        let (ok, err) = kin(&[
+            "calibrate".as_ref(),
+            stat.as_os_str(),
+            "--marker-set".as_ref(),
+            set.as_os_str(),
+            "--sex".as_ref(),
+            "M".as_ref(),
+            "--sides".as_ref(),
+            "R".as_ref(),
+            "--out-model".as_ref(),
+            model.as_os_str(),
+            "--out-segments".as_ref(),
+            segments.as_os_str(),
+        ]);
         if !ok {
             return (ok, err);
         }
         let (poses, angles) = (tmp.join("poses.parquet"), tmp.join("angles.parquet"));
-        kin(&["run".as_ref(), dynamic.as_os_str(), "--subject-model".as_ref(), model.as_os_str(), "--segments".as_ref(), segments.as_os_str(), "--out-poses".as_ref(), poses.as_os_str(), "--out-angles".as_ref(), angles.as_os_str()])
+        kin(&[
+            "run".as_ref(),
+            dynamic.as_os_str(),
+            "--subject-model".as_ref(),
+            model.as_os_str(),
+            "--segments".as_ref(),
+            segments.as_os_str(),
+            "--out-poses".as_ref(),
+            poses.as_os_str(),
+            "--out-angles".as_ref(),
+            angles.as_os_str(),
+        ])
     };
     let (stat, stat_no_mepi, dynamic, dynamic_no_thigh) =
         (tmp.join("static.parquet"), tmp.join("static-nomepi.parquet"), tmp.join("dj.parquet"), tmp.join("dj-nothigh.parquet"));
@@ -55,9 +79,29 @@ fn missing_markers_are_named() {
     let (ok, err) = run(&stat, &dynamic_no_thigh);
     assert!(!ok && err.contains("right_thigh") && err.contains("not tracked") && err.contains("RTHLP"), "{err}");
     // A trial of another subject, a foreign table as the model, no sex.
-    let (ok, err) = kin(&["run".as_ref(), dynamic.as_os_str(), "--subject-model".as_ref(), dynamic.as_os_str(), "--segments".as_ref(), segments.as_os_str(), "--out-poses".as_ref(), tmp.join("p.parquet").as_os_str(), "--out-angles".as_ref(), tmp.join("a.parquet").as_os_str()]);
+    let (ok, err) = kin(&[
+        "run".as_ref(),
+        dynamic.as_os_str(),
+        "--subject-model".as_ref(),
+        dynamic.as_os_str(),
+        "--segments".as_ref(),
+        segments.as_os_str(),
+        "--out-poses".as_ref(),
+        tmp.join("p.parquet").as_os_str(),
+        "--out-angles".as_ref(),
+        tmp.join("a.parquet").as_os_str(),
+    ]);
     assert!(!ok && err.contains("a `markers` table, expected `subject_model`"), "{err}");
-    let (ok, err) = kin(&["calibrate".as_ref(), stat.as_os_str(), "--marker-set".as_ref(), set.as_os_str(), "--out-model".as_ref(), model.as_os_str(), "--out-segments".as_ref(), segments.as_os_str()]);
+    let (ok, err) = kin(&[
+        "calibrate".as_ref(),
+        stat.as_os_str(),
+        "--marker-set".as_ref(),
+        set.as_os_str(),
+        "--out-model".as_ref(),
+        model.as_os_str(),
+        "--out-segments".as_ref(),
+        segments.as_os_str(),
+    ]);
     assert!(!ok && err.contains("--sex F or M"), "{err}");
     std::fs::remove_dir_all(&tmp).unwrap();
 }

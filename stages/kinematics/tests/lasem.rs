@@ -40,7 +40,10 @@ fn drop_jump_angles_follow_vicons() {
             let offset = a.iter().zip(&b).map(|(x, y)| x - y).sum::<f64>() / a.len() as f64;
             let rms = (a.iter().zip(&b).map(|(x, y)| (x - y - offset).powi(2)).sum::<f64>() / a.len() as f64).sqrt();
             let (lo, hi) = (a.iter().fold(f64::MAX, |m, v| m.min(*v)), a.iter().fold(f64::MIN, |m, v| m.max(*v)));
-            eprintln!("{trial} {name} sagittal: {} frames, r = {r:.3}, mean offset {offset:.1}°, rms after offset {rms:.1}°, ours {lo:.0}..{hi:.0}°", a.len());
+            eprintln!(
+                "{trial} {name} sagittal: {} frames, r = {r:.3}, mean offset {offset:.1}°, rms after offset {rms:.1}°, ours {lo:.0}..{hi:.0}°",
+                a.len()
+            );
             assert!(a.len() > 100, "{trial}: too few tracked frames");
             // Measured on the four trials: r ≥ 0.993; mean offsets 0.4–1.4° (hip,
             // knee) and 7.5–8.0° (ankle: Vicon's foot takes its neutral from

@@ -11,14 +11,14 @@
 //!   chosen markers (`--qc-marker`) with the events and the stretches the
 //!   filter's gap filling interpolated shaded (the samples missing in the
 //!   raw table and present in the filtered one);
-//! * seed 001-style scatter plots (its Figs. 5–8): each outcome against AICA
+//! * Xu et al. 2024-style scatter plots (its Figs. 5–8): each outcome against AICA
 //!   and AROM, one point per subject (the mean of its trials, as the
 //!   correlation table), the regression line, r and P — the line, r and P
 //!   are the `correlations` table's, not recomputed;
 //! * time-normalised curves (0–100 % of the landing phase) of hip, knee and
 //!   ankle sagittal angles, moments and powers: mean ± SD band per group,
 //!   trials faint;
-//! * seed 001's Fig. 9: the normalised ACL (PAF) and ankle-sprain (PAIA)
+//! * Xu et al. 2024's Fig. 9: the normalised ACL (PAF) and ankle-sprain (PAIA)
 //!   risks against AICA and AROM with the risk table's fits, their crossing
 //!   and the balanced range;
 //! * EMG (its Fig. 3): each muscle's MVC-normalised excitation and the
@@ -26,7 +26,7 @@
 //!   for a synthetic cohort (`--truth`) the simulated muscle's own
 //!   activation beside them;
 //! * tables: landing metrics (mean ± SD per group), the correlation table
-//!   beside seed 001's published values, and the group comparison (F, P,
+//!   beside Xu et al. 2024's published values, and the group comparison (F, P,
 //!   Cohen's d);
 //! * provenance: stance version, date, the parameters each stage ran with
 //!   (from its tables' provenance), the inputs and their BLAKE3 hashes.
@@ -50,7 +50,7 @@ use plotters::prelude::*;
 use serde::Serialize;
 use stance_table::io::{Table, read_table};
 
-/// Seed 001's published table: variable, label, mean, SD, r and P with
+/// Xu et al. 2024's published table: variable, label, mean, SD, r and P with
 /// AICA, r and P with AROM (P as printed).
 pub const PAPER: [(&str, &str, f64, f64, f64, &str, f64, &str); 8] = [
     ("pvgrf_n_kg", "Peak VGRF (N/kg)", 36.61, 5.10, -0.591, "<0.001", -0.451, "<0.001"),
@@ -87,7 +87,7 @@ pub struct Inputs {
     pub normality: Option<PathBuf>,
     pub curves: Vec<PathBuf>,
     pub trials: Vec<PathBuf>,
-    /// `risk` tables, one per predictor (seed 001's Fig. 9).
+    /// `risk` tables, one per predictor (Xu et al. 2024's Fig. 9).
     pub risk: Vec<PathBuf>,
     /// Per-trial quality control: raw (`stance-import`) and filtered force
     /// tables and the events, paired by subject and trial.
@@ -174,7 +174,14 @@ struct Summary {
 }
 
 fn metrics_summary(normality: &[Row], comparison: &[Row]) -> Summary {
-    let cell = |r: &Row| format!("{} ± {} ({})", fmt(r.values.get("mean").copied().unwrap_or(f64::NAN)), fmt(r.values.get("sd").copied().unwrap_or(f64::NAN)), r.values.get("n").map_or("–".into(), |n| format!("{n:.0}")));
+    let cell = |r: &Row| {
+        format!(
+            "{} ± {} ({})",
+            fmt(r.values.get("mean").copied().unwrap_or(f64::NAN)),
+            fmt(r.values.get("sd").copied().unwrap_or(f64::NAN)),
+            r.values.get("n").map_or("–".into(), |n| format!("{n:.0}"))
+        )
+    };
     let mut variables: Vec<String> = Vec::new();
     let mut groups: Vec<String> = Vec::new();
     for r in normality.iter().chain(comparison) {
@@ -236,7 +243,14 @@ fn fmt_p(p: f64) -> String {
 }
 
 /// A scatter plot with a regression line y = slope·x + intercept.
-pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, points: &[(f64, f64)], line: Option<(f64, f64)>, caption: &str) -> Result<String> {
+pub fn scatter_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64)],
+    line: Option<(f64, f64)>,
+    caption: &str,
+) -> Result<String> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 320)).into_drawing_area();
@@ -253,7 +267,12 @@ pub fn scatter_svg(title: &str, x_label: &str, y_label: &str, points: &[(f64, f6
         chart.configure_mesh().x_desc(x_label).y_desc(y_label).light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
         chart.draw_series(points.iter().map(|&(x, y)| Circle::new((x, y), 3, RGBColor(31, 119, 180).filled()))).map_err(plot)?;
         if let Some((slope, intercept)) = line {
-            chart.draw_series(LineSeries::new([(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)], RGBColor(214, 39, 40).stroke_width(2))).map_err(plot)?;
+            chart
+                .draw_series(LineSeries::new(
+                    [(x0, slope * x0 + intercept), (x1, slope * x1 + intercept)],
+                    RGBColor(214, 39, 40).stroke_width(2),
+                ))
+                .map_err(plot)?;
         }
         root.draw(&Text::new(caption.to_string(), (62, 40), ("sans-serif", 13))).map_err(plot)?;
         root.present().map_err(plot)?;
@@ -270,9 +289,14 @@ fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Seed 001's Fig. 9: each risk's normalised points and fitted line, the
+/// Xu et al. 2024's Fig. 9: each risk's normalised points and fitted line, the
 /// crossing and the balanced range shaded.
-pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64, f64)>)], balanced: (Option<f64>, Option<f64>, Option<f64>)) -> Result<String> {
+pub fn risk_svg(
+    title: &str,
+    x_label: &str,
+    lines: &[(String, f64, f64, Vec<(f64, f64)>)],
+    balanced: (Option<f64>, Option<f64>, Option<f64>),
+) -> Result<String> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (420, 320)).into_drawing_area();
@@ -287,7 +311,12 @@ pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64
             .map_err(plot)?;
         chart.configure_mesh().x_desc(x_label).y_desc("normalised risk").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
         if let (Some(_), Some(lo), Some(hi)) = balanced {
-            chart.draw_series(std::iter::once(Rectangle::new([(lo.max(x0), -0.1), (hi.min(x1), 1.1)], RGBColor(255, 200, 0).mix(0.2).filled()))).map_err(plot)?;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(lo.max(x0), -0.1), (hi.min(x1), 1.1)],
+                    RGBColor(255, 200, 0).mix(0.2).filled(),
+                )))
+                .map_err(plot)?;
         }
         for (k, (name, slope, intercept, pts)) in lines.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
@@ -307,11 +336,24 @@ pub fn risk_svg(title: &str, x_label: &str, lines: &[(String, f64, f64, Vec<(f64
     Ok(s)
 }
 
-type TimeChart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+type TimeChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
 /// A quality-control chart against time (s): caption, axes and mesh.
-fn time_chart<'a, 'b>(root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>, title: &str, x: (f64, f64), y: (f64, f64), y_label: &str) -> Result<TimeChart<'a, 'b>> {
-    let mut chart = ChartBuilder::on(root).caption(title, ("sans-serif", 13)).margin(8).x_label_area_size(28).y_label_area_size(48).build_cartesian_2d(x.0..x.1, y.0..y.1).map_err(plot)?;
+fn time_chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    y_label: &str,
+) -> Result<TimeChart<'a, 'b>> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 13))
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(48)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(plot)?;
     chart.configure_mesh().x_desc("time (s)").y_desc(y_label).light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
     Ok(chart)
 }
@@ -378,7 +420,9 @@ pub fn marker_qc_svg(title: &str, traces: &[MarkerTrace], events: &[(String, f64
             for (a, b) in filled_regions(t) {
                 // Half a sample either side, so a one-sample gap shows.
                 let h = 0.5 * t.raw.windows(2).map(|w| w[1].0 - w[0].0).next().unwrap_or(0.0);
-                chart.draw_series(std::iter::once(Rectangle::new([(a - h, y0), (b + h, y1)], PALETTE[1].mix(0.25).filled()))).map_err(plot)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new([(a - h, y0), (b + h, y1)], PALETTE[1].mix(0.25).filled())))
+                    .map_err(plot)?;
             }
         }
         for (k, t) in traces.iter().enumerate() {
@@ -389,7 +433,9 @@ pub fn marker_qc_svg(title: &str, traces: &[MarkerTrace], events: &[(String, f64
             let colour = PALETTE[(2 + k) % PALETTE.len()];
             let mut first = true;
             for run in t.filtered.split(|p| p.1.is_none()) {
-                let series = chart.draw_series(LineSeries::new(run.iter().map(|p| (p.0, p.1.unwrap_or(0.0))), colour.stroke_width(2))).map_err(plot)?;
+                let series = chart
+                    .draw_series(LineSeries::new(run.iter().map(|p| (p.0, p.1.unwrap_or(0.0))), colour.stroke_width(2)))
+                    .map_err(plot)?;
                 if first && !run.is_empty() {
                     series.label(t.label.clone()).legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], colour.stroke_width(2)));
                     first = false;
@@ -418,7 +464,11 @@ fn marker_series(paths: &[PathBuf], labels: &[String]) -> Result<BTreeMap<(Strin
                 continue;
             }
             let v = z.is_valid(r).then(|| z.value(r)).filter(|v| v.is_finite());
-            out.entry((subject.value(r).to_string(), trial.value(r).to_string())).or_default().entry(label.to_string()).or_default().push((time.value(r), v));
+            out.entry((subject.value(r).to_string(), trial.value(r).to_string()))
+                .or_default()
+                .entry(label.to_string())
+                .or_default()
+                .push((time.value(r), v));
         }
     }
     Ok(out)
@@ -437,8 +487,18 @@ pub fn emg_svg(title: &str, excitation: &[Vec<f64>], activation: &[Vec<f64>], si
             .y_label_area_size(40)
             .build_cartesian_2d(-100.0..400.0, 0.0..1.05)
             .map_err(plot)?;
-        chart.configure_mesh().x_desc("time from initial contact (ms)").y_desc("fraction of MVC").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
-        for (series, colour, name) in [(excitation, BLACK.mix(0.5), "excitation"), (activation, PALETTE[0].mix(1.0), "activation"), (simulated, PALETTE[2].mix(1.0), "simulated")] {
+        chart
+            .configure_mesh()
+            .x_desc("time from initial contact (ms)")
+            .y_desc("fraction of MVC")
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(plot)?;
+        for (series, colour, name) in [
+            (excitation, BLACK.mix(0.5), "excitation"),
+            (activation, PALETTE[0].mix(1.0), "activation"),
+            (simulated, PALETTE[2].mix(1.0), "simulated"),
+        ] {
             if series.is_empty() {
                 continue;
             }
@@ -499,7 +559,12 @@ pub fn curves_svg(title: &str, groups: &[(String, Vec<Vec<f64>>)]) -> Result<Str
         for (k, (name, trials)) in groups.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
             for t in trials {
-                chart.draw_series(LineSeries::new(t.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, v)| (i as f64, *v)), colour.mix(0.15))).map_err(plot)?;
+                chart
+                    .draw_series(LineSeries::new(
+                        t.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, v)| (i as f64, *v)),
+                        colour.mix(0.15),
+                    ))
+                    .map_err(plot)?;
             }
             let (mean, band) = mean_band(trials, 101, 0.0);
             chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.25)))).map_err(plot)?;
@@ -534,108 +599,249 @@ const TEMPLATE: &str = include_str!("index.html.j2");
 
 /// Build the report from the inputs.
 pub fn build(inputs: &Inputs) -> Result<Report> {
-    // The manifest: subjects' groups and trial kinds.
-    let mut groups: BTreeMap<String, String> = BTreeMap::new();
-    let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
-    let mut synthetic_manifest = false;
-    // (subject, trial, file) of every manifest row.
-    let mut listed: Vec<(String, String, String)> = Vec::new();
-    if let Some(m) = &inputs.manifest {
-        let text = std::fs::read_to_string(m).with_context(|| format!("reading {}", m.display()))?;
-        synthetic_manifest = text.lines().next().is_some_and(|l| l.starts_with('#') && l.contains("SYNTHETIC"));
-        let mut reader = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
-        let header = reader.headers().with_context(|| format!("{}: header", m.display()))?.clone();
-        let col = |name: &str| header.iter().position(|h| h == name);
-        let (subject, kind, group) = (col("subject"), col("kind"), col(&inputs.group));
-        let (trial, file) = (col("trial"), col("file"));
-        let Some(subject) = subject else { bail!("{}: no `subject` column", m.display()) };
-        for r in reader.records() {
-            let r = r.with_context(|| format!("reading {}", m.display()))?;
-            if let (Some(t), Some(f)) = (trial, file) {
-                listed.push((r[subject].to_string(), r[t].to_string(), r[f].to_string()));
-            }
-            if let Some(k) = kind {
-                *kinds.entry(r[k].to_string()).or_default() += 1;
-            }
-            if let Some(g) = group {
-                groups.insert(r[subject].to_string(), r[g].to_string());
-            }
-        }
-    }
-    let group_of = |s: &str| groups.get(s).cloned().unwrap_or_else(|| "all".into());
-    // Trials and their warnings.
-    let trial_rows = read_all(&inputs.trials)?;
-    let mut warnings = Vec::new();
-    let mut synthetic_tables = false;
-    for (p, r) in inputs.trials.iter().zip(&trial_rows) {
-        if let Some(w) = r.keys.get("warnings").filter(|w| !w.is_empty()) {
-            for line in w.lines() {
-                warnings.push(vec![r.keys.get("file").cloned().unwrap_or_else(|| p.display().to_string()), line.to_string()]);
-            }
-        }
-        synthetic_tables |= r.keys.get("manufacturer").is_some_and(|m| m.contains("SYNTHETIC"));
-    }
-    let metrics = if inputs.metrics.is_empty() {
-        Vec::new()
-    } else {
-        let tables: Vec<Table> = inputs.metrics.iter().map(|p| read_table(p).with_context(|| format!("reading {}", p.display()))).collect::<Result<_>>()?;
-        rows(&stance_table::gather(tables)?)
-    };
-    let subjects: Vec<String> = {
-        let mut v: Vec<String> = metrics.iter().filter_map(|r| r.keys.get("subject").cloned()).collect();
-        v.sort();
-        v.dedup();
-        v
-    };
-    // Subject means of every metric.
-    let subject_mean = |subject: &str, column: &str| -> Option<f64> {
-        let v: Vec<f64> = metrics.iter().filter(|r| r.keys.get("subject").map(String::as_str) == Some(subject)).filter_map(|r| r.values.get(column).copied()).collect();
-        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-    };
+    let g = Gathered::read(inputs)?;
+    let mut sections = overview(&g);
     let mut figures = Vec::new();
+    let comparison = optional_rows(&inputs.compare)?;
+    sections.extend(metrics_summary_section(&g, &comparison)?);
+    if let Some((section, scatter)) = correlations(&g)? {
+        sections.push(section);
+        figures.extend(scatter);
+    }
+    figures.extend(risk_figures(&g)?);
+    let (force_figures, force_trials) = force_qc(&g)?;
+    figures.extend(force_figures);
+    figures.extend(marker_qc(&g, &force_trials)?);
+    figures.extend(emg_figures(&g)?);
+    sections.extend(comparison_section(inputs, &comparison));
+    figures.extend(curve_figures(&g)?);
+    let (provenance, date, parameters) = provenance(inputs)?;
+    let mut env = minijinja::Environment::new();
+    env.add_template("index.html", TEMPLATE).context("the report template")?;
+    let html = env
+        .get_template("index.html")?
+        .render(minijinja::context! {
+            version => env!("CARGO_PKG_VERSION"),
+            date => date,
+            sections => sections,
+            figures => &figures,
+            provenance => provenance,
+            parameters => parameters,
+            group => &inputs.group,
+        })
+        .context("rendering the report")?;
+    Ok(Report { html, figures: figures.into_iter().map(|f| (f.id, f.svg)).collect() })
+}
+
+/// What the report's parts share: the manifest's groups and kinds, the
+/// trial tables and their warnings, the gathered landing and ACL metrics,
+/// each trial's events.
+struct Gathered<'a> {
+    inputs: &'a Inputs,
+    groups: BTreeMap<String, String>,
+    kinds: BTreeMap<String, usize>,
+    synthetic_manifest: bool,
+    /// (subject, trial, file) of every manifest row.
+    listed: Vec<(String, String, String)>,
+    trial_rows: Vec<Row>,
+    warnings: Vec<Vec<String>>,
+    synthetic_tables: bool,
+    metrics: Vec<Row>,
+    subjects: Vec<String>,
+    events: BTreeMap<(String, String), Vec<(String, f64)>>,
+}
+
+impl<'a> Gathered<'a> {
+    fn read(inputs: &'a Inputs) -> Result<Gathered<'a>> {
+        // The manifest: subjects' groups and trial kinds.
+        let mut groups: BTreeMap<String, String> = BTreeMap::new();
+        let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
+        let mut synthetic_manifest = false;
+        // (subject, trial, file) of every manifest row.
+        let mut listed: Vec<(String, String, String)> = Vec::new();
+        if let Some(m) = &inputs.manifest {
+            let text = std::fs::read_to_string(m).with_context(|| format!("reading {}", m.display()))?;
+            synthetic_manifest = text.lines().next().is_some_and(|l| l.starts_with('#') && l.contains("SYNTHETIC"));
+            let mut reader = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
+            let header = reader.headers().with_context(|| format!("{}: header", m.display()))?.clone();
+            let col = |name: &str| header.iter().position(|h| h == name);
+            let (subject, kind, group) = (col("subject"), col("kind"), col(&inputs.group));
+            let (trial, file) = (col("trial"), col("file"));
+            let Some(subject) = subject else { bail!("{}: no `subject` column", m.display()) };
+            for r in reader.records() {
+                let r = r.with_context(|| format!("reading {}", m.display()))?;
+                if let (Some(t), Some(f)) = (trial, file) {
+                    listed.push((r[subject].to_string(), r[t].to_string(), r[f].to_string()));
+                }
+                if let Some(k) = kind {
+                    *kinds.entry(r[k].to_string()).or_default() += 1;
+                }
+                if let Some(g) = group {
+                    groups.insert(r[subject].to_string(), r[g].to_string());
+                }
+            }
+        }
+        // Trials and their warnings.
+        let trial_rows = read_all(&inputs.trials)?;
+        let mut warnings = Vec::new();
+        let mut synthetic_tables = false;
+        for (p, r) in inputs.trials.iter().zip(&trial_rows) {
+            if let Some(w) = r.keys.get("warnings").filter(|w| !w.is_empty()) {
+                for line in w.lines() {
+                    warnings.push(vec![r.keys.get("file").cloned().unwrap_or_else(|| p.display().to_string()), line.to_string()]);
+                }
+            }
+            synthetic_tables |= r.keys.get("manufacturer").is_some_and(|m| m.contains("SYNTHETIC"));
+        }
+        let metrics = if inputs.metrics.is_empty() {
+            Vec::new()
+        } else {
+            let tables: Vec<Table> =
+                inputs.metrics.iter().map(|p| read_table(p).with_context(|| format!("reading {}", p.display()))).collect::<Result<_>>()?;
+            rows(&stance_table::gather(tables)?)
+        };
+        let subjects: Vec<String> = {
+            let mut v: Vec<String> = metrics.iter().filter_map(|r| r.keys.get("subject").cloned()).collect();
+            v.sort();
+            v.dedup();
+            v
+        };
+        // Each trial's events (label, time), read once for QC and EMG.
+        let mut events: BTreeMap<(String, String), Vec<(String, f64)>> = BTreeMap::new();
+        for r in read_all(&inputs.events)? {
+            if let (Some(l), Some(t)) = (r.keys.get("label"), r.values.get("time_s")) {
+                events
+                    .entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default()))
+                    .or_default()
+                    .push((l.clone(), *t));
+            }
+        }
+        Ok(Gathered {
+            inputs,
+            groups,
+            kinds,
+            synthetic_manifest,
+            listed,
+            trial_rows,
+            warnings,
+            synthetic_tables,
+            metrics,
+            subjects,
+            events,
+        })
+    }
+
+    fn group_of(&self, s: &str) -> String {
+        self.groups.get(s).cloned().unwrap_or_else(|| "all".into())
+    }
+
+    /// The mean of a subject's trials' values of a metric.
+    fn subject_mean(&self, subject: &str, column: &str) -> Option<f64> {
+        let v: Vec<f64> = self
+            .metrics
+            .iter()
+            .filter(|r| r.keys.get("subject").map(String::as_str) == Some(subject))
+            .filter_map(|r| r.values.get(column).copied())
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
+}
+
+/// The rows of an optional table (empty when not given).
+fn optional_rows(path: &Option<PathBuf>) -> Result<Vec<Row>> {
+    path.as_ref()
+        .map(|p| read_table(p).with_context(|| format!("reading {}", p.display())).map(|t| rows(&t)))
+        .transpose()
+        .map(Option::unwrap_or_default)
+}
+
+/// The cohort, import warnings and manifest rows not imported.
+fn overview(g: &Gathered) -> Vec<Section> {
+    let (inputs, subjects, metrics) = (g.inputs, &g.subjects, &g.metrics);
+    let (kinds, listed, trial_rows) = (&g.kinds, &g.listed, &g.trial_rows);
+    let (synthetic_manifest, synthetic_tables) = (g.synthetic_manifest, g.synthetic_tables);
+    let warnings = g.warnings.clone();
     let mut sections = Vec::new();
     // Overview.
     let overview = Section {
         title: "Cohort".into(),
-        note: if synthetic_manifest || synthetic_tables { "SYNTHETIC data: every recording was generated by stance, not measured.".into() } else { String::new() },
+        note: if synthetic_manifest || synthetic_tables {
+            "SYNTHETIC data: every recording was generated by stance, not measured.".into()
+        } else {
+            String::new()
+        },
         header: vec!["".into(), "count".into()],
         rows: {
-            let mut r = vec![vec!["subjects with landing metrics".into(), subjects.len().to_string()], vec!["landing trials".into(), metrics.len().to_string()], vec!["imported recordings".into(), inputs.trials.len().to_string()], vec!["import warnings".into(), warnings.len().to_string()]];
+            let mut r = vec![
+                vec!["subjects with landing metrics".into(), subjects.len().to_string()],
+                vec!["landing trials".into(), metrics.len().to_string()],
+                vec!["imported recordings".into(), inputs.trials.len().to_string()],
+                vec!["import warnings".into(), warnings.len().to_string()],
+            ];
             r.extend(kinds.iter().map(|(k, n)| vec![format!("manifest rows of kind `{k}`"), n.to_string()]));
             r
         },
     };
     sections.push(overview);
     if !warnings.is_empty() {
-        sections.push(Section { title: "Import warnings".into(), note: String::new(), header: vec!["file".into(), "warning".into()], rows: warnings });
+        sections.push(Section {
+            title: "Import warnings".into(),
+            note: String::new(),
+            header: vec!["file".into(), "warning".into()],
+            rows: warnings,
+        });
     }
     // Manifest rows with no imported trial table among this report's
     // inputs (a report run by hand on part of a cohort; in a pipeline run a
     // failed import stops the report, which depends on every import).
     if !inputs.trials.is_empty() {
-        let imported: std::collections::BTreeSet<(String, String)> = trial_rows.iter().map(|r| (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).collect();
-        let missing: Vec<Vec<String>> = listed.iter().filter(|(s, t, _)| !imported.contains(&(s.clone(), t.clone()))).map(|(s, t, f)| vec![f.clone(), s.clone(), t.clone()]).collect();
+        let imported: std::collections::BTreeSet<(String, String)> = trial_rows
+            .iter()
+            .map(|r| (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default()))
+            .collect();
+        let missing: Vec<Vec<String>> = listed
+            .iter()
+            .filter(|(s, t, _)| !imported.contains(&(s.clone(), t.clone())))
+            .map(|(s, t, f)| vec![f.clone(), s.clone(), t.clone()])
+            .collect();
         if !missing.is_empty() {
             sections.push(Section { title: "Not imported".into(), note: "Manifest rows whose imported trial table was not given to the report (in a pipeline run a failed import stops the report; see .stance/logs).".into(), header: ["file", "subject", "trial"].map(String::from).to_vec(), rows: missing });
         }
     }
-    // Metrics summary: the statistics stages' numbers (overall from the
-    // normality table, per group from the group comparison), not the
-    // report's own.
-    let normality = inputs.normality.as_ref().map(|p| read_table(p).with_context(|| format!("reading {}", p.display())).map(|t| rows(&t))).transpose()?.unwrap_or_default();
-    let comparison = inputs.compare.as_ref().map(|p| read_table(p).with_context(|| format!("reading {}", p.display())).map(|t| rows(&t))).transpose()?.unwrap_or_default();
-    let summary = metrics_summary(&normality, &comparison);
-    if !summary.rows.is_empty() {
-        sections.push(Section { title: "Landing metrics".into(), note: format!("Mean ± SD (n) over trials: all from the normality table, by `{}` from the group comparison.", inputs.group), header: summary.header, rows: summary.rows });
-    }
-    // Correlations beside the paper, and the scatter plots.
-    if let Some(p) = &inputs.correlations {
+    sections
+}
+
+/// The landing-metrics summary from the statistics tables.
+fn metrics_summary_section(g: &Gathered, comparison: &[Row]) -> Result<Option<Section>> {
+    let inputs = g.inputs;
+    let normality = optional_rows(&inputs.normality)?;
+    let summary = metrics_summary(&normality, comparison);
+    Ok((!summary.rows.is_empty()).then(|| Section {
+        title: "Landing metrics".into(),
+        note: format!("Mean ± SD (n) over trials: all from the normality table, by `{}` from the group comparison.", inputs.group),
+        header: summary.header,
+        rows: summary.rows,
+    }))
+}
+
+/// Xu et al. 2024's correlation table beside ours, and the scatter plots.
+fn correlations(g: &Gathered) -> Result<Option<(Section, Vec<Figure>)>> {
+    let (inputs, subjects, metrics) = (g.inputs, &g.subjects, &g.metrics);
+    let subject_mean = |s: &str, c: &str| g.subject_mean(s, c);
+    let mut figures = Vec::new();
+    let Some(p) = &inputs.correlations else { return Ok(None) };
+    {
         let table = read_table(p).with_context(|| format!("reading {}", p.display()))?;
         // The points are what the table correlated: subject means when it
-        // averaged by subject (seed 001), trials otherwise.
-        let by_subject = table.provenance.as_ref().is_some_and(|pr| pr.params["mean_by"].as_array().is_some_and(|a| a.iter().any(|v| v == "subject")));
+        // averaged by subject (Xu et al. 2024), trials otherwise.
+        let by_subject =
+            table.provenance.as_ref().is_some_and(|pr| pr.params["mean_by"].as_array().is_some_and(|a| a.iter().any(|v| v == "subject")));
         let corr = rows(&table);
-        let find = |v: &str, pred: &str| corr.iter().find(|r| r.keys.get("variable").map(String::as_str) == Some(v) && r.keys.get("predictor").map(String::as_str) == Some(pred));
+        let find = |v: &str, pred: &str| {
+            corr.iter().find(|r| {
+                r.keys.get("variable").map(String::as_str) == Some(v) && r.keys.get("predictor").map(String::as_str) == Some(pred)
+            })
+        };
         let mut table_rows = Vec::new();
         for (var, label, pm, psd, ra, pa, ro, po) in PAPER {
             let (a, o) = (find(var, "aica_deg"), find(var, "arom_deg"));
@@ -667,17 +873,36 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
                 let id = format!("scatter_{var}_vs_{pred}");
                 let svg = scatter_svg(&format!("{label} vs {}", &pred_label[..4]), pred_label, label, &pts, line, &caption)?;
                 let unit = if by_subject { "one point per subject (the mean of its trials)" } else { "one point per trial" };
-                figures.push(Figure { id, caption: format!("{label} against {pred_label}, {unit}; {caption} (the correlation table's)."), svg });
+                figures.push(Figure {
+                    id,
+                    caption: format!("{label} against {pred_label}, {unit}; {caption} (the correlation table's)."),
+                    svg,
+                });
             }
         }
-        sections.push(Section {
-            title: "Correlations with AICA and AROM (seed 001's table)".into(),
-            note: if by_subject { "Pearson r (P) of the subject means, beside the values seed 001 published.".into() } else { "Pearson r (P) over trials, beside the values seed 001 published (of subject means).".into() },
-            header: ["variable", "paper mean ± SD", "ours mean ± SD", "AICA r paper", "AICA r ours", "AROM r paper", "AROM r ours"].map(String::from).to_vec(),
+        let section = Section {
+            title: "Correlations with AICA and AROM (Xu et al. 2024's table)".into(),
+            note: if by_subject {
+                "Pearson r (P) of the subject means, beside the values Xu et al. 2024 published.".into()
+            } else {
+                "Pearson r (P) over trials, beside the values Xu et al. 2024 published (of subject means).".into()
+            },
+            header: ["variable", "paper mean ± SD", "ours mean ± SD", "AICA r paper", "AICA r ours", "AROM r paper", "AROM r ours"]
+                .map(String::from)
+                .to_vec(),
             rows: table_rows,
-        });
+        };
+        Ok(Some((section, figures)))
     }
-    // Seed 001's Fig. 9: normalised risks against the predictor, where
+}
+
+/// Xu et al. 2024's Fig. 9: normalised risks against the predictor, where
+/// they cross, and the balanced range.
+fn risk_figures(g: &Gathered) -> Result<Vec<Figure>> {
+    let (inputs, subjects) = (g.inputs, &g.subjects);
+    let subject_mean = |s: &str, c: &str| g.subject_mean(s, c);
+    let mut figures = Vec::new();
+    // Xu et al. 2024's Fig. 9: normalised risks against the predictor, where
     // they cross, and the balanced range.
     for p in &inputs.risk {
         let risk = rows(&read_table(p).with_context(|| format!("reading {}", p.display()))?);
@@ -687,7 +912,8 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             .filter_map(|r| {
                 let var = r.keys.get("variable")?.clone();
                 let (lo, hi) = (*r.values.get("min")?, *r.values.get("max")?);
-                let pts = subjects.iter().filter_map(|s| Some((subject_mean(s, &pred)?, (subject_mean(s, &var)? - lo) / (hi - lo)))).collect();
+                let pts =
+                    subjects.iter().filter_map(|s| Some((subject_mean(s, &pred)?, (subject_mean(s, &var)? - lo) / (hi - lo)))).collect();
                 Some((var, *r.values.get("slope")?, *r.values.get("intercept")?, pts))
             })
             .collect();
@@ -696,18 +922,23 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         let balanced = (g("balanced_value"), g("balanced_low"), g("balanced_high"));
         let svg = risk_svg(&format!("Normalised risk vs {pred}"), &pred, &lines, balanced)?;
         let caption = match balanced {
-            (Some(b), lo, hi) => format!("Normalised injury risk against {pred} (subject means; lines are the risk table's fits): the risks cross at {} {pred}, balanced range {}–{}.", fmt(b), lo.map_or("–".into(), fmt), hi.map_or("–".into(), fmt)),
+            (Some(b), lo, hi) => format!(
+                "Normalised injury risk against {pred} (subject means; lines are the risk table's fits): the risks cross at {} {pred}, balanced range {}–{}.",
+                fmt(b),
+                lo.map_or("–".into(), fmt),
+                hi.map_or("–".into(), fmt)
+            ),
             _ => format!("Normalised injury risk against {pred}: the fitted risks do not cross within the data."),
         };
         figures.push(Figure { id: format!("risk_vs_{pred}"), caption, svg });
     }
-    // Each trial's events (label, time), read once for QC and EMG.
-    let mut events: BTreeMap<(String, String), Vec<(String, f64)>> = BTreeMap::new();
-    for r in read_all(&inputs.events)? {
-        if let (Some(l), Some(t)) = (r.keys.get("label"), r.values.get("time_s")) {
-            events.entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).or_default().push((l.clone(), *t));
-        }
-    }
+    Ok(figures)
+}
+
+/// Per-trial quality control of the forces; the trials that have forces.
+fn force_qc(g: &Gathered) -> Result<(Vec<Figure>, std::collections::BTreeSet<(String, String)>)> {
+    let (inputs, events) = (g.inputs, &g.events);
+    let mut figures = Vec::new();
     // Per-trial quality control: raw vs filtered vertical GRF and the events.
     let mut force_trials = std::collections::BTreeSet::new();
     if !inputs.forces_raw.is_empty() {
@@ -728,11 +959,29 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         for ((subject, trial), raw_series) in &raw {
             let k = (subject.clone(), trial.clone());
             let ev = events.get(&k).cloned().unwrap_or_default();
-            let svg = qc_svg(&format!("{subject} {trial}: vertical GRF"), raw_series, filtered.get(&k).map(Vec::as_slice).unwrap_or(&[]), &ev)?;
-            let ev_text = if ev.is_empty() { "no events".to_string() } else { ev.iter().map(|(l, t)| format!("{l} at {t:.3} s")).collect::<Vec<_>>().join(", ") };
-            figures.push(Figure { id: format!("qc_{subject}_{trial}"), caption: format!("{subject} {trial}: vertical ground reaction summed over the plates, raw (grey) and filtered (blue); {ev_text}."), svg });
+            let svg =
+                qc_svg(&format!("{subject} {trial}: vertical GRF"), raw_series, filtered.get(&k).map(Vec::as_slice).unwrap_or(&[]), &ev)?;
+            let ev_text = if ev.is_empty() {
+                "no events".to_string()
+            } else {
+                ev.iter().map(|(l, t)| format!("{l} at {t:.3} s")).collect::<Vec<_>>().join(", ")
+            };
+            figures.push(Figure {
+                id: format!("qc_{subject}_{trial}"),
+                caption: format!(
+                    "{subject} {trial}: vertical ground reaction summed over the plates, raw (grey) and filtered (blue); {ev_text}."
+                ),
+                svg,
+            });
         }
     }
+    Ok((figures, force_trials))
+}
+
+/// Marker quality control of the trials with forces (all, when none has).
+fn marker_qc(g: &Gathered, force_trials: &std::collections::BTreeSet<(String, String)>) -> Result<Vec<Figure>> {
+    let (inputs, events) = (g.inputs, &g.events);
+    let mut figures = Vec::new();
     // Marker quality control: the chosen markers' vertical coordinate, raw
     // and filtered, gap-filled stretches shaded.
     if !inputs.markers_raw.is_empty() && !inputs.qc_markers.is_empty() {
@@ -747,7 +996,13 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             let traces: Vec<MarkerTrace> = inputs
                 .qc_markers
                 .iter()
-                .filter_map(|l| Some(MarkerTrace { label: l.clone(), raw: by_label.get(l)?.clone(), filtered: filtered.get(&k).and_then(|m| m.get(l)).cloned().unwrap_or_default() }))
+                .filter_map(|l| {
+                    Some(MarkerTrace {
+                        label: l.clone(),
+                        raw: by_label.get(l)?.clone(),
+                        filtered: filtered.get(&k).and_then(|m| m.get(l)).cloned().unwrap_or_default(),
+                    })
+                })
                 .collect();
             if traces.is_empty() {
                 continue;
@@ -770,11 +1025,19 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
             figures.push(Figure { id: format!("qcm_{subject}_{trial}"), caption, svg });
         }
     }
+    Ok(figures)
+}
+
+/// EMG and activations around initial contact (Xu et al. 2024's Fig. 3).
+fn emg_figures(g: &Gathered) -> Result<Vec<Figure>> {
+    let (inputs, events) = (g.inputs, &g.events);
+    let mut figures = Vec::new();
     // EMG: the MVC-normalised excitation and the model's activation per
-    // muscle around initial contact (seed 001's Fig. 3), mean ± SD over
+    // muscle around initial contact (Xu et al. 2024's Fig. 3), mean ± SD over
     // trials, aligned on each trial's Foot Strike.
     if !inputs.emg.is_empty() {
-        let strike: BTreeMap<(String, String), f64> = events.iter().filter_map(|(k, ev)| ev.iter().find(|(l, _)| l == "Foot Strike").map(|(_, t)| (k.clone(), *t))).collect();
+        let strike: BTreeMap<(String, String), f64> =
+            events.iter().filter_map(|(k, ev)| ev.iter().find(|(l, _)| l == "Foot Strike").map(|(_, t)| (k.clone(), *t))).collect();
         // muscle → series → trial → 1 ms bins from −100 to +400 ms.
         let bins = 501usize;
         let mut per: BTreeMap<String, [Vec<Vec<f64>>; 2]> = BTreeMap::new();
@@ -830,59 +1093,120 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         for (muscle, [exc, act]) in per {
             let sim = simulated.get(&muscle).map(Vec::as_slice).unwrap_or(&[]);
             let svg = emg_svg(&format!("{muscle}: EMG and activation"), &exc, &act, sim)?;
-            let also = if sim.is_empty() { String::new() } else { format!(", and the simulated muscle's own activation (the synthetic cohort's truth, green; {} trials)", sim.len()) };
-            figures.push(Figure { id: format!("emg_{muscle}"), caption: format!("{muscle}: MVC-normalised EMG excitation (envelope, grey) and the model's muscle activation (seed 001 eqs. 1–2, blue){also} from 100 ms before to 400 ms after initial contact, mean ± SD over {} trials.", exc.len()), svg });
+            let also = if sim.is_empty() {
+                String::new()
+            } else {
+                format!(", and the simulated muscle's own activation (the synthetic cohort's truth, green; {} trials)", sim.len())
+            };
+            figures.push(Figure { id: format!("emg_{muscle}"), caption: format!("{muscle}: MVC-normalised EMG excitation (envelope, grey) and the model's muscle activation (Xu et al. 2024 eqs. 1–2, blue){also} from 100 ms before to 400 ms after initial contact, mean ± SD over {} trials.", exc.len()), svg });
         }
     }
-    // Group comparison.
-    if inputs.compare.is_some() {
-        let mut seen = Vec::new();
-        let mut table_rows = Vec::new();
-        for r in &comparison {
-            let Some(v) = r.keys.get("variable") else { continue };
-            if seen.contains(v) {
-                continue;
-            }
-            seen.push(v.clone());
-            let g = |k: &str| r.values.get(k).copied().unwrap_or(f64::NAN);
-            let significant = r.keys.get("significant").is_some_and(|s| s == "true");
-            table_rows.push(vec![v.clone(), fmt(g("f")), fmt_p(g("p")), if significant { "yes".into() } else { "no".into() }, fmt(g("cohen_d"))]);
+    Ok(figures)
+}
+
+/// The group comparison's tests (the group means are in the summary).
+fn comparison_section(inputs: &Inputs, comparison: &[Row]) -> Option<Section> {
+    inputs.compare.as_ref()?;
+    let mut seen = Vec::new();
+    let mut table_rows = Vec::new();
+    for r in comparison {
+        let Some(v) = r.keys.get("variable") else { continue };
+        if seen.contains(v) {
+            continue;
         }
-        sections.push(Section { title: "Group comparison".into(), note: "One-way ANOVA over trials (group means in the landing metrics above), significance at the Bonferroni alpha, Cohen's d between the first two groups.".into(), header: ["variable", "F", "P", "significant", "Cohen's d"].map(String::from).to_vec(), rows: table_rows });
+        seen.push(v.clone());
+        let g = |k: &str| r.values.get(k).copied().unwrap_or(f64::NAN);
+        let significant = r.keys.get("significant").is_some_and(|s| s == "true");
+        table_rows.push(vec![
+            v.clone(),
+            fmt(g("f")),
+            fmt_p(g("p")),
+            if significant { "yes".into() } else { "no".into() },
+            fmt(g("cohen_d")),
+        ]);
     }
+    Some(Section {
+        title: "Group comparison".into(),
+        note: "One-way ANOVA over trials (group means in the landing metrics above), significance at the Bonferroni alpha, Cohen's d between the first two groups.".into(),
+        header: ["variable", "F", "P", "significant", "Cohen's d"].map(String::from).to_vec(),
+        rows: table_rows,
+    })
+}
+
+/// Time-normalised curves by group.
+fn curve_figures(g: &Gathered) -> Result<Vec<Figure>> {
+    let inputs = g.inputs;
+    let group_of = |s: &str| g.group_of(s);
+    let mut figures = Vec::new();
     // Curves.
     if !inputs.curves.is_empty() {
         let mut per_trial: BTreeMap<(String, String), Vec<Row>> = BTreeMap::new();
         for r in read_all(&inputs.curves)? {
-            per_trial.entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default())).or_default().push(r);
+            per_trial
+                .entry((r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("trial").cloned().unwrap_or_default()))
+                .or_default()
+                .push(r);
         }
         for (column, title) in CURVES {
             let mut by_group: BTreeMap<String, Vec<Vec<f64>>> = BTreeMap::new();
             for ((subject, _), rs) in &per_trial {
                 let mut curve = vec![f64::NAN; 101];
                 for r in rs {
-                    if let (Some(p), Some(v)) = (r.values.get("percent"), r.values.get(column)) {
-                        if (0.0..=100.0).contains(p) {
-                            curve[*p as usize] = *v;
-                        }
+                    if let (Some(p), Some(v)) = (r.values.get("percent"), r.values.get(column))
+                        && (0.0..=100.0).contains(p)
+                    {
+                        curve[*p as usize] = *v;
                     }
                 }
                 by_group.entry(group_of(subject)).or_default().push(curve);
             }
             let groups: Vec<(String, Vec<Vec<f64>>)> = by_group.into_iter().collect();
             let svg = curves_svg(title, &groups)?;
-            figures.push(Figure { id: format!("curve_{column}"), caption: format!("{title} over the landing phase (initial contact to peak knee flexion): mean ± SD by `{}`, trials faint.", inputs.group), svg });
+            figures.push(Figure {
+                id: format!("curve_{column}"),
+                caption: format!(
+                    "{title} over the landing phase (initial contact to peak knee flexion): mean ± SD by `{}`, trials faint.",
+                    inputs.group
+                ),
+                svg,
+            });
         }
     }
+    Ok(figures)
+}
+
+/// Every input's hash, the date, and the parameters each stage ran with.
+#[allow(clippy::type_complexity)]
+fn provenance(inputs: &Inputs) -> Result<(Vec<Vec<String>>, String, Vec<Vec<String>>)> {
     // Provenance.
     let mut provenance = Vec::new();
-    let all_inputs: Vec<&PathBuf> = inputs.manifest.iter().chain(&inputs.metrics).chain(&inputs.normality).chain(&inputs.correlations).chain(&inputs.compare).chain(&inputs.curves).chain(&inputs.trials).chain(&inputs.risk).chain(&inputs.forces_raw).chain(&inputs.forces_filtered).chain(&inputs.events).chain(&inputs.emg).chain(&inputs.markers_raw).chain(&inputs.markers_filtered).chain(&inputs.truth).collect();
+    let all_inputs: Vec<&PathBuf> = inputs
+        .manifest
+        .iter()
+        .chain(&inputs.metrics)
+        .chain(&inputs.normality)
+        .chain(&inputs.correlations)
+        .chain(&inputs.compare)
+        .chain(&inputs.curves)
+        .chain(&inputs.trials)
+        .chain(&inputs.risk)
+        .chain(&inputs.forces_raw)
+        .chain(&inputs.forces_filtered)
+        .chain(&inputs.events)
+        .chain(&inputs.emg)
+        .chain(&inputs.markers_raw)
+        .chain(&inputs.markers_filtered)
+        .chain(&inputs.truth)
+        .collect();
     for p in &all_inputs {
         provenance.push(vec![p.display().to_string(), stance_table::hash::hash_file(p).map_err(plot)?]);
     }
     // The date of the report: SOURCE_DATE_EPOCH when set (reproducible
     // builds' convention), else today (UTC).
-    let secs = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.parse::<u64>().ok()).unwrap_or_else(|| std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()));
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.parse::<u64>().ok())
+        .unwrap_or_else(|| std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()));
     let date = civil_date(secs / 86_400);
     // The parameters each stage ran with, from its tables' provenance (the
     // first table of each kind; a stage's tasks share its parameters).
@@ -913,25 +1237,15 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
         for p in &paths {
             let t = read_table(p).with_context(|| format!("reading {}", p.display()))?;
             if let Some(prov) = &t.provenance {
-                parameters.push(vec![what.to_string(), format!("{} {}", prov.stage, prov.stage_version), serde_json::to_string(&prov.params).unwrap_or_default()]);
+                parameters.push(vec![
+                    what.to_string(),
+                    format!("{} {}", prov.stage, prov.stage_version),
+                    serde_json::to_string(&prov.params).unwrap_or_default(),
+                ]);
             }
         }
     }
-    let mut env = minijinja::Environment::new();
-    env.add_template("index.html", TEMPLATE).context("the report template")?;
-    let html = env
-        .get_template("index.html")?
-        .render(minijinja::context! {
-            version => env!("CARGO_PKG_VERSION"),
-            date => date,
-            sections => sections,
-            figures => &figures,
-            provenance => provenance,
-            parameters => parameters,
-            group => &inputs.group,
-        })
-        .context("rendering the report")?;
-    Ok(Report { html, figures: figures.into_iter().map(|f| (f.id, f.svg)).collect() })
+    Ok((provenance, date, parameters))
 }
 
 /// YYYY-MM-DD of a day count since 1970-01-01 (Hinnant's civil_from_days).
@@ -946,6 +1260,15 @@ fn civil_date(days: u64) -> String {
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
     format!("{y:04}-{m:02}-{d:02}")
+}
+
+/// Write `index.html` and `figures/*.svg` under `dir` (each atomically).
+pub fn write(report: &Report, html: &Path, figures_dir: &Path) -> Result<()> {
+    stance_table::atomic::write_atomic(html, report.html.as_bytes()).map_err(plot)?;
+    for (id, svg) in &report.figures {
+        stance_table::atomic::write_atomic(&figures_dir.join(format!("{id}.svg")), svg.as_bytes()).map_err(plot)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -973,7 +1296,8 @@ mod tests {
         let svg = marker_qc_svg("t", &[trace], &[("Foot Strike".into(), 0.02)]).unwrap();
         assert!(svg.contains("RHEEL"));
         // Two shaded stretches: two more rectangles than the same trace unbroken.
-        let whole = MarkerTrace { raw: trace_filtered.clone(), ..MarkerTrace { label: "RHEEL".into(), raw: vec![], filtered: trace_filtered } };
+        let whole =
+            MarkerTrace { raw: trace_filtered.clone(), ..MarkerTrace { label: "RHEEL".into(), raw: vec![], filtered: trace_filtered } };
         let plain = marker_qc_svg("t", &[whole], &[("Foot Strike".into(), 0.02)]).unwrap();
         assert_eq!(svg.matches("<rect").count(), plain.matches("<rect").count() + 2);
     }
@@ -994,13 +1318,4 @@ mod tests {
         assert_eq!(svg.matches("<polygon").count(), 2, "one SD band per group");
         assert!(svg.contains("soft (n = 3)") && svg.contains("stiff (n = 3)"));
     }
-}
-
-/// Write `index.html` and `figures/*.svg` under `dir` (each atomically).
-pub fn write(report: &Report, html: &Path, figures_dir: &Path) -> Result<()> {
-    stance_table::atomic::write_atomic(html, report.html.as_bytes()).map_err(plot)?;
-    for (id, svg) in &report.figures {
-        stance_table::atomic::write_atomic(&figures_dir.join(format!("{id}.svg")), svg.as_bytes()).map_err(plot)?;
-    }
-    Ok(())
 }

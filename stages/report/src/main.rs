@@ -6,7 +6,11 @@ use anyhow::Result;
 use clap::Parser;
 
 #[derive(Parser)]
-#[command(name = "stance-report", version, about = "A self-contained HTML report (inline SVG figures, no network) of a pipeline's tables, with each figure also as an SVG file")]
+#[command(
+    name = "stance-report",
+    version,
+    about = "A self-contained HTML report (inline SVG figures, no network) of a pipeline's tables, with each figure also as an SVG file"
+)]
 struct Args {
     /// The cohort manifest (groups, trial kinds, SYNTHETIC marking).
     #[arg(long)]
@@ -32,7 +36,7 @@ struct Args {
     /// `trial` tables (stance-import), for the overview and warnings.
     #[arg(long, num_args = 1..)]
     trials: Vec<PathBuf>,
-    /// `risk` tables (stance-stats risk), one per predictor: seed 001's Fig. 9.
+    /// `risk` tables (stance-stats risk), one per predictor: Xu et al. 2024's Fig. 9.
     #[arg(long, num_args = 1..)]
     risk: Vec<PathBuf>,
     /// Raw force tables (stance-import), for per-trial quality control.
@@ -73,7 +77,25 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let inputs = stance_report::Inputs { manifest: a.manifest, metrics: a.metrics, correlations: a.correlations, compare: a.compare, normality: a.normality, curves: a.curves, trials: a.trials, risk: a.risk, forces_raw: a.forces_raw, forces_filtered: a.forces_filtered, events: a.events, emg: a.emg, markers_raw: a.markers_raw, markers_filtered: a.markers_filtered, qc_markers: a.qc_markers, truth: a.truth, group: a.group };
+    let inputs = stance_report::Inputs {
+        manifest: a.manifest,
+        metrics: a.metrics,
+        correlations: a.correlations,
+        compare: a.compare,
+        normality: a.normality,
+        curves: a.curves,
+        trials: a.trials,
+        risk: a.risk,
+        forces_raw: a.forces_raw,
+        forces_filtered: a.forces_filtered,
+        events: a.events,
+        emg: a.emg,
+        markers_raw: a.markers_raw,
+        markers_filtered: a.markers_filtered,
+        qc_markers: a.qc_markers,
+        truth: a.truth,
+        group: a.group,
+    };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
     eprintln!("stance-report: {} with {} figures", a.out.display(), report.figures.len());

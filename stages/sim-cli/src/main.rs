@@ -13,10 +13,14 @@ use clap::{Parser, Subcommand};
 use stance_body::algorithms::{Data, aba, crba, rnea};
 use stance_body::model::{JointKind, Model};
 use stance_body::urdf::Root;
-use stance_table::{Provenance, read_table, write_named};
+use stance_table::{Provenance, TableBuilder, read_table, write_named};
 
 #[derive(Parser)]
-#[command(name = "stance-sim", version, about = "Forward-dynamics engine: multibody dynamics (RNEA, ABA, CRBA) and scenarios on a subject's leg")]
+#[command(
+    name = "stance-sim",
+    version,
+    about = "Forward-dynamics engine: multibody dynamics (RNEA, ABA, CRBA) and scenarios on a subject's leg"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
@@ -52,7 +56,7 @@ enum Cmd {
     /// `cohort.csv`. See the `synth` module for the cohort, strategies and
     /// signals.
     Synth {
-        /// drop-landing (seed 001's cohort) or sidestep (seed 000's).
+        /// drop-landing (Xu et al. 2024's cohort) or sidestep (McLean et al. 2008's).
         #[arg(long)]
         scenario: String,
         #[arg(long, default_value_t = 12)]
@@ -122,7 +126,7 @@ enum Cmd {
     },
     /// Fit the typical sidestep strategy by simulated annealing (Corana et
     /// al. 1987 / Goffe et al. 1994) to the published ranges of the
-    /// `sidestep` module, on a subject (default seed 000's mean man), and
+    /// `sidestep` module, on a subject (default McLean et al. 2008's mean man), and
     /// write it as TOML — the files `data/scenarios/sidestep_typical_{male,female}.toml`
     /// are this command's output.
     TuneSidestep {
@@ -187,9 +191,25 @@ fn main() -> Result<()> {
     match Cli::parse().command {
         Cmd::Run { scenario, params, subject, out, out_muscles } => run_scenario(&scenario, params, subject, &out, out_muscles.as_deref()),
         Cmd::Dynamics { model, free_root, states, out } => dynamics(model, free_root, states, out),
-        Cmd::TuneSidestep { subject, speed_m_s, start, evaluations, seed, temperature, out } => tune_sidestep(&subject, speed_m_s, start.as_deref(), evaluations, seed, temperature, &out),
-        Cmd::Initial { angles, events, event, side, c3d, pelvis_markers, scenario, subject, out } => initial(&angles, &events, &event, &side, c3d.as_deref(), &pelvis_markers, &scenario, &subject, &out),
-        Cmd::Synth { scenario, subjects, trials, seed, marker_noise_mm, soft_tissue_mm, no_truth, no_wobbling_masses, plate_type, marker_rate_hz, out } => {
+        Cmd::TuneSidestep { subject, speed_m_s, start, evaluations, seed, temperature, out } => {
+            tune_sidestep(&subject, speed_m_s, start.as_deref(), evaluations, seed, temperature, &out)
+        }
+        Cmd::Initial { angles, events, event, side, c3d, pelvis_markers, scenario, subject, out } => {
+            initial(&angles, &events, &event, &side, c3d.as_deref(), &pelvis_markers, &scenario, &subject, &out)
+        }
+        Cmd::Synth {
+            scenario,
+            subjects,
+            trials,
+            seed,
+            marker_noise_mm,
+            soft_tissue_mm,
+            no_truth,
+            no_wobbling_masses,
+            plate_type,
+            marker_rate_hz,
+            out,
+        } => {
             let kind = match scenario.as_str() {
                 "sidestep" => stance_sim::scenario::Kind::Sidestep,
                 "drop-landing" => stance_sim::scenario::Kind::DropLanding,
@@ -224,7 +244,15 @@ fn main() -> Result<()> {
     }
 }
 
-fn tune_sidestep(subject: &str, speed: f64, start: Option<&std::path::Path>, evaluations: usize, seed: u64, temperature: f64, out: &std::path::Path) -> Result<()> {
+fn tune_sidestep(
+    subject: &str,
+    speed: f64,
+    start: Option<&std::path::Path>,
+    evaluations: usize,
+    seed: u64,
+    temperature: f64,
+    out: &std::path::Path,
+) -> Result<()> {
     use stance_sim::sidestep::{Strategy, targets, tune};
     let spec = parse_subject(subject)?;
     if !(4.0..=6.0).contains(&speed) {
@@ -235,11 +263,20 @@ fn tune_sidestep(subject: &str, speed: f64, start: Option<&std::path::Path>, eva
     }
     let start_flag = start.map_or(String::new(), |p| format!(" --start {}", p.display()));
     let start = match start {
-        Some(p) => Strategy::parse(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, &p.display().to_string())?,
+        Some(p) => {
+            Strategy::parse(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, &p.display().to_string())?
+        }
         None => Strategy::centre(),
     };
     let n = start.values.len();
-    let settings = stance_sim::anneal::Settings { temperature, cooling: 0.7, cycles: 5, adjustments: 4, good_enough: 0.0, ..stance_sim::anneal::Settings::goffe(n, evaluations, seed) };
+    let settings = stance_sim::anneal::Settings {
+        temperature,
+        cooling: 0.7,
+        cycles: 5,
+        adjustments: 4,
+        good_enough: 0.0,
+        ..stance_sim::anneal::Settings::goffe(n, evaluations, seed)
+    };
     let t0 = std::time::Instant::now();
     let tuned = tune(&spec, speed, &start, &settings)?;
     let f = &tuned.features;
@@ -251,19 +288,41 @@ fn tune_sidestep(subject: &str, speed: f64, start: Option<&std::path::Path>, eva
         tuned.outcome.temperatures,
         tuned.outcome.value,
         stance_sim::sidestep::TUNING_MARGIN,
-        if tuned.outcome.value == 0.0 { "every feature in its narrowed range, at the speed and under each trial variation" } else { "> 0: a feature outside its narrowed range at the speed, or outside its range under a trial variation" },
+        if tuned.outcome.value == 0.0 {
+            "every feature in its narrowed range, at the speed and under each trial variation"
+        } else {
+            "> 0: a feature outside its narrowed range at the speed, or outside its range under a trial variation"
+        },
     );
     let targets = targets(&spec.sex);
     for (t, v) in targets.iter().zip(f.values()) {
         header += &format!("  {} = {v:.3}  (range {})\n", t.name, t.range());
     }
-    stance_table::atomic::write_atomic(out, tuned.strategy.to_toml(&header).as_bytes()).with_context(|| format!("writing {}", out.display()))?;
-    eprintln!("stance-sim tune-sidestep: cost {:.4} after {} cost evaluations in {:.0} s -> {}{}", tuned.outcome.value, tuned.outcome.evaluations, t0.elapsed().as_secs_f64(), out.display(), if f.misses(&targets).is_empty() { String::new() } else { format!("; outside: {}", f.misses(&targets)) });
+    stance_table::atomic::write_atomic(out, tuned.strategy.to_toml(&header).as_bytes())
+        .with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "stance-sim tune-sidestep: cost {:.4} after {} cost evaluations in {:.0} s -> {}{}",
+        tuned.outcome.value,
+        tuned.outcome.evaluations,
+        t0.elapsed().as_secs_f64(),
+        out.display(),
+        if f.misses(&targets).is_empty() { String::new() } else { format!("; outside: {}", f.misses(&targets)) }
+    );
     Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]
-fn initial(angles: &std::path::Path, events: &std::path::Path, event: &str, side: &str, c3d: Option<&std::path::Path>, pelvis: &[String], scenario: &str, subject: &str, out: &std::path::Path) -> Result<()> {
+fn initial(
+    angles: &std::path::Path,
+    events: &std::path::Path,
+    event: &str,
+    side: &str,
+    c3d: Option<&std::path::Path>,
+    pelvis: &[String],
+    scenario: &str,
+    subject: &str,
+    out: &std::path::Path,
+) -> Result<()> {
     use stance_sim::initial::{InitialConditions, from_angles, pelvis_velocity, to_toml};
     if scenario != "sidestep" && scenario != "drop-landing" {
         bail!("--scenario `{scenario}`: expected sidestep or drop-landing");
@@ -281,7 +340,8 @@ fn initial(angles: &std::path::Path, events: &std::path::Path, event: &str, side
     let contexts = ev.str("context").ok();
     let ctx = |r: usize| contexts.map_or("", |c| c.value(r));
     let rows: Vec<usize> = (0..ev.num_rows()).filter(|&r| labels.value(r) == event).collect();
-    let row = rows.iter().copied().find(|&r| ctx(r).eq_ignore_ascii_case(context)).or_else(|| rows.iter().copied().find(|&r| ctx(r).is_empty()));
+    let row =
+        rows.iter().copied().find(|&r| ctx(r).eq_ignore_ascii_case(context)).or_else(|| rows.iter().copied().find(|&r| ctx(r).is_empty()));
     let t = row.map(|r| times.value(r)).with_context(|| format!("{}: no `{event}` event of the {context} side", events.display()))?;
     let table = stance_table::read_table(angles).with_context(|| format!("reading {}", angles.display()))?;
     let (posture, mut velocity) = from_angles(&table, &angles.display().to_string(), side, t)?;
@@ -292,7 +352,8 @@ fn initial(angles: &std::path::Path, events: &std::path::Path, event: &str, side
     let text = to_toml(&InitialConditions { time_s: t, posture, velocity }, scenario, (sex, mass, height), &angles.display().to_string());
     // What `run` would read back, and accept.
     let params = stance_sim::scenario::Params::parse(&text, &out.display().to_string())?;
-    stance_sim::scenario::prepare(&params).with_context(|| format!("the initial conditions at {t:.3} s are outside what stance-sim run accepts"))?;
+    stance_sim::scenario::prepare(&params)
+        .with_context(|| format!("the initial conditions at {t:.3} s are outside what stance-sim run accepts"))?;
     stance_table::atomic::write_atomic(out, text.as_bytes())?;
     eprintln!("stance-sim initial: {} at {t:.3} s → {}", event, out.display());
     Ok(())
@@ -305,10 +366,24 @@ fn parse_subject(s: &str) -> Result<stance_sim::scenario::SubjectSpec> {
     if f.len() != 3 {
         bail!("--subject `{s}`: expected SEX,MASS_KG,HEIGHT_M, e.g. M,81.9,1.84");
     }
-    Ok(stance_sim::scenario::SubjectSpec { sex: f[0].to_string(), mass_kg: num(f[1], "mass")?, height_m: num(f[2], "height")?, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None })
+    Ok(stance_sim::scenario::SubjectSpec {
+        sex: f[0].to_string(),
+        mass_kg: num(f[1], "mass")?,
+        height_m: num(f[2], "height")?,
+        thigh_m: None,
+        shank_m: None,
+        foot_m: None,
+        wobbling_masses: None,
+    })
 }
 
-fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<String>, out: &std::path::Path, out_muscles: Option<&std::path::Path>) -> Result<()> {
+fn run_scenario(
+    scenario: &str,
+    params_path: Option<PathBuf>,
+    subject: Option<String>,
+    out: &std::path::Path,
+    out_muscles: Option<&std::path::Path>,
+) -> Result<()> {
     use stance_sim::scenario::{Kind, Params, run};
     let kind = match scenario {
         "sidestep" => Kind::Sidestep,
@@ -316,8 +391,23 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
         other => bail!("--scenario `{other}`: expected sidestep or drop-landing"),
     };
     let mut params = match &params_path {
-        Some(p) => Params::parse(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, &p.display().to_string())?,
-        None => Params { scenario: kind, subject: None, trial: None, drop_height_m: None, speed_m_s: None, posture: Default::default(), velocity: Default::default(), stimulation: Default::default(), default_stimulation: None, duration_s: None, step_s: None, control: None },
+        Some(p) => {
+            Params::parse(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, &p.display().to_string())?
+        }
+        None => Params {
+            scenario: kind,
+            subject: None,
+            trial: None,
+            drop_height_m: None,
+            speed_m_s: None,
+            posture: Default::default(),
+            velocity: Default::default(),
+            stimulation: Default::default(),
+            default_stimulation: None,
+            duration_s: None,
+            step_s: None,
+            control: None,
+        },
     };
     if params.scenario != kind {
         bail!("--scenario {scenario} but the parameters say {:?}", params.scenario);
@@ -326,7 +416,8 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
         params.subject = Some(parse_subject(&s)?);
     }
     // A sidestep without parameters: the typical sidestep (5 m/s) on the subject.
-    if params_path.is_none() && kind == Kind::Sidestep
+    if params_path.is_none()
+        && kind == Kind::Sidestep
         && let Some(spec) = params.subject.clone()
     {
         params = stance_sim::sidestep::Strategy::typical_for(&spec.sex).params(spec, 5.0);
@@ -336,24 +427,43 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
     let trial = params.trial.clone().unwrap_or_else(|| scenario.to_string());
     let subject_id = format!("{}_{}kg_{}m", spec.sex, spec.mass_kg, spec.height_m);
     let n = outcome.samples.len();
-    let rep = |v: &str, n: usize| Arc::new(arrow_array::StringArray::from(vec![v; n])) as ArrayRef;
-    let col = |f: &dyn Fn(&stance_sim::scenario::Sample) -> Option<f64>| Arc::new(Float64Array::from(outcome.samples.iter().map(|s| f(s).filter(|v| v.is_finite())).collect::<Vec<_>>())) as ArrayRef;
-    let mut columns = vec![rep(&subject_id, n), rep(&trial, n), col(&|s| Some(s.time_s))];
-    columns.push(col(&|s| Some(s.grf.x)));
-    columns.push(col(&|s| Some(s.grf.y)));
-    columns.push(col(&|s| Some(s.grf.z)));
-    columns.push(col(&|s| Some(s.cop.x)));
-    columns.push(col(&|s| Some(s.cop.y)));
-    for k in 0..9 {
-        columns.push(col(&|s| Some(s.angles_deg[k])));
+    let samples = &outcome.samples;
+    let mut stance = TableBuilder::new(&stance_table::schema::SIM_STANCE, n);
+    stance.text("subject", &subject_id)?.text("trial", &trial)?.floats("time_s", samples.iter().map(|s| Some(s.time_s)))?;
+    let vectors: [(&str, &dyn Fn(&stance_sim::scenario::Sample) -> f64); 5] = [
+        ("grf_x_n", &|s| s.grf.x),
+        ("grf_y_n", &|s| s.grf.y),
+        ("grf_z_n", &|s| s.grf.z),
+        ("cop_x_m", &|s| s.cop.x),
+        ("cop_y_m", &|s| s.cop.y),
+    ];
+    for (name, f) in vectors {
+        stance.floats(name, samples.iter().map(|s| Some(f(s))))?;
     }
-    for k in 0..4 {
-        columns.push(col(&|s| Some(s.knee[k])));
+    const ANGLES: [&str; 9] = [
+        "pelvis_somersault_deg",
+        "pelvis_tilt_deg",
+        "pelvis_twist_deg",
+        "hip_flexion_deg",
+        "hip_adduction_deg",
+        "hip_rotation_deg",
+        "knee_flexion_deg",
+        "ankle_dorsiflexion_deg",
+        "subtalar_inversion_deg",
+    ];
+    for (k, name) in ANGLES.iter().enumerate() {
+        stance.floats(name, samples.iter().map(|s| Some(s.angles_deg[k])))?;
     }
-    columns.push(col(&|s| Some(s.knee_muscle_drawer[0])));
-    columns.push(col(&|s| Some(s.knee_muscle_drawer[1])));
-    columns.push(col(&|s| Some(s.knee[0] + s.knee_muscle_drawer[0] + s.knee_muscle_drawer[1])));
-    let batch = RecordBatch::try_new(Arc::new(stance_table::schema::SIM_STANCE.arrow_schema()), columns)?;
+    for (k, name) in
+        ["anterior_drawer_n", "knee_extension_moment_nm", "knee_valgus_moment_nm", "knee_external_rotation_moment_nm"].iter().enumerate()
+    {
+        stance.floats(name, samples.iter().map(|s| Some(s.knee[k])))?;
+    }
+    stance.floats("anterior_drawer_quadriceps_n", samples.iter().map(|s| Some(s.knee_muscle_drawer[0])))?;
+    stance.floats("anterior_drawer_hamstrings_n", samples.iter().map(|s| Some(s.knee_muscle_drawer[1])))?;
+    stance
+        .floats("anterior_drawer_total_n", samples.iter().map(|s| Some(s.knee[0] + s.knee_muscle_drawer[0] + s.knee_muscle_drawer[1])))?;
+    let batch = stance.finish()?;
     let prov_params = serde_json::json!({
         "scenario": scenario,
         "subject": {"sex": spec.sex, "mass_kg": spec.mass_kg, "height_m": spec.height_m, "thigh_m": spec.thigh_m, "shank_m": spec.shank_m, "foot_m": spec.foot_m, "wobbling_masses": spec.wobbling_masses.unwrap_or(true)},
@@ -372,7 +482,14 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
     if let Some(path) = out_muscles {
         let nm = outcome.muscles.len();
         let rows = n * nm;
-        let (mut muscle, mut group, mut time, mut force, mut act, mut exc) = (Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows), Vec::with_capacity(rows));
+        let (mut muscle, mut group, mut time, mut force, mut act, mut exc) = (
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+            Vec::with_capacity(rows),
+        );
         for (k, (name, g)) in outcome.muscles.iter().enumerate() {
             for s in &outcome.samples {
                 muscle.push(name.as_str());
@@ -383,10 +500,14 @@ fn run_scenario(scenario: &str, params_path: Option<PathBuf>, subject: Option<St
                 exc.push(Some(s.excitations[k]));
             }
         }
-        let batch = RecordBatch::try_new(
-            Arc::new(stance_table::schema::SIM_MUSCLES.arrow_schema()),
-            vec![rep(&subject_id, rows), rep(&trial, rows), Arc::new(arrow_array::StringArray::from(muscle)), Arc::new(arrow_array::StringArray::from(group)), Arc::new(Float64Array::from(time)), Arc::new(Float64Array::from(force)), Arc::new(Float64Array::from(act)), Arc::new(Float64Array::from(exc))],
-        )?;
+        let mut table = TableBuilder::new(&stance_table::schema::SIM_MUSCLES, rows);
+        table.text("subject", &subject_id)?.text("trial", &trial)?.texts("muscle", &muscle)?.texts("group", &group)?;
+        table
+            .floats("time_s", time.into_iter().map(Some))?
+            .floats("force_n", force)?
+            .floats("activation", act)?
+            .floats("excitation", exc)?;
+        let batch = table.finish()?;
         stance_table::write_table(path, &stance_table::schema::SIM_MUSCLES, &batch, &prov)?;
     }
     Ok(())
@@ -398,7 +519,15 @@ fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf)
     let name = states.display().to_string();
     let col = |prefix: &str, k: usize| -> Result<&Float64Array> {
         let c = format!("{prefix}{k}");
-        table.f64(&c).with_context(|| format!("{name}: the model has nq = {}, nv = {}: expected columns q0…q{}, v0…, tau0…, a0…v{}", model.nq, model.nv, model.nq - 1, model.nv - 1))
+        table.f64(&c).with_context(|| {
+            format!(
+                "{name}: the model has nq = {}, nv = {}: expected columns q0…q{}, v0…, tau0…, a0…v{}",
+                model.nq,
+                model.nv,
+                model.nq - 1,
+                model.nv - 1
+            )
+        })
     };
     let (mut qc, mut vc, mut tc, mut ac) = (vec![], vec![], vec![], vec![]);
     for k in 0..model.nq {
@@ -421,7 +550,13 @@ fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf)
     let get = |cols: &[&Float64Array], r: usize, what: &str| -> Result<Vec<f64>> {
         cols.iter()
             .enumerate()
-            .map(|(k, c)| if c.is_null(r) || !c.value(r).is_finite() { bail!("{name}: row {r}: {what}{k} is missing or not finite") } else { Ok(c.value(r)) })
+            .map(|(k, c)| {
+                if c.is_null(r) || !c.value(r).is_finite() {
+                    bail!("{name}: row {r}: {what}{k} is missing or not finite")
+                } else {
+                    Ok(c.value(r))
+                }
+            })
             .collect()
     };
     for r in 0..rows {
@@ -430,7 +565,12 @@ fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf)
             if j.kind == JointKind::Free {
                 let n: f64 = q[j.idx_q + 3..j.idx_q + 7].iter().map(|x| x * x).sum::<f64>().sqrt();
                 if (n - 1.0).abs() > 1e-6 {
-                    bail!("{name}: row {r}: the quaternion of joint `{}` (q{}–q{}) has norm {n}, expected 1", j.name, j.idx_q + 3, j.idx_q + 6);
+                    bail!(
+                        "{name}: row {r}: the quaternion of joint `{}` (q{}–q{}) has norm {n}, expected 1",
+                        j.name,
+                        j.idx_q + 3,
+                        j.idx_q + 6
+                    );
                 }
             }
         }
@@ -450,7 +590,9 @@ fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf)
         }
     }
     let vu = units(&model);
-    let meta = |unit: &str, role: &str| -> HashMap<String, String> { [("unit".to_string(), unit.to_string()), ("role".to_string(), role.to_string())].into_iter().collect() };
+    let meta = |unit: &str, role: &str| -> HashMap<String, String> {
+        [("unit".to_string(), unit.to_string()), ("role".to_string(), role.to_string())].into_iter().collect()
+    };
     let mut fields: Vec<Field> = table.batch.schema().fields().iter().map(|f| f.as_ref().clone()).collect();
     let mut columns: Vec<ArrayRef> = table.batch.columns().to_vec();
     for k in 0..nv {
@@ -463,7 +605,10 @@ fn dynamics(model_path: PathBuf, free_root: bool, states: PathBuf, out: PathBuf)
     }
     for i in 0..nv {
         for j in 0..nv {
-            fields.push(Field::new(format!("mass_{i}_{j}"), DataType::Float64, false).with_metadata(meta("SI (kg, kg m, kg m2 by joint kinds)", "value")));
+            fields.push(
+                Field::new(format!("mass_{i}_{j}"), DataType::Float64, false)
+                    .with_metadata(meta("SI (kg, kg m, kg m2 by joint kinds)", "value")),
+            );
             columns.push(Arc::new(Float64Array::from(std::mem::take(&mut mass_out[i * nv + j]))));
         }
     }

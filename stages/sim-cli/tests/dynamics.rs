@@ -23,10 +23,10 @@ fn close(ours: &[f64], theirs: &[f64], what: &str) -> f64 {
 /// `stance-sim dynamics` on a states table of the free-flyer model.
 #[test]
 fn dynamics_command_writes_pinocchios_numbers() {
-    use std::collections::HashMap;
-    use std::sync::Arc;
     use arrow_array::{ArrayRef, Float64Array, RecordBatch};
     use arrow_schema::{DataType, Field, Schema};
+    use std::collections::HashMap;
+    use std::sync::Arc;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/reference/fixtures/multibody");
     let fx: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("m4.json")).unwrap()).unwrap();
     let states = fx["states"].as_array().unwrap();
@@ -35,7 +35,8 @@ fn dynamics_command_writes_pinocchios_numbers() {
     let mut cols: Vec<ArrayRef> = Vec::new();
     for (prefix, key, n) in [("q", "q", nq), ("v", "v", nv), ("tau", "tau", nv), ("a", "a", nv)] {
         for k in 0..n {
-            let meta: HashMap<String, String> = [("unit".to_string(), "SI".to_string()), ("role".to_string(), "value".to_string())].into_iter().collect();
+            let meta: HashMap<String, String> =
+                [("unit".to_string(), "SI".to_string()), ("role".to_string(), "value".to_string())].into_iter().collect();
             fields.push(Field::new(format!("{prefix}{k}"), DataType::Float64, false).with_metadata(meta));
             cols.push(Arc::new(Float64Array::from(states.iter().map(|s| nums(&s[key])[k]).collect::<Vec<_>>())));
         }
@@ -43,7 +44,13 @@ fn dynamics_command_writes_pinocchios_numbers() {
     let tmp = std::env::temp_dir().join(format!("stance-sim-dyn-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let input = tmp.join("states.parquet");
-    stance_table::write_named(&input, "states", &RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).unwrap(), &stance_table::Provenance::new("test", "0", serde_json::json!({}))).unwrap();
+    stance_table::write_named(
+        &input,
+        "states",
+        &RecordBatch::try_new(Arc::new(Schema::new(fields)), cols).unwrap(),
+        &stance_table::Provenance::new("test", "0", serde_json::json!({})),
+    )
+    .unwrap();
     let run = |extra: &[&str]| {
         std::process::Command::new(env!("CARGO_BIN_EXE_stance-sim"))
             .args(["dynamics", "--model"])

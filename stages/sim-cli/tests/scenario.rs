@@ -17,7 +17,8 @@ fn drop_landing_runs_at_1_ms_and_is_deterministic() {
         "scenario = \"drop-landing\"\nsubject = { sex = \"F\", mass_kg = 60.0, height_m = 1.68 }\ndrop_height_m = 0.3\nduration_s = 0.06\nposture = { knee_flexion_deg = 20.0 }\nstimulation = { vasti = [0.5, 0.6, 0.6, 0.5, 0.4] }\n",
     )
     .unwrap();
-    let (ok, err) = sim(&["run", "--scenario", "drop-landing", "--params", "p.toml", "--out", "a.parquet", "--out-muscles", "m.parquet"], &dir);
+    let (ok, err) =
+        sim(&["run", "--scenario", "drop-landing", "--params", "p.toml", "--out", "a.parquet", "--out-muscles", "m.parquet"], &dir);
     assert!(ok, "{err}");
     let (ok, _) = sim(&["run", "--scenario", "drop-landing", "--params", "p.toml", "--out", "b.parquet"], &dir);
     assert!(ok);
@@ -37,13 +38,31 @@ fn drop_landing_runs_at_1_ms_and_is_deterministic() {
     // sines, and the total the sum of the three.
     let angles = stance_acl::loads::TendonAngles::gait2392();
     let (muscle, force, mt) = (m.str("muscle").unwrap(), m.f64("force_n").unwrap(), m.f64("time_s").unwrap());
-    let (inter, quad, ham, total) = (t.f64("anterior_drawer_n").unwrap(), t.f64("anterior_drawer_quadriceps_n").unwrap(), t.f64("anterior_drawer_hamstrings_n").unwrap(), t.f64("anterior_drawer_total_n").unwrap());
+    let (inter, quad, ham, total) = (
+        t.f64("anterior_drawer_n").unwrap(),
+        t.f64("anterior_drawer_quadriceps_n").unwrap(),
+        t.f64("anterior_drawer_hamstrings_n").unwrap(),
+        t.f64("anterior_drawer_total_n").unwrap(),
+    );
     for k in [10usize, 30, 60] {
-        let sum = |names: &[&str]| (0..m.num_rows()).filter(|&r| (mt.value(r) - time.value(k)).abs() < 1e-9 && names.contains(&muscle.value(r))).map(|r| force.value(r)).sum::<f64>();
+        let sum = |names: &[&str]| {
+            (0..m.num_rows())
+                .filter(|&r| (mt.value(r) - time.value(k)).abs() < 1e-9 && names.contains(&muscle.value(r)))
+                .map(|r| force.value(r))
+                .sum::<f64>()
+        };
         let (fq, fh) = (sum(&stance_sim::scenario::QUADRICEPS), sum(&stance_sim::scenario::HAMSTRINGS));
         assert!(fq > 100.0 && fh > 10.0, "{fq} {fh}");
-        assert!((quad.value(k) - angles.muscle_shear_n(knee.value(k), fq, 0.0)).abs() < 1e-6 && quad.value(k) > 0.0, "quadriceps at {k} ms: {}", quad.value(k));
-        assert!((ham.value(k) - angles.muscle_shear_n(knee.value(k), 0.0, fh)).abs() < 1e-6 && ham.value(k) < 0.0, "hamstrings at {k} ms: {}", ham.value(k));
+        assert!(
+            (quad.value(k) - angles.muscle_shear_n(knee.value(k), fq, 0.0)).abs() < 1e-6 && quad.value(k) > 0.0,
+            "quadriceps at {k} ms: {}",
+            quad.value(k)
+        );
+        assert!(
+            (ham.value(k) - angles.muscle_shear_n(knee.value(k), 0.0, fh)).abs() < 1e-6 && ham.value(k) < 0.0,
+            "hamstrings at {k} ms: {}",
+            ham.value(k)
+        );
         assert!((total.value(k) - (inter.value(k) + quad.value(k) + ham.value(k))).abs() < 1e-9);
     }
     // Bad parameters, named.
@@ -60,7 +79,8 @@ fn drop_landing_runs_at_1_ms_and_is_deterministic() {
             format!("scenario = \"drop-landing\"\nsubject = {{ sex = \"F\", mass_kg = 60.0, height_m = 1.68 }}\nduration_s = 0.002\nposture = {{ knee_flexion_deg = 20.0 }}\nvelocity = {{ pelvis_m_s = [1.0, 0.0, 0.5], knee_flexion_deg_s = {rate:.1} }}\n"),
         )
         .unwrap();
-        let (ok, err) = sim(&["run", "--scenario", "drop-landing", "--params", &format!("{name}.toml"), "--out", &format!("{name}.parquet")], &dir);
+        let (ok, err) =
+            sim(&["run", "--scenario", "drop-landing", "--params", &format!("{name}.toml"), "--out", &format!("{name}.parquet")], &dir);
         assert!(ok, "{err}");
         let v = stance_table::read_table(&dir.join(format!("{name}.parquet"))).unwrap();
         let k = v.f64("knee_flexion_deg").unwrap();

@@ -8,9 +8,9 @@
 use std::time::Instant;
 
 use stance_body::integrate::{Ode, Tolerances, Workspace, dopri5, semi_implicit_euler};
-use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
 use stance_body::model::configuration_rate;
 use stance_body::muscles::Stimulation;
+use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
 
 fn main() {
     if std::env::args().any(|a| a == "--list") {
@@ -35,7 +35,9 @@ fn main() {
     // from the reference of the same model.
     let error_of = |y: &[f64], reference: &[f64]| (0..13).map(|k| (y[k] - reference[k]).abs()).fold(0.0f64, f64::max);
     println!("compliant vs rigid tendons (model difference, not an integration error): {:.1e}", error_of(&compliant, &rigid_reference));
-    for (label, rtol, rigid) in [("dopri5 rtol 1e-4", 1e-4, false), ("dopri5 rtol 1e-6", 1e-6, false), ("dopri5 rtol 1e-4, rigid tendons", 1e-4, true)] {
+    for (label, rtol, rigid) in
+        [("dopri5 rtol 1e-4", 1e-4, false), ("dopri5 rtol 1e-6", 1e-6, false), ("dopri5 rtol 1e-4, rigid tendons", 1e-4, true)]
+    {
         let mut times = Vec::new();
         let mut info = String::new();
         for _ in 0..5 {
@@ -48,7 +50,13 @@ fn main() {
             let start = Instant::now();
             let (_, stats) = dopri5(&mut sys, 0.0, &mut y, 0.2, &tol, &mut ws, |_, _| true).unwrap();
             times.push(start.elapsed().as_secs_f64());
-            info = format!("{} steps, {} rejected, {} evaluations; end-state error {:.1e}", stats.accepted, stats.rejected, stats.evaluations, error_of(&y, if rigid { &rigid_reference } else { &compliant }));
+            info = format!(
+                "{} steps, {} rejected, {} evaluations; end-state error {:.1e}",
+                stats.accepted,
+                stats.rejected,
+                stats.evaluations,
+                error_of(&y, if rigid { &rigid_reference } else { &compliant })
+            );
         }
         times.sort_by(f64::total_cmp);
         results.push(format!("{label}: {:.1} ms per 200 ms simulated ({info}; median of 5)", times[2] * 1e3));
@@ -73,7 +81,13 @@ fn main() {
             last_error = error_of(&y, &compliant);
         }
         times.sort_by(f64::total_cmp);
-        results.push(format!("symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e6, times[2] * 1e3, (0.2 / h) as usize, if ok { "stable" } else { "BLEW UP" }));
+        results.push(format!(
+            "symplectic Euler h = {:.0} µs: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})",
+            h * 1e6,
+            times[2] * 1e3,
+            (0.2 / h) as usize,
+            if ok { "stable" } else { "BLEW UP" }
+        ));
     }
     for (h, rigid) in [(2.5e-4f64, false), (5e-4, false), (1e-3, false), (2e-3, false), (1e-3, true), (2e-3, true)] {
         let mut times = Vec::new();
@@ -94,7 +108,14 @@ fn main() {
             last_error = error_of(&y, if rigid { &rigid_reference } else { &compliant });
         }
         times.sort_by(f64::total_cmp);
-        results.push(format!("linearly implicit Euler h = {:.2} ms{}: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})", h * 1e3, if rigid { ", rigid tendons" } else { "" }, times[2] * 1e3, (0.2 / h).round(), if ok { "stable" } else { "BLEW UP" }));
+        results.push(format!(
+            "linearly implicit Euler h = {:.2} ms{}: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})",
+            h * 1e3,
+            if rigid { ", rigid tendons" } else { "" },
+            times[2] * 1e3,
+            (0.2 / h).round(),
+            if ok { "stable" } else { "BLEW UP" }
+        ));
     }
     for r in results {
         println!("{r}");

@@ -19,7 +19,8 @@ fn main() {
     if args.iter().any(|a| a == "--list") {
         return;
     }
-    let repeats: usize = args.iter().position(|a| a == "--repeats").and_then(|i| args.get(i + 1)).and_then(|s| s.parse().ok()).unwrap_or(15);
+    let repeats: usize =
+        args.iter().position(|a| a == "--repeats").and_then(|i| args.get(i + 1)).and_then(|s| s.parse().ok()).unwrap_or(15);
     let wob = seed_wobbles(&stance_sim::leg::rigid_model());
     let mut check = 0.0;
     for h in [5e-4f64, 1e-3, 2e-3] {
@@ -37,7 +38,11 @@ fn main() {
             check += y[2];
         }
         times.sort_by(f64::total_cmp);
-        println!("linearly implicit Euler h = {:.1} ms: {:.2} ms per 200 ms simulated (median of {repeats})", h * 1e3, times[repeats / 2] * 1e3);
+        println!(
+            "linearly implicit Euler h = {:.1} ms: {:.2} ms per 200 ms simulated (median of {repeats})",
+            h * 1e3,
+            times[repeats / 2] * 1e3
+        );
     }
     println!("checksum {check:.15e}");
 }

@@ -1,7 +1,7 @@
 //! Simulated annealing with an adaptive step per coordinate: the algorithm
 //! of Corana, Marchesi, Martini & Ridella (1987, ACM TOMS 13:262) as
 //! Goffe, Ferrier & Rogers (1994, J Econometrics 60:65) give it — the
-//! method seed 000 fitted its stimulation patterns with.
+//! method McLean et al. 2008 fitted its stimulation patterns with.
 //!
 //! Minimises f over a box. From the current point x, each coordinate h in
 //! turn is moved by r·v_h (r uniform in [−1, 1]; a move outside the box
@@ -57,7 +57,17 @@ pub struct Settings {
 impl Settings {
     /// Goffe's defaults for n coordinates, with an evaluation budget.
     pub fn goffe(n: usize, max_evaluations: usize, seed: u64) -> Settings {
-        Settings { temperature: 1.0, cooling: 0.85, cycles: 20, adjustments: 100.max(5 * n), tolerance: 1e-6, max_evaluations, initial_step: 0.5, good_enough: f64::NEG_INFINITY, seed }
+        Settings {
+            temperature: 1.0,
+            cooling: 0.85,
+            cycles: 20,
+            adjustments: 100.max(5 * n),
+            tolerance: 1e-6,
+            max_evaluations,
+            initial_step: 0.5,
+            good_enough: f64::NEG_INFINITY,
+            seed,
+        }
     }
 }
 
@@ -87,13 +97,30 @@ pub enum AnnealError {
 
 /// Minimise `f` over the box `lower ≤ x ≤ upper` from `start`. A value
 /// that is not finite counts as +∞ (the move is refused).
-pub fn minimise(mut f: impl FnMut(&[f64]) -> f64, start: &[f64], lower: &[f64], upper: &[f64], s: &Settings) -> Result<Outcome, AnnealError> {
+pub fn minimise(
+    mut f: impl FnMut(&[f64]) -> f64,
+    start: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    s: &Settings,
+) -> Result<Outcome, AnnealError> {
     let n = start.len();
     if lower.len() != n || upper.len() != n {
         return Err(AnnealError::Settings(format!("{n} start values, {} lower and {} upper bounds", lower.len(), upper.len())));
     }
-    if !(s.temperature > 0.0 && s.cooling > 0.0 && s.cooling < 1.0 && s.cycles > 0 && s.adjustments > 0 && s.tolerance >= 0.0 && s.initial_step > 0.0 && s.initial_step <= 1.0) {
-        return Err(AnnealError::Settings(format!("temperature {} (> 0), cooling {} (0–1), cycles {}, adjustments {} (> 0), tolerance {} (≥ 0), initial step {} (0–1)", s.temperature, s.cooling, s.cycles, s.adjustments, s.tolerance, s.initial_step)));
+    if !(s.temperature > 0.0
+        && s.cooling > 0.0
+        && s.cooling < 1.0
+        && s.cycles > 0
+        && s.adjustments > 0
+        && s.tolerance >= 0.0
+        && s.initial_step > 0.0
+        && s.initial_step <= 1.0)
+    {
+        return Err(AnnealError::Settings(format!(
+            "temperature {} (> 0), cooling {} (0–1), cycles {}, adjustments {} (> 0), tolerance {} (≥ 0), initial step {} (0–1)",
+            s.temperature, s.cooling, s.cycles, s.adjustments, s.tolerance, s.initial_step
+        )));
     }
     for i in 0..n {
         if !(lower[i].is_finite() && upper[i].is_finite() && lower[i] < upper[i]) {
@@ -115,7 +142,7 @@ pub fn minimise(mut f: impl FnMut(&[f64]) -> f64, start: &[f64], lower: &[f64], 
     let mut step: Vec<f64> = (0..n).map(|i| s.initial_step * (upper[i] - lower[i])).collect();
     let mut t = s.temperature;
     // Goffe's FSTAR starts at 1e20: no stop before four temperatures.
-    let mut recent = vec![f64::INFINITY; 4];
+    let mut recent = [f64::INFINITY; 4];
     let mut history = Vec::new();
     const C: f64 = 2.0;
     loop {
@@ -187,7 +214,8 @@ mod tests {
     }
 
     fn fixture() -> Judge {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/anneal_judge.json")).expect("run tests/reference/anneal_judge.py");
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/anneal_judge.json"))
+            .expect("run tests/reference/anneal_judge.py");
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         let list = |k: &serde_json::Value| k.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect::<Vec<f64>>();
         let min = |k: &str| (list(&v[k]["x"]), v[k]["f"].as_f64().unwrap());
@@ -216,7 +244,7 @@ mod tests {
         let f = |x: &[f64]| x.iter().zip(&scale).map(|(v, s)| ((v - 0.3 * s) / s).powi(2)).sum::<f64>();
         let lower: Vec<f64> = scale.iter().map(|s| -s).collect();
         let s = Settings { temperature: 1.0, cooling: 0.5, cycles: 10, adjustments: 10, ..Settings::goffe(10, 400_000, 3) };
-        let o = minimise(f, &vec![0.0; 10], &lower, &scale, &s).unwrap();
+        let o = minimise(f, &[0.0; 10], &lower, &scale, &s).unwrap();
         assert!(o.value < 1e-5, "{o:?}");
     }
 
@@ -243,11 +271,16 @@ mod tests {
     #[test]
     fn bad_input_is_named() {
         let s = Settings::goffe(1, 10, 1);
-        assert_eq!(minimise(|x| x[0], &[2.0], &[0.0], &[1.0], &s).unwrap_err(), AnnealError::Start { index: 0, value: 2.0, lower: 0.0, upper: 1.0 });
+        assert_eq!(
+            minimise(|x| x[0], &[2.0], &[0.0], &[1.0], &s).unwrap_err(),
+            AnnealError::Start { index: 0, value: 2.0, lower: 0.0, upper: 1.0 }
+        );
         assert!(matches!(minimise(|x| x[0], &[0.0], &[0.0], &[f64::NAN], &s).unwrap_err(), AnnealError::Bounds { index: 0, .. }));
         assert_eq!(minimise(|_| f64::NAN, &[0.5], &[0.0], &[1.0], &s).unwrap_err(), AnnealError::Objective);
         // A non-finite value elsewhere is a refused move, not an error.
-        let o = minimise(|x| if x[0] > 0.5 { f64::NAN } else { (x[0] - 0.25).powi(2) }, &[0.0], &[0.0], &[1.0], &Settings::goffe(1, 5000, 2)).unwrap();
+        let o =
+            minimise(|x| if x[0] > 0.5 { f64::NAN } else { (x[0] - 0.25).powi(2) }, &[0.0], &[0.0], &[1.0], &Settings::goffe(1, 5000, 2))
+                .unwrap();
         assert!((o.best[0] - 0.25).abs() < 1e-2, "{o:?}");
     }
 }

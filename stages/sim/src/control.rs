@@ -2,7 +2,7 @@
 //!
 //! A single leg carrying the whole body cannot stay upright for half a
 //! second on open-loop stimulation alone (with constant stimulation the
-//! leg either collapses or kicks the body over). Seed 001's landings are
+//! leg either collapses or kicks the body over). Xu et al. 2024's landings are
 //! controlled movements, so the scenarios can add a controller that stands
 //! in for the neural feedback the muscles would need: each of the six leg
 //! coordinates is driven towards a reference that moves smoothly from the
@@ -21,7 +21,7 @@
 //! their own stimulation; the joint moments of a truth table are the total
 //! transmitted moments (muscles, controller and constraint).
 //!
-//! The stiffness K and damping D set the landing's stiffness (seed 001's
+//! The stiffness K and damping D set the landing's stiffness (Xu et al. 2024's
 //! "ankle/knee stiffness"); the target posture and T set its depth and
 //! timing.
 
@@ -57,9 +57,29 @@ pub struct Tracking {
 }
 
 impl Tracking {
-    pub fn new(q_index: [usize; 6], v_index: [usize; 6], start: [f64; 6], target: [f64; 6], time_to_target_s: f64, stiffness: [f64; 6], damping: [f64; 6]) -> Tracking {
+    pub fn new(
+        q_index: [usize; 6],
+        v_index: [usize; 6],
+        start: [f64; 6],
+        target: [f64; 6],
+        time_to_target_s: f64,
+        stiffness: [f64; 6],
+        damping: [f64; 6],
+    ) -> Tracking {
         let impedance = (0..6).map(|k| (v_index[k], -stiffness[k], -damping[k])).collect();
-        Tracking { q_index, v_index, start, start_rate: [0.0; 6], target, time_to_target_s, then: None, stiffness, damping, torques: [0.0; 6], impedance }
+        Tracking {
+            q_index,
+            v_index,
+            start,
+            start_rate: [0.0; 6],
+            target,
+            time_to_target_s,
+            then: None,
+            stiffness,
+            damping,
+            torques: [0.0; 6],
+            impedance,
+        }
     }
 
     /// The reference and its rate at time t.
@@ -72,7 +92,10 @@ impl Tracking {
             let x = ((t - tt) / span).clamp(0.0, 1.0);
             let s = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
             let ds = if x < 1.0 { 30.0 * x * x * (1.0 - x) * (1.0 - x) / span } else { 0.0 };
-            return (std::array::from_fn(|k| self.target[k] + (next[k] - self.target[k]) * s), std::array::from_fn(|k| (next[k] - self.target[k]) * ds));
+            return (
+                std::array::from_fn(|k| self.target[k] + (next[k] - self.target[k]) * s),
+                std::array::from_fn(|k| (next[k] - self.target[k]) * ds),
+            );
         }
         let x = (t / tt).clamp(0.0, 1.0);
         let s = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
@@ -161,7 +184,8 @@ mod tests {
 
     #[test]
     fn the_reference_starts_at_the_joints_rate() {
-        let mut c = Tracking::new([0; 6], [0; 6], [0.8, 0.0, 0.0, -0.3, 0.1, 0.0], [0.1, 0.0, 0.0, -0.9, 0.3, 0.0], 0.2, [1.0; 6], [0.0; 6]);
+        let mut c =
+            Tracking::new([0; 6], [0; 6], [0.8, 0.0, 0.0, -0.3, 0.1, 0.0], [0.1, 0.0, 0.0, -0.9, 0.3, 0.0], 0.2, [1.0; 6], [0.0; 6]);
         c.start_rate = [-5.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let (r0, d0) = c.reference(0.0);
         let (r1, d1) = c.reference(0.2);

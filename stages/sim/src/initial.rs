@@ -2,8 +2,8 @@
 //! posture and velocities at an event (initial contact), read from the
 //! measured chain's joint angles and the recording's pelvis markers, written
 //! as scenario parameters that `stance-sim run` and later calibration start
-//! from (issue 9: "initial segment positions and velocities given from
-//! measured data").
+//! from (McLean et al. 2008 start each simulation from the segment positions
+//! and velocities measured at heel strike).
 //!
 //! * **Posture**: the joint coordinate system angles at the event time,
 //!   interpolated linearly between frames — hip flexion, adduction and
@@ -96,9 +96,17 @@ pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(
     let at = |column: &str| -> Result<(f64, f64), InitialError> {
         let c = angles.f64(column)?;
         let v: Vec<f64> = keep.iter().map(|&r| if c.is_valid(r) { c.value(r) } else { f64::NAN }).collect();
-        value_and_slope(&times, &v, t).ok_or_else(|| err(format!("{source}: {column} has no valid samples around {t:.3} s (needs ±2 frames)")))
+        value_and_slope(&times, &v, t)
+            .ok_or_else(|| err(format!("{source}: {column} has no valid samples around {t:.3} s (needs ±2 frames)")))
     };
-    let (hf, ha, hr, kf, ad, ai) = (at("hip_flexion_deg")?, at("hip_adduction_deg")?, at("hip_internal_rotation_deg")?, at("knee_flexion_deg")?, at("ankle_dorsiflexion_deg")?, at("ankle_inversion_deg")?);
+    let (hf, ha, hr, kf, ad, ai) = (
+        at("hip_flexion_deg")?,
+        at("hip_adduction_deg")?,
+        at("hip_internal_rotation_deg")?,
+        at("knee_flexion_deg")?,
+        at("ankle_dorsiflexion_deg")?,
+        at("ankle_inversion_deg")?,
+    );
     let posture = PostureSpec {
         hip_flexion_deg: Some(hf.0),
         hip_adduction_deg: Some(ha.0),
@@ -123,10 +131,16 @@ pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(
 pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64) -> Result<[f64; 3], InitialError> {
     let c = stance_c3d::read_file(c3d)?;
     let p = &c.points;
-    let to_m = stance_c3d::length_to_m(&p.units).ok_or_else(|| err(format!("{}: POINT:UNITS `{}`: not a length unit stance knows (mm, cm, m, in)", c3d.display(), p.units)))?;
+    let to_m = stance_c3d::length_to_m(&p.units)
+        .ok_or_else(|| err(format!("{}: POINT:UNITS `{}`: not a length unit stance knows (mm, cm, m, in)", c3d.display(), p.units)))?;
     let idx: Vec<usize> = markers
         .iter()
-        .map(|m| p.labels.iter().position(|l| l.trim() == *m).ok_or_else(|| err(format!("{}: no marker `{m}` (POINT:LABELS has {})", c3d.display(), p.labels.join(", ")))))
+        .map(|m| {
+            p.labels
+                .iter()
+                .position(|l| l.trim() == *m)
+                .ok_or_else(|| err(format!("{}: no marker `{m}` (POINT:LABELS has {})", c3d.display(), p.labels.join(", "))))
+        })
         .collect::<Result<_, _>>()?;
     let times: Vec<f64> = (0..p.frames).map(|k| k as f64 / p.rate_hz).collect();
     let mut out = [0.0; 3];
@@ -137,7 +151,15 @@ pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64) -> Result<[f64; 3],
                 if valid { idx.iter().map(|&i| p.xyz[k * p.count + i][a] as f64 * to_m).sum::<f64>() / idx.len() as f64 } else { f64::NAN }
             })
             .collect();
-        *o = value_and_slope(&times, &v, t).ok_or_else(|| err(format!("{}: the pelvis markers {} are not all visible around {t:.3} s (needs ±2 frames)", c3d.display(), markers.join(", "))))?.1;
+        *o = value_and_slope(&times, &v, t)
+            .ok_or_else(|| {
+                err(format!(
+                    "{}: the pelvis markers {} are not all visible around {t:.3} s (needs ±2 frames)",
+                    c3d.display(),
+                    markers.join(", ")
+                ))
+            })?
+            .1;
     }
     Ok(out)
 }

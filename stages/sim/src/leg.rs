@@ -1,11 +1,11 @@
-//! Seed 000's right-leg model: Gait2392's pelvis and right leg (12 DoF,
+//! McLean et al. 2008's right-leg model: Gait2392's pelvis and right leg (12 DoF,
 //! `data/models/gait2392_right_leg.toml`), wobbling masses on the pelvis and
 //! thigh, 91 foot–ground contact elements (`data/models/foot_contacts_91.csv`)
 //! and the 31 Gait2392 muscles in 12 groups ([`stance_body::muscles`]).
 
 use stance_body::model::{Model, ModelError};
-use stance_body::spatial::V3;
 use stance_body::muscles::{Muscle, MuscleSet, Stimulation, gait2392_muscles};
+use stance_body::spatial::V3;
 use stance_body::system::{ContactPoint, System, SystemData, SystemModel};
 use stance_body::wobbling::{Wobble, add_wobbling_mass};
 
@@ -40,10 +40,16 @@ pub struct LegJoints {
 
 pub fn joints(model: &Model) -> LegJoints {
     let idx = |n: &str| model.joints.iter().position(|j| j.name == n).unwrap_or_else(|| panic!("joint {n}"));
-    LegJoints { pelvis: idx("pelvis"), hip: [idx("hip_r_1"), idx("hip_r_2"), idx("hip_r_3")], knee: idx("knee_r"), ankle: idx("ankle_r"), subtalar: idx("subtalar_r") }
+    LegJoints {
+        pelvis: idx("pelvis"),
+        hip: [idx("hip_r_1"), idx("hip_r_2"), idx("hip_r_3")],
+        knee: idx("knee_r"),
+        ankle: idx("ankle_r"),
+        subtalar: idx("subtalar_r"),
+    }
 }
 
-/// Wobbling-mass settings (seed 000: 90 % of the pelvis mass, 15 Hz, 30 s⁻¹).
+/// Wobbling-mass settings (McLean et al. 2008: 90 % of the pelvis mass, 15 Hz, 30 s⁻¹).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WobbleSpec {
     pub pelvis_mass_kg: f64,
@@ -68,10 +74,26 @@ pub fn add_soft_tissue(rigid: Model, spec: &WobbleSpec) -> Result<(Model, Vec<Co
     let thigh_com = m.inertias[j.hip[2]].com;
     let mut wobbles = Vec::new();
     if spec.pelvis_mass_kg > 0.0 {
-        wobbles.push(add_wobbling_mass(&mut m, "pelvis_wobble", j.pelvis, pelvis_com, spec.pelvis_mass_kg, spec.natural_frequency_hz, spec.damping_rate)?);
+        wobbles.push(add_wobbling_mass(
+            &mut m,
+            "pelvis_wobble",
+            j.pelvis,
+            pelvis_com,
+            spec.pelvis_mass_kg,
+            spec.natural_frequency_hz,
+            spec.damping_rate,
+        )?);
     }
     if spec.thigh_mass_kg > 0.0 {
-        wobbles.push(add_wobbling_mass(&mut m, "thigh_wobble", j.hip[2], thigh_com, spec.thigh_mass_kg, spec.natural_frequency_hz, spec.damping_rate)?);
+        wobbles.push(add_wobbling_mass(
+            &mut m,
+            "thigh_wobble",
+            j.hip[2],
+            thigh_com,
+            spec.thigh_mass_kg,
+            spec.natural_frequency_hz,
+            spec.damping_rate,
+        )?);
     }
     let contacts = contact_points().into_iter().map(|p| ContactPoint { body: j.subtalar, point: p }).collect();
     Ok((m, contacts, wobbles))
@@ -87,7 +109,13 @@ mod tests {
         assert_eq!(m.nv, 12);
         assert_eq!(m.nq, 13);
         assert_eq!(contact_points().len(), 91);
-        let (m2, c, w) = model_with_soft_tissue(&WobbleSpec { pelvis_mass_kg: 10.6, thigh_mass_kg: 4.65, natural_frequency_hz: 15.0, damping_rate: 30.0 }).unwrap();
+        let (m2, c, w) = model_with_soft_tissue(&WobbleSpec {
+            pelvis_mass_kg: 10.6,
+            thigh_mass_kg: 4.65,
+            natural_frequency_hz: 15.0,
+            damping_rate: 30.0,
+        })
+        .unwrap();
         assert_eq!((m2.nv, c.len(), w.len()), (18, 91, 2));
         assert!((m2.total_mass() - m.total_mass() - 10.6 - 4.65).abs() < 1e-12);
     }
@@ -134,7 +162,15 @@ pub struct Posture {
 
 impl Default for Posture {
     fn default() -> Self {
-        Posture { hip: [0.35, 0.0, 0.0], knee: -0.35, ankle: 0.1, subtalar: 0.0, pelvis_velocity: V3::new(0.0, 0.0, -1.0), foot_still: false, joint_rates: [None; 6] }
+        Posture {
+            hip: [0.35, 0.0, 0.0],
+            knee: -0.35,
+            ankle: 0.1,
+            subtalar: 0.0,
+            pelvis_velocity: V3::new(0.0, 0.0, -1.0),
+            foot_still: false,
+            joint_rates: [None; 6],
+        }
     }
 }
 
@@ -146,7 +182,14 @@ pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: Stim
 /// A stance simulation of a leg from its parts (e.g. a subject's scaled
 /// leg, [`crate::subject::subject_stance`]): the initial state at the
 /// posture, the lowest contact element 1 mm above the ground.
-pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobble>, muscles: Vec<Muscle>, posture: &Posture, stimulation: Stimulation) -> LegSimulation {
+pub fn stance_from(
+    model: Model,
+    contacts: Vec<ContactPoint>,
+    wobbles: Vec<Wobble>,
+    muscles: Vec<Muscle>,
+    posture: &Posture,
+    stimulation: Stimulation,
+) -> LegSimulation {
     use stance_body::algorithms::{Data, forward_kinematics, point_kinematics};
     let j = joints(&model);
     let mut q = model.neutral();
@@ -182,7 +225,10 @@ pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobbl
     if posture.foot_still && posture.joint_rates[0].is_none() {
         // The lowest element's forward velocity is linear in the hip
         // flexion rate ω: v(ω) = v(0) + ω·∂v/∂ω.
-        let lowest = contacts.iter().min_by(|a, b| point_kinematics(&data, a.body, &a.point).0.z.total_cmp(&point_kinematics(&data, b.body, &b.point).0.z)).expect("contact elements");
+        let lowest = contacts
+            .iter()
+            .min_by(|a, b| point_kinematics(&data, a.body, &a.point).0.z.total_cmp(&point_kinematics(&data, b.body, &b.point).0.z))
+            .expect("contact elements");
         let forward = |v: &[f64]| {
             let mut d = Data::new(&model);
             forward_kinematics(&model, &mut d, &q, v, &vec![0.0; model.nv]);
@@ -206,10 +252,15 @@ pub fn stance_from(model: Model, contacts: Vec<ContactPoint>, wobbles: Vec<Wobbl
     LegSimulation { system, muscles, initial_state: y, data }
 }
 
-/// Seed 000's wobbling masses for a model of this pelvis and thigh: 90 % of
+/// McLean et al. 2008's wobbling masses for a model of this pelvis and thigh: 90 % of
 /// the pelvis mass on the pelvis, and on the thigh the same share of its
-/// mass (the seed gives no share for the thigh), 15 Hz, 30 s⁻¹.
+/// mass (McLean et al. 2008 give no share for the thigh), 15 Hz, 30 s⁻¹.
 pub fn seed_wobbles(model: &Model) -> WobbleSpec {
     let j = joints(model);
-    WobbleSpec { pelvis_mass_kg: 0.9 * model.inertias[j.pelvis].mass, thigh_mass_kg: 0.9 * model.inertias[j.hip[2]].mass, natural_frequency_hz: 15.0, damping_rate: 30.0 }
+    WobbleSpec {
+        pelvis_mass_kg: 0.9 * model.inertias[j.pelvis].mass,
+        thigh_mass_kg: 0.9 * model.inertias[j.hip[2]].mass,
+        natural_frequency_hz: 15.0,
+        damping_rate: 30.0,
+    }
 }

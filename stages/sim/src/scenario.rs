@@ -1,6 +1,6 @@
-//! Scenarios on the engine (issue 9, started): a subject's right leg from
+//! Scenarios on the engine: a subject's right leg from
 //! heel strike, with the initial posture and velocity of a **sidestep** (seed
-//! 000: 0–200 ms) or a **single-leg drop landing** (seed 001: from a
+//! 000: 0–200 ms) or a **single-leg drop landing** (Xu et al. 2024: from a
 //! platform, initial contact velocity √(2gh), to 500 ms), stimulation nodes
 //! per muscle group, integrated by linearly implicit Euler steps and
 //! recorded at 1 ms. Parameters are TOML; every default is documented here.
@@ -24,7 +24,7 @@
 //! ```
 //!
 //! Defaults — drop landing: 0.40 m, hip flexion 20°, knee flexion 15°,
-//! ankle 25° plantarflexed (a forefoot landing; seed 001's AICA range),
+//! ankle 25° plantarflexed (a forefoot landing; Xu et al. 2024's AICA range),
 //! 0.5 s. Sidestep: 5.0 m/s forward and 0.5 m/s down at heel strike, hip
 //! flexion 45°, abduction 10°, knee flexion 20°, ankle 10° dorsiflexed,
 //! 0.2 s. Stimulation 0.2 in every group at the five nodes (0, 50, 100, 150,
@@ -42,9 +42,9 @@ use stance_kinematics::inertia::Sex;
 
 use crate::control::{Controlled, Tracking};
 use crate::leg::{LegSimulation, Posture, joints};
+use crate::subject::{Anthropometrics, subject_leg_with, subject_stance};
 use stance_body::muscles::{GROUPS, MuscleSet, Stimulation};
 use stance_body::spatial::V3;
-use crate::subject::{Anthropometrics, subject_leg_with, subject_stance};
 use stance_body::system::{System, SystemData, SystemModel};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -63,7 +63,7 @@ pub struct SubjectSpec {
     pub thigh_m: Option<f64>,
     pub shank_m: Option<f64>,
     pub foot_m: Option<f64>,
-    /// Seed 000's wobbling masses on the pelvis and thigh (default true).
+    /// McLean et al. 2008's wobbling masses on the pelvis and thigh (default true).
     /// `false` keeps every segment rigid — the model inverse dynamics
     /// assumes — so that a synthetic cohort can test the measured chain
     /// without the soft tissue's own contribution to the joint loads.
@@ -148,7 +148,14 @@ impl ControlSpec {
 /// The six tracked coordinates (model signs: the knee's is −flexion) of a
 /// posture, `fallback` where an angle is absent.
 fn coordinates(p: &PostureSpec, fallback: &[f64; 6]) -> [f64; 6] {
-    let angles = [p.hip_flexion_deg, p.hip_adduction_deg, p.hip_rotation_deg, p.knee_flexion_deg, p.ankle_dorsiflexion_deg, p.subtalar_inversion_deg];
+    let angles = [
+        p.hip_flexion_deg,
+        p.hip_adduction_deg,
+        p.hip_rotation_deg,
+        p.knee_flexion_deg,
+        p.ankle_dorsiflexion_deg,
+        p.subtalar_inversion_deg,
+    ];
     let sign = [1.0, 1.0, 1.0, -1.0, 1.0, 1.0];
     std::array::from_fn(|k| angles[k].map_or(fallback[k], |d| sign[k] * d.to_radians()))
 }
@@ -264,7 +271,17 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         "F" | "f" | "female" => Sex::Female,
         other => return Err(err(format!("subject.sex = `{other}`: expected M or F"))),
     };
-    let subject = subject_leg_with(&Anthropometrics { sex, mass_kg: spec.mass_kg, height_m: spec.height_m, thigh_m: spec.thigh_m, shank_m: spec.shank_m, foot_m: spec.foot_m }, spec.wobbling_masses.unwrap_or(true))?;
+    let subject = subject_leg_with(
+        &Anthropometrics {
+            sex,
+            mass_kg: spec.mass_kg,
+            height_m: spec.height_m,
+            thigh_m: spec.thigh_m,
+            shank_m: spec.shank_m,
+            foot_m: spec.foot_m,
+        },
+        spec.wobbling_masses.unwrap_or(true),
+    )?;
     let p = &params.posture;
     let drop = params.scenario == Kind::DropLanding;
     let deg = |v: Option<f64>, d: f64| v.unwrap_or(d).to_radians();
@@ -287,7 +304,14 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         None => velocity,
     };
     let w = &params.velocity;
-    for (name, r) in [("hip_flexion", w.hip_flexion_deg_s), ("hip_adduction", w.hip_adduction_deg_s), ("hip_rotation", w.hip_rotation_deg_s), ("knee_flexion", w.knee_flexion_deg_s), ("ankle_dorsiflexion", w.ankle_dorsiflexion_deg_s), ("subtalar_inversion", w.subtalar_inversion_deg_s)] {
+    for (name, r) in [
+        ("hip_flexion", w.hip_flexion_deg_s),
+        ("hip_adduction", w.hip_adduction_deg_s),
+        ("hip_rotation", w.hip_rotation_deg_s),
+        ("knee_flexion", w.knee_flexion_deg_s),
+        ("ankle_dorsiflexion", w.ankle_dorsiflexion_deg_s),
+        ("subtalar_inversion", w.subtalar_inversion_deg_s),
+    ] {
         if let Some(r) = r
             && !(r.is_finite() && r.abs() <= 3000.0)
         {
@@ -295,7 +319,11 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         }
     }
     let posture = Posture {
-        hip: [deg(p.hip_flexion_deg, if drop { 20.0 } else { 45.0 }), deg(p.hip_adduction_deg, if drop { 0.0 } else { -10.0 }), deg(p.hip_rotation_deg, 0.0)],
+        hip: [
+            deg(p.hip_flexion_deg, if drop { 20.0 } else { 45.0 }),
+            deg(p.hip_adduction_deg, if drop { 0.0 } else { -10.0 }),
+            deg(p.hip_rotation_deg, 0.0),
+        ],
         knee: -deg(p.knee_flexion_deg, if drop { 15.0 } else { 20.0 }),
         ankle: deg(p.ankle_dorsiflexion_deg, if drop { -25.0 } else { 10.0 }),
         subtalar: deg(p.subtalar_inversion_deg, 0.0),
@@ -303,7 +331,14 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         foot_still: !drop,
         joint_rates: {
             let w = &params.velocity;
-            let rates = [w.hip_flexion_deg_s, w.hip_adduction_deg_s, w.hip_rotation_deg_s, w.knee_flexion_deg_s, w.ankle_dorsiflexion_deg_s, w.subtalar_inversion_deg_s];
+            let rates = [
+                w.hip_flexion_deg_s,
+                w.hip_adduction_deg_s,
+                w.hip_rotation_deg_s,
+                w.knee_flexion_deg_s,
+                w.ankle_dorsiflexion_deg_s,
+                w.subtalar_inversion_deg_s,
+            ];
             let sign = [1.0, 1.0, 1.0, -1.0, 1.0, 1.0];
             std::array::from_fn(|k| rates[k].map(|r| sign[k] * r.to_radians()))
         },
@@ -314,7 +349,10 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     }
     let mut stim = Stimulation::constant(level);
     for (group, values) in &params.stimulation {
-        let g = GROUPS.iter().position(|x| x == group).ok_or_else(|| err(format!("stimulation.{group}: not a muscle group (groups: {})", GROUPS.join(", "))))?;
+        let g = GROUPS
+            .iter()
+            .position(|x| x == group)
+            .ok_or_else(|| err(format!("stimulation.{group}: not a muscle group (groups: {})", GROUPS.join(", "))))?;
         if values.iter().any(|v| !(0.0..=1.0).contains(v)) {
             return Err(err(format!("stimulation.{group} = {values:?}: stimulation is 0–1")));
         }
@@ -343,7 +381,9 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
             let k = c.stiffness_nm_per_rad.unwrap_or(400.0);
             let d = c.damping_nms_per_rad.unwrap_or(25.0);
             if !(t > 0.0 && t <= 5.0) || !(k >= 0.0 && k.is_finite()) || !(d >= 0.0 && d.is_finite()) {
-                return Err(err(format!("control: time_to_target_s = {t} (expected 0–5 s), stiffness_nm_per_rad = {k}, damping_nms_per_rad = {d} (expected ≥ 0)")));
+                return Err(err(format!(
+                    "control: time_to_target_s = {t} (expected 0–5 s), stiffness_nm_per_rad = {k}, damping_nms_per_rad = {d} (expected ≥ 0)"
+                )));
             }
             let r = c.ankle_relative_stiffness.unwrap_or(1.0);
             if !(r > 0.0 && r <= 10.0) {
@@ -359,7 +399,9 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
             if let Some(next) = &c.then {
                 let at = c.then_time_s.unwrap_or(f64::NAN);
                 if !(at > t && at <= 5.0) {
-                    return Err(err(format!("control.then_time_s = {at}: control.then needs a time after time_to_target_s ({t} s), at most 5 s")));
+                    return Err(err(format!(
+                        "control.then_time_s = {at}: control.then needs a time after time_to_target_s ({t} s), at most 5 s"
+                    )));
                 }
                 tracking.then = Some((coordinates(next, &target), at));
             }
@@ -376,7 +418,16 @@ impl Prepared {
     /// millisecond (t = 0, 1 ms, …, duration) before stepping on.
     pub fn simulate(&mut self, observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
         let sim = &mut self.sim;
-        integrate_scenario(&sim.system, &mut sim.data, &mut sim.muscles, self.tracking.as_mut(), &sim.initial_state, self.duration_s, self.step_s, observe)
+        integrate_scenario(
+            &sim.system,
+            &mut sim.data,
+            &mut sim.muscles,
+            self.tracking.as_mut(),
+            &sim.initial_state,
+            self.duration_s,
+            self.step_s,
+            observe,
+        )
     }
 
     /// One simulation of the prepared scenario with its own stimulation and
@@ -384,7 +435,13 @@ impl Prepared {
     /// given workspace. The prepared system is only read, so one `Prepared`
     /// serves many simulations on many threads, each thread with its own
     /// workspace; the results do not depend on which workspace or thread.
-    pub fn simulate_with(&self, stimulation: &Stimulation, initial_state: &[f64], data: &mut SystemData, observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
+    pub fn simulate_with(
+        &self,
+        stimulation: &Stimulation,
+        initial_state: &[f64],
+        data: &mut SystemData,
+        observe: impl FnMut(Observation),
+    ) -> Result<(), ScenarioError> {
         let mut muscles = MuscleSet::of(self.sim.muscles.model.clone(), stimulation.clone());
         muscles.rigid_tendons = self.sim.muscles.rigid_tendons;
         let mut tracking = self.tracking.clone();
@@ -395,7 +452,16 @@ impl Prepared {
 /// The scenario's integration: linearly implicit steps of `step` from the
 /// initial state, `observe` at every millisecond.
 #[allow(clippy::too_many_arguments)]
-fn integrate_scenario(system: &SystemModel, data: &mut SystemData, muscles: &mut MuscleSet, tracking: Option<&mut Tracking>, initial_state: &[f64], duration_s: f64, step: f64, mut observe: impl FnMut(Observation)) -> Result<(), ScenarioError> {
+fn integrate_scenario(
+    system: &SystemModel,
+    data: &mut SystemData,
+    muscles: &mut MuscleSet,
+    tracking: Option<&mut Tracking>,
+    initial_state: &[f64],
+    duration_s: f64,
+    step: f64,
+    mut observe: impl FnMut(Observation),
+) -> Result<(), ScenarioError> {
     let per_ms = (1e-3 / step).round() as usize;
     let mut y = initial_state.to_vec();
     let ms = (duration_s * 1e3).round() as usize;
@@ -417,11 +483,17 @@ fn integrate_scenario(system: &SystemModel, data: &mut SystemData, muscles: &mut
     Ok(())
 }
 
-/// External loads on the knee from the femur–tibia joint wrench (the
-/// tibia's axes), seed 000's signs as stance-acl's: anterior drawer (N),
-/// extension, valgus and external-rotation moments (N m).
+/// External loads on the (right) knee from the femur–tibia joint wrench:
+/// anterior drawer (N, intersegmental), extension, valgus and external
+/// rotation moments (N m), by [`stance_acl::loads::knee_loads`]' signs —
+/// the one definition of them. Gait2392's tibia axes are the shank's ISB
+/// axes (X anterior, Y proximal, Z to the right), and the wrench is what
+/// the femur applies on the tibia, as that function takes it (a unit
+/// "mass", so per-kg values are the loads themselves).
 pub fn knee_loads(f: &stance_body::spatial::Force) -> [f64; 4] {
-    [-f.lin.x, -f.ang.z, f.ang.x, f.ang.y]
+    let l =
+        stance_acl::loads::knee_loads(stance_kinematics::jcs::Side::Right, [f.lin.x, f.lin.y, f.lin.z], [f.ang.x, f.ang.y, f.ang.z], 1.0);
+    [l.anterior_shear_n, l.extension_moment_nm, l.valgus_moment_nm, l.external_rotation_moment_nm]
 }
 
 /// Gait2392's quadriceps and hamstrings, whose pull on the tibia adds to
@@ -429,7 +501,7 @@ pub fn knee_loads(f: &stance_body::spatial::Force) -> [f64; 4] {
 pub const QUADRICEPS: [&str; 4] = ["vas_med_r", "vas_int_r", "vas_lat_r", "rect_fem_r"];
 pub const HAMSTRINGS: [&str; 4] = ["semimem_r", "semiten_r", "bifemlh_r", "bifemsh_r"];
 
-/// The muscles' share of the anterior drawer (seed 000: "anterior drawer
+/// The muscles' share of the anterior drawer (McLean et al. 2008: "anterior drawer
 /// with quadriceps and hamstring contributions"). The simulation's muscles
 /// act as joint torques, so the joint wrench is the intersegmental load of
 /// inverse dynamics; the load on the knee's passive structures (ACL
@@ -447,7 +519,8 @@ pub struct MuscleDrawer {
 
 impl MuscleDrawer {
     pub fn new(muscles: &[stance_body::muscles::Muscle]) -> MuscleDrawer {
-        let find = |names: &[&str]| muscles.iter().enumerate().filter(|(_, m)| names.contains(&m.params.name.as_str())).map(|(i, _)| i).collect();
+        let find =
+            |names: &[&str]| muscles.iter().enumerate().filter(|(_, m)| names.contains(&m.params.name.as_str())).map(|(i, _)| i).collect();
         MuscleDrawer { quadriceps: find(&QUADRICEPS), hamstrings: find(&HAMSTRINGS), angles: stance_acl::loads::TendonAngles::gait2392() }
     }
 
@@ -455,14 +528,18 @@ impl MuscleDrawer {
     /// (degrees) and these tendon forces (N, in the muscles' order).
     pub fn contributions(&self, knee_flexion_deg: f64, forces: &[f64]) -> [f64; 2] {
         let sum = |idx: &[usize]| idx.iter().filter_map(|&i| forces.get(i)).sum::<f64>();
-        [self.angles.muscle_shear_n(knee_flexion_deg, sum(&self.quadriceps), 0.0), self.angles.muscle_shear_n(knee_flexion_deg, 0.0, sum(&self.hamstrings))]
+        [
+            self.angles.muscle_shear_n(knee_flexion_deg, sum(&self.quadriceps), 0.0),
+            self.angles.muscle_shear_n(knee_flexion_deg, 0.0, sum(&self.hamstrings)),
+        ]
     }
 }
 
 /// Run a scenario (deterministic: no randomness in it).
 pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
     let mut prepared = prepare(params)?;
-    let names: Vec<(String, String)> = prepared.sim.muscles.muscles().iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
+    let names: Vec<(String, String)> =
+        prepared.sim.muscles.muscles().iter().map(|m| (m.params.name.clone(), GROUPS[m.group].to_string())).collect();
     let groups: Vec<usize> = prepared.sim.muscles.muscles().iter().map(|m| m.group).collect();
     let stim = prepared.sim.muscles.stimulation.clone();
     let model = prepared.sim.system.model.clone();
@@ -493,7 +570,17 @@ pub fn run(params: &Params) -> Result<Outcome, ScenarioError> {
         let activations: Vec<f64> = (0..nm).map(|m| y[nq + nv + 2 * m]).collect();
         let excitations: Vec<f64> = groups.iter().map(|&g| stance_body::muscle::stimulation(&stim.times_s, &stim.values[g], t)).collect();
         let knee_muscle_drawer = drawer.contributions(angles_deg[6], &forces);
-        samples.push(Sample { time_s: t, grf: o.system.data.grf, cop: o.system.data.cop, angles_deg, knee, knee_muscle_drawer, muscle_forces: forces, activations, excitations });
+        samples.push(Sample {
+            time_s: t,
+            grf: o.system.data.grf,
+            cop: o.system.data.cop,
+            angles_deg,
+            knee,
+            knee_muscle_drawer,
+            muscle_forces: forces,
+            activations,
+            excitations,
+        });
     })?;
     Ok(Outcome { params: params.clone(), muscles: names, samples })
 }

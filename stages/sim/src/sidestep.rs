@@ -1,7 +1,7 @@
 //! A typical sidestep on the engine, found by simulated annealing
 //! ([`crate::anneal`]) rather than written by hand.
 //!
-//! Seed 000 fits each subject's stimulation to that subject's recorded
+//! McLean et al. 2008 fits each subject's stimulation to that subject's recorded
 //! sidesteps. For synthetic cohorts there is no recording, so we fit a
 //! **strategy** — contact posture, a two-phase tracking reference
 //! ([`crate::control`]: weight acceptance, then push-off), its stiffness and
@@ -10,7 +10,7 @@
 //!
 //! | feature | range | why |
 //! |---|---|---|
-//! | stance | the foot on the ground 0–200 ms | seed 000's stance phase |
+//! | stance | the foot on the ground 0–200 ms | McLean et al. 2008's stance phase |
 //! | peak vertical GRF | 2.0–3.5 BW | sidestep impact peaks at these speeds |
 //! | least vertical GRF, 30–150 ms | ≥ 1.0 BW | the leg carries the body through mid-stance |
 //! | COM deflection at 200 ms | ≥ 12° | a stance's share of a 35–55° cut (below) |
@@ -19,9 +19,9 @@
 //! | COM drop | ≤ 0.12 m | a loaded, not a collapsing, leg |
 //! | peak knee flexion | 40–65° | sidestep weight acceptance |
 //! | pelvis angles | within ±25° | an upright trunk |
-//! | peak external knee valgus moment | men 26–102, women 51–120 N m | seed 000 Table 2: 64.0 ± 18.8, 85.3 ± 17.2 (± 2 SD) |
-//! | peak external knee varus moment | men ≤ 66, women ≤ 80 N m | seed 000: 33.4 ± 16.3, 28.9 ± 25.3 (+ 2 SD) |
-//! | peak external knee flexion moment | men 140–442, women 77–362 N m | seed 000: 291.2 ± 75.5, 219.3 ± 71.4 (± 2 SD) |
+//! | peak external knee valgus moment | men 26–102, women 51–120 N m | McLean et al. 2008 Table 2: 64.0 ± 18.8, 85.3 ± 17.2 (± 2 SD) |
+//! | peak external knee varus moment | men ≤ 66, women ≤ 80 N m | McLean et al. 2008: 33.4 ± 16.3, 28.9 ± 25.3 (+ 2 SD) |
+//! | peak external knee flexion moment | men 140–442, women 77–362 N m | McLean et al. 2008: 291.2 ± 75.5, 219.3 ± 71.4 (± 2 SD) |
 //!
 //! The stance, the deflection, the speed, the vertical velocity and the COM
 //! drop are the **task** ([`TASK`]): a trial of a synthetic cohort is
@@ -34,13 +34,13 @@
 //! inside every range; the tuner minimises it within ranges narrowed by one
 //! scale, plus the plain penalty at the ends of the approach speeds and
 //! with the contact posture 2° off ([`robust_cost`]), so that a fitted
-//! strategy stays typical when a trial varies. **The cut angle.** Seed 000's 35–55° is the direction of the path
+//! strategy stays typical when a trial varies. **The cut angle.** McLean et al. 2008's 35–55° is the direction of the path
 //! after the cut; a single stance at 5 m/s turns the centre of mass by
 //! less (the lateral impulse needed grows with speed: Jindrich et al. 2006
 //! measured 18° over a 0.22 s sidestep stance at 2.6 m/s), and the
 //! following steps complete the turn. The deflection reached is reported.
 //!
-//! The fitted strategies of seed 000's mean man (81.9 kg, 1.847 m) and
+//! The fitted strategies of McLean et al. 2008's mean man (81.9 kg, 1.847 m) and
 //! mean woman (76.1 kg, 1.760 m) are committed as
 //! `data/scenarios/sidestep_typical_{male,female}.toml`, written by
 //! `stance-sim tune-sidestep` (each file's header holds the command and the
@@ -50,10 +50,10 @@
 
 use std::collections::BTreeMap;
 
-use stance_body::algorithms::{Data, centre_of_mass, forward_kinematics};
 use crate::anneal::{self, Settings};
 use crate::leg::joints;
 use crate::scenario::{ControlSpec, Kind, Params, PostureSpec, ScenarioError, SubjectSpec, knee_loads, pelvis_angles_deg, prepare};
+use stance_body::algorithms::{Data, centre_of_mass, forward_kinematics};
 
 /// One strategy parameter: name, bounds, meaning.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -124,12 +124,13 @@ pub const TARGETS: [Target; 12] = [
 ];
 
 /// The contact-posture parameters that a trial (and [`VARIATIONS`]) vary.
-pub const CONTACT_POSTURE: [&str; 5] = ["hip_flexion_deg", "hip_adduction_deg", "hip_rotation_deg", "knee_flexion_deg", "ankle_dorsiflexion_deg"];
+pub const CONTACT_POSTURE: [&str; 5] =
+    ["hip_flexion_deg", "hip_adduction_deg", "hip_rotation_deg", "knee_flexion_deg", "ankle_dorsiflexion_deg"];
 
 /// The task's features (see the module doc), by name.
 pub const TASK: [&str; 5] = ["contact_fraction", "deflection_deg", "speed_end_m_s", "vertical_velocity_end_m_s", "com_drop_m"];
 
-/// The ranges for a subject of this sex ("M" or "F"): seed 000 gives the
+/// The ranges for a subject of this sex ("M" or "F"): McLean et al. 2008 gives the
 /// knee loads of men and women apart.
 pub fn targets(sex: &str) -> [Target; 12] {
     let mut t = TARGETS;
@@ -184,7 +185,20 @@ pub struct Features {
 
 impl Features {
     pub fn values(&self) -> [f64; 12] {
-        [self.contact_fraction, self.peak_vertical_grf_bw, self.least_midstance_vertical_grf_bw, self.deflection_deg, self.speed_end_m_s, self.vertical_velocity_end_m_s, self.com_drop_m, self.peak_knee_flexion_deg, self.max_pelvis_angle_deg, self.peak_valgus_moment_nm, self.peak_varus_moment_nm, self.peak_flexion_moment_nm]
+        [
+            self.contact_fraction,
+            self.peak_vertical_grf_bw,
+            self.least_midstance_vertical_grf_bw,
+            self.deflection_deg,
+            self.speed_end_m_s,
+            self.vertical_velocity_end_m_s,
+            self.com_drop_m,
+            self.peak_knee_flexion_deg,
+            self.max_pelvis_angle_deg,
+            self.peak_valgus_moment_nm,
+            self.peak_varus_moment_nm,
+            self.peak_flexion_moment_nm,
+        ]
     }
 
     /// The cost against these targets: zero when every feature is in its range.
@@ -215,7 +229,12 @@ impl Features {
 
     /// The penalty of the [`TASK`] features alone (plain ranges).
     pub fn task_penalty(&self) -> f64 {
-        self.values().iter().zip(&TARGETS).filter(|(_, t)| TASK.contains(&t.name)).map(|(v, t)| outside(*v, t.lower, t.upper, t.scale)).sum()
+        self.values()
+            .iter()
+            .zip(&TARGETS)
+            .filter(|(_, t)| TASK.contains(&t.name))
+            .map(|(v, t)| outside(*v, t.lower, t.upper, t.scale))
+            .sum()
     }
 
     /// The [`TASK`] features outside their ranges ("" when the task was done).
@@ -224,7 +243,13 @@ impl Features {
     }
 
     fn misses_of(&self, targets: &[Target; 12], which: impl Fn(&Target) -> bool) -> String {
-        self.values().iter().zip(targets).filter(|(v, t)| which(t) && outside(**v, t.lower, t.upper, 1.0) > 0.0).map(|(v, t)| format!("{} {v:.3} (range {})", t.name, t.range())).collect::<Vec<_>>().join(", ")
+        self.values()
+            .iter()
+            .zip(targets)
+            .filter(|(v, t)| which(t) && outside(**v, t.lower, t.upper, 1.0) > 0.0)
+            .map(|(v, t)| format!("{} {v:.3} (range {})", t.name, t.range()))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -234,7 +259,13 @@ fn outside(v: f64, lo: f64, hi: f64, scale: f64) -> f64 {
     if v.is_nan() {
         return f64::INFINITY;
     }
-    let out = if v < lo { lo - v } else if v > hi { v - hi } else { 0.0 };
+    let out = if v < lo {
+        lo - v
+    } else if v > hi {
+        v - hi
+    } else {
+        0.0
+    };
     (out / scale).powi(2)
 }
 
@@ -263,13 +294,13 @@ fn err(m: impl Into<String>) -> ScenarioError {
 }
 
 impl Strategy {
-    /// The committed typical sidestep of seed 000's mean man
+    /// The committed typical sidestep of McLean et al. 2008's mean man
     /// (`data/scenarios/sidestep_typical_male.toml`).
     pub fn typical() -> Strategy {
         Strategy::typical_for("M")
     }
 
-    /// The committed typical sidestep of seed 000's mean man or woman
+    /// The committed typical sidestep of McLean et al. 2008's mean man or woman
     /// (`data/scenarios/sidestep_typical_{male,female}.toml`; the women's is
     /// fitted to the women's knee-load ranges from the men's).
     pub fn typical_for(sex: &str) -> Strategy {
@@ -282,13 +313,20 @@ impl Strategy {
 
     /// The middle of the search box (the tuner's default start).
     pub fn centre() -> Strategy {
-        Strategy { values: PARAMETERS.iter().map(|p| 0.5 * (p.lower + p.upper)).collect(), reference_mass_kg: 81.9, reference_height_m: 1.847 }
+        Strategy {
+            values: PARAMETERS.iter().map(|p| 0.5 * (p.lower + p.upper)).collect(),
+            reference_mass_kg: 81.9,
+            reference_height_m: 1.847,
+        }
     }
 
     pub fn parse(text: &str, source: &str) -> Result<Strategy, ScenarioError> {
         let f: StrategyFile = toml::from_str(text).map_err(|e| err(format!("{source}: {e}")))?;
         if !(f.reference_mass_kg > 20.0 && f.reference_mass_kg < 200.0 && f.reference_height_m > 1.0 && f.reference_height_m < 2.5) {
-            return Err(err(format!("{source}: reference subject {} kg, {} m: expected 20–200 kg and 1–2.5 m", f.reference_mass_kg, f.reference_height_m)));
+            return Err(err(format!(
+                "{source}: reference subject {} kg, {} m: expected 20–200 kg and 1–2.5 m",
+                f.reference_mass_kg, f.reference_height_m
+            )));
         }
         if let Some(k) = f.strategy.keys().find(|k| !PARAMETERS.iter().any(|p| p.name == k.as_str())) {
             return Err(err(format!("{source}: strategy.{k}: not a sidestep parameter")));
@@ -402,7 +440,20 @@ pub fn assess(params: &Params) -> Result<Features, ScenarioError> {
     let mut data = Data::new(&model);
     let zero = vec![0.0; nv];
     let (mut x0, mut v0) = (None, None);
-    let mut f = Features { contact_fraction: 0.0, peak_vertical_grf_bw: 0.0, least_midstance_vertical_grf_bw: f64::INFINITY, deflection_deg: 0.0, speed_end_m_s: 0.0, vertical_velocity_end_m_s: 0.0, com_drop_m: 0.0, peak_knee_flexion_deg: f64::NEG_INFINITY, max_pelvis_angle_deg: 0.0, peak_valgus_moment_nm: 0.0, peak_varus_moment_nm: 0.0, peak_flexion_moment_nm: 0.0 };
+    let mut f = Features {
+        contact_fraction: 0.0,
+        peak_vertical_grf_bw: 0.0,
+        least_midstance_vertical_grf_bw: f64::INFINITY,
+        deflection_deg: 0.0,
+        speed_end_m_s: 0.0,
+        vertical_velocity_end_m_s: 0.0,
+        com_drop_m: 0.0,
+        peak_knee_flexion_deg: f64::NEG_INFINITY,
+        max_pelvis_angle_deg: 0.0,
+        peak_valgus_moment_nm: 0.0,
+        peak_varus_moment_nm: 0.0,
+        peak_flexion_moment_nm: 0.0,
+    };
     let (mut in_contact, mut counted) = (0usize, 0usize);
     prepared.simulate(|o| {
         let ms = (o.time_s * 1e3).round() as usize;
@@ -454,7 +505,7 @@ pub struct Tuned {
 pub const TUNING_MARGIN: f64 = 1.0;
 
 /// The variations a strategy must stay typical under ([`robust_cost`]):
-/// the ends of seed 000's approach speeds, and the contact posture (hip,
+/// the ends of McLean et al. 2008's approach speeds, and the contact posture (hip,
 /// knee and ankle angles) 2° either way.
 pub const VARIATIONS: [(f64, f64); 4] = [(-0.5, 0.0), (0.5, 0.0), (0.0, 2.0), (0.0, -2.0)];
 
@@ -505,8 +556,10 @@ pub fn tune(subject: &SubjectSpec, speed_m_s: f64, start: &Strategy, settings: &
     let start = start.on(subject);
     let lower: Vec<f64> = PARAMETERS.iter().map(|p| p.lower).collect();
     let upper: Vec<f64> = PARAMETERS.iter().map(|p| p.upper).collect();
-    let with = |values: &[f64]| Strategy { values: values.to_vec(), reference_mass_kg: subject.mass_kg, reference_height_m: subject.height_m };
-    let outcome = anneal::minimise(|values| robust_cost(&with(values), subject, speed_m_s), &start.values, &lower, &upper, settings).map_err(|e| err(format!("tuning the sidestep: {e}")))?;
+    let with =
+        |values: &[f64]| Strategy { values: values.to_vec(), reference_mass_kg: subject.mass_kg, reference_height_m: subject.height_m };
+    let outcome = anneal::minimise(|values| robust_cost(&with(values), subject, speed_m_s), &start.values, &lower, &upper, settings)
+        .map_err(|e| err(format!("tuning the sidestep: {e}")))?;
     let strategy = with(&outcome.best);
     let features = assess(&strategy.params(subject.clone(), speed_m_s))?;
     Ok(Tuned { strategy, features, outcome })

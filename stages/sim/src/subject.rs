@@ -1,7 +1,7 @@
-//! Subject-specific leg models from anthropometrics (the subject models of
-//! issue 9; its scenarios and synthetic cohorts are not built yet): the Gait2392 right leg scaled to the subject, de Leva (1996)
+//! Subject-specific leg models from anthropometrics: the Gait2392 right leg
+//! scaled to the subject, de Leva (1996)
 //! segment masses and inertias, muscles scaled to their bones, contact
-//! elements scaled to the foot, and seed 000's wobbling masses.
+//! elements scaled to the foot, and McLean et al. 2008's wobbling masses.
 //!
 //! * **Lengths**: each segment is scaled by its own factor — the measured
 //!   length (e.g. from a static trial: hip–knee, knee–ankle, heel–toe)
@@ -19,8 +19,8 @@
 //!   The talus keeps a nominal 0.1 kg scaled by mass (Gait2392's), taken off
 //!   the foot. The pelvis body carries the rest of the body (head, arms,
 //!   trunk and the other leg): body mass − the right leg.
-//! * **Wobbling masses** (seed 000): 90 % of that pelvis mass on the pelvis;
-//!   on the thigh, by the same rule, 90 % of the thigh (the seed gives no
+//! * **Wobbling masses** (McLean et al. 2008): 90 % of that pelvis mass on the pelvis;
+//!   on the thigh, by the same rule, 90 % of the thigh (McLean et al. 2008 give no
 //!   share for the thigh: an assumption); 15 Hz, 30 s⁻¹.
 //! * **Muscles**: optimal fibre and tendon slack lengths and the path
 //!   polynomials (lengths and moment arms) scale with the bone closest to
@@ -88,7 +88,7 @@ fn check(a: &Anthropometrics) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// Build the subject's leg, with seed 000's wobbling masses.
+/// Build the subject's leg, with McLean et al. 2008's wobbling masses.
 pub fn subject_leg(a: &Anthropometrics) -> Result<SubjectLeg, ModelError> {
     subject_leg_with(a, true)
 }
@@ -121,7 +121,11 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
         rigid.joints[i].placement.pos *= parent_scale;
         rigid.inertias[i].com *= seg_scale(i);
     }
-    let lengths = [(j.hip[2], Segment::Thigh, GAIT2392_THIGH_M * scales.thigh), (j.knee, Segment::Shank, GAIT2392_SHANK_M * scales.shank), (j.subtalar, Segment::Foot, GAIT2392_FOOT_M * scales.foot)];
+    let lengths = [
+        (j.hip[2], Segment::Thigh, GAIT2392_THIGH_M * scales.thigh),
+        (j.knee, Segment::Shank, GAIT2392_SHANK_M * scales.shank),
+        (j.subtalar, Segment::Foot, GAIT2392_FOOT_M * scales.foot),
+    ];
     let mut leg_mass = 0.0;
     let talus_mass = 0.1 * a.mass_kg / 75.0;
     for (body, segment, length) in lengths {
@@ -137,7 +141,13 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
         // The centre of mass at de Leva's fraction of the joint-to-joint
         // line, as inverse dynamics places it (thigh hip → knee, shank
         // knee → ankle); the foot keeps Gait2392's (calcaneus and toes).
-        let distal = if body == j.hip[2] { Some(j.knee) } else if body == j.knee { Some(j.ankle) } else { None };
+        let distal = if body == j.hip[2] {
+            Some(j.knee)
+        } else if body == j.knee {
+            Some(j.ankle)
+        } else {
+            None
+        };
         if let Some(d) = distal {
             rigid.inertias[body].com = p.com_fraction * rigid.joints[d].placement.pos;
         }
@@ -150,9 +160,14 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
     // The pelvis body stands for the rest of the body: Gait2392's pelvis
     // inertia scaled by mass and size.
     rigid.inertias[j.pelvis].mass = pelvis_mass;
-    let wob = if wobbling { seed_wobbles(&rigid) } else { crate::leg::WobbleSpec { pelvis_mass_kg: 0.0, thigh_mass_kg: 0.0, ..seed_wobbles(&rigid) } };
+    let wob = if wobbling {
+        seed_wobbles(&rigid)
+    } else {
+        crate::leg::WobbleSpec { pelvis_mass_kg: 0.0, thigh_mass_kg: 0.0, ..seed_wobbles(&rigid) }
+    };
     rigid.inertias[j.pelvis].mass = pelvis_mass - wob.pelvis_mass_kg;
-    rigid.inertias[j.pelvis].rot_inertia = gait_pelvis.rot_inertia * (rigid.inertias[j.pelvis].mass / gait_pelvis.mass * scales.thigh.powi(2));
+    rigid.inertias[j.pelvis].rot_inertia =
+        gait_pelvis.rot_inertia * (rigid.inertias[j.pelvis].mass / gait_pelvis.mass * scales.thigh.powi(2));
     // The thigh's rigid part keeps its share of the de Leva inertia.
     let thigh = &mut rigid.inertias[j.hip[2]];
     let rigid_share = (thigh.mass - wob.thigh_mass_kg) / thigh.mass;
@@ -211,7 +226,8 @@ mod tests {
         let s = subject_leg(&a).unwrap();
         assert!((s.scales.shank - 1.1).abs() < 1e-12);
         let base = gait2392_muscles();
-        let (sol, sol0) = (s.muscles.iter().find(|m| m.params.name == "soleus_r").unwrap(), base.iter().find(|m| m.params.name == "soleus_r").unwrap());
+        let (sol, sol0) =
+            (s.muscles.iter().find(|m| m.params.name == "soleus_r").unwrap(), base.iter().find(|m| m.params.name == "soleus_r").unwrap());
         let q = [0.0, 0.0, 0.0, 0.0, 0.1, 0.0];
         let ((l, g), (l0, g0)) = (sol.path.eval(&q), sol0.path.eval(&q));
         assert!((l / l0 - 1.1).abs() < 1e-12 && (g[4] / g0[4] - 1.1).abs() < 1e-12);

@@ -4,13 +4,20 @@
 
 #[test]
 fn a_subjects_leg_lands_stably_at_millisecond_steps() {
-    // Seed 000's male cohort mean (184.7 cm, 81.9 kg): 200 ms of stance from
+    // McLean et al. 2008's male cohort mean (184.7 cm, 81.9 kg): 200 ms of stance from
     // heel strike at 1 m/s down, linearly implicit 1 ms steps. The leg takes
     // the body's weight (GRF near or above it), nothing diverges.
-    use stance_sim::leg::Posture;
     use stance_body::muscles::Stimulation;
+    use stance_sim::leg::Posture;
     use stance_sim::subject::{Anthropometrics, subject_leg, subject_stance};
-    let a = Anthropometrics { sex: stance_kinematics::inertia::Sex::Male, mass_kg: 81.9, height_m: 1.847, thigh_m: None, shank_m: None, foot_m: None };
+    let a = Anthropometrics {
+        sex: stance_kinematics::inertia::Sex::Male,
+        mass_kg: 81.9,
+        height_m: 1.847,
+        thigh_m: None,
+        shank_m: None,
+        foot_m: None,
+    };
     let mut sim = subject_stance(subject_leg(&a).unwrap(), &Posture::default(), Stimulation::constant(0.3));
     let mut y = sim.initial_state.clone();
     let mut sys = sim.start();
@@ -30,8 +37,8 @@ fn compliant_tendons_step_stably_at_two_milliseconds() {
     // Stiff tendons made explicit fibre steps diverge past ~1 ms; the
     // Rosenbrock–Euler treatment of the fibre states keeps 2 ms steps
     // bounded and close to 0.5 ms steps of the same model.
-    use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
     use stance_body::muscles::Stimulation;
+    use stance_sim::leg::{Posture, seed_wobbles, stance_simulation};
     let wob = seed_wobbles(&stance_sim::leg::rigid_model());
     let run = |h: f64| {
         let mut sim = stance_simulation(&wob, &Posture::default(), Stimulation::constant(0.2)).unwrap();
@@ -61,17 +68,40 @@ fn friction_does_not_chatter_at_half_millisecond_steps() {
     use stance_sim::scenario::{ControlSpec, Kind, Params, PostureSpec, SubjectSpec, prepare};
     let params = |step: f64| Params {
         scenario: Kind::DropLanding,
-        subject: Some(SubjectSpec { sex: "M".into(), mass_kg: 81.9, height_m: 1.84, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None }),
+        subject: Some(SubjectSpec {
+            sex: "M".into(),
+            mass_kg: 81.9,
+            height_m: 1.84,
+            thigh_m: None,
+            shank_m: None,
+            foot_m: None,
+            wobbling_masses: None,
+        }),
         trial: None,
         drop_height_m: Some(0.4),
         speed_m_s: None,
-        posture: PostureSpec { hip_flexion_deg: Some(5.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(15.0), ankle_dorsiflexion_deg: Some(-33.0), ..Default::default() },
+        posture: PostureSpec {
+            hip_flexion_deg: Some(5.0),
+            hip_adduction_deg: Some(4.0),
+            knee_flexion_deg: Some(15.0),
+            ankle_dorsiflexion_deg: Some(-33.0),
+            ..Default::default()
+        },
         velocity: Default::default(),
         stimulation: Default::default(),
         default_stimulation: Some(0.2),
         duration_s: Some(0.08),
         step_s: Some(step),
-        control: Some(ControlSpec { hip_flexion_deg: Some(33.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(70.0), ankle_dorsiflexion_deg: Some(22.0), stiffness_nm_per_rad: Some(900.0), damping_nms_per_rad: Some(36.0), ankle_relative_stiffness: Some(0.5), ..Default::default() }),
+        control: Some(ControlSpec {
+            hip_flexion_deg: Some(33.0),
+            hip_adduction_deg: Some(4.0),
+            knee_flexion_deg: Some(70.0),
+            ankle_dorsiflexion_deg: Some(22.0),
+            stiffness_nm_per_rad: Some(900.0),
+            damping_nms_per_rad: Some(36.0),
+            ankle_relative_stiffness: Some(0.5),
+            ..Default::default()
+        }),
     };
     let peaks = |step: f64| {
         let mut p = prepare(&params(step)).unwrap();

@@ -21,17 +21,40 @@ const SAMPLES: usize = 64;
 fn prepared() -> Prepared {
     let params = Params {
         scenario: Kind::DropLanding,
-        subject: Some(SubjectSpec { sex: "M".into(), mass_kg: 81.9, height_m: 1.84, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None }),
+        subject: Some(SubjectSpec {
+            sex: "M".into(),
+            mass_kg: 81.9,
+            height_m: 1.84,
+            thigh_m: None,
+            shank_m: None,
+            foot_m: None,
+            wobbling_masses: None,
+        }),
         trial: None,
         drop_height_m: Some(0.4),
         speed_m_s: None,
-        posture: PostureSpec { hip_flexion_deg: Some(5.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(15.0), ankle_dorsiflexion_deg: Some(-33.0), ..Default::default() },
+        posture: PostureSpec {
+            hip_flexion_deg: Some(5.0),
+            hip_adduction_deg: Some(4.0),
+            knee_flexion_deg: Some(15.0),
+            ankle_dorsiflexion_deg: Some(-33.0),
+            ..Default::default()
+        },
         velocity: Default::default(),
         stimulation: Default::default(),
         default_stimulation: Some(0.2),
         duration_s: Some(0.1),
         step_s: Some(1e-3),
-        control: Some(ControlSpec { hip_flexion_deg: Some(33.0), hip_adduction_deg: Some(4.0), knee_flexion_deg: Some(70.0), ankle_dorsiflexion_deg: Some(22.0), stiffness_nm_per_rad: Some(900.0), damping_nms_per_rad: Some(36.0), ankle_relative_stiffness: Some(0.5), ..Default::default() }),
+        control: Some(ControlSpec {
+            hip_flexion_deg: Some(33.0),
+            hip_adduction_deg: Some(4.0),
+            knee_flexion_deg: Some(70.0),
+            ankle_dorsiflexion_deg: Some(22.0),
+            stiffness_nm_per_rad: Some(900.0),
+            damping_nms_per_rad: Some(36.0),
+            ankle_relative_stiffness: Some(0.5),
+            ..Default::default()
+        }),
     };
     prepare(&params).unwrap()
 }
@@ -78,7 +101,16 @@ fn simulate(p: &Prepared, k: usize, data: &mut SystemData) -> Vec<[f64; 6]> {
 fn table(runs: &[Vec<[f64; 6]>]) -> Vec<u8> {
     let sample: Vec<i64> = runs.iter().enumerate().flat_map(|(k, r)| std::iter::repeat_n(k as i64, r.len())).collect();
     let col = |c: usize| Arc::new(Float64Array::from(runs.iter().flatten().map(|r| r[c]).collect::<Vec<_>>())) as ArrayRef;
-    let batch = RecordBatch::try_from_iter([("sample", Arc::new(Int64Array::from(sample)) as ArrayRef), ("time_s", col(0)), ("grf_z_n", col(1)), ("impulse_z_n_s", col(2)), ("knee_flexion_deg", col(3)), ("knee_anterior_drawer_n", col(4)), ("knee_valgus_moment_nm", col(5))]).unwrap();
+    let batch = RecordBatch::try_from_iter([
+        ("sample", Arc::new(Int64Array::from(sample)) as ArrayRef),
+        ("time_s", col(0)),
+        ("grf_z_n", col(1)),
+        ("impulse_z_n_s", col(2)),
+        ("knee_flexion_deg", col(3)),
+        ("knee_anterior_drawer_n", col(4)),
+        ("knee_valgus_moment_nm", col(5)),
+    ])
+    .unwrap();
     let path = std::env::temp_dir().join(format!("stance-threads-{}-{}.parquet", std::process::id(), runs.len() ^ runs[0].len()));
     let mut out = Vec::new();
     let prov = stance_table::Provenance::new("threads test", "0", serde_json::json!({}));

@@ -25,10 +25,7 @@ pub struct Row {
 
 impl Row {
     pub fn get(&self, column: &str) -> Option<&str> {
-        self.values
-            .iter()
-            .find(|(k, _)| k == column)
-            .map(|(_, v)| v.as_str())
+        self.values.iter().find(|(k, _)| k == column).map(|(_, v)| v.as_str())
     }
     pub fn subject(&self) -> &str {
         self.get("subject").expect("checked on load")
@@ -37,12 +34,7 @@ impl Row {
         self.get("trial").expect("checked on load")
     }
     pub fn to_json(&self) -> serde_json::Value {
-        serde_json::Value::Object(
-            self.values
-                .iter()
-                .map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
-                .collect(),
-        )
+        serde_json::Value::Object(self.values.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone()))).collect())
     }
 }
 
@@ -54,29 +46,18 @@ pub struct Cohort {
 
 impl Cohort {
     pub fn load(path: &Path) -> Result<Cohort> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read cohort manifest {}", path.display()))?;
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read cohort manifest {}", path.display()))?;
         Self::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Cohort> {
         let file = path.display();
-        let mut reader = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .from_reader(text.as_bytes());
-        let columns: Vec<String> = reader
-            .headers()
-            .with_context(|| format!("{file}: cannot read the header row"))?
-            .iter()
-            .map(str::to_string)
-            .collect();
+        let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
+        let columns: Vec<String> =
+            reader.headers().with_context(|| format!("{file}: cannot read the header row"))?.iter().map(str::to_string).collect();
         for required in REQUIRED {
             if !columns.iter().any(|c| c == required) {
-                bail!(
-                    "{file}: column `{required}` is missing; a cohort manifest needs {}",
-                    REQUIRED.join(", ")
-                );
+                bail!("{file}: column `{required}` is missing; a cohort manifest needs {}", REQUIRED.join(", "));
             }
         }
         let mut seen = BTreeMap::new();
@@ -84,11 +65,7 @@ impl Cohort {
         for (i, record) in reader.records().enumerate() {
             let line = i + 2;
             let record = record.with_context(|| format!("{file}: line {line}: malformed CSV"))?;
-            let values: Vec<(String, String)> = columns
-                .iter()
-                .cloned()
-                .zip(record.iter().map(str::to_string))
-                .collect();
+            let values: Vec<(String, String)> = columns.iter().cloned().zip(record.iter().map(str::to_string)).collect();
             let row = Row { values };
             for id in ["subject", "trial", "file"] {
                 let v = row.get(id).unwrap_or("");
@@ -99,9 +76,7 @@ impl Cohort {
             for id in ["subject", "trial"] {
                 let v = row.get(id).unwrap();
                 if v.contains(['/', '\\']) || v.starts_with('.') {
-                    bail!(
-                        "{file}: line {line}: column `{id}`: `{v}` cannot be used in file names (no `/`, `\\` or leading `.`)"
-                    );
+                    bail!("{file}: line {line}: column `{id}`: `{v}` cannot be used in file names (no `/`, `\\` or leading `.`)");
                 }
             }
             let sex = row.get("sex").unwrap();
@@ -113,11 +88,7 @@ impl Cohort {
             check_number(&row, "age_y", 1.0, 120.0, "years", file.to_string(), line)?;
             let key = (row.subject().to_string(), row.trial().to_string());
             if let Some(first) = seen.insert(key.clone(), line) {
-                bail!(
-                    "{file}: line {line}: subject `{}` trial `{}` already appears on line {first}",
-                    key.0,
-                    key.1
-                );
+                bail!("{file}: line {line}: subject `{}` trial `{}` already appears on line {first}", key.0, key.1);
             }
             rows.push(row);
         }
@@ -143,15 +114,7 @@ impl Cohort {
     }
 }
 
-fn check_number(
-    row: &Row,
-    column: &str,
-    lo: f64,
-    hi: f64,
-    unit: &str,
-    file: String,
-    line: usize,
-) -> Result<()> {
+fn check_number(row: &Row, column: &str, lo: f64, hi: f64, unit: &str, file: String, line: usize) -> Result<()> {
     let v = row.get(column).unwrap();
     if v.is_empty() {
         return Ok(());
@@ -162,9 +125,7 @@ fn check_number(
         .filter(|x: &f64| x.is_finite())
         .with_context(|| format!("{file}: line {line}: column `{column}`: `{v}` is not a number"))?;
     if !(lo..=hi).contains(&x) {
-        bail!(
-            "{file}: line {line}: column `{column}`: {x} is outside {lo}–{hi}; expected {unit} (wrong units?)"
-        );
+        bail!("{file}: line {line}: column `{column}`: {x} is outside {lo}–{hi}; expected {unit} (wrong units?)");
     }
     Ok(())
 }

@@ -75,7 +75,12 @@ struct Running {
 /// Staleness of every selected task, as `stance status` and `--dry-run`
 /// report it: a task is stale for its own reasons, or because an upstream
 /// task is.
-pub fn plan(graph: &Graph, state: &StateDir, cache: &mut HashCache, selected: &Option<BTreeSet<usize>>) -> Result<Vec<(usize, Vec<Reason>)>> {
+pub fn plan(
+    graph: &Graph,
+    state: &StateDir,
+    cache: &mut HashCache,
+    selected: &Option<BTreeSet<usize>>,
+) -> Result<Vec<(usize, Vec<Reason>)>> {
     let mut stale: HashMap<usize, bool> = HashMap::new();
     let mut out = Vec::new();
     for &i in &graph.order {
@@ -122,11 +127,9 @@ impl Progress {
         if std::io::stderr().is_terminal() {
             let bar = indicatif::ProgressBar::new(total as u64);
             bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:30.cyan/blue}] {pos}/{len} ETA {eta} {wide_msg}",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
+                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30.cyan/blue}] {pos}/{len} ETA {eta} {wide_msg}")
+                    .expect("valid template")
+                    .progress_chars("=> "),
             );
             bar.enable_steady_tick(Duration::from_millis(200));
             Progress::Bar(bar)
@@ -195,21 +198,10 @@ fn excerpt(path: &Path, lines: usize) -> String {
 
 /// Run the stale tasks of the graph. Returns the summary; the caller prints
 /// its line and sets the exit code.
-pub fn run(
-    graph: &Graph,
-    state: &StateDir,
-    cache: &mut HashCache,
-    options: &RunOptions,
-    interrupted: Arc<AtomicBool>,
-) -> Result<Summary> {
+pub fn run(graph: &Graph, state: &StateDir, cache: &mut HashCache, options: &RunOptions, interrupted: Arc<AtomicBool>) -> Result<Summary> {
     let root = &graph.root;
     let n = graph.tasks.len();
-    let selected: Vec<usize> = graph
-        .order
-        .iter()
-        .copied()
-        .filter(|i| options.selected.as_ref().is_none_or(|s| s.contains(i)))
-        .collect();
+    let selected: Vec<usize> = graph.order.iter().copied().filter(|i| options.selected.as_ref().is_none_or(|s| s.contains(i))).collect();
     let mut status = vec![Status::Waiting; n];
     let mut summary = Summary::default();
     let mut running: HashMap<usize, Running> = HashMap::new();
@@ -233,8 +225,7 @@ pub fn run(
     let mut progress = Progress::new(selected.len());
 
     for dir in ["tasks", "logs", "params"] {
-        std::fs::create_dir_all(state.dir.join(dir))
-            .with_context(|| format!("cannot create {}", state.dir.join(dir).display()))?;
+        std::fs::create_dir_all(state.dir.join(dir)).with_context(|| format!("cannot create {}", state.dir.join(dir).display()))?;
     }
 
     let mut first_waiting = 0; // tasks before this index in `selected` are decided
@@ -275,11 +266,7 @@ pub fn run(
                     let Some(h) = cache.hash(&root.join(path))? else {
                         anyhow::bail!("exited 0 but did not write output `{key}` ({})", path.display());
                     };
-                    outputs.push(crate::state::FileHash {
-                        key: key.clone(),
-                        path: path.to_string_lossy().into_owned(),
-                        blake3: h,
-                    });
+                    outputs.push(crate::state::FileHash { key: key.clone(), path: path.to_string_lossy().into_owned(), blake3: h });
                 }
                 r.record.outputs = outputs;
                 r.record.seconds = r.started.elapsed().as_secs_f64();
@@ -302,11 +289,7 @@ pub fn run(
                         task.id,
                         task.argv.join(" "),
                         log.display(),
-                        excerpt(&log, 12)
-                            .lines()
-                            .map(|l| format!("  | {l}"))
-                            .collect::<Vec<_>>()
-                            .join("\n")
+                        excerpt(&log, 12).lines().map(|l| format!("  | {l}")).collect::<Vec<_>>().join("\n")
                     ));
                     if !options.keep_going {
                         stop = true;
@@ -410,8 +393,7 @@ fn start_or_skip(
     remove_outputs(&graph.root, task);
     for (_, p) in &task.outputs {
         if let Some(parent) = graph.root.join(p).parent() {
-            std::fs::create_dir_all(parent)
-                .with_context(|| format!("cannot create {}", parent.display()))?;
+            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
         }
     }
     stance_table::atomic::write_atomic(&state.params_path(&task.id), task.params_toml.as_bytes())?;
@@ -431,14 +413,7 @@ fn start_or_skip(
         Ok(child) => {
             progress.started(&task.id);
             status[i] = Status::Running;
-            running.insert(
-                i,
-                Running {
-                    child,
-                    started: Instant::now(),
-                    record,
-                },
-            );
+            running.insert(i, Running { child, started: Instant::now(), record });
             Ok(true)
         }
         Err(e) => {

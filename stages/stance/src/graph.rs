@@ -130,11 +130,7 @@ impl Vars<'_> {
         }
         Err(anyhow!(
             "unknown placeholder `{{{name}}}`; known: {{out_dir}}, {{stage}}, {{manifest}}, {{in.KEY}}, {{out.KEY}}, {{param.NAME}}, {{params_file}}, {{task}} and the manifest columns {}",
-            self.cohort_columns
-                .iter()
-                .map(|c| format!("{{{c}}}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            self.cohort_columns.iter().map(|c| format!("{{{c}}}")).collect::<Vec<_>>().join(", ")
         ))
     }
 
@@ -156,10 +152,8 @@ impl Vars<'_> {
             return Ok(vec![s]);
         }
         if !allow_per_row {
-            let varying: Vec<String> = template::placeholders(tpl)?
-                .into_iter()
-                .filter(|n| matches!(self.lookup(n, &rows, scope), Ok(None)))
-                .collect();
+            let varying: Vec<String> =
+                template::placeholders(tpl)?.into_iter().filter(|n| matches!(self.lookup(n, &rows, scope), Ok(None))).collect();
             bail!(
                 "`{tpl}` uses {} which differ between the trials of this {} task; outputs need one path per task",
                 varying.iter().map(|n| format!("{{{n}}}")).collect::<Vec<_>>().join(", "),
@@ -211,9 +205,7 @@ pub fn toml_to_json(value: &toml::Value) -> serde_json::Value {
         toml::Value::Boolean(b) => serde_json::json!(b),
         toml::Value::Datetime(d) => serde_json::Value::String(d.to_string()),
         toml::Value::Array(a) => serde_json::Value::Array(a.iter().map(toml_to_json).collect()),
-        toml::Value::Table(t) => serde_json::Value::Object(
-            t.iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect(),
-        ),
+        toml::Value::Table(t) => serde_json::Value::Object(t.iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect()),
     }
 }
 
@@ -246,10 +238,7 @@ pub fn resolve_program(name: &str, root: &Path) -> Result<PathBuf> {
         }
         searched.push(d.display().to_string());
     }
-    bail!(
-        "program `{name}` not found (searched {}); build it with `cargo build --release` or give a path",
-        searched.join(", ")
-    )
+    bail!("program `{name}` not found (searched {}); build it with `cargo build --release` or give a path", searched.join(", "))
 }
 
 /// Build the task graph of a pipeline over a cohort.
@@ -259,26 +248,18 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
     let mut tasks: Vec<Task> = Vec::new();
     let mut by_stage: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
     for (name, stage) in &pipeline.stages {
-        let vars = Vars {
-            pipeline,
-            stage: name,
-            cohort_columns: &cohort.columns,
-        };
+        let vars = Vars { pipeline, stage: name, cohort_columns: &cohort.columns };
         for scope in scopes(stage, cohort) {
             let mut outputs = Vec::new();
             for (key, spec) in &stage.outputs {
                 for tpl in spec.templates() {
-                    let paths = vars
-                        .render_paths(tpl, &scope, false)
-                        .with_context(|| format!("stage `{name}`: outputs.{key}"))?;
+                    let paths = vars.render_paths(tpl, &scope, false).with_context(|| format!("stage `{name}`: outputs.{key}"))?;
                     outputs.extend(paths.into_iter().map(|p| (key.clone(), PathBuf::from(p))));
                 }
             }
             let rows_json = match &scope {
                 Scope::Trial(r) => r.to_json(),
-                Scope::Subject(_, rows) => {
-                    serde_json::Value::Array(rows.iter().map(|r| r.to_json()).collect())
-                }
+                Scope::Subject(_, rows) => serde_json::Value::Array(rows.iter().map(|r| r.to_json()).collect()),
                 Scope::Cohort(_) => serde_json::Value::Null,
             };
             by_stage.entry(name).or_default().push(tasks.len());
@@ -322,11 +303,7 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
     // Pass 2: inputs, dependencies, command lines.
     let mut t_index = 0;
     for (name, stage) in &pipeline.stages {
-        let vars = Vars {
-            pipeline,
-            stage: name,
-            cohort_columns: &cohort.columns,
-        };
+        let vars = Vars { pipeline, stage: name, cohort_columns: &cohort.columns };
         for scope in scopes(stage, cohort) {
             let i = t_index;
             t_index += 1;
@@ -336,8 +313,7 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
                 for tpl in spec.templates() {
                     let ctx = || format!("stage `{name}`: inputs.{key}");
                     if let Some(reference) = tpl.strip_prefix('@') {
-                        let producers = resolve_reference(reference, &scope, pipeline, &by_stage, &tasks)
-                            .with_context(ctx)?;
+                        let producers = resolve_reference(reference, &scope, pipeline, &by_stage, &tasks).with_context(ctx)?;
                         let (_, out_key) = reference.split_once('.').expect("checked");
                         for p in producers {
                             deps.insert(p);
@@ -368,9 +344,7 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
                     None => {}
                 }
             }
-            let params_json = crate::state::canonical_json(&toml_to_json(&toml::Value::Table(
-                stage.params.clone(),
-            )));
+            let params_json = crate::state::canonical_json(&toml_to_json(&toml::Value::Table(stage.params.clone())));
             let params_toml = toml::to_string(&stage.params).context("serialising params")?;
             let task = &tasks[i];
             let (argv, executables) = command_line(stage, &scope, &vars, &inputs, &task.outputs, &root, &task.id)
@@ -455,9 +429,7 @@ fn resolve_reference(
             let t = &tasks[p];
             match (scope, t.for_each) {
                 (_, ForEach::Cohort) | (Scope::Cohort(_), _) => true,
-                (Scope::Trial(r), ForEach::Trial) => {
-                    t.subject.as_deref() == Some(r.subject()) && t.trial.as_deref() == Some(r.trial())
-                }
+                (Scope::Trial(r), ForEach::Trial) => t.subject.as_deref() == Some(r.subject()) && t.trial.as_deref() == Some(r.trial()),
                 (Scope::Trial(r), ForEach::Subject) => t.subject.as_deref() == Some(r.subject()),
                 (Scope::Subject(s, _), _) => t.subject.as_deref() == Some(*s),
             }
@@ -478,11 +450,7 @@ fn command_line(
     let list = |kind: &str, name: &str| -> Result<Option<Vec<String>>> {
         Ok(Some(match kind {
             "in" => {
-                let v: Vec<String> = inputs
-                    .iter()
-                    .filter(|(k, _)| k == name)
-                    .map(|(_, p)| p.to_string_lossy().into_owned())
-                    .collect();
+                let v: Vec<String> = inputs.iter().filter(|(k, _)| k == name).map(|(_, p)| p.to_string_lossy().into_owned()).collect();
                 if v.is_empty() && !stage.inputs.contains_key(name) {
                     bail!(
                         "`{{in.{name}}}`: the stage has no input `{name}` (inputs: {})",
@@ -498,11 +466,7 @@ fn command_line(
                         stage.outputs.keys().cloned().collect::<Vec<_>>().join(", ")
                     );
                 }
-                outputs
-                    .iter()
-                    .filter(|(k, _)| k == name)
-                    .map(|(_, p)| p.to_string_lossy().into_owned())
-                    .collect()
+                outputs.iter().filter(|(k, _)| k == name).map(|(_, p)| p.to_string_lossy().into_owned()).collect()
             }
             "param" => {
                 let Some(v) = stage.params.get(name) else {
@@ -520,21 +484,16 @@ fn command_line(
         if let Some((kind, key)) = name.split_once('.') {
             match list(kind, key)? {
                 Some(v) if v.len() == 1 => return Ok(v.into_iter().next().unwrap()),
-                Some(v) => bail!(
-                    "`{{{name}}}` has {} values; a placeholder with several values must stand alone as an argument",
-                    v.len()
-                ),
+                Some(v) => bail!("`{{{name}}}` has {} values; a placeholder with several values must stand alone as an argument", v.len()),
                 None => bail!("unknown placeholder `{{{name}}}`"),
             }
         }
         match name {
             "task" => Ok(task_id.to_string()),
-            "params_file" => Ok(crate::state::params_file_rel(vars.pipeline, task_id)
-                .to_string_lossy()
-                .into_owned()),
-            _ => vars.lookup(name, &rows, scope)?.ok_or_else(|| {
-                anyhow!("`{{{name}}}` differs between the trials of this task; it cannot be one argument")
-            }),
+            "params_file" => Ok(crate::state::params_file_rel(vars.pipeline, task_id).to_string_lossy().into_owned()),
+            _ => vars
+                .lookup(name, &rows, scope)?
+                .ok_or_else(|| anyhow!("`{{{name}}}` differs between the trials of this task; it cannot be one argument")),
         }
     };
     let mut argv = Vec::new();
@@ -557,9 +516,7 @@ fn command_line(
             argv.push(resolved.to_string_lossy().into_owned());
             continue;
         }
-        let literal = pieces
-            .iter()
-            .all(|p| matches!(p, template::Piece::Literal(_)));
+        let literal = pieces.iter().all(|p| matches!(p, template::Piece::Literal(_)));
         if literal && !token.starts_with('-') && root.join(token).is_file() {
             executables.push(root.join(token));
         }
@@ -614,17 +571,9 @@ fn topological_order(tasks: &[Task]) -> Result<Vec<usize>> {
         let mut at = (0..n).find(|&i| indegree[i] > 0).expect("some task is left");
         let mut path = vec![at];
         loop {
-            at = *tasks[at]
-                .deps
-                .iter()
-                .find(|&&d| indegree[d] > 0)
-                .expect("a task on a cycle waits for another on it");
+            at = *tasks[at].deps.iter().find(|&&d| indegree[d] > 0).expect("a task on a cycle waits for another on it");
             if let Some(pos) = path.iter().position(|&p| p == at) {
-                let mut cycle: Vec<String> = path[pos..]
-                    .iter()
-                    .rev()
-                    .map(|&i| format!("`{}` ({})", tasks[i].stage, tasks[i].id))
-                    .collect();
+                let mut cycle: Vec<String> = path[pos..].iter().rev().map(|&i| format!("`{}` ({})", tasks[i].stage, tasks[i].id)).collect();
                 cycle.push(cycle[0].clone());
                 bail!("cycle between stages: {}", cycle.join(" → "));
             }

@@ -108,8 +108,7 @@ fn load(pipeline_path: &Path, out_dir: &Option<PathBuf>) -> Result<(Pipeline, Gr
     }
     let manifest = pipeline.root.join(&pipeline.manifest);
     let cohort = Cohort::load(&manifest)?;
-    let graph = graph::build(&pipeline, &cohort)
-        .with_context(|| format!("{}: invalid pipeline", pipeline_path.display()))?;
+    let graph = graph::build(&pipeline, &cohort).with_context(|| format!("{}: invalid pipeline", pipeline_path.display()))?;
     Ok((pipeline, graph))
 }
 
@@ -119,9 +118,8 @@ fn select(graph: &Graph, targets: &[String]) -> Result<Option<BTreeSet<usize>>> 
     }
     let mut roots = Vec::new();
     for target in targets {
-        let matched: Vec<usize> = (0..graph.tasks.len())
-            .filter(|&i| graph.tasks[i].stage == *target || graph.tasks[i].id == *target)
-            .collect();
+        let matched: Vec<usize> =
+            (0..graph.tasks.len()).filter(|&i| graph.tasks[i].stage == *target || graph.tasks[i].id == *target).collect();
         if matched.is_empty() {
             bail!("`{target}` is neither a stage nor a task of this pipeline (see `stance status`)");
         }
@@ -143,13 +141,7 @@ fn main() -> ExitCode {
 
 fn real_main(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Cmd::Run {
-            targets,
-            jobs,
-            keep_going,
-            dry_run,
-            verbose,
-        } => {
+        Cmd::Run { targets, jobs, keep_going, dry_run, verbose } => {
             let (pipeline, graph) = load(&cli.pipeline, &cli.out_dir)?;
             let selected = select(&graph, &targets)?;
             let state = StateDir::new(&pipeline);
@@ -158,8 +150,7 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
             let interrupted = Arc::new(AtomicBool::new(false));
             {
                 let flag = interrupted.clone();
-                ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
-                    .context("cannot install the Ctrl-C handler")?;
+                ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
             }
             let options = RunOptions {
                 jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
@@ -220,14 +211,7 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
         }
         Cmd::Dag { stages } => {
             let (pipeline, graph) = load(&cli.pipeline, &cli.out_dir)?;
-            print!(
-                "{}",
-                if stages {
-                    stance::dot::stages(&pipeline, &graph)
-                } else {
-                    stance::dot::tasks(&graph)
-                }
-            );
+            print!("{}", if stages { stance::dot::stages(&pipeline, &graph) } else { stance::dot::tasks(&graph) });
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Clean { targets } => {

@@ -92,9 +92,7 @@ pub struct StageSpec {
 impl StageSpec {
     /// Whether a manifest row takes part in this stage.
     pub fn includes(&self, row: &crate::cohort::Row) -> bool {
-        self.only
-            .iter()
-            .all(|(column, allowed)| row.get(column).is_some_and(|v| allowed.templates().contains(&v)))
+        self.only.iter().all(|(column, allowed)| row.get(column).is_some_and(|v| allowed.templates().contains(&v)))
     }
 }
 
@@ -144,47 +142,30 @@ pub struct Pipeline {
 
 impl Pipeline {
     pub fn load(path: &Path) -> Result<Pipeline> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read pipeline file {}", path.display()))?;
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read pipeline file {}", path.display()))?;
         Self::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Pipeline> {
-        let raw: RawPipeline =
-            toml::from_str(text).with_context(|| format!("{}: invalid pipeline", path.display()))?;
+        let raw: RawPipeline = toml::from_str(text).with_context(|| format!("{}: invalid pipeline", path.display()))?;
         let root = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let section = raw.pipeline.unwrap_or(PipelineSection {
-            name: None,
-            output_dir: default_output_dir(),
-        });
+        let section = raw.pipeline.unwrap_or(PipelineSection { name: None, output_dir: default_output_dir() });
         for (name, stage) in &raw.stages {
-            if !name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-            {
-                bail!(
-                    "{}: stage `{name}`: names may hold only letters, digits, `_` and `-`",
-                    path.display()
-                );
+            if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+                bail!("{}: stage `{name}`: names may hold only letters, digits, `_` and `-`", path.display());
             }
             if stage.command.is_empty() {
                 bail!("{}: stage `{name}`: key `command` is empty", path.display());
             }
             if stage.outputs.is_empty() {
-                bail!(
-                    "{}: stage `{name}`: key `outputs` is empty; a stage must declare what it writes",
-                    path.display()
-                );
+                bail!("{}: stage `{name}`: key `outputs` is empty; a stage must declare what it writes", path.display());
             }
             for (key, value) in &stage.params {
                 if value.is_table() {
-                    bail!(
-                        "{}: stage `{name}`: param `{key}` is a table; params are scalars or arrays",
-                        path.display()
-                    );
+                    bail!("{}: stage `{name}`: param `{key}` is a table; params are scalars or arrays", path.display());
                 }
             }
         }
@@ -215,23 +196,13 @@ mod tests {
     #[test]
     fn rejects_unknown_keys_and_empty_commands() {
         let p = Path::new("pipeline.toml");
-        let e = Pipeline::parse(
-            "[cohort]\nmanifest='m.csv'\n[stages.a]\nfor_each='trial'\ncommand=['x']\noutputs={o='a'}\nbogus=1\n",
-            p,
-        )
-        .unwrap_err();
+        let e = Pipeline::parse("[cohort]\nmanifest='m.csv'\n[stages.a]\nfor_each='trial'\ncommand=['x']\noutputs={o='a'}\nbogus=1\n", p)
+            .unwrap_err();
         assert!(format!("{e:#}").contains("bogus"), "{e:#}");
-        let e = Pipeline::parse(
-            "[cohort]\nmanifest='m.csv'\n[stages.a]\nfor_each='trial'\ncommand=[]\noutputs={o='a'}\n",
-            p,
-        )
-        .unwrap_err();
+        let e = Pipeline::parse("[cohort]\nmanifest='m.csv'\n[stages.a]\nfor_each='trial'\ncommand=[]\noutputs={o='a'}\n", p).unwrap_err();
         assert!(format!("{e:#}").contains("stage `a`: key `command`"), "{e:#}");
-        let e = Pipeline::parse(
-            "[cohort]\nmanifest='m.csv'\n[stages.a]\nfor_each='sometimes'\ncommand=['x']\noutputs={o='a'}\n",
-            p,
-        )
-        .unwrap_err();
+        let e = Pipeline::parse("[cohort]\nmanifest='m.csv'\n[stages.a]\nfor_each='sometimes'\ncommand=['x']\noutputs={o='a'}\n", p)
+            .unwrap_err();
         assert!(format!("{e:#}").contains("for_each"), "{e:#}");
     }
 }

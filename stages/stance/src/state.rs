@@ -43,9 +43,7 @@ pub fn task_file_stem(task_id: &str) -> String {
 }
 
 pub fn params_file_rel(pipeline: &Pipeline, task_id: &str) -> PathBuf {
-    Path::new(&pipeline.output_dir)
-        .join(".stance/params")
-        .join(format!("{}.toml", task_file_stem(task_id)))
+    Path::new(&pipeline.output_dir).join(".stance/params").join(format!("{}.toml", task_file_stem(task_id)))
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -127,18 +125,12 @@ pub struct HashCache {
 const RACY_NS: i128 = 2_000_000_000;
 
 fn now_ns() -> i128 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_nanos() as i128)
-        .unwrap_or(0)
+    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_nanos() as i128).unwrap_or(0)
 }
 
 impl HashCache {
     pub fn load(state_dir: &Path) -> HashCache {
-        std::fs::read(state_dir.join("hashes.json"))
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok())
-            .unwrap_or_default()
+        std::fs::read(state_dir.join("hashes.json")).ok().and_then(|b| serde_json::from_slice(&b).ok()).unwrap_or_default()
     }
 
     pub fn save(&self, state_dir: &Path) -> Result<()> {
@@ -169,16 +161,7 @@ impl HashCache {
             return Ok(Some(e.blake3.clone()));
         }
         let blake3 = stance_table::hash_file(path)?;
-        self.entries.insert(
-            key,
-            CacheEntry {
-                len: meta.len(),
-                mtime_ns,
-                ino: meta.ino(),
-                hashed_at_ns: now_ns(),
-                blake3: blake3.clone(),
-            },
-        );
+        self.entries.insert(key, CacheEntry { len: meta.len(), mtime_ns, ino: meta.ino(), hashed_at_ns: now_ns(), blake3: blake3.clone() });
         self.dirty = true;
         Ok(Some(blake3))
     }
@@ -191,29 +174,20 @@ pub struct StateDir {
 
 impl StateDir {
     pub fn new(pipeline: &Pipeline) -> StateDir {
-        StateDir {
-            dir: pipeline.state_dir(),
-            root: pipeline.root.clone(),
-        }
+        StateDir { dir: pipeline.state_dir(), root: pipeline.root.clone() }
     }
 
     pub fn record_path(&self, task_id: &str) -> PathBuf {
-        self.dir
-            .join("tasks")
-            .join(format!("{}.json", task_file_stem(task_id)))
+        self.dir.join("tasks").join(format!("{}.json", task_file_stem(task_id)))
     }
 
     pub fn log_path(&self, task_id: &str) -> PathBuf {
-        self.dir
-            .join("logs")
-            .join(format!("{}.log", task_file_stem(task_id)))
+        self.dir.join("logs").join(format!("{}.log", task_file_stem(task_id)))
     }
 
     /// Same file as [`params_file_rel`], seen from here.
     pub fn params_path(&self, task_id: &str) -> PathBuf {
-        self.dir
-            .join("params")
-            .join(format!("{}.toml", task_file_stem(task_id)))
+        self.dir.join("params").join(format!("{}.toml", task_file_stem(task_id)))
     }
 
     pub fn load_record(&self, task_id: &str) -> Option<TaskRecord> {
@@ -242,21 +216,13 @@ impl StateDir {
         }
     }
 
-    fn hash_list(
-        &self,
-        cache: &mut HashCache,
-        files: &[(String, PathBuf)],
-    ) -> Result<Vec<(FileHash, bool)>> {
+    fn hash_list(&self, cache: &mut HashCache, files: &[(String, PathBuf)]) -> Result<Vec<(FileHash, bool)>> {
         files
             .iter()
             .map(|(key, path)| {
                 let h = cache.hash(&self.root.join(path))?;
                 Ok((
-                    FileHash {
-                        key: key.clone(),
-                        path: path.to_string_lossy().into_owned(),
-                        blake3: h.clone().unwrap_or_default(),
-                    },
+                    FileHash { key: key.clone(), path: path.to_string_lossy().into_owned(), blake3: h.clone().unwrap_or_default() },
                     h.is_some(),
                 ))
             })
@@ -270,17 +236,10 @@ impl StateDir {
         let inputs = self.hash_list(cache, &task.inputs)?;
         for (fh, exists) in &inputs {
             if !exists {
-                missing.push(Reason::InputMissing {
-                    key: fh.key.clone(),
-                    path: fh.path.clone(),
-                });
+                missing.push(Reason::InputMissing { key: fh.key.clone(), path: fh.path.clone() });
             }
         }
-        let executables: Vec<(String, PathBuf)> = task
-            .executables
-            .iter()
-            .map(|p| ("exe".to_string(), p.clone()))
-            .collect();
+        let executables: Vec<(String, PathBuf)> = task.executables.iter().map(|p| ("exe".to_string(), p.clone())).collect();
         let executables = self.hash_list(cache, &executables)?;
         Ok((
             TaskRecord {
@@ -299,12 +258,7 @@ impl StateDir {
 
     /// Every reason the task is stale compared with its record; empty when up
     /// to date.
-    pub fn reasons(
-        &self,
-        cache: &mut HashCache,
-        task: &Task,
-        current: &TaskRecord,
-    ) -> Result<Vec<Reason>> {
+    pub fn reasons(&self, cache: &mut HashCache, task: &Task, current: &TaskRecord) -> Result<Vec<Reason>> {
         let Some(old) = self.load_record(&task.id) else {
             return Ok(vec![Reason::NeverRun]);
         };
@@ -347,10 +301,7 @@ impl StateDir {
             }
             for (a, b) in o.iter().zip(&n) {
                 if a.blake3 != b.blake3 {
-                    reasons.push(Reason::InputChanged {
-                        key: key.clone(),
-                        path: b.path.clone(),
-                    });
+                    reasons.push(Reason::InputChanged { key: key.clone(), path: b.path.clone() });
                 }
             }
         }
@@ -361,15 +312,9 @@ impl StateDir {
             let path_s = path.to_string_lossy().into_owned();
             let recorded = old.outputs.iter().find(|f| f.key == *key && f.path == path_s);
             match (cache.hash(&self.root.join(path))?, recorded) {
-                (None, _) => reasons.push(Reason::OutputMissing {
-                    key: key.clone(),
-                    path: path_s,
-                }),
+                (None, _) => reasons.push(Reason::OutputMissing { key: key.clone(), path: path_s }),
                 (Some(_), None) => reasons.push(Reason::CommandChanged),
-                (Some(h), Some(r)) if h != r.blake3 => reasons.push(Reason::OutputAltered {
-                    key: key.clone(),
-                    path: path_s,
-                }),
+                (Some(h), Some(r)) if h != r.blake3 => reasons.push(Reason::OutputAltered { key: key.clone(), path: path_s }),
                 _ => {}
             }
         }
@@ -385,8 +330,7 @@ pub struct Lock {
 
 impl Lock {
     pub fn acquire(state_dir: &Path) -> Result<Lock> {
-        std::fs::create_dir_all(state_dir)
-            .with_context(|| format!("cannot create {}", state_dir.display()))?;
+        std::fs::create_dir_all(state_dir).with_context(|| format!("cannot create {}", state_dir.display()))?;
         let path = state_dir.join("lock");
         for _ in 0..2 {
             match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
@@ -397,8 +341,7 @@ impl Lock {
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let pid = std::fs::read_to_string(&path).unwrap_or_default();
-                    let alive = !pid.trim().is_empty()
-                        && Path::new(&format!("/proc/{}", pid.trim())).exists();
+                    let alive = !pid.trim().is_empty() && Path::new(&format!("/proc/{}", pid.trim())).exists();
                     if alive {
                         bail!(
                             "another stance process (pid {}) is using {}; wait for it or remove {} if it is gone",

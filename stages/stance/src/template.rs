@@ -87,12 +87,7 @@ mod tests {
     fn parses_and_renders() {
         assert_eq!(
             parse("a{b}c{in.x}").unwrap(),
-            vec![
-                Piece::Literal("a".into()),
-                Piece::Placeholder("b".into()),
-                Piece::Literal("c".into()),
-                Piece::Placeholder("in.x".into())
-            ]
+            vec![Piece::Literal("a".into()), Piece::Placeholder("b".into()), Piece::Literal("c".into()), Piece::Placeholder("in.x".into())]
         );
         let r = render("{{x}} {y}", |n| Ok(format!("<{n}>"))).unwrap();
         assert_eq!(r, "{x} <y>");

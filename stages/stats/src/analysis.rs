@@ -93,12 +93,18 @@ impl Dataset {
     pub fn join_manifest(&mut self, path: &Path) -> Result<(), StatsError> {
         let text = std::fs::read_to_string(path).map_err(|e| input(format!("{}: {e}", path.display())))?;
         let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
-        let header: Vec<String> = rdr.headers().map_err(|e| input(format!("{}: {e}", path.display())))?.iter().map(str::to_string).collect();
+        let header: Vec<String> =
+            rdr.headers().map_err(|e| input(format!("{}: {e}", path.display())))?.iter().map(str::to_string).collect();
         let col = |n: &str| header.iter().position(|h| h == n);
         let si = col("subject").ok_or_else(|| input(format!("{}: the manifest has no `subject` column", path.display())))?;
         let ti = col("trial");
-        let records: Vec<csv::StringRecord> = rdr.records().collect::<Result<_, _>>().map_err(|e| input(format!("{}: {e}", path.display())))?;
-        let subjects = self.keys.get("subject").cloned().ok_or_else(|| input(format!("{}: no `subject` column to join the manifest on", self.source)))?;
+        let records: Vec<csv::StringRecord> =
+            rdr.records().collect::<Result<_, _>>().map_err(|e| input(format!("{}: {e}", path.display())))?;
+        let subjects = self
+            .keys
+            .get("subject")
+            .cloned()
+            .ok_or_else(|| input(format!("{}: no `subject` column to join the manifest on", self.source)))?;
         let trials = self.keys.get("trial").cloned();
         // The manifest rows each data row matches: by subject, and by trial
         // where both have one.
@@ -106,7 +112,9 @@ impl Dataset {
             .map(|r| {
                 let s = subjects[r].as_deref();
                 let t = trials.as_ref().and_then(|t| t[r].as_deref());
-                (0..records.len()).filter(|&k| Some(&records[k][si]) == s && (t.is_none() || ti.is_none() || Some(&records[k][ti.unwrap()]) == t)).collect()
+                (0..records.len())
+                    .filter(|&k| Some(&records[k][si]) == s && (t.is_none() || ti.is_none() || Some(&records[k][ti.unwrap()]) == t))
+                    .collect()
             })
             .collect();
         for (ci, name) in header.iter().enumerate() {
@@ -117,7 +125,11 @@ impl Dataset {
             for rows in &matches {
                 let matching: BTreeSet<&str> = rows.iter().map(|&k| &records[k][ci]).collect();
                 // A subject-level join keeps values constant over the subject.
-                out.push(if matching.len() == 1 { matching.into_iter().next().map(str::to_string).filter(|v| !v.is_empty()) } else { None });
+                out.push(if matching.len() == 1 {
+                    matching.into_iter().next().map(str::to_string).filter(|v| !v.is_empty())
+                } else {
+                    None
+                });
             }
             self.keys.insert(name.clone(), out);
         }
@@ -130,7 +142,11 @@ impl Dataset {
     pub fn mean_by(&self, by: &[String]) -> Result<Dataset, StatsError> {
         for b in by {
             if !self.keys.contains_key(b) {
-                return Err(input(format!("{}: --mean-by `{b}` is not a text column (have {:?})", self.source, self.keys.keys().collect::<Vec<_>>())));
+                return Err(input(format!(
+                    "{}: --mean-by `{b}` is not a text column (have {:?})",
+                    self.source,
+                    self.keys.keys().collect::<Vec<_>>()
+                )));
             }
         }
         let mut groups: BTreeMap<Vec<Option<String>>, Vec<usize>> = BTreeMap::new();
@@ -139,19 +155,25 @@ impl Dataset {
         }
         let mut out = Dataset { rows: groups.len(), source: format!("{} (means by {})", self.source, by.join(", ")), ..Default::default() };
         for (name, col) in &self.keys {
-            let vals: Vec<Option<String>> = groups.values().map(|rows| {
-                let distinct: BTreeSet<&Option<String>> = rows.iter().map(|&r| &col[r]).collect();
-                if distinct.len() == 1 { distinct.into_iter().next().cloned().flatten() } else { None }
-            }).collect();
+            let vals: Vec<Option<String>> = groups
+                .values()
+                .map(|rows| {
+                    let distinct: BTreeSet<&Option<String>> = rows.iter().map(|&r| &col[r]).collect();
+                    if distinct.len() == 1 { distinct.into_iter().next().cloned().flatten() } else { None }
+                })
+                .collect();
             if by.contains(name) || vals.iter().any(Option::is_some) {
                 out.keys.insert(name.clone(), vals);
             }
         }
         for (name, unit, col) in &self.values {
-            let means = groups.values().map(|rows| {
-                let v: Vec<f64> = rows.iter().filter_map(|&r| col[r]).collect();
-                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-            }).collect();
+            let means = groups
+                .values()
+                .map(|rows| {
+                    let v: Vec<f64> = rows.iter().filter_map(|&r| col[r]).collect();
+                    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+                })
+                .collect();
             out.values.push((name.clone(), unit.clone(), means));
         }
         Ok(out)
@@ -159,12 +181,22 @@ impl Dataset {
 
     pub fn value(&self, name: &str) -> Result<(&str, &[Option<f64>]), StatsError> {
         self.values.iter().find(|v| v.0 == name).map(|v| (v.1.as_str(), v.2.as_slice())).ok_or_else(|| {
-            input(format!("{}: no numeric column `{name}` (numeric columns: {})", self.source, self.values.iter().map(|v| v.0.as_str()).collect::<Vec<_>>().join(", ")))
+            input(format!(
+                "{}: no numeric column `{name}` (numeric columns: {})",
+                self.source,
+                self.values.iter().map(|v| v.0.as_str()).collect::<Vec<_>>().join(", ")
+            ))
         })
     }
 
     pub fn key(&self, name: &str) -> Result<&[Option<String>], StatsError> {
-        self.keys.get(name).map(Vec::as_slice).ok_or_else(|| input(format!("{}: no text column `{name}` (have {:?}; add manifest columns with --manifest)", self.source, self.keys.keys().collect::<Vec<_>>())))
+        self.keys.get(name).map(Vec::as_slice).ok_or_else(|| {
+            input(format!(
+                "{}: no text column `{name}` (have {:?}; add manifest columns with --manifest)",
+                self.source,
+                self.keys.keys().collect::<Vec<_>>()
+            ))
+        })
     }
 
     /// The numeric variables to analyse: `only` if given (each checked), all
@@ -205,7 +237,16 @@ pub fn normality_table(ds: &Dataset, variables: &[String]) -> Result<RecordBatch
         unit.push(u.to_string());
         n.push(x.len() as i64);
         let m = (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64);
-        let vals = [m, (x.len() > 1).then(|| sd(&x)), sk, ku, res.map(|r| r.shapiro_w), res.map(|r| r.shapiro_p), res.map(|r| r.ks_d), res.map(|r| r.lilliefors_p)];
+        let vals = [
+            m,
+            (x.len() > 1).then(|| sd(&x)),
+            sk,
+            ku,
+            res.map(|r| r.shapiro_w),
+            res.map(|r| r.shapiro_p),
+            res.map(|r| r.ks_d),
+            res.map(|r| r.lilliefors_p),
+        ];
         for (c, val) in cols.iter_mut().zip(vals) {
             c.push(val);
         }
@@ -268,7 +309,10 @@ pub fn comparison_table(ds: &Dataset, group: &str, variables: &[String]) -> Resu
         .iter()
         .map(|v| -> Result<_, StatsError> {
             let (u, col) = ds.value(v)?;
-            let groups: Vec<Vec<f64>> = levels.iter().map(|l| g.iter().zip(col).filter(|(gv, _)| gv.as_deref() == Some(*l)).filter_map(|(_, x)| *x).collect()).collect();
+            let groups: Vec<Vec<f64>> = levels
+                .iter()
+                .map(|l| g.iter().zip(col).filter(|(gv, _)| gv.as_deref() == Some(*l)).filter_map(|(_, x)| *x).collect())
+                .collect();
             Ok((v, u, anova(&groups), groups))
         })
         .collect::<Result<_, _>>()?;
@@ -287,12 +331,25 @@ pub fn comparison_table(ds: &Dataset, group: &str, variables: &[String]) -> Resu
             let x = &groups[li];
             n.push(x.len() as i64);
             let m = (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64);
-            let vals = [m, (x.len() > 1).then(|| sd(x)), res.as_ref().map(|r| r.f), res.as_ref().map(|r| r.df_between), res.as_ref().map(|r| r.df_within), res.as_ref().map(|r| r.p), Some(alpha)];
+            let vals = [
+                m,
+                (x.len() > 1).then(|| sd(x)),
+                res.as_ref().map(|r| r.f),
+                res.as_ref().map(|r| r.df_between),
+                res.as_ref().map(|r| r.df_within),
+                res.as_ref().map(|r| r.p),
+                Some(alpha),
+            ];
             for (c, val) in cols.iter_mut().zip(vals) {
                 c.push(val);
             }
             significant.push(res.as_ref().filter(|r| r.p.is_finite()).map(|r| r.p < alpha));
-            let e = [res.as_ref().map(|r| r.eta2), res.as_ref().and_then(|r| r.cohen_d), res.as_ref().and_then(|r| r.hedges_g), res.as_ref().and_then(|r| r.effect_r)];
+            let e = [
+                res.as_ref().map(|r| r.eta2),
+                res.as_ref().and_then(|r| r.cohen_d),
+                res.as_ref().and_then(|r| r.hedges_g),
+                res.as_ref().and_then(|r| r.effect_r),
+            ];
             for (c, val) in effects.iter_mut().zip(e) {
                 c.push(val);
             }
@@ -324,14 +381,29 @@ pub fn friedman_tables(ds: &Dataset, block: &str, condition: &str, value: &str) 
     let conditions: Vec<&str> = conditions.into_iter().collect();
     for (bv, row) in &cells {
         if let Some((cv, xs)) = row.iter().find(|(_, xs)| xs.len() > 1) {
-            return Err(input(format!("{}: block `{bv}` has {} values of `{value}` for condition `{cv}`; average them first (e.g. --mean-by {block},{condition})", ds.source, xs.len())));
+            return Err(input(format!(
+                "{}: block `{bv}` has {} values of `{value}` for condition `{cv}`; average them first (e.g. --mean-by {block},{condition})",
+                ds.source,
+                xs.len()
+            )));
         }
     }
-    let complete: Vec<Vec<f64>> = cells.values().filter(|row| row.len() == conditions.len()).map(|row| conditions.iter().map(|c| row[c][0]).collect()).collect();
+    let complete: Vec<Vec<f64>> =
+        cells.values().filter(|row| row.len() == conditions.len()).map(|row| conditions.iter().map(|c| row[c][0]).collect()).collect();
     if complete.len() >= 2 && conditions.len() >= 2 && complete.iter().all(|b| b.iter().all(|v| *v == b[0])) {
-        return Err(input(format!("{}: `{value}` is tied across the conditions within every block: Friedman's statistic is undefined", ds.source)));
+        return Err(input(format!(
+            "{}: `{value}` is tied across the conditions within every block: Friedman's statistic is undefined",
+            ds.source
+        )));
     }
-    let res = friedman(&complete).ok_or_else(|| input(format!("{}: Friedman needs at least 2 complete blocks and 2 conditions (have {} complete blocks of {} conditions)", ds.source, complete.len(), conditions.len())))?;
+    let res = friedman(&complete).ok_or_else(|| {
+        input(format!(
+            "{}: Friedman needs at least 2 complete blocks and 2 conditions (have {} complete blocks of {} conditions)",
+            ds.source,
+            complete.len(),
+            conditions.len()
+        ))
+    })?;
     let k = conditions.len();
     let rep = |x: f64| f64s(vec![Some(x); k]);
     let main = RecordBatch::try_new(
@@ -370,13 +442,25 @@ pub fn friedman_tables(ds: &Dataset, block: &str, condition: &str, value: &str) 
             f64s(pair_rows.iter().map(|r| r.2.map(|w| w.statistic)).collect()),
             f64s(pair_rows.iter().map(|r| r.2.map(|w| w.p)).collect()),
             f64s(pair_rows.iter().zip(&adjusted).map(|(r, a)| r.2.map(|_| *a)).collect()),
-            strs(pair_rows.iter().map(|r| match r.2.map(|w| w.method) { Some(WilcoxonMethod::Exact) => "exact", Some(WilcoxonMethod::Normal) => "normal", None => "none (all differences zero)" }.to_string()).collect()),
+            strs(
+                pair_rows
+                    .iter()
+                    .map(|r| {
+                        match r.2.map(|w| w.method) {
+                            Some(WilcoxonMethod::Exact) => "exact",
+                            Some(WilcoxonMethod::Normal) => "normal",
+                            None => "none (all differences zero)",
+                        }
+                        .to_string()
+                    })
+                    .collect(),
+            ),
         ],
     )?;
     Ok((main, pairwise))
 }
 
-/// Seed 001's normalised risks against `against`, and their balance, with
+/// Xu et al. 2024's normalised risks against `against`, and their balance, with
 /// the warnings of what could not be computed. A risk that cannot be fitted
 /// (fewer than 3 complete cases, or constant) and a balance that does not
 /// exist (parallel fits, or a crossing outside the data) leave their columns

@@ -1,4 +1,4 @@
-//! The seeds' inferential statistics on plain samples: Pearson correlation,
+//! The studies' inferential statistics on plain samples: Pearson correlation,
 //! normality (Shapiro–Wilk, Kolmogorov–Smirnov with the Lilliefors
 //! correction), one-way ANOVA with effect sizes, the Friedman test with
 //! Kendall's W, Wilcoxon signed-rank, and Holm/Bonferroni corrections.
@@ -156,7 +156,8 @@ fn as111_quantile(p: f64) -> f64 {
         return 0.0;
     }
     let r = (-r.ln()).sqrt();
-    let v = (((2.32121276858 * r + 4.85014127135) * r - 2.29796479134) * r - 2.78718931138) / ((1.63706781897 * r + 3.54388924762) * r + 1.0);
+    let v =
+        (((2.32121276858 * r + 4.85014127135) * r - 2.29796479134) * r - 2.78718931138) / ((1.63706781897 * r + 3.54388924762) * r + 1.0);
     if q < 0.0 { -v } else { v }
 }
 
@@ -171,10 +172,18 @@ fn as66_upper(z: f64) -> f64 {
     }
     let y = 0.5 * x * x;
     let tail = if x <= 1.28 {
-        0.5 - x * (0.398942280444 - 0.399903438504 * y / (y + 5.75885480458 - 29.8213557808 / (y + 2.62433121679 + 48.6959930692 / (y + 5.92885724438))))
+        0.5 - x
+            * (0.398942280444
+                - 0.399903438504 * y / (y + 5.75885480458 - 29.8213557808 / (y + 2.62433121679 + 48.6959930692 / (y + 5.92885724438))))
     } else {
         0.398942280385 * (-y).exp()
-            / (x - 3.8052e-8 + 1.00000615302 / (x + 3.98064794e-4 + 1.98615381364 / (x - 0.151679116635 + 5.29330324926 / (x + 4.8385912808 - 15.1508972451 / (x + 0.742380924027 + 30.789933034 / (x + 3.99019417011))))))
+            / (x - 3.8052e-8
+                + 1.00000615302
+                    / (x + 3.98064794e-4
+                        + 1.98615381364
+                            / (x - 0.151679116635
+                                + 5.29330324926
+                                    / (x + 4.8385912808 - 15.1508972451 / (x + 0.742380924027 + 30.789933034 / (x + 3.99019417011))))))
     };
     if upper { tail } else { 1.0 - tail }
 }
@@ -307,11 +316,25 @@ pub fn normality(x: &[f64]) -> Option<Normality> {
     let (w, pw) = shapiro_wilk(x)?;
     let d = ks_normal_d(x)?;
     if x.len() < 5 {
-        return Some(Normality { n: x.len(), shapiro_w: w, shapiro_p: pw, ks_d: d, lilliefors_p: f64::NAN, lilliefors_p_is_lower_bound: false });
+        return Some(Normality {
+            n: x.len(),
+            shapiro_w: w,
+            shapiro_p: pw,
+            ks_d: d,
+            lilliefors_p: f64::NAN,
+            lilliefors_p_is_lower_bound: false,
+        });
     }
     let p = lilliefors_dallal_wilkinson(d, x.len());
     let bound = p > 0.1;
-    Some(Normality { n: x.len(), shapiro_w: w, shapiro_p: pw, ks_d: d, lilliefors_p: if bound { 0.1 } else { p }, lilliefors_p_is_lower_bound: bound })
+    Some(Normality {
+        n: x.len(),
+        shapiro_w: w,
+        shapiro_p: pw,
+        ks_d: d,
+        lilliefors_p: if bound { 0.1 } else { p },
+        lilliefors_p_is_lower_bound: bound,
+    })
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -360,7 +383,19 @@ pub fn anova(groups: &[Vec<f64>]) -> Option<Anova> {
         hedges_g = Some(d * (1.0 - 3.0 / (4.0 * (n1 + n2) - 9.0)));
         effect_r = Some(t / (t * t + n1 + n2 - 2.0).sqrt());
     }
-    Some(Anova { f, df_between: dfb, df_within: dfw, p: f_upper(f, dfb, dfw), eta2: ssb / (ssb + ssw), means, sds, ns, cohen_d, hedges_g, effect_r })
+    Some(Anova {
+        f,
+        df_between: dfb,
+        df_within: dfw,
+        p: f_upper(f, dfb, dfw),
+        eta2: ssb / (ssb + ssw),
+        means,
+        sds,
+        ns,
+        cohen_d,
+        hedges_g,
+        effect_r,
+    })
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -399,7 +434,14 @@ pub fn friedman(blocks: &[Vec<f64>]) -> Option<Friedman> {
     }
     let chi2 = raw / correction;
     let df = kf - 1.0;
-    Some(Friedman { n_blocks: n, chi2, df, p: chi2_upper(chi2, df), kendall_w: chi2 / (nf * df), mean_ranks: rank_sums.iter().map(|r| r / nf).collect() })
+    Some(Friedman {
+        n_blocks: n,
+        chi2,
+        df,
+        p: chi2_upper(chi2, df),
+        kendall_w: chi2 / (nf * df),
+        mean_ranks: rank_sums.iter().map(|r| r / nf).collect(),
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -445,7 +487,7 @@ pub fn wilcoxon(x: &[f64], y: &[f64]) -> Option<Wilcoxon> {
         return None;
     }
     let diffs: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
-    let had_zero = diffs.iter().any(|d| *d == 0.0);
+    let had_zero = diffs.contains(&0.0);
     let pairs = diffs.len();
     let d: Vec<f64> = diffs.into_iter().filter(|d| *d != 0.0).collect();
     let n = d.len();

@@ -3,14 +3,14 @@
 //! * `describe` (here) — n, missing, mean, sample SD, min, max and time of
 //!   the maximum of every value column of every series of a set of tables
 //!   (the per-trial summary a lab looks at first);
-//! * [`inference`] — the seeds' statistics on samples (Pearson, normality,
+//! * [`inference`] — the studies' statistics on samples (Pearson, normality,
 //!   ANOVA and effect sizes, Friedman, Wilcoxon, Holm), [`dist`] their
-//!   P-values, [`risk`] seed 001's normalised injury risk.
+//!   P-values, [`risk`] Xu et al. 2024's normalised injury risk.
 
+pub mod analysis;
 pub mod dist;
 pub mod inference;
 pub mod risk;
-pub mod analysis;
 
 use std::sync::Arc;
 
@@ -46,33 +46,19 @@ pub fn describe(table: &Table) -> Result<Vec<Description>, TableError> {
         Some(c) => Some(table.f64(c)?),
         None => None,
     };
-    let values: Vec<String> = table
-        .columns_with_role(Role::Value)
-        .into_iter()
-        .filter(|c| table.f64(c).is_ok())
-        .collect();
+    let values: Vec<String> = table.columns_with_role(Role::Value).into_iter().filter(|c| table.f64(c).is_ok()).collect();
     let mut out = Vec::new();
     for s in table.series()? {
         let label = s.label();
         for v in &values {
             let col = table.f64(v)?;
-            let samples: Vec<(usize, f64)> = s
-                .rows
-                .iter()
-                .filter(|&&r| col.is_valid(r))
-                .map(|&r| (r, col.value(r)))
-                .filter(|(_, x)| x.is_finite())
-                .collect();
+            let samples: Vec<(usize, f64)> =
+                s.rows.iter().filter(|&&r| col.is_valid(r)).map(|&r| (r, col.value(r))).filter(|(_, x)| x.is_finite()).collect();
             let n = samples.len();
             // Two-pass mean and variance: exact enough for any signal scale.
             let mean = (n > 0).then(|| samples.iter().map(|(_, x)| x).sum::<f64>() / n as f64);
-            let sd = mean.filter(|_| n > 1).map(|m| {
-                (samples.iter().map(|(_, x)| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-            });
-            let argmax = samples
-                .iter()
-                .copied()
-                .reduce(|a, b| if b.1 > a.1 { b } else { a });
+            let sd = mean.filter(|_| n > 1).map(|m| (samples.iter().map(|(_, x)| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
+            let argmax = samples.iter().copied().reduce(|a, b| if b.1 > a.1 { b } else { a });
             out.push(Description {
                 subject: s.key("subject").unwrap_or_default().to_string(),
                 trial: s.key("trial").unwrap_or_default().to_string(),
@@ -95,15 +81,9 @@ pub fn describe(table: &Table) -> Result<Vec<Description>, TableError> {
 
 /// The rows as a `describe` table batch.
 pub fn to_batch(rows: &[Description]) -> RecordBatch {
-    let s = |f: &dyn Fn(&Description) -> String| -> ArrayRef {
-        Arc::new(StringArray::from(rows.iter().map(f).collect::<Vec<_>>()))
-    };
-    let i = |f: &dyn Fn(&Description) -> i64| -> ArrayRef {
-        Arc::new(Int64Array::from(rows.iter().map(f).collect::<Vec<_>>()))
-    };
-    let x = |f: &dyn Fn(&Description) -> Option<f64>| -> ArrayRef {
-        Arc::new(Float64Array::from(rows.iter().map(f).collect::<Vec<_>>()))
-    };
+    let s = |f: &dyn Fn(&Description) -> String| -> ArrayRef { Arc::new(StringArray::from(rows.iter().map(f).collect::<Vec<_>>())) };
+    let i = |f: &dyn Fn(&Description) -> i64| -> ArrayRef { Arc::new(Int64Array::from(rows.iter().map(f).collect::<Vec<_>>())) };
+    let x = |f: &dyn Fn(&Description) -> Option<f64>| -> ArrayRef { Arc::new(Float64Array::from(rows.iter().map(f).collect::<Vec<_>>())) };
     RecordBatch::try_new(
         Arc::new(DESCRIBE.arrow_schema()),
         vec![

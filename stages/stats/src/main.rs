@@ -9,7 +9,11 @@ use stance_table::schema::{CORRELATIONS, DESCRIBE, FRIEDMAN, GROUP_COMPARISON, N
 use stance_table::{Provenance, read_table, write_table};
 
 #[derive(Parser)]
-#[command(name = "stance-stats", version, about = "Statistics over stance tables: descriptives, normality, correlations, group comparisons, Friedman, normalised injury risk")]
+#[command(
+    name = "stance-stats",
+    version,
+    about = "Statistics over stance tables: descriptives, normality, correlations, group comparisons, Friedman, normalised injury risk"
+)]
 struct Args {
     #[command(subcommand)]
     command: Cmd,
@@ -28,7 +32,7 @@ struct Data {
     #[arg(long)]
     manifest: Option<PathBuf>,
     /// Average the rows per group of these text columns first, e.g.
-    /// `subject` (seed 001 takes the mean of each subject's trials).
+    /// `subject` (Xu et al. 2024 takes the mean of each subject's trials).
     #[arg(long, value_delimiter = ',')]
     mean_by: Vec<String>,
     /// Only these numeric columns (default: every value column).
@@ -84,7 +88,7 @@ enum Cmd {
         data: Data,
     },
     /// Pearson r, r², P, Fisher-z 95 % CI and the line of every variable on
-    /// each predictor (seed 001's Table).
+    /// each predictor (Xu et al. 2024's Table).
     Correlate {
         #[command(flatten)]
         data: Data,
@@ -93,7 +97,7 @@ enum Cmd {
         predictors: Vec<String>,
     },
     /// One-way ANOVA across the groups of a text column, Bonferroni alpha,
-    /// Cohen's d, Hedges' g and r (seed 000's Table 2).
+    /// Cohen's d, Hedges' g and r (McLean et al. 2008's Table 2).
     Compare {
         #[command(flatten)]
         data: Data,
@@ -116,7 +120,7 @@ enum Cmd {
         #[arg(long)]
         out_pairwise: Option<PathBuf>,
     },
-    /// Seed 001's normalised injury risk of each --risk variable against a
+    /// Xu et al. 2024's normalised injury risk of each --risk variable against a
     /// predictor, and the balanced value where the first two cross.
     Risk {
         #[command(flatten)]

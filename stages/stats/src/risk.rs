@@ -1,9 +1,9 @@
-//! Seed 001's normalised injury risk and its balance point.
+//! Xu et al. 2024's normalised injury risk and its balance point.
 //!
 //! Each risk variable v (e.g. peak ACL force, peak ankle inversion) is
 //! normalised over the sample, R = (v − min)/(max − min), and fitted against
 //! the predictor x (e.g. AICA) by least squares. Where two fitted lines
-//! cross inside the predictor's range is the **balanced** value (seed 001:
+//! cross inside the predictor's range is the **balanced** value (Xu et al. 2024:
 //! 34.09° AICA). The seed calls 30–40° the balanced range without defining
 //! it; here it is where the two lines differ by at most a tolerance on the
 //! normalised scale (default 0.1): x* ± tolerance/|slope_a − slope_b|,

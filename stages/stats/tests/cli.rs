@@ -12,7 +12,8 @@ use arrow_schema::{DataType, Field, Schema};
 use stance_table::{Provenance, read_table, write_named};
 
 fn field(name: &str, ty: DataType, unit: &str, role: &str) -> Field {
-    let meta: HashMap<String, String> = [("unit".to_string(), unit.to_string()), ("role".to_string(), role.to_string())].into_iter().collect();
+    let meta: HashMap<String, String> =
+        [("unit".to_string(), unit.to_string()), ("role".to_string(), role.to_string())].into_iter().collect();
     Field::new(name, ty, true).with_metadata(meta)
 }
 
@@ -35,7 +36,13 @@ fn table(dir: &Path, name: &str, rows: &[(&str, &str, &str, Option<f64>, Option<
         Arc::new(Float64Array::from(rows.iter().map(|r| r.5).collect::<Vec<_>>())),
     ];
     let path = dir.join(name);
-    write_named(&path, "user_table", &RecordBatch::try_new(Arc::new(schema), cols).unwrap(), &Provenance::new("test", "0", serde_json::json!({}))).unwrap();
+    write_named(
+        &path,
+        "user_table",
+        &RecordBatch::try_new(Arc::new(schema), cols).unwrap(),
+        &Provenance::new("test", "0", serde_json::json!({})),
+    )
+    .unwrap();
     path
 }
 
@@ -80,7 +87,11 @@ fn subcommands_on_gathered_tables() {
 
     // Compare by a manifest column.
     let manifest = dir.join("cohort.csv");
-    std::fs::write(&manifest, "# comment\nsubject,trial,file,sex\nS1,T1,a,F\nS1,T2,b,F\nS2,T1,c,M\nS2,T2,d,M\nS3,T1,e,F\nS3,T2,f,F\nS4,T1,g,M\nS4,T2,h,M\n").unwrap();
+    std::fs::write(
+        &manifest,
+        "# comment\nsubject,trial,file,sex\nS1,T1,a,F\nS1,T2,b,F\nS2,T1,c,M\nS2,T2,d,M\nS3,T1,e,F\nS3,T2,f,F\nS4,T1,g,M\nS4,T2,h,M\n",
+    )
+    .unwrap();
     let cmp = dir.join("cmp.parquet");
     let (ok, err) = stats(&["compare", &d(&files[0]), &d(&files[1]), "--manifest", &d(&manifest), "--group", "sex", "--out", &d(&cmp)]);
     assert!(ok, "{err}");
@@ -94,7 +105,21 @@ fn subcommands_on_gathered_tables() {
     // Friedman: conditions a/b are one per trial; blocks are subjects.
     let fr = dir.join("fr.parquet");
     let pw = dir.join("pw.parquet");
-    let (ok, err) = stats(&["friedman", &d(&files[0]), &d(&files[1]), "--block", "subject", "--condition", "condition", "--value", "z_n", "--out", &d(&fr), "--out-pairwise", &d(&pw)]);
+    let (ok, err) = stats(&[
+        "friedman",
+        &d(&files[0]),
+        &d(&files[1]),
+        "--block",
+        "subject",
+        "--condition",
+        "condition",
+        "--value",
+        "z_n",
+        "--out",
+        &d(&fr),
+        "--out-pairwise",
+        &d(&pw),
+    ]);
     assert!(ok, "{err}");
     let f = read_table(&fr).unwrap();
     assert_eq!(f.num_rows(), 2);
@@ -103,12 +128,25 @@ fn subcommands_on_gathered_tables() {
     assert_eq!(f.f64("mean_rank").unwrap().value(0), 2.0);
     assert_eq!(read_table(&pw).unwrap().str("method").unwrap().value(0), "exact");
     // Two values per block and condition: named, with the fix.
-    let (ok, err) = stats(&["friedman", &d(&files[0]), &d(&files[1]), "--block", "condition", "--condition", "trial", "--value", "z_n", "--out", &d(&fr)]);
+    let (ok, err) = stats(&[
+        "friedman",
+        &d(&files[0]),
+        &d(&files[1]),
+        "--block",
+        "condition",
+        "--condition",
+        "trial",
+        "--value",
+        "z_n",
+        "--out",
+        &d(&fr),
+    ]);
     assert!(!ok && err.contains("--mean-by"), "{err}");
 
     // Risk: y rises and z falls with x, so their normalised lines cross.
     let risk = dir.join("risk.parquet");
-    let (ok, err) = stats(&["risk", &d(&files[0]), &d(&files[1]), "--risk", "y_n", "--risk", "z_n", "--against", "x_deg", "--out", &d(&risk)]);
+    let (ok, err) =
+        stats(&["risk", &d(&files[0]), &d(&files[1]), "--risk", "y_n", "--risk", "z_n", "--against", "x_deg", "--out", &d(&risk)]);
     assert!(ok, "{err}");
     let rk = read_table(&risk).unwrap();
     let bv = rk.f64("balanced_value").unwrap().value(0);
@@ -117,7 +155,21 @@ fn subcommands_on_gathered_tables() {
     assert!(!ok && err.contains("two --risk"), "{err}");
     // Too few cases once averaged by subject: a table with null fits and a
     // warning naming why, not a failed stage.
-    let (ok, err) = stats(&["risk", &d(&files[0]), &d(&files[1]), "--risk", "y_n", "--risk", "z_n", "--against", "x_deg", "--mean-by", "condition", "--out", &d(&risk)]);
+    let (ok, err) = stats(&[
+        "risk",
+        &d(&files[0]),
+        &d(&files[1]),
+        "--risk",
+        "y_n",
+        "--risk",
+        "z_n",
+        "--against",
+        "x_deg",
+        "--mean-by",
+        "condition",
+        "--out",
+        &d(&risk),
+    ]);
     assert!(ok, "{err}");
     assert!(err.contains("warning:") && err.contains("fewer than 3 complete cases"), "{err}");
     let rk = read_table(&risk).unwrap();
@@ -132,6 +184,7 @@ fn subcommands_on_gathered_tables() {
     let (ok, err) = stats(&["correlate", &d(&files[0]), "--predictor", "aica_deg", "--out", &d(&out)]);
     assert!(!ok && err.contains("aica_deg") && err.contains("x_deg"), "{err}");
     let (ok, err) = stats(&["correlate", &d(&files[0]), &d(&norm), "--predictor", "x_deg", "--out", &d(&out)]);
-    assert!(!ok && err.contains("columns differ"), "{err}");
+    // A table of another analysis (it shares no key to join on) is named.
+    assert!(!ok && err.contains("norm.parquet") && err.contains("shares no key column"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -4,7 +4,10 @@
 //! P-values to 1e-8 relative (absolute below 1e-300).
 
 use serde_json::Value;
-use stance_stats::inference::{WilcoxonMethod, anova, bonferroni, friedman, holm, ks_normal_d, lilliefors_dallal_wilkinson, normality, pearson, sd, shapiro_wilk, skewness_kurtosis, wilcoxon};
+use stance_stats::inference::{
+    WilcoxonMethod, anova, bonferroni, friedman, holm, ks_normal_d, lilliefors_dallal_wilkinson, normality, pearson, sd, shapiro_wilk,
+    skewness_kurtosis, wilcoxon,
+};
 
 fn fixture() -> Value {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/stats.json");
@@ -144,7 +147,14 @@ fn friedman_matches_scipy_and_pingouin() {
     for c in fixture()["friedman"].as_array().unwrap() {
         let label = c["label"].as_str().unwrap();
         // Listwise: blocks with a missing condition are dropped.
-        let blocks: Vec<Vec<f64>> = c["data"].as_array().unwrap().iter().map(nums).filter(|b| b.iter().all(Option::is_some)).map(|b| b.into_iter().flatten().collect()).collect();
+        let blocks: Vec<Vec<f64>> = c["data"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(nums)
+            .filter(|b| b.iter().all(Option::is_some))
+            .map(|b| b.into_iter().flatten().collect())
+            .collect();
         let e = &c["expected"];
         let r = friedman(&blocks).unwrap_or_else(|| panic!("{label}"));
         close(r.chi2, &e["statistic"], STAT, &format!("{label} χ²"));

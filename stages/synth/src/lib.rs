@@ -6,11 +6,11 @@
 //! type-2 force platform and surface EMG — plus a cohort manifest and a
 //! truth table per trial.
 //!
-//! **Scenarios.** Single-leg drop landings (seed 001) and sidestep cuts
-//! (seed 000) off the right foot.
+//! **Scenarios.** Single-leg drop landings (Xu et al. 2024) and sidestep cuts
+//! (McLean et al. 2008) off the right foot.
 //!
-//! **Subjects.** Drop landing (seed 001): men, stature N(1.84, 0.12) m,
-//! mass N(81.93, 12.81) kg. Sidestep (seed 000): alternately men
+//! **Subjects.** Drop landing (Xu et al. 2024): men, stature N(1.84, 0.12) m,
+//! mass N(81.93, 12.81) kg. Sidestep (McLean et al. 2008): alternately men
 //! N(184.7, 8.0) cm, N(81.9, 9.8) kg and women N(176.0, 11.1) cm,
 //! N(76.1, 12.4) kg. Draws are truncated to ±2.5 SD. Each subject has a
 //! landing strategy, drawn once: the ankle angle at initial contact (seed
@@ -33,10 +33,10 @@
 //! moved by up to ±3 % of its search box ([`SUBJECT_SPREAD`]), its
 //! controller scaled to the subject's mass × height, and — where that is
 //! not a typical sidestep on the subject's body — refitted to it by a short
-//! anneal from there (subject-specific, as seed 000's models); each trial varies the
+//! anneal from there (subject-specific, as McLean et al. 2008's models); each trial varies the
 //! approach speed (4.5–5.5 m/s), the contact posture (±2°), the stiffness
 //! (±5 %) and the stimulation levels (±0.03). The recording holds 120–150 ms
-//! of running flight before heel strike and the 200 ms of stance seed 000
+//! of running flight before heel strike and the 200 ms of stance McLean et al. 2008
 //! simulates. The manifest's group is the subject's sex. A take that fails
 //! the sidestep's task ([`stance_sim::sidestep::TASK`]: the foot leaving the
 //! plate, no cut, the body falling) is repeated with fresh trial variation,
@@ -67,7 +67,7 @@
 //! velocities are continuous at contact; that flight is kinematic, not
 //! simulated, and the truth's joint loads there are missing.
 //!
-//! **Rates**: markers at 200 Hz (seed 001's) or `--marker-rate-hz` (a
+//! **Rates**: markers at 200 Hz (Xu et al. 2024's) or `--marker-rate-hz` (a
 //! divisor of 1 kHz), analog channels (plate, EMG) at 1 kHz.
 //!
 //! **Markers** are fixed in the model's bodies so that the marker set's
@@ -106,7 +106,7 @@
 //! constraint), about the joint centres in the distal segment's anatomical
 //! axes, per kg, as `joint_kinetics`; joint powers M·(ω_distal − ω_proximal)
 //! from the bodies' angular velocities; activations of the EMG muscles;
-//! the knee loads in the tibial frame (seed 000's signs, as `stance-acl`),
+//! the knee loads in the tibial frame (McLean et al. 2008's signs, as `stance-acl`),
 //! with the quadriceps' and hamstrings' drawer ([`stance_sim::scenario::MuscleDrawer`]);
 //! ACL bundle lengths (Lenhart 2015 fibres, as `stance-acl`).
 
@@ -115,37 +115,55 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use nalgebra::{Matrix3, Vector3};
-use stance_c3d::build::{PlateSpec, RecordingSpec, recording};
 use stance_c3d::Event;
+use stance_c3d::build::{PlateSpec, RecordingSpec, recording};
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
 use stance_kinematics::model::{LimbFrames, Trajectories};
 use stance_sim::random::SplitMix64;
 
 use stance_body::algorithms::{Data, forward_kinematics};
-use stance_sim::leg::joints;
 use stance_body::model::Model;
-use stance_sim::scenario::{ControlSpec, Kind, Params, PostureSpec, Prepared, SubjectSpec, prepare};
 use stance_body::spatial::V3;
+use stance_sim::leg::joints;
+use stance_sim::scenario::{ControlSpec, Kind, Params, PostureSpec, Prepared, SubjectSpec, prepare};
 
 const LASEM: &str = include_str!("../../../data/markersets/lasem.toml");
 const GRAVITY: f64 = 9.81;
-/// The default marker rate (seed 001's 200 Hz) and the analog rate (1 kHz,
+/// The default marker rate (Xu et al. 2024's 200 Hz) and the analog rate (1 kHz,
 /// the simulation's recording rate); `--marker-rate-hz` picks another
 /// divisor of 1000.
 pub const VIDEO_HZ: f64 = 200.0;
 pub const ANALOG_HZ: f64 = 1000.0;
 /// The EMG channels: label, muscle (Gait2392 name), `stance-emg` muscle name.
-pub const EMG: [(&str, &str, &str); 4] = [("RVL", "vas_lat_r", "vastus_lateralis"), ("RGAS", "lat_gas_r", "gastrocnemius"), ("RBF", "bifemlh_r", "biceps_femoris"), ("RTA", "tib_ant_r", "tibialis_anterior")];
+pub const EMG: [(&str, &str, &str); 4] = [
+    ("RVL", "vas_lat_r", "vastus_lateralis"),
+    ("RGAS", "lat_gas_r", "gastrocnemius"),
+    ("RBF", "bifemlh_r", "biceps_femoris"),
+    ("RTA", "tib_ant_r", "tibialis_anterior"),
+];
 const EMG_DELAY_S: f64 = 0.010;
-const PLATE: PlateSpec = PlateSpec { centre_mm: [300.0, 200.0, 0.0], half_mm: [300.0, 200.0], origin_mm: [0.0, 0.0, -40.0], zero_frames: [1, 20], cal_matrix: None };
+const PLATE: PlateSpec = PlateSpec {
+    centre_mm: [300.0, 200.0, 0.0],
+    half_mm: [300.0, 200.0],
+    origin_mm: [0.0, 0.0, -40.0],
+    zero_frames: [1, 20],
+    cal_matrix: None,
+};
 
 /// The type-4 plate's calibration matrix (calibrated = M·volts): AMTI-like
 /// sensitivities — 500 N/V for Fx and Fy, 1000 N/V for Fz, 3·10⁵ N·mm/V for
 /// Mx and My, 1.5·10⁵ for Mz — and 0.5–2 % cross-talk between channels.
 pub const TYPE4_CAL_MATRIX: [[f64; 6]; 6] = {
     let gain = [500.0, 500.0, 1000.0, 3e5, 3e5, 1.5e5];
-    let talk = [[0.0, 0.012, -0.008, 0.005, -0.01, 0.006], [-0.01, 0.0, 0.007, -0.006, 0.009, -0.005], [0.015, -0.02, 0.0, 0.008, 0.011, -0.004], [0.006, -0.009, 0.005, 0.0, 0.012, -0.007], [-0.008, 0.007, -0.006, 0.01, 0.0, 0.009], [0.005, -0.006, 0.004, -0.008, 0.007, 0.0]];
+    let talk = [
+        [0.0, 0.012, -0.008, 0.005, -0.01, 0.006],
+        [-0.01, 0.0, 0.007, -0.006, 0.009, -0.005],
+        [0.015, -0.02, 0.0, 0.008, 0.011, -0.004],
+        [0.006, -0.009, 0.005, 0.0, 0.012, -0.007],
+        [-0.008, 0.007, -0.006, 0.01, 0.0, 0.009],
+        [0.005, -0.006, 0.004, -0.008, 0.007, 0.0],
+    ];
     let mut m = [[0.0; 6]; 6];
     let mut r = 0;
     while r < 6 {
@@ -174,7 +192,7 @@ pub struct SynthOptions {
     /// Soft-tissue artefact amplitude on the thigh at 90° of knee flexion
     /// (m; 0 = none, the default). See [`SoftTissue`].
     pub soft_tissue_m: f64,
-    /// Seed 000's wobbling masses on pelvis and thigh (default true);
+    /// McLean et al. 2008's wobbling masses on pelvis and thigh (default true);
     /// `false` gives rigid segments, the model inverse dynamics assumes.
     pub wobbling_masses: bool,
     /// The force platform's type: 2 (channels in N and N·mm, the default)
@@ -193,7 +211,19 @@ impl SynthOptions {
 
 impl SynthOptions {
     pub fn new(scenario: Kind, subjects: usize, trials: usize, seed: u64) -> SynthOptions {
-        SynthOptions { scenario, subjects, trials, seed, marker_noise_m: 0.001, plate_noise_n: 1.5, truth: true, soft_tissue_m: 0.0, wobbling_masses: true, plate_type: 2, marker_rate_hz: VIDEO_HZ }
+        SynthOptions {
+            scenario,
+            subjects,
+            trials,
+            seed,
+            marker_noise_m: 0.001,
+            plate_noise_n: 1.5,
+            truth: true,
+            soft_tissue_m: 0.0,
+            wobbling_masses: true,
+            plate_type: 2,
+            marker_rate_hz: VIDEO_HZ,
+        }
     }
 }
 
@@ -213,7 +243,7 @@ pub struct Subject {
 
 impl Subject {
     /// The manifest's group: a landing's stiffness ("soft", "stiff"), a
-    /// sidestep cohort's sex ("male", "female"; seed 000 compares them).
+    /// sidestep cohort's sex ("male", "female"; McLean et al. 2008 compares them).
     pub fn group(&self) -> &'static str {
         match (&self.sidestep, self.sex) {
             (None, _) => self.strategy.group(),
@@ -278,7 +308,8 @@ pub fn draw_subjects(kind: Kind, n: usize, seed: u64) -> Vec<Subject> {
             let round = |v: f64, d: i32| (v * 10f64.powi(d)).round() / 10f64.powi(d);
             let (mass_kg, height_m, age_y) = (round(mass, 1), round(height, 3), rng.range(18.0, 30.0).floor());
             // Drawn after everything else, so landing cohorts are unchanged.
-            let spec = SubjectSpec { sex: sex.into(), mass_kg, height_m, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None };
+            let spec =
+                SubjectSpec { sex: sex.into(), mass_kg, height_m, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None };
             let sidestep = (kind == Kind::Sidestep).then(|| subject_sidestep(&mut rng, &spec));
             Subject { id: format!("S{:02}", s + 1), sex, mass_kg, height_m, age_y, strategy, sidestep }
         })
@@ -293,7 +324,7 @@ pub fn draw_subjects(kind: Kind, n: usize, seed: u64) -> Vec<Subject> {
 /// body), fitted to it from there by a short anneal
 /// ([`SUBJECT_FIT_EVALUATIONS`] cost evaluations of 5 simulations at most, cold and with small
 /// first steps so that it stays near the draw; kept unless it does the task
-/// less well) — seed 000's models are subject-specific fits too. The fit is
+/// less well) — McLean et al. 2008's models are subject-specific fits too. The fit is
 /// on the default body (wobbling masses on), also for a
 /// `--no-wobbling-masses` cohort, whose trials check the task on their own
 /// body.
@@ -311,7 +342,15 @@ fn subject_sidestep(rng: &mut SplitMix64, spec: &SubjectSpec) -> stance_sim::sid
     if task == 0.0 && cost <= good_enough {
         return st;
     }
-    let settings = stance_sim::anneal::Settings { temperature: 1.0, cooling: 0.7, cycles: 2, adjustments: 2, good_enough, initial_step: SUBJECT_SPREAD, ..stance_sim::anneal::Settings::goffe(PARAMETERS.len(), SUBJECT_FIT_EVALUATIONS, seed) };
+    let settings = stance_sim::anneal::Settings {
+        temperature: 1.0,
+        cooling: 0.7,
+        cycles: 2,
+        adjustments: 2,
+        good_enough,
+        initial_step: SUBJECT_SPREAD,
+        ..stance_sim::anneal::Settings::goffe(PARAMETERS.len(), SUBJECT_FIT_EVALUATIONS, seed)
+    };
     // The fit is kept unless it does the task less well than the draw.
     match tune(spec, 5.0, &st, &settings) {
         Ok(t) if robust_task_cost(&t.strategy, spec, 5.0) <= task => t.strategy,
@@ -327,7 +366,7 @@ pub const SUBJECT_SPREAD: f64 = 0.03;
 pub const SUBJECT_FIT_EVALUATIONS: usize = 150;
 
 /// One sidestep trial: the subject's strategy with this trial's
-/// variability — approach speed 4.5–5.5 m/s (seed 000's range), contact
+/// variability — approach speed 4.5–5.5 m/s (McLean et al. 2008's range), contact
 /// posture ±2°, stiffness ±5 %, stimulation levels ±0.03.
 fn sidestep_trial_params(subject: &Subject, strategy: &stance_sim::sidestep::Strategy, rng: &mut SplitMix64) -> Params {
     let mut st = strategy.clone();
@@ -341,7 +380,15 @@ fn sidestep_trial_params(subject: &Subject, strategy: &stance_sim::sidestep::Str
         *v = (*v + jitter).clamp(p.lower, p.upper);
     }
     let speed = rng.range(4.5, 5.5);
-    let spec = SubjectSpec { sex: subject.sex.into(), mass_kg: subject.mass_kg, height_m: subject.height_m, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None };
+    let spec = SubjectSpec {
+        sex: subject.sex.into(),
+        mass_kg: subject.mass_kg,
+        height_m: subject.height_m,
+        thigh_m: None,
+        shank_m: None,
+        foot_m: None,
+        wobbling_masses: None,
+    };
     st.params(spec, speed)
 }
 
@@ -371,7 +418,15 @@ pub fn trial_params(kind: Kind, subject: &Subject, rng: &mut SplitMix64) -> Para
     let adduction = jitter(4.0, 1.0);
     Params {
         scenario: kind,
-        subject: Some(SubjectSpec { sex: subject.sex.into(), mass_kg: subject.mass_kg, height_m: subject.height_m, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None }),
+        subject: Some(SubjectSpec {
+            sex: subject.sex.into(),
+            mass_kg: subject.mass_kg,
+            height_m: subject.height_m,
+            thigh_m: None,
+            shank_m: None,
+            foot_m: None,
+            wobbling_masses: None,
+        }),
         trial: None,
         drop_height_m: drop.then(|| jitter(0.40, 0.01)),
         speed_m_s: (!drop).then(|| jitter(5.0, 0.5)),
@@ -521,13 +576,30 @@ pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> R
     let model = prepared.sim.system.model.clone();
     let (nq, nv) = (model.nq, model.nv);
     let pelvis = joints(&model).pelvis;
-    let emg_index: Vec<usize> = EMG.iter().map(|(_, m, _)| prepared.sim.muscles.muscles().iter().position(|x| x.params.name == *m).expect("a Gait2392 muscle")).collect();
+    let emg_index: Vec<usize> = EMG
+        .iter()
+        .map(|(_, m, _)| prepared.sim.muscles.muscles().iter().position(|x| x.params.name == *m).expect("a Gait2392 muscle"))
+        .collect();
     let groups: Vec<usize> = emg_index.iter().map(|&k| prepared.sim.muscles.muscles()[k].group).collect();
     let stim = prepared.sim.muscles.stimulation.clone();
-    let excitation = |t: f64| -> [f64; 4] { std::array::from_fn(|c| stance_body::muscle::stimulation(&stim.times_s, &stim.values[groups[c]], t).max(stance_body::muscle::MIN_ACTIVATION)) };
+    let excitation = |t: f64| -> [f64; 4] {
+        std::array::from_fn(|c| {
+            stance_body::muscle::stimulation(&stim.times_s, &stim.values[groups[c]], t).max(stance_body::muscle::MIN_ACTIVATION)
+        })
+    };
     let y0 = prepared.sim.initial_state.clone();
     let pre_ms = (pre_s * 1e3).round() as usize;
-    let mut out = Recorded { contact_s: pre_ms as f64 * 1e-3, times: vec![], states: vec![], grf: vec![], ground_moment: vec![], wrenches: vec![], muscle_drawer: vec![], activations: vec![], excitations: vec![] };
+    let mut out = Recorded {
+        contact_s: pre_ms as f64 * 1e-3,
+        times: vec![],
+        states: vec![],
+        grf: vec![],
+        ground_moment: vec![],
+        wrenches: vec![],
+        muscle_drawer: vec![],
+        activations: vec![],
+        excitations: vec![],
+    };
     // Flight: the contact posture translated along its ballistic path (the
     // free joint's linear velocity is in the pelvis frame).
     let (pq, pv) = (model.joints[pelvis].idx_q, model.joints[pelvis].idx_v);
@@ -541,10 +613,21 @@ pub fn record(prepared: &mut Prepared, pre_s: f64, analog_per_frame: usize) -> R
     // joint loads were not simulated, and the truth leaves them missing.
     // Without joint rates (a drop) the flight is a rigid body's free fall:
     // zero joint loads, exactly.
-    let rates: Vec<(usize, usize, f64)> = model.joints.iter().enumerate().filter(|(i, j)| *i != pelvis && j.kind != stance_body::model::JointKind::Free).map(|(_, j)| (j.idx_q, j.idx_v, y0[nq + j.idx_v])).filter(|(_, _, r)| *r != 0.0).collect();
-    let flight_wrench = if rates.is_empty() { stance_body::spatial::Force::zero() } else { stance_body::spatial::Force { lin: V3::repeat(f64::NAN), ang: V3::repeat(f64::NAN) } };
+    let rates: Vec<(usize, usize, f64)> = model
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(i, j)| *i != pelvis && j.kind != stance_body::model::JointKind::Free)
+        .map(|(_, j)| (j.idx_q, j.idx_v, y0[nq + j.idx_v]))
+        .filter(|(_, _, r)| *r != 0.0)
+        .collect();
+    let flight_wrench = if rates.is_empty() {
+        stance_body::spatial::Force::zero()
+    } else {
+        stance_body::spatial::Force { lin: V3::repeat(f64::NAN), ang: V3::repeat(f64::NAN) }
+    };
     let zero_wrenches = vec![flight_wrench; model.joints.len()];
-    let drawer = stance_sim::scenario::MuscleDrawer::new(&prepared.sim.muscles.muscles());
+    let drawer = stance_sim::scenario::MuscleDrawer::new(prepared.sim.muscles.muscles());
     let knee_q = model.joints[joints(&model).knee].idx_q;
     for k in 0..pre_ms {
         let tau = (k as f64 - pre_ms as f64) * 1e-3;
@@ -639,7 +722,13 @@ impl SoftTissue {
         let directions = markers
             .iter()
             .map(|m| {
-                let scale = if m.body == j.hip[2] { 1.0 } else if m.body == j.knee { 0.5 } else { 0.0 };
+                let scale = if m.body == j.hip[2] {
+                    1.0
+                } else if m.body == j.knee {
+                    0.5
+                } else {
+                    0.0
+                };
                 let v = V3::new(rng.normal(), rng.normal(), rng.normal());
                 v / v.norm().max(1e-9) * scale
             })
@@ -649,11 +738,27 @@ impl SoftTissue {
 }
 
 /// [`trajectories`] with a soft-tissue artefact on the skin markers.
-pub fn trajectories_with_artefact(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64, sta: &SoftTissue) -> Trajectories {
+pub fn trajectories_with_artefact(
+    model: &Model,
+    markers: &[MarkerDef],
+    states: &[Vec<f64>],
+    every: usize,
+    offset: V3,
+    rate_hz: f64,
+    sta: &SoftTissue,
+) -> Trajectories {
     marker_trajectories(model, markers, states, every, offset, rate_hz, Some(sta))
 }
 
-fn marker_trajectories(model: &Model, markers: &[MarkerDef], states: &[Vec<f64>], every: usize, offset: V3, rate_hz: f64, sta: Option<&SoftTissue>) -> Trajectories {
+fn marker_trajectories(
+    model: &Model,
+    markers: &[MarkerDef],
+    states: &[Vec<f64>],
+    every: usize,
+    offset: V3,
+    rate_hz: f64,
+    sta: Option<&SoftTissue>,
+) -> Trajectories {
     let mut data = Data::new(model);
     let mut moved = markers.to_vec();
     let rows: Vec<Vec<V3>> = states
@@ -693,7 +798,11 @@ pub fn true_frames(static_t: &Trajectories, t: &Trajectories) -> Result<Vec<Opti
 fn body_states(model: &Model, data: &mut Data, y: &[f64], offset: V3) -> Vec<(Matrix3<f64>, Vector3<f64>, Vector3<f64>)> {
     let (nq, nv) = (model.nq, model.nv);
     forward_kinematics(model, data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
-    data.o_m_i.iter().zip(&data.v).map(|(m, v)| (Matrix3::from_iterator(m.rot.iter().copied()), v3(&(m.pos + offset)), v3(&(m.rot * v.ang)))).collect()
+    data.o_m_i
+        .iter()
+        .zip(&data.v)
+        .map(|(m, v)| (Matrix3::from_iterator(m.rot.iter().copied()), v3(&(m.pos + offset)), v3(&(m.rot * v.ang))))
+        .collect()
 }
 
 /// The truth table's columns of one recorded trial (see the module doc),
@@ -962,15 +1071,31 @@ struct SubjectFiles {
 
 fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<SubjectFiles> {
     let id = &subject.id;
-    let mut rng = SplitMix64::new(opts.seed.wrapping_mul(0x9E37_79B9) ^ (0xC0DE_0000 + id.as_bytes().iter().map(|b| *b as u64).sum::<u64>()));
+    let mut rng =
+        SplitMix64::new(opts.seed.wrapping_mul(0x9E37_79B9) ^ (0xC0DE_0000 + id.as_bytes().iter().map(|b| *b as u64).sum::<u64>()));
     // The standing posture: a neutral Params on the subject, zero velocity.
     let standing = Params {
         scenario: Kind::DropLanding,
-        subject: Some(SubjectSpec { sex: subject.sex.into(), mass_kg: subject.mass_kg, height_m: subject.height_m, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: Some(opts.wobbling_masses) }),
+        subject: Some(SubjectSpec {
+            sex: subject.sex.into(),
+            mass_kg: subject.mass_kg,
+            height_m: subject.height_m,
+            thigh_m: None,
+            shank_m: None,
+            foot_m: None,
+            wobbling_masses: Some(opts.wobbling_masses),
+        }),
         trial: None,
         drop_height_m: Some(0.0),
         speed_m_s: None,
-        posture: PostureSpec { hip_flexion_deg: Some(0.0), hip_adduction_deg: Some(0.0), hip_rotation_deg: Some(0.0), knee_flexion_deg: Some(0.0), ankle_dorsiflexion_deg: Some(0.0), subtalar_inversion_deg: Some(0.0) },
+        posture: PostureSpec {
+            hip_flexion_deg: Some(0.0),
+            hip_adduction_deg: Some(0.0),
+            hip_rotation_deg: Some(0.0),
+            knee_flexion_deg: Some(0.0),
+            ankle_dorsiflexion_deg: Some(0.0),
+            subtalar_inversion_deg: Some(0.0),
+        },
         velocity: Default::default(),
         stimulation: BTreeMap::new(),
         default_stimulation: None,
@@ -993,7 +1118,14 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
     let static_t = trajectories(&model, &markers, &static_states, 1, static_offset, video_hz);
     let mut manifest = String::new();
     let row = |trial: &str, file: &str, kind: &str, st: &str, mvc: &str| {
-        format!("{id},{trial},{file},{},{:.1},{:.3},{},{},{kind},{st},{mvc}\n", subject.sex, subject.mass_kg, subject.height_m, subject.age_y, subject.group())
+        format!(
+            "{id},{trial},{file},{},{:.1},{:.3},{},{},{kind},{st},{mvc}\n",
+            subject.sex,
+            subject.mass_kg,
+            subject.height_m,
+            subject.age_y,
+            subject.group()
+        )
     };
     let write = |name: &str, c: &stance_c3d::C3d| -> Result<String> {
         let file = format!("trials/{id}_{name}.c3d");
@@ -1005,7 +1137,8 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
     manifest.push_str(&row("static", &write("static", &recording(&s))?, "static", "", ""));
     // MVC: 2 s standing (pelvis markers only), full excitation of every
     // EMG muscle from 0.5 to 1.5 s.
-    let mvc_t = trajectories(&model, &markers[..3], &vec![stand.sim.initial_state.clone(); 2 * video_hz as usize], 1, static_offset, video_hz);
+    let mvc_t =
+        trajectories(&model, &markers[..3], &vec![stand.sim.initial_state.clone(); 2 * video_hz as usize], 1, static_offset, video_hz);
     let pelvis_labels = labels[..3].to_vec();
     let mut m = spec(opts, &format!("{id} MVC"), pelvis_labels.clone(), noisy(&mvc_t, &pelvis_labels, &mut rng, opts.marker_noise_m));
     let samples = mvc_t.frames * per_frame;
@@ -1018,7 +1151,12 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
     manifest.push_str(&row("MVC", &write("MVC", &recording(&m))?, "mvc", "", ""));
     // The subject's artefact directions (drawn whether used or not, so the
     // other streams do not depend on the option).
-    let sta = SoftTissue::new(&model, &markers, opts.soft_tissue_m, &mut SplitMix64::new(opts.seed ^ 0x57A0_0000 ^ id.as_bytes().iter().map(|b| *b as u64).sum::<u64>()));
+    let sta = SoftTissue::new(
+        &model,
+        &markers,
+        opts.soft_tissue_m,
+        &mut SplitMix64::new(opts.seed ^ 0x57A0_0000 ^ id.as_bytes().iter().map(|b| *b as u64).sum::<u64>()),
+    );
     for k in 0..opts.trials {
         let trial = format!("T{:02}", k + 1);
         let TrialSim { params, rec, offset, mut trng, .. } = simulate_trial(opts, subject, k)?;
@@ -1052,12 +1190,19 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
                 values.push(s[i]);
             }
         }
-        sp.analog_labels = ["Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1"].iter().map(|s| s.to_string()).chain(EMG.iter().map(|e| e.0.to_string())).collect();
+        sp.analog_labels =
+            ["Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1"].iter().map(|s| s.to_string()).chain(EMG.iter().map(|e| e.0.to_string())).collect();
         let plate_units = if plate.cal_matrix.is_some() { ["V"; 6] } else { ["N", "N", "N", "Nmm", "Nmm", "Nmm"] };
         sp.analog_units = plate_units.iter().map(|s| s.to_string()).chain(EMG.iter().map(|_| "V".to_string())).collect();
         sp.analog_values = values;
         sp.plate = Some(plate);
-        sp.events = vec![Event { label: "Foot Strike".into(), context: "Right".into(), description: "Initial contact (simulated)".into(), time_s: rec.contact_s, source: "EVENT" }];
+        sp.events = vec![Event {
+            label: "Foot Strike".into(),
+            context: "Right".into(),
+            description: "Initial contact (simulated)".into(),
+            time_s: rec.contact_s,
+            source: "EVENT",
+        }];
         let file = write(&trial, &recording(&sp))?;
         manifest.push_str(&row(&trial, &file, "dynamic", "static", "MVC"));
         if !opts.truth {
@@ -1085,7 +1230,12 @@ fn write_truth(path: &Path, subject: &str, trial: &str, rec: &Recorded, tr: &Tru
     cols.extend(tr.columns.iter().map(|(_, v)| fin(v)));
     let schema = &stance_table::schema::SYNTH_TRUTH;
     let batch = RecordBatch::try_new(Arc::new(schema.arrow_schema()), cols)?;
-    let prov = stance_table::provenance::Provenance::new("stance-sim synth", env!("CARGO_PKG_VERSION"), serde_json::json!({"params": format!("{params:?}")})).synthetic(true);
+    let prov = stance_table::provenance::Provenance::new(
+        "stance-sim synth",
+        env!("CARGO_PKG_VERSION"),
+        serde_json::json!({"params": format!("{params:?}")}),
+    )
+    .synthetic(true);
     stance_table::write_table(path, schema, &batch, &prov)?;
     Ok(())
 }
@@ -1123,13 +1273,24 @@ fn options_differing_from_defaults(opts: &SynthOptions) -> String {
 pub fn check_options(opts: &SynthOptions) -> Result<()> {
     let per = ANALOG_HZ / opts.marker_rate_hz;
     if !(opts.marker_rate_hz > 0.0 && per >= 1.0 && (per - per.round()).abs() < 1e-9) {
-        anyhow::bail!("marker rate {} Hz: expected a divisor of the 1 kHz analog rate (100, 125, 200, 250, 500 or 1000)", opts.marker_rate_hz);
+        anyhow::bail!(
+            "marker rate {} Hz: expected a divisor of the 1 kHz analog rate (100, 125, 200, 250, 500 or 1000)",
+            opts.marker_rate_hz
+        );
     }
     if opts.plate_type != 2 && opts.plate_type != 4 {
         anyhow::bail!("plate type {}: expected 2 or 4", opts.plate_type);
     }
-    if !(0.0..=0.02).contains(&opts.marker_noise_m) || !(0.0..=0.05).contains(&opts.soft_tissue_m) || !(opts.plate_noise_n >= 0.0 && opts.plate_noise_n.is_finite()) {
-        anyhow::bail!("noise {} m, soft tissue {} m, plate noise {} N: expected 0–20 mm, 0–50 mm and ≥ 0 N", opts.marker_noise_m, opts.soft_tissue_m, opts.plate_noise_n);
+    if !(0.0..=0.02).contains(&opts.marker_noise_m)
+        || !(0.0..=0.05).contains(&opts.soft_tissue_m)
+        || !(opts.plate_noise_n >= 0.0 && opts.plate_noise_n.is_finite())
+    {
+        anyhow::bail!(
+            "noise {} m, soft tissue {} m, plate noise {} N: expected 0–20 mm, 0–50 mm and ≥ 0 N",
+            opts.marker_noise_m,
+            opts.soft_tissue_m,
+            opts.plate_noise_n
+        );
     }
     Ok(())
 }

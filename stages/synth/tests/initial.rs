@@ -19,7 +19,12 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
     // simulation started from.
     let (posture, velocity) = from_angles(&truth, "truth", "R", sim.rec.contact_s).unwrap();
     let p = &sim.params.posture;
-    let pairs = [("hip flexion", posture.hip_flexion_deg, p.hip_flexion_deg), ("hip adduction", posture.hip_adduction_deg, p.hip_adduction_deg), ("knee flexion", posture.knee_flexion_deg, p.knee_flexion_deg), ("ankle dorsiflexion", posture.ankle_dorsiflexion_deg, p.ankle_dorsiflexion_deg)];
+    let pairs = [
+        ("hip flexion", posture.hip_flexion_deg, p.hip_flexion_deg),
+        ("hip adduction", posture.hip_adduction_deg, p.hip_adduction_deg),
+        ("knee flexion", posture.knee_flexion_deg, p.knee_flexion_deg),
+        ("ankle dorsiflexion", posture.ankle_dorsiflexion_deg, p.ankle_dorsiflexion_deg),
+    ];
     let mut line = String::new();
     for (name, got, want) in pairs {
         let (got, want) = (got.unwrap(), want.unwrap());
@@ -40,7 +45,11 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
     eprintln!("pelvis velocity at contact {v:?} m/s (the drop's {:.3} m/s down)", drop);
     assert!(v[0].abs() < 0.2 && v[1].abs() < 0.2 && (v[2] + drop).abs() < 0.35, "{v:?}");
     // The parameters read back and prepare a scenario.
-    let ic = InitialConditions { time_s: sim.rec.contact_s, posture, velocity: stance_sim::scenario::VelocitySpec { pelvis_m_s: Some(v), ..velocity } };
+    let ic = InitialConditions {
+        time_s: sim.rec.contact_s,
+        posture,
+        velocity: stance_sim::scenario::VelocitySpec { pelvis_m_s: Some(v), ..velocity },
+    };
     let text = to_toml(&ic, "drop-landing", ("M", subject.mass_kg, subject.height_m), "truth");
     let params = Params::parse(&text, "initial.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
     let back = params.velocity.pelvis_m_s.unwrap();

@@ -2,8 +2,8 @@
 //! faithfully written, deterministic.
 
 use stance_body::algorithms::{Data, forward_kinematics};
-use stance_sim::scenario::Kind;
 use stance_body::spatial::V3;
+use stance_sim::scenario::Kind;
 use stance_synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
 
 fn temp(name: &str) -> std::path::PathBuf {
@@ -19,7 +19,8 @@ fn momentum(model: &stance_body::model::Model, y: &[f64]) -> (V3, V3, V3) {
     let (nq, nv) = (model.nq, model.nv);
     forward_kinematics(model, &mut data, &y[..nq], &y[nq..nq + nv], &vec![0.0; nv]);
     let mass = model.total_mass();
-    let com = model.inertias.iter().enumerate().fold(V3::zeros(), |a, (i, inr)| a + data.o_m_i[i].transform_point(&inr.com) * inr.mass) / mass;
+    let com =
+        model.inertias.iter().enumerate().fold(V3::zeros(), |a, (i, inr)| a + data.o_m_i[i].transform_point(&inr.com) * inr.mass) / mass;
     let (mut p, mut l) = (V3::zeros(), V3::zeros());
     for (i, inertia) in model.inertias.iter().enumerate() {
         let (o, v) = (&data.o_m_i[i], &data.v[i]);
@@ -82,7 +83,11 @@ fn momentum_balance(kind: Kind, step_s: Option<f64>) -> (f64, f64) {
         peak_f = peak_f.max(f.norm());
         peak_m = peak_m.max((m - x.cross(&f)).norm());
     }
-    eprintln!("{kind:?} momentum balance over {} ms ({:?} s steps): |dp/dt − (F + Mg)| ≤ {worst_f:.1} N (peak F {peak_f:.0} N), |dL_G/dt − M_G| ≤ {worst_m:.2} N m (peak {peak_m:.0} N m)", rec.states.len(), sim.params.step_s);
+    eprintln!(
+        "{kind:?} momentum balance over {} ms ({:?} s steps): |dp/dt − (F + Mg)| ≤ {worst_f:.1} N (peak F {peak_f:.0} N), |dL_G/dt − M_G| ≤ {worst_m:.2} N m (peak {peak_m:.0} N m)",
+        rec.states.len(),
+        sim.params.step_s
+    );
     (worst_f / peak_f, worst_m / peak_m)
 }
 
@@ -127,7 +132,10 @@ fn plate_round_trip(plate_type: u8) {
             worst_cop = worst_cop.max((cop[0] + m.y / f.z).abs()).max((cop[1] - m.x / f.z).abs());
         }
     }
-    eprintln!("type-{plate_type} plate vs simulation: force ≤ {worst_f:.2e} N off (peak {peak:.0} N), COP ≤ {:.2e} mm off", worst_cop * 1e3);
+    eprintln!(
+        "type-{plate_type} plate vs simulation: force ≤ {worst_f:.2e} N off (peak {peak:.0} N), COP ≤ {:.2e} mm off",
+        worst_cop * 1e3
+    );
     assert!(worst_f < 0.05, "{worst_f}");
     assert!(worst_cop < 1e-4, "{worst_cop}");
     // The Foot Strike event is at the simulated contact.
@@ -146,7 +154,10 @@ fn same_seed_same_files() {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
     }
     let manifest = std::fs::read_to_string(a.join("cohort.csv")).unwrap();
-    assert!(manifest.starts_with("# SYNTHETIC") && manifest.contains("S01,MVC,trials/S01_MVC.c3d") && manifest.contains(",dynamic,static,MVC"), "{manifest}");
+    assert!(
+        manifest.starts_with("# SYNTHETIC") && manifest.contains("S01,MVC,trials/S01_MVC.c3d") && manifest.contains(",dynamic,static,MVC"),
+        "{manifest}"
+    );
     std::fs::remove_dir_all(&a).unwrap();
     std::fs::remove_dir_all(&b).unwrap();
 }
@@ -174,7 +185,10 @@ fn the_soft_tissue_artefact_moves_only_thigh_and_shank_markers_with_knee_flexion
     let model = prepared.sim.system.model.clone();
     let markers = marker_layout(&model, &prepared.sim.system.contacts, subject.height_m, &prepared.sim.initial_state[..model.nq]);
     let sta = SoftTissue::new(&model, &markers, 0.02, &mut stance_sim::random::SplitMix64::new(1));
-    let (clean, moved) = (trajectories(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0), trajectories_with_artefact(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0, &sta));
+    let (clean, moved) = (
+        trajectories(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0),
+        trajectories_with_artefact(&model, &markers, &sim.rec.states, 5, sim.offset, 200.0, &sta),
+    );
     let j = stance_sim::leg::joints(&model);
     let knee_q = model.joints[j.knee].idx_q;
     for (k, m) in markers.iter().enumerate() {

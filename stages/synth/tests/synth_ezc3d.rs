@@ -6,10 +6,15 @@ use std::path::Path;
 #[test]
 fn ezc3d_reads_the_bundled_synthetic_trial_as_we_do() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root.join("tests/reference/fixtures/synth_ezc3d.json")).unwrap()).unwrap();
+    let fixture: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("tests/reference/fixtures/synth_ezc3d.json")).unwrap()).unwrap();
     let path = root.join(fixture["file"].as_str().unwrap());
     let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(bytes.len() as u64, fixture["bytes"].as_u64().unwrap(), "data/trials/S01_T01.c3d changed: rerun tests/reference/synth_ezc3d.py");
+    assert_eq!(
+        bytes.len() as u64,
+        fixture["bytes"].as_u64().unwrap(),
+        "data/trials/S01_T01.c3d changed: rerun tests/reference/synth_ezc3d.py"
+    );
     let c = stance_c3d::read_file(&path).unwrap();
     assert!(c.warnings.is_empty(), "{:?}", c.warnings);
     let strings = |k: &str| fixture[k].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect::<Vec<_>>();
@@ -17,7 +22,10 @@ fn ezc3d_reads_the_bundled_synthetic_trial_as_we_do() {
     assert_eq!(c.analogs.labels, strings("analog_labels"));
     assert_eq!(c.analogs.units, strings("analog_units"));
     assert_eq!(c.points.units, fixture["point_units"].as_str().unwrap());
-    assert_eq!((c.points.frames, c.analogs.samples), (fixture["n_frames"].as_u64().unwrap() as usize, fixture["n_samples"].as_u64().unwrap() as usize));
+    assert_eq!(
+        (c.points.frames, c.analogs.samples),
+        (fixture["n_frames"].as_u64().unwrap() as usize, fixture["n_samples"].as_u64().unwrap() as usize)
+    );
     assert_eq!((c.points.rate_hz, c.analogs.rate_hz), (fixture["point_rate"].as_f64().unwrap(), fixture["analog_rate"].as_f64().unwrap()));
     let mut n = 0;
     for p in fixture["points"].as_array().unwrap() {

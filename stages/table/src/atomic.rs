@@ -26,10 +26,7 @@ static COUNTER: AtomicU64 = AtomicU64::new(0);
 
 fn temp_path_for(target: &Path) -> PathBuf {
     let dir = target.parent().unwrap_or_else(|| Path::new("."));
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
+    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     dir.join(format!(".{name}{TEMP_MARKER}{}.{n}", std::process::id()))
 }
@@ -90,11 +87,7 @@ pub fn remove_stale_temporaries(target: &Path) -> usize {
     let Ok(entries) = fs::read_dir(dir) else {
         return 0;
     };
-    entries
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
-        .filter(|e| fs::remove_file(e.path()).is_ok())
-        .count()
+    entries.flatten().filter(|e| e.file_name().to_string_lossy().starts_with(&prefix)).filter(|e| fs::remove_file(e.path()).is_ok()).count()
 }
 
 fn failpoint(name: &str) -> bool {
@@ -104,9 +97,7 @@ fn failpoint(name: &str) -> bool {
 fn kill_self() -> ! {
     // A real SIGKILL, not a panic or exit: nothing after this line runs,
     // no destructor, no cleanup — exactly what a power cut or `kill -9` does.
-    let _ = std::process::Command::new("kill")
-        .args(["-KILL", &std::process::id().to_string()])
-        .status();
+    let _ = std::process::Command::new("kill").args(["-KILL", &std::process::id().to_string()]).status();
     std::process::abort()
 }
 

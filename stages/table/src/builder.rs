@@ -92,7 +92,12 @@ impl TableBuilder {
     /// The batch, columns in the schema's order.
     pub fn finish(mut self) -> Result<RecordBatch, BuildError> {
         let table = self.schema.name;
-        let columns = self.schema.columns.iter().map(|c| self.columns.remove(c.name).ok_or(BuildError::Unset { table, column: c.name })).collect::<Result<Vec<_>, _>>()?;
+        let columns = self
+            .schema
+            .columns
+            .iter()
+            .map(|c| self.columns.remove(c.name).ok_or(BuildError::Unset { table, column: c.name }))
+            .collect::<Result<Vec<_>, _>>()?;
         RecordBatch::try_new(Arc::new(self.schema.arrow_schema()), columns).map_err(|source| BuildError::Arrow { table, source })
     }
 }

@@ -47,26 +47,41 @@ fn column_names(t: &Table) -> Vec<String> {
 /// Tables with the same columns, one after the other.
 fn append(tables: Vec<Table>) -> Result<Table, TableError> {
     let first = &tables[0];
-    let path = if tables.len() == 1 { first.path.clone() } else { PathBuf::from(format!("{} and {} more", first.path.display(), tables.len() - 1)) };
+    let path = if tables.len() == 1 {
+        first.path.clone()
+    } else {
+        PathBuf::from(format!("{} and {} more", first.path.display(), tables.len() - 1))
+    };
     let schema = first.batch.schema();
     for t in &tables[1..] {
         for (f, g) in schema.fields().iter().zip(t.batch.schema().fields()) {
             if f.data_type() != g.data_type() {
-                return Err(TableError::Column { path: t.path.clone(), column: f.name().clone(), expected: format!("{:?} as in {}, found {:?}", f.data_type(), first.path.display(), g.data_type()) });
+                return Err(TableError::Column {
+                    path: t.path.clone(),
+                    column: f.name().clone(),
+                    expected: format!("{:?} as in {}, found {:?}", f.data_type(), first.path.display(), g.data_type()),
+                });
             }
         }
     }
     let batch = if tables.len() == 1 {
         first.batch.clone()
     } else {
-        arrow_select::concat::concat_batches(&schema, tables.iter().map(|t| &t.batch)).map_err(|source| TableError::Arrow { path: path.clone(), source })?
+        arrow_select::concat::concat_batches(&schema, tables.iter().map(|t| &t.batch))
+            .map_err(|source| TableError::Arrow { path: path.clone(), source })?
     };
     Ok(Table { path, batch, table_name: first.table_name.clone(), provenance: None })
 }
 
 /// The key columns (text, role key) of a table, in its column order.
 fn keys(t: &Table) -> Vec<String> {
-    t.batch.schema().fields().iter().filter(|f| f.data_type() == &DataType::Utf8 && t.role(f.name()) == Some(Role::Key)).map(|f| f.name().clone()).collect()
+    t.batch
+        .schema()
+        .fields()
+        .iter()
+        .filter(|f| f.data_type() == &DataType::Utf8 && t.role(f.name()) == Some(Role::Key))
+        .map(|f| f.name().clone())
+        .collect()
 }
 
 /// Each row's key tuple; a tuple seen twice is an error.
@@ -78,7 +93,11 @@ fn index(t: &Table, on: &[String]) -> Result<(Vec<Vec<Option<String>>>, HashMap<
         let key: Vec<Option<String>> = cols.iter().map(|c| c.is_valid(r).then(|| c.value(r).to_string())).collect();
         if map.insert(key.clone(), r).is_some() {
             let shown: Vec<String> = on.iter().zip(&key).map(|(k, v)| format!("{k} = {}", v.as_deref().unwrap_or("null"))).collect();
-            return Err(TableError::Column { path: t.path.clone(), column: on.join(", "), expected: format!("one row per key to join on, found {} twice", shown.join(", ")) });
+            return Err(TableError::Column {
+                path: t.path.clone(),
+                column: on.join(", "),
+                expected: format!("one row per key to join on, found {} twice", shown.join(", ")),
+            });
         }
         rows.push(key);
     }
@@ -90,18 +109,29 @@ fn join(left: Table, right: Table) -> Result<Table, TableError> {
     let right_keys = keys(&right);
     let on: Vec<String> = keys(&left).into_iter().filter(|k| right_keys.contains(k)).collect();
     if on.is_empty() {
-        return Err(TableError::Join { path: right.path.clone(), message: format!("shares no key column (subject, trial, side …) with {} to join on: is it a table of this analysis?", left.path.display()) });
+        return Err(TableError::Join {
+            path: right.path.clone(),
+            message: format!(
+                "shares no key column (subject, trial, side …) with {} to join on: is it a table of this analysis?",
+                left.path.display()
+            ),
+        });
     }
     let left_names = column_names(&left);
     for name in column_names(&right) {
         if !on.contains(&name) && left_names.contains(&name) {
-            return Err(TableError::Column { path: right.path.clone(), column: name, expected: format!("a column only one kind of table defines; {} has it too", left.path.display()) });
+            return Err(TableError::Column {
+                path: right.path.clone(),
+                column: name,
+                expected: format!("a column only one kind of table defines; {} has it too", left.path.display()),
+            });
         }
     }
     let (left_rows, _) = index(&left, &on)?;
     let (right_rows, right_map) = index(&right, &on)?;
     // Output rows: (left row, right row), either absent.
-    let mut pairs: Vec<(Option<u32>, Option<u32>)> = left_rows.iter().enumerate().map(|(l, key)| (Some(l as u32), right_map.get(key).map(|&r| r as u32))).collect();
+    let mut pairs: Vec<(Option<u32>, Option<u32>)> =
+        left_rows.iter().enumerate().map(|(l, key)| (Some(l as u32), right_map.get(key).map(|&r| r as u32))).collect();
     let matched: std::collections::HashSet<u32> = pairs.iter().filter_map(|p| p.1).collect();
     pairs.extend((0..right.num_rows() as u32).filter(|r| !matched.contains(r)).map(|r| (None, Some(r))));
     let arrow = |source| TableError::Arrow { path: right.path.clone(), source };
@@ -115,11 +145,14 @@ fn join(left: Table, right: Table) -> Result<Table, TableError> {
     for f in left_schema.fields() {
         let col = if let Some(k) = on.iter().position(|k| k == f.name()) {
             // Keys from whichever side has the row.
-            let values: Vec<Option<String>> = pairs.iter().map(|(l, r)| match (l, r) {
-                (Some(l), _) => left_rows[*l as usize][k].clone(),
-                (None, Some(r)) => right_rows[*r as usize][k].clone(),
-                (None, None) => None,
-            }).collect();
+            let values: Vec<Option<String>> = pairs
+                .iter()
+                .map(|(l, r)| match (l, r) {
+                    (Some(l), _) => left_rows[*l as usize][k].clone(),
+                    (None, Some(r)) => right_rows[*r as usize][k].clone(),
+                    (None, None) => None,
+                })
+                .collect();
             Arc::new(StringArray::from(values)) as ArrayRef
         } else {
             take(&left, f.name(), &|p| p.0)?
@@ -133,7 +166,8 @@ fn join(left: Table, right: Table) -> Result<Table, TableError> {
         columns.push(take(&right, f.name(), &|p| p.1)?);
     }
     let path = PathBuf::from(format!("{} joined with {}", left.path.display(), right.path.display()));
-    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), columns).map_err(|source| TableError::Arrow { path: path.clone(), source })?;
+    let batch =
+        RecordBatch::try_new(Arc::new(Schema::new(fields)), columns).map_err(|source| TableError::Arrow { path: path.clone(), source })?;
     let name = |t: &Table| t.table_name.clone().unwrap_or_else(|| "table".into());
     Ok(Table { path, batch, table_name: Some(format!("{}+{}", name(&left), name(&right))), provenance: None })
 }
@@ -149,13 +183,22 @@ mod tests {
     }
 
     fn table(path: &str, value: &str, rows: &[(&str, &str, f64)]) -> Table {
-        let schema = Schema::new(vec![field("subject", DataType::Utf8, "key"), field("trial", DataType::Utf8, "key"), field(value, DataType::Float64, "value")]);
+        let schema = Schema::new(vec![
+            field("subject", DataType::Utf8, "key"),
+            field("trial", DataType::Utf8, "key"),
+            field(value, DataType::Float64, "value"),
+        ]);
         let cols: Vec<ArrayRef> = vec![
             Arc::new(StringArray::from(rows.iter().map(|r| r.0).collect::<Vec<_>>())),
             Arc::new(StringArray::from(rows.iter().map(|r| r.1).collect::<Vec<_>>())),
             Arc::new(Float64Array::from(rows.iter().map(|r| r.2).collect::<Vec<_>>())),
         ];
-        Table { path: PathBuf::from(path), batch: RecordBatch::try_new(Arc::new(schema), cols).unwrap(), table_name: None, provenance: None }
+        Table {
+            path: PathBuf::from(path),
+            batch: RecordBatch::try_new(Arc::new(schema), cols).unwrap(),
+            table_name: None,
+            provenance: None,
+        }
     }
 
     fn strings(t: &Table, c: &str) -> Vec<Option<String>> {
@@ -186,11 +229,24 @@ mod tests {
 
     #[test]
     fn ambiguous_and_foreign_tables_are_named() {
-        let e = gather(vec![table("a", "x", &[("S01", "T01", 1.0)]), table("b", "y", &[("S01", "T01", 1.0), ("S01", "T01", 2.0)])]).unwrap_err().to_string();
+        let e = gather(vec![table("a", "x", &[("S01", "T01", 1.0)]), table("b", "y", &[("S01", "T01", 1.0), ("S01", "T01", 2.0)])])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("b") && e.contains("subject = S01, trial = T01 twice"), "{e}");
-        let e = gather(vec![table("a", "x", &[("S01", "T01", 1.0)]), table("b", "x", &[("S01", "T01", 1.0)]).with_extra()]).unwrap_err().to_string();
+        let e = gather(vec![table("a", "x", &[("S01", "T01", 1.0)]), table("b", "x", &[("S01", "T01", 1.0)]).with_extra()])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`x`") && e.contains("a has it too"), "{e}");
-        let lone = Table { path: PathBuf::from("c"), batch: RecordBatch::try_new(Arc::new(Schema::new(vec![field("v", DataType::Float64, "value")])), vec![Arc::new(Float64Array::from(vec![1.0]))]).unwrap(), table_name: None, provenance: None };
+        let lone = Table {
+            path: PathBuf::from("c"),
+            batch: RecordBatch::try_new(
+                Arc::new(Schema::new(vec![field("v", DataType::Float64, "value")])),
+                vec![Arc::new(Float64Array::from(vec![1.0]))],
+            )
+            .unwrap(),
+            table_name: None,
+            provenance: None,
+        };
         let e = gather(vec![table("a", "x", &[("S01", "T01", 1.0)]), lone]).unwrap_err().to_string();
         assert!(e.starts_with("c: shares no key column") && e.contains("with a to join on"), "{e}");
     }

@@ -44,10 +44,7 @@ mod tests {
         changed[123_456] ^= 1;
         assert_ne!(hash_bytes(&changed), hash_bytes(&data));
         // Known-answer: BLAKE3 of the empty input.
-        assert_eq!(
-            hash_bytes(b""),
-            "af1349b9f5f9a1a6a0404dea36dcc9499bcb25c9adc112b7cc9a93cae41f3262"
-        );
+        assert_eq!(hash_bytes(b""), "af1349b9f5f9a1a6a0404dea36dcc9499bcb25c9adc112b7cc9a93cae41f3262");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

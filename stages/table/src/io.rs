@@ -35,52 +35,31 @@ pub struct Table {
 /// Read a whole Parquet file into one batch, with its stance metadata.
 pub fn read_table(path: &Path) -> Result<Table, TableError> {
     let file = File::open(path).map_err(|e| TableError::io(path, e))?;
-    let pq = |source| TableError::Parquet {
-        path: path.to_path_buf(),
-        source,
-    };
+    let pq = |source| TableError::Parquet { path: path.to_path_buf(), source };
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
     let kv: HashMap<String, String> = builder
         .metadata()
         .file_metadata()
         .key_value_metadata()
-        .map(|kvs| {
-            kvs.iter()
-                .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
-                .collect()
-        })
+        .map(|kvs| kvs.iter().filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v))).collect())
         .unwrap_or_default();
     let schema = builder.schema().clone();
     let reader = builder.build().map_err(pq)?;
     let mut batches = Vec::new();
     for batch in reader {
-        batches.push(batch.map_err(|source| TableError::Arrow {
-            path: path.to_path_buf(),
-            source,
-        })?);
+        batches.push(batch.map_err(|source| TableError::Arrow { path: path.to_path_buf(), source })?);
     }
-    let batch = arrow_select::concat::concat_batches(&schema, &batches).map_err(|source| {
-        TableError::Arrow {
-            path: path.to_path_buf(),
-            source,
-        }
-    })?;
+    let batch =
+        arrow_select::concat::concat_batches(&schema, &batches).map_err(|source| TableError::Arrow { path: path.to_path_buf(), source })?;
     let provenance = match kv.get(PROVENANCE_KEY) {
-        Some(json) => Some(
-            serde_json::from_str(json).map_err(|e| TableError::Metadata {
-                path: path.to_path_buf(),
-                key: PROVENANCE_KEY.into(),
-                message: format!("not valid provenance JSON: {e}"),
-            })?,
-        ),
+        Some(json) => Some(serde_json::from_str(json).map_err(|e| TableError::Metadata {
+            path: path.to_path_buf(),
+            key: PROVENANCE_KEY.into(),
+            message: format!("not valid provenance JSON: {e}"),
+        })?),
         None => None,
     };
-    let table = Table {
-        path: path.to_path_buf(),
-        batch,
-        table_name: kv.get(TABLE_KEY).cloned(),
-        provenance,
-    };
+    let table = Table { path: path.to_path_buf(), batch, table_name: kv.get(TABLE_KEY).cloned(), provenance };
     if let Some(schema) = table.schema() {
         check(schema, &table.batch, path)?;
     }
@@ -91,12 +70,7 @@ pub fn read_table(path: &Path) -> Result<Table, TableError> {
 /// provenance. The batch is checked against the schema first; columns are
 /// stamped with the schema's unit/role/description metadata (extra columns of
 /// an open schema keep the metadata they arrive with).
-pub fn write_table(
-    path: &Path,
-    schema: &TableSchema,
-    batch: &RecordBatch,
-    provenance: &Provenance,
-) -> Result<(), TableError> {
+pub fn write_table(path: &Path, schema: &TableSchema, batch: &RecordBatch, provenance: &Provenance) -> Result<(), TableError> {
     check(schema, batch, path)?;
     write_inner(path, schema.name, Some(schema), batch, provenance, &[])
 }
@@ -118,12 +92,7 @@ pub fn write_table_with_metadata(
 /// of that name when there is one; otherwise (a user's own table, passing
 /// through a stage that works on any table) written with the field metadata
 /// it carries.
-pub fn write_named(
-    path: &Path,
-    name: &str,
-    batch: &RecordBatch,
-    provenance: &Provenance,
-) -> Result<(), TableError> {
+pub fn write_named(path: &Path, name: &str, batch: &RecordBatch, provenance: &Provenance) -> Result<(), TableError> {
     match lookup(name) {
         Some(schema) => write_table(path, schema, batch, provenance),
         None => write_inner(path, name, None, batch, provenance, &[]),
@@ -161,10 +130,7 @@ fn write_inner(
         .collect();
     let kv: Vec<KeyValue> = vec![
         KeyValue::new(TABLE_KEY.to_string(), name.to_string()),
-        KeyValue::new(
-            COLUMNS_KEY.to_string(),
-            serde_json::Value::Array(columns_doc).to_string(),
-        ),
+        KeyValue::new(COLUMNS_KEY.to_string(), serde_json::Value::Array(columns_doc).to_string()),
         KeyValue::new(PROVENANCE_KEY.to_string(), provenance.to_json()),
     ]
     .into_iter()
@@ -175,19 +141,13 @@ fn write_inner(
     schema_md.insert(PROVENANCE_KEY.to_string(), provenance.to_json());
     let arrow_schema = Arc::new(Schema::new_with_metadata(fields, schema_md));
     let batch = RecordBatch::try_new(arrow_schema.clone(), batch.columns().to_vec())
-        .map_err(|source| TableError::Arrow {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        .map_err(|source| TableError::Arrow { path: path.to_path_buf(), source })?;
     let props = WriterProperties::builder()
         .set_compression(Compression::SNAPPY)
         .set_key_value_metadata(Some(kv))
         .set_created_by(format!("stance-table {}", env!("CARGO_PKG_VERSION")))
         .build();
-    let pq = |source| TableError::Parquet {
-        path: path.to_path_buf(),
-        source,
-    };
+    let pq = |source| TableError::Parquet { path: path.to_path_buf(), source };
     let mut writer = ArrowWriter::try_new(Vec::new(), arrow_schema, Some(props)).map_err(pq)?;
     writer.write(&batch).map_err(pq)?;
     let bytes = writer.into_inner().map_err(pq)?;
@@ -198,30 +158,17 @@ fn write_inner(
 /// type, no nulls in non-nullable columns, extra columns only where the
 /// schema is open and only as float64 values with a unit.
 pub fn check(schema: &TableSchema, batch: &RecordBatch, path: &Path) -> Result<(), TableError> {
-    let err = |column: &str, expected: String| TableError::Column {
-        path: path.to_path_buf(),
-        column: column.to_string(),
-        expected,
-    };
+    let err = |column: &str, expected: String| TableError::Column { path: path.to_path_buf(), column: column.to_string(), expected };
     let arrow = batch.schema();
     for c in schema.columns {
         let Some((i, f)) = arrow.column_with_name(c.name) else {
-            return Err(err(
-                c.name,
-                format!("missing; table `{}` requires it ({})", schema.name, c.description),
-            ));
+            return Err(err(c.name, format!("missing; table `{}` requires it ({})", schema.name, c.description)));
         };
         if f.data_type() != &c.ty.data_type() {
-            return Err(err(
-                c.name,
-                format!("expected type {:?}, found {:?}", c.ty.data_type(), f.data_type()),
-            ));
+            return Err(err(c.name, format!("expected type {:?}, found {:?}", c.ty.data_type(), f.data_type())));
         }
         if !c.nullable && batch.column(i).null_count() > 0 {
-            return Err(err(
-                c.name,
-                format!("{} null values; this column may not be null", batch.column(i).null_count()),
-            ));
+            return Err(err(c.name, format!("{} null values; this column may not be null", batch.column(i).null_count())));
         }
     }
     for f in arrow.fields() {
@@ -229,10 +176,7 @@ pub fn check(schema: &TableSchema, batch: &RecordBatch, path: &Path) -> Result<(
             continue;
         }
         if !schema.open {
-            return Err(err(
-                f.name(),
-                format!("not a column of table `{}` (its schema is closed)", schema.name),
-            ));
+            return Err(err(f.name(), format!("not a column of table `{}` (its schema is closed)", schema.name)));
         }
         if f.data_type() != &DataType::Float64 {
             return Err(err(f.name(), "extra columns must be float64 values".into()));
@@ -268,45 +212,24 @@ impl Table {
     }
 
     pub fn f64(&self, name: &str) -> Result<&Float64Array, TableError> {
-        Ok(self
-            .column_of(name, ColumnType::Float64)?
-            .as_any()
-            .downcast_ref()
-            .expect("type checked"))
+        Ok(self.column_of(name, ColumnType::Float64)?.as_any().downcast_ref().expect("type checked"))
     }
 
     pub fn i64(&self, name: &str) -> Result<&Int64Array, TableError> {
-        Ok(self
-            .column_of(name, ColumnType::Int64)?
-            .as_any()
-            .downcast_ref()
-            .expect("type checked"))
+        Ok(self.column_of(name, ColumnType::Int64)?.as_any().downcast_ref().expect("type checked"))
     }
 
     pub fn str(&self, name: &str) -> Result<&StringArray, TableError> {
-        Ok(self
-            .column_of(name, ColumnType::Utf8)?
-            .as_any()
-            .downcast_ref()
-            .expect("type checked"))
+        Ok(self.column_of(name, ColumnType::Utf8)?.as_any().downcast_ref().expect("type checked"))
     }
 
     pub fn bool(&self, name: &str) -> Result<&BooleanArray, TableError> {
-        Ok(self
-            .column_of(name, ColumnType::Bool)?
-            .as_any()
-            .downcast_ref()
-            .expect("type checked"))
+        Ok(self.column_of(name, ColumnType::Bool)?.as_any().downcast_ref().expect("type checked"))
     }
 
     /// Unit of a column from its field metadata (empty if none).
     pub fn unit(&self, name: &str) -> String {
-        self.batch
-            .schema()
-            .field_with_name(name)
-            .ok()
-            .and_then(|f| f.metadata().get("unit").cloned())
-            .unwrap_or_default()
+        self.batch.schema().field_with_name(name).ok().and_then(|f| f.metadata().get("unit").cloned()).unwrap_or_default()
     }
 
     /// Role of a column from its field metadata; columns without it are
@@ -340,9 +263,7 @@ mod tests {
     fn grf_batch(n: usize, fz: impl Fn(usize) -> Option<f64>) -> RecordBatch {
         let s = |v: &str| Arc::new(StringArray::from(vec![v; n])) as Arc<dyn Array>;
         let plate = Arc::new(Int64Array::from(vec![1; n])) as Arc<dyn Array>;
-        let f = |g: &dyn Fn(usize) -> Option<f64>| {
-            Arc::new(Float64Array::from((0..n).map(g).collect::<Vec<_>>())) as Arc<dyn Array>
-        };
+        let f = |g: &dyn Fn(usize) -> Option<f64>| Arc::new(Float64Array::from((0..n).map(g).collect::<Vec<_>>())) as Arc<dyn Array>;
         RecordBatch::try_new(
             Arc::new(FORCES.arrow_schema()),
             vec![

@@ -5,7 +5,7 @@
 //!
 //! * a **schema** from [`schema::registry`] — column names, Arrow types, SI
 //!   units (angles in degrees), roles (key / time / value) and the sign
-//!   conventions, documented in one place (the README's schema reference is
+//!   conventions, documented in one place (the schema reference in docs/schemas.md is
 //!   generated from the same registry by `stance schemas`);
 //! * **provenance** ([`Provenance`]) in the file's key-value metadata: the
 //!   stage name and version, its parameters as parsed, and the content hashes
@@ -32,9 +32,9 @@ pub use builder::TableBuilder;
 pub use gather::gather;
 pub use hash::{hash_bytes, hash_file};
 pub use io::{Table, read_table, write_named, write_table, write_table_with_metadata};
-pub use series::Series;
 pub use provenance::{InputHash, Provenance};
 pub use schema::{Column, ColumnType, Layout, Role, TableSchema};
+pub use series::Series;
 
 use std::path::PathBuf;
 
@@ -62,26 +62,15 @@ pub enum TableError {
         source: arrow_schema::ArrowError,
     },
     #[error("{path}: column `{column}`: {expected}")]
-    Column {
-        path: PathBuf,
-        column: String,
-        expected: String,
-    },
+    Column { path: PathBuf, column: String, expected: String },
     #[error("{path}: {message}")]
     Join { path: PathBuf, message: String },
     #[error("{path}: metadata `{key}`: {message}")]
-    Metadata {
-        path: PathBuf,
-        key: String,
-        message: String,
-    },
+    Metadata { path: PathBuf, key: String, message: String },
 }
 
 impl TableError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        TableError::Io {
-            path: path.into(),
-            source,
-        }
+        TableError::Io { path: path.into(), source }
     }
 }

@@ -56,10 +56,7 @@ impl Provenance {
 
     /// Record an input by hashing its content.
     pub fn with_input(mut self, path: &Path) -> Result<Self, TableError> {
-        self.inputs.push(InputHash {
-            path: path.to_string_lossy().into_owned(),
-            blake3: hash_file(path)?,
-        });
+        self.inputs.push(InputHash { path: path.to_string_lossy().into_owned(), blake3: hash_file(path)? });
         Ok(self)
     }
 
@@ -77,12 +74,8 @@ impl Provenance {
 /// rebuilding a value sorts every object's keys: the canonical form.
 pub fn canonical(value: serde_json::Value) -> serde_json::Value {
     match value {
-        serde_json::Value::Object(map) => {
-            serde_json::Value::Object(map.into_iter().map(|(k, v)| (k, canonical(v))).collect())
-        }
-        serde_json::Value::Array(items) => {
-            serde_json::Value::Array(items.into_iter().map(canonical).collect())
-        }
+        serde_json::Value::Object(map) => serde_json::Value::Object(map.into_iter().map(|(k, v)| (k, canonical(v))).collect()),
+        serde_json::Value::Array(items) => serde_json::Value::Array(items.into_iter().map(canonical).collect()),
         other => other,
     }
 }

@@ -3,7 +3,7 @@
 //! This registry is the single source of truth: the writer checks batches
 //! against it and stamps each column's unit and description into the Parquet
 //! field metadata, and `stance schemas` renders it as the schema reference in
-//! the README (a test keeps that section equal to the registry).
+//! docs/schemas.md (a test keeps that section equal to the registry).
 //!
 //! # Conventions that hold for every table
 //! * SI units; angles in degrees in user-facing tables. The unit is the last
@@ -110,61 +110,26 @@ pub struct TableSchema {
 }
 
 const fn key(name: &'static str, description: &'static str) -> Column {
-    Column {
-        name,
-        ty: ColumnType::Utf8,
-        unit: "",
-        role: Role::Key,
-        nullable: false,
-        description,
-    }
+    Column { name, ty: ColumnType::Utf8, unit: "", role: Role::Key, nullable: false, description }
 }
 
 const fn index(name: &'static str, description: &'static str) -> Column {
-    Column {
-        name,
-        ty: ColumnType::Int64,
-        unit: "1",
-        role: Role::Index,
-        nullable: false,
-        description,
-    }
+    Column { name, ty: ColumnType::Int64, unit: "1", role: Role::Index, nullable: false, description }
 }
 
 /// A count (int64, dimensionless, a value).
 const fn count(name: &'static str, description: &'static str) -> Column {
-    Column {
-        name,
-        ty: ColumnType::Int64,
-        unit: "1",
-        role: Role::Value,
-        nullable: false,
-        description,
-    }
+    Column { name, ty: ColumnType::Int64, unit: "1", role: Role::Value, nullable: false, description }
 }
 
 /// A non-null float64 value that describes a whole table (a rate, say).
 const fn scalar(name: &'static str, unit: &'static str, description: &'static str) -> Column {
-    Column {
-        name,
-        ty: ColumnType::Float64,
-        unit,
-        role: Role::Value,
-        nullable: false,
-        description,
-    }
+    Column { name, ty: ColumnType::Float64, unit, role: Role::Value, nullable: false, description }
 }
 
 /// A nullable boolean flag (a value).
 const fn flag(name: &'static str, description: &'static str) -> Column {
-    Column {
-        name,
-        ty: ColumnType::Bool,
-        unit: "",
-        role: Role::Value,
-        nullable: true,
-        description,
-    }
+    Column { name, ty: ColumnType::Bool, unit: "", role: Role::Value, nullable: true, description }
 }
 
 const TIME: Column = Column {
@@ -177,14 +142,7 @@ const TIME: Column = Column {
 };
 
 const fn value(name: &'static str, unit: &'static str, description: &'static str) -> Column {
-    Column {
-        name,
-        ty: ColumnType::Float64,
-        unit,
-        role: Role::Value,
-        nullable: true,
-        description,
-    }
+    Column { name, ty: ColumnType::Float64, unit, role: Role::Value, nullable: true, description }
 }
 
 const SUBJECT: Column = key("subject", "Subject identifier from the cohort manifest");
@@ -208,11 +166,7 @@ pub static FORCES: TableSchema = TableSchema {
     columns: &[
         SUBJECT,
         TRIAL,
-        Column {
-            ty: ColumnType::Int64,
-            unit: "1",
-            ..key("plate", "Force plate, numbered from 1 in FORCE_PLATFORM order")
-        },
+        Column { ty: ColumnType::Int64, unit: "1", ..key("plate", "Force plate, numbered from 1 in FORCE_PLATFORM order") },
         index("sample", "Analog sample number, 0-based"),
         TIME,
         value("fx_n", "N", "Ground reaction force, lab X (progression)"),
@@ -265,10 +219,7 @@ pub static ANALOGS: TableSchema = TableSchema {
         SUBJECT,
         TRIAL,
         key("channel", "Analog channel label (ANALOG:LABELS)"),
-        Column {
-            unit: "",
-            ..key("unit", "The channel's unit (ANALOG:UNITS)")
-        },
+        Column { unit: "", ..key("unit", "The channel's unit (ANALOG:UNITS)") },
         index("sample", "Analog sample number, 0-based"),
         TIME,
         value("value", "(unit)", "Scaled value in the channel's unit"),
@@ -339,15 +290,9 @@ pub static DESCRIBE: TableSchema = TableSchema {
         SUBJECT,
         TRIAL,
         key("table", "Schema name of the source table"),
-        Column {
-            nullable: true,
-            ..key("series", "Other key values of the series (e.g. marker or plate), `k=v;...`")
-        },
+        Column { nullable: true, ..key("series", "Other key values of the series (e.g. marker or plate), `k=v;...`") },
         key("variable", "Source column"),
-        Column {
-            unit: "",
-            ..key("unit", "Unit of the source column")
-        },
+        Column { unit: "", ..key("unit", "Unit of the source column") },
         count("n", "Number of non-null samples"),
         count("n_missing", "Number of null samples"),
         value("mean", "(unit)", "Mean"),
@@ -373,15 +318,9 @@ pub static RESIDUALS: TableSchema = TableSchema {
         SUBJECT,
         TRIAL,
         key("table", "Schema name of the filtered table"),
-        Column {
-            nullable: true,
-            ..key("series", "Other key values of the series (e.g. marker), `k=v;...`")
-        },
+        Column { nullable: true, ..key("series", "Other key values of the series (e.g. marker), `k=v;...`") },
         key("column", "The filtered column"),
-        Column {
-            unit: "",
-            ..key("unit", "Unit of the column")
-        },
+        Column { unit: "", ..key("unit", "Unit of the column") },
         value("chosen_cutoff_hz", "Hz", "Cutoff where the residual meets the noise level"),
         value("noise_rms", "(unit)", "Noise amplitude: intercept of the noise line"),
         value("noise_slope", "(unit)/Hz", "Slope of the noise line"),
@@ -398,23 +337,20 @@ pub static EMG: TableSchema = TableSchema {
     description: "EMG-driven muscle activation per muscle and analog sample (`stance-emg`).",
     conventions: "`envelope` is the linear envelope in the channel's unit (`unit`); `excitation` \
                   is the envelope divided by the muscle's MVC reference (dimensionless, 1 = MVC); \
-                  `neural_activation` is u(t) of seed 001 eq. 1 and `activation` a(t) of eq. 2. \
+                  `neural_activation` is u(t) of Xu et al. 2024 eq. 1 and `activation` a(t) of eq. 2. \
                   Time as in the source analogs table.",
     columns: &[
         SUBJECT,
         TRIAL,
         key("muscle", "Muscle name, as mapped in pipeline.toml"),
         key("channel", "The analog channel it was recorded on"),
-        Column {
-            unit: "",
-            ..key("unit", "Unit of the channel (and of `envelope`)")
-        },
+        Column { unit: "", ..key("unit", "Unit of the channel (and of `envelope`)") },
         index("sample", "Analog sample number, 0-based"),
         TIME,
         value("envelope", "(unit)", "Linear envelope: band-passed, rectified, low-passed"),
         value("excitation", "1", "Envelope normalised by the MVC reference, e(t)"),
-        value("neural_activation", "1", "Neural activation u(t), seed 001 eq. 1"),
-        value("activation", "1", "Muscle activation a(t), seed 001 eq. 2"),
+        value("neural_activation", "1", "Neural activation u(t), Xu et al. 2024 eq. 1"),
+        value("activation", "1", "Muscle activation a(t), Xu et al. 2024 eq. 2"),
     ],
     open: false,
 };
@@ -443,43 +379,43 @@ pub static EMG_PHASE: TableSchema = TableSchema {
 
 /// The joint angles of `joint_angles`, shared by the tables that carry them.
 const JOINT_ANGLE_VALUES: [Column; 9] = [
-        value("hip_flexion_deg", "deg", "Hip flexion (+) / extension (−)"),
-        value("hip_adduction_deg", "deg", "Hip adduction (+) / abduction (−)"),
-        value("hip_internal_rotation_deg", "deg", "Hip internal (+) / external (−) rotation"),
-        value("knee_flexion_deg", "deg", "Knee flexion (+) / extension (−)"),
-        value("knee_adduction_deg", "deg", "Knee adduction, varus (+) / abduction, valgus (−)"),
-        value("knee_internal_rotation_deg", "deg", "Knee (tibial) internal (+) / external (−) rotation"),
-        value("ankle_dorsiflexion_deg", "deg", "Ankle dorsiflexion (+) / plantarflexion (−)"),
-        value("ankle_inversion_deg", "deg", "Ankle inversion (+) / eversion (−)"),
-        value("ankle_internal_rotation_deg", "deg", "Ankle internal rotation, adduction (+) / external (−)"),
+    value("hip_flexion_deg", "deg", "Hip flexion (+) / extension (−)"),
+    value("hip_adduction_deg", "deg", "Hip adduction (+) / abduction (−)"),
+    value("hip_internal_rotation_deg", "deg", "Hip internal (+) / external (−) rotation"),
+    value("knee_flexion_deg", "deg", "Knee flexion (+) / extension (−)"),
+    value("knee_adduction_deg", "deg", "Knee adduction, varus (+) / abduction, valgus (−)"),
+    value("knee_internal_rotation_deg", "deg", "Knee (tibial) internal (+) / external (−) rotation"),
+    value("ankle_dorsiflexion_deg", "deg", "Ankle dorsiflexion (+) / plantarflexion (−)"),
+    value("ankle_inversion_deg", "deg", "Ankle inversion (+) / eversion (−)"),
+    value("ankle_internal_rotation_deg", "deg", "Ankle internal rotation, adduction (+) / external (−)"),
 ];
 
 /// The internal loads and powers of `joint_kinetics`, shared likewise.
 const JOINT_KINETIC_VALUES: [Column; 24] = [
-        value("hip_moment_x_nm_kg", "N m/kg", "Hip internal moment, distal segment X axis, per kg"),
-        value("hip_moment_y_nm_kg", "N m/kg", "Hip internal moment, distal segment Y axis, per kg"),
-        value("hip_moment_z_nm_kg", "N m/kg", "Hip internal moment, distal segment Z axis, per kg"),
-        value("hip_force_x_n_kg", "N/kg", "Hip internal force, distal segment X axis, per kg"),
-        value("hip_force_y_n_kg", "N/kg", "Hip internal force, distal segment Y axis, per kg"),
-        value("hip_force_z_n_kg", "N/kg", "Hip internal force, distal segment Z axis, per kg"),
-        value("hip_power_w_kg", "W/kg", "Hip power M·(ω_distal − ω_proximal), per kg"),
-        value("hip_sagittal_power_w_kg", "W/kg", "Hip power about the distal segment's Z (flexion) axis, per kg"),
-        value("knee_moment_x_nm_kg", "N m/kg", "Knee internal moment, distal segment X axis, per kg"),
-        value("knee_moment_y_nm_kg", "N m/kg", "Knee internal moment, distal segment Y axis, per kg"),
-        value("knee_moment_z_nm_kg", "N m/kg", "Knee internal moment, distal segment Z axis, per kg"),
-        value("knee_force_x_n_kg", "N/kg", "Knee internal force, distal segment X axis, per kg"),
-        value("knee_force_y_n_kg", "N/kg", "Knee internal force, distal segment Y axis, per kg"),
-        value("knee_force_z_n_kg", "N/kg", "Knee internal force, distal segment Z axis, per kg"),
-        value("knee_power_w_kg", "W/kg", "Knee power M·(ω_distal − ω_proximal), per kg"),
-        value("knee_sagittal_power_w_kg", "W/kg", "Knee power about the distal segment's Z (flexion) axis, per kg"),
-        value("ankle_moment_x_nm_kg", "N m/kg", "Ankle internal moment, distal segment X axis, per kg"),
-        value("ankle_moment_y_nm_kg", "N m/kg", "Ankle internal moment, distal segment Y axis, per kg"),
-        value("ankle_moment_z_nm_kg", "N m/kg", "Ankle internal moment, distal segment Z axis, per kg"),
-        value("ankle_force_x_n_kg", "N/kg", "Ankle internal force, distal segment X axis, per kg"),
-        value("ankle_force_y_n_kg", "N/kg", "Ankle internal force, distal segment Y axis, per kg"),
-        value("ankle_force_z_n_kg", "N/kg", "Ankle internal force, distal segment Z axis, per kg"),
-        value("ankle_power_w_kg", "W/kg", "Ankle power M·(ω_distal − ω_proximal), per kg"),
-        value("ankle_sagittal_power_w_kg", "W/kg", "Ankle power about the distal segment's Z (flexion) axis, per kg"),
+    value("hip_moment_x_nm_kg", "N m/kg", "Hip internal moment, distal segment X axis, per kg"),
+    value("hip_moment_y_nm_kg", "N m/kg", "Hip internal moment, distal segment Y axis, per kg"),
+    value("hip_moment_z_nm_kg", "N m/kg", "Hip internal moment, distal segment Z axis, per kg"),
+    value("hip_force_x_n_kg", "N/kg", "Hip internal force, distal segment X axis, per kg"),
+    value("hip_force_y_n_kg", "N/kg", "Hip internal force, distal segment Y axis, per kg"),
+    value("hip_force_z_n_kg", "N/kg", "Hip internal force, distal segment Z axis, per kg"),
+    value("hip_power_w_kg", "W/kg", "Hip power M·(ω_distal − ω_proximal), per kg"),
+    value("hip_sagittal_power_w_kg", "W/kg", "Hip power about the distal segment's Z (flexion) axis, per kg"),
+    value("knee_moment_x_nm_kg", "N m/kg", "Knee internal moment, distal segment X axis, per kg"),
+    value("knee_moment_y_nm_kg", "N m/kg", "Knee internal moment, distal segment Y axis, per kg"),
+    value("knee_moment_z_nm_kg", "N m/kg", "Knee internal moment, distal segment Z axis, per kg"),
+    value("knee_force_x_n_kg", "N/kg", "Knee internal force, distal segment X axis, per kg"),
+    value("knee_force_y_n_kg", "N/kg", "Knee internal force, distal segment Y axis, per kg"),
+    value("knee_force_z_n_kg", "N/kg", "Knee internal force, distal segment Z axis, per kg"),
+    value("knee_power_w_kg", "W/kg", "Knee power M·(ω_distal − ω_proximal), per kg"),
+    value("knee_sagittal_power_w_kg", "W/kg", "Knee power about the distal segment's Z (flexion) axis, per kg"),
+    value("ankle_moment_x_nm_kg", "N m/kg", "Ankle internal moment, distal segment X axis, per kg"),
+    value("ankle_moment_y_nm_kg", "N m/kg", "Ankle internal moment, distal segment Y axis, per kg"),
+    value("ankle_moment_z_nm_kg", "N m/kg", "Ankle internal moment, distal segment Z axis, per kg"),
+    value("ankle_force_x_n_kg", "N/kg", "Ankle internal force, distal segment X axis, per kg"),
+    value("ankle_force_y_n_kg", "N/kg", "Ankle internal force, distal segment Y axis, per kg"),
+    value("ankle_force_z_n_kg", "N/kg", "Ankle internal force, distal segment Z axis, per kg"),
+    value("ankle_power_w_kg", "W/kg", "Ankle power M·(ω_distal − ω_proximal), per kg"),
+    value("ankle_sagittal_power_w_kg", "W/kg", "Ankle power about the distal segment's Z (flexion) axis, per kg"),
 ];
 
 /// The concatenation of column lists as one array of `N` (a compile-time
@@ -503,72 +439,72 @@ const fn columns<const N: usize>(parts: &[&[Column]]) -> [Column; N] {
 /// Per frame and side: each segment's anatomical frame and the joint
 /// centres and landmarks the later stages use.
 const SEGMENT_POSE_VALUES: [Column; 66] = [
-        value("pelvis_origin_x_m", "m", "Origin of the pelvis (origin mid-ASIS), lab x"),
-        value("pelvis_origin_y_m", "m", "Origin of the pelvis (origin mid-ASIS), lab y"),
-        value("pelvis_origin_z_m", "m", "Origin of the pelvis (origin mid-ASIS), lab z"),
-        value("pelvis_x_axis_x", "1", "The pelvis's X axis, lab x component"),
-        value("pelvis_x_axis_y", "1", "The pelvis's X axis, lab y component"),
-        value("pelvis_x_axis_z", "1", "The pelvis's X axis, lab z component"),
-        value("pelvis_y_axis_x", "1", "The pelvis's Y axis, lab x component"),
-        value("pelvis_y_axis_y", "1", "The pelvis's Y axis, lab y component"),
-        value("pelvis_y_axis_z", "1", "The pelvis's Y axis, lab z component"),
-        value("pelvis_z_axis_x", "1", "The pelvis's Z axis, lab x component"),
-        value("pelvis_z_axis_y", "1", "The pelvis's Z axis, lab y component"),
-        value("pelvis_z_axis_z", "1", "The pelvis's Z axis, lab z component"),
-        value("thigh_origin_x_m", "m", "Origin of the thigh (origin the hip centre), lab x"),
-        value("thigh_origin_y_m", "m", "Origin of the thigh (origin the hip centre), lab y"),
-        value("thigh_origin_z_m", "m", "Origin of the thigh (origin the hip centre), lab z"),
-        value("thigh_x_axis_x", "1", "The thigh's X axis, lab x component"),
-        value("thigh_x_axis_y", "1", "The thigh's X axis, lab y component"),
-        value("thigh_x_axis_z", "1", "The thigh's X axis, lab z component"),
-        value("thigh_y_axis_x", "1", "The thigh's Y axis, lab x component"),
-        value("thigh_y_axis_y", "1", "The thigh's Y axis, lab y component"),
-        value("thigh_y_axis_z", "1", "The thigh's Y axis, lab z component"),
-        value("thigh_z_axis_x", "1", "The thigh's Z axis, lab x component"),
-        value("thigh_z_axis_y", "1", "The thigh's Z axis, lab y component"),
-        value("thigh_z_axis_z", "1", "The thigh's Z axis, lab z component"),
-        value("shank_origin_x_m", "m", "Origin of the shank (origin the ankle centre), lab x"),
-        value("shank_origin_y_m", "m", "Origin of the shank (origin the ankle centre), lab y"),
-        value("shank_origin_z_m", "m", "Origin of the shank (origin the ankle centre), lab z"),
-        value("shank_x_axis_x", "1", "The shank's X axis, lab x component"),
-        value("shank_x_axis_y", "1", "The shank's X axis, lab y component"),
-        value("shank_x_axis_z", "1", "The shank's X axis, lab z component"),
-        value("shank_y_axis_x", "1", "The shank's Y axis, lab x component"),
-        value("shank_y_axis_y", "1", "The shank's Y axis, lab y component"),
-        value("shank_y_axis_z", "1", "The shank's Y axis, lab z component"),
-        value("shank_z_axis_x", "1", "The shank's Z axis, lab x component"),
-        value("shank_z_axis_y", "1", "The shank's Z axis, lab y component"),
-        value("shank_z_axis_z", "1", "The shank's Z axis, lab z component"),
-        value("foot_origin_x_m", "m", "Origin of the foot (origin the heel), lab x"),
-        value("foot_origin_y_m", "m", "Origin of the foot (origin the heel), lab y"),
-        value("foot_origin_z_m", "m", "Origin of the foot (origin the heel), lab z"),
-        value("foot_x_axis_x", "1", "The foot's X axis, lab x component"),
-        value("foot_x_axis_y", "1", "The foot's X axis, lab y component"),
-        value("foot_x_axis_z", "1", "The foot's X axis, lab z component"),
-        value("foot_y_axis_x", "1", "The foot's Y axis, lab x component"),
-        value("foot_y_axis_y", "1", "The foot's Y axis, lab y component"),
-        value("foot_y_axis_z", "1", "The foot's Y axis, lab z component"),
-        value("foot_z_axis_x", "1", "The foot's Z axis, lab x component"),
-        value("foot_z_axis_y", "1", "The foot's Z axis, lab y component"),
-        value("foot_z_axis_z", "1", "The foot's Z axis, lab z component"),
-        value("hip_centre_x_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab x"),
-        value("hip_centre_y_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab y"),
-        value("hip_centre_z_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab z"),
-        value("knee_centre_x_m", "m", "Knee joint centre as the thigh carries it (femoral), lab x"),
-        value("knee_centre_y_m", "m", "Knee joint centre as the thigh carries it (femoral), lab y"),
-        value("knee_centre_z_m", "m", "Knee joint centre as the thigh carries it (femoral), lab z"),
-        value("tibial_knee_centre_x_m", "m", "Knee joint centre as the shank carries it (tibial), lab x"),
-        value("tibial_knee_centre_y_m", "m", "Knee joint centre as the shank carries it (tibial), lab y"),
-        value("tibial_knee_centre_z_m", "m", "Knee joint centre as the shank carries it (tibial), lab z"),
-        value("ankle_centre_x_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab x"),
-        value("ankle_centre_y_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab y"),
-        value("ankle_centre_z_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab z"),
-        value("heel_x_m", "m", "Heel landmark, lab x"),
-        value("heel_y_m", "m", "Heel landmark, lab y"),
-        value("heel_z_m", "m", "Heel landmark, lab z"),
-        value("toe_x_m", "m", "Toe landmark, lab x"),
-        value("toe_y_m", "m", "Toe landmark, lab y"),
-        value("toe_z_m", "m", "Toe landmark, lab z"),
+    value("pelvis_origin_x_m", "m", "Origin of the pelvis (origin mid-ASIS), lab x"),
+    value("pelvis_origin_y_m", "m", "Origin of the pelvis (origin mid-ASIS), lab y"),
+    value("pelvis_origin_z_m", "m", "Origin of the pelvis (origin mid-ASIS), lab z"),
+    value("pelvis_x_axis_x", "1", "The pelvis's X axis, lab x component"),
+    value("pelvis_x_axis_y", "1", "The pelvis's X axis, lab y component"),
+    value("pelvis_x_axis_z", "1", "The pelvis's X axis, lab z component"),
+    value("pelvis_y_axis_x", "1", "The pelvis's Y axis, lab x component"),
+    value("pelvis_y_axis_y", "1", "The pelvis's Y axis, lab y component"),
+    value("pelvis_y_axis_z", "1", "The pelvis's Y axis, lab z component"),
+    value("pelvis_z_axis_x", "1", "The pelvis's Z axis, lab x component"),
+    value("pelvis_z_axis_y", "1", "The pelvis's Z axis, lab y component"),
+    value("pelvis_z_axis_z", "1", "The pelvis's Z axis, lab z component"),
+    value("thigh_origin_x_m", "m", "Origin of the thigh (origin the hip centre), lab x"),
+    value("thigh_origin_y_m", "m", "Origin of the thigh (origin the hip centre), lab y"),
+    value("thigh_origin_z_m", "m", "Origin of the thigh (origin the hip centre), lab z"),
+    value("thigh_x_axis_x", "1", "The thigh's X axis, lab x component"),
+    value("thigh_x_axis_y", "1", "The thigh's X axis, lab y component"),
+    value("thigh_x_axis_z", "1", "The thigh's X axis, lab z component"),
+    value("thigh_y_axis_x", "1", "The thigh's Y axis, lab x component"),
+    value("thigh_y_axis_y", "1", "The thigh's Y axis, lab y component"),
+    value("thigh_y_axis_z", "1", "The thigh's Y axis, lab z component"),
+    value("thigh_z_axis_x", "1", "The thigh's Z axis, lab x component"),
+    value("thigh_z_axis_y", "1", "The thigh's Z axis, lab y component"),
+    value("thigh_z_axis_z", "1", "The thigh's Z axis, lab z component"),
+    value("shank_origin_x_m", "m", "Origin of the shank (origin the ankle centre), lab x"),
+    value("shank_origin_y_m", "m", "Origin of the shank (origin the ankle centre), lab y"),
+    value("shank_origin_z_m", "m", "Origin of the shank (origin the ankle centre), lab z"),
+    value("shank_x_axis_x", "1", "The shank's X axis, lab x component"),
+    value("shank_x_axis_y", "1", "The shank's X axis, lab y component"),
+    value("shank_x_axis_z", "1", "The shank's X axis, lab z component"),
+    value("shank_y_axis_x", "1", "The shank's Y axis, lab x component"),
+    value("shank_y_axis_y", "1", "The shank's Y axis, lab y component"),
+    value("shank_y_axis_z", "1", "The shank's Y axis, lab z component"),
+    value("shank_z_axis_x", "1", "The shank's Z axis, lab x component"),
+    value("shank_z_axis_y", "1", "The shank's Z axis, lab y component"),
+    value("shank_z_axis_z", "1", "The shank's Z axis, lab z component"),
+    value("foot_origin_x_m", "m", "Origin of the foot (origin the heel), lab x"),
+    value("foot_origin_y_m", "m", "Origin of the foot (origin the heel), lab y"),
+    value("foot_origin_z_m", "m", "Origin of the foot (origin the heel), lab z"),
+    value("foot_x_axis_x", "1", "The foot's X axis, lab x component"),
+    value("foot_x_axis_y", "1", "The foot's X axis, lab y component"),
+    value("foot_x_axis_z", "1", "The foot's X axis, lab z component"),
+    value("foot_y_axis_x", "1", "The foot's Y axis, lab x component"),
+    value("foot_y_axis_y", "1", "The foot's Y axis, lab y component"),
+    value("foot_y_axis_z", "1", "The foot's Y axis, lab z component"),
+    value("foot_z_axis_x", "1", "The foot's Z axis, lab x component"),
+    value("foot_z_axis_y", "1", "The foot's Z axis, lab y component"),
+    value("foot_z_axis_z", "1", "The foot's Z axis, lab z component"),
+    value("hip_centre_x_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab x"),
+    value("hip_centre_y_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab y"),
+    value("hip_centre_z_m", "m", "Hip joint centre (Harrington 2007, carried by the thigh), lab z"),
+    value("knee_centre_x_m", "m", "Knee joint centre as the thigh carries it (femoral), lab x"),
+    value("knee_centre_y_m", "m", "Knee joint centre as the thigh carries it (femoral), lab y"),
+    value("knee_centre_z_m", "m", "Knee joint centre as the thigh carries it (femoral), lab z"),
+    value("tibial_knee_centre_x_m", "m", "Knee joint centre as the shank carries it (tibial), lab x"),
+    value("tibial_knee_centre_y_m", "m", "Knee joint centre as the shank carries it (tibial), lab y"),
+    value("tibial_knee_centre_z_m", "m", "Knee joint centre as the shank carries it (tibial), lab z"),
+    value("ankle_centre_x_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab x"),
+    value("ankle_centre_y_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab y"),
+    value("ankle_centre_z_m", "m", "Ankle joint centre (malleoli midpoint, carried by the shank), lab z"),
+    value("heel_x_m", "m", "Heel landmark, lab x"),
+    value("heel_y_m", "m", "Heel landmark, lab y"),
+    value("heel_z_m", "m", "Heel landmark, lab z"),
+    value("toe_x_m", "m", "Toe landmark, lab x"),
+    value("toe_y_m", "m", "Toe landmark, lab y"),
+    value("toe_z_m", "m", "Toe landmark, lab z"),
 ];
 
 pub static SEGMENT_POSES: TableSchema = TableSchema {
@@ -586,7 +522,10 @@ pub static SEGMENT_POSES: TableSchema = TableSchema {
                   its axes to the lab's. The pelvis appears on each side's rows. Null where a \
                   segment of that side is not tracked in the frame. `time_s` is the markers \
                   table's time of the frame.",
-    columns: &columns::<71>(&[&[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME], &SEGMENT_POSE_VALUES]),
+    columns: &columns::<71>(&[
+        &[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME],
+        &SEGMENT_POSE_VALUES,
+    ]),
     open: false,
 };
 
@@ -641,7 +580,10 @@ pub static SEGMENT_PARAMETERS: TableSchema = TableSchema {
         key("sex", "`F` or `M`: which of de Leva's tables"),
         key("proximal", "The proximal endpoint"),
         key("distal", "The distal endpoint"),
-        key("mediolateral_axis", "Where the segment's Z axis comes from in each frame: `landmarks` (its own), or `shank` (a Plug-in Gait foot)"),
+        key(
+            "mediolateral_axis",
+            "Where the segment's Z axis comes from in each frame: `landmarks` (its own), or `shank` (a Plug-in Gait foot)",
+        ),
         scalar("length_m", "m", "Static distance between the endpoints"),
         scalar("mass_fraction", "1", "Segment mass / body mass"),
         scalar("com_fraction", "1", "Centre of mass from the proximal endpoint / length"),
@@ -665,7 +607,10 @@ pub static JOINT_ANGLES: TableSchema = TableSchema {
                   (varus), internal rotation; ankle dorsiflexion, inversion, internal rotation — \
                   on both sides (the left side's frontal and transverse angles are mirrored). \
                   Null where a segment is not tracked in that frame.",
-    columns: &columns::<14>(&[&[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME], &JOINT_ANGLE_VALUES]),
+    columns: &columns::<14>(&[
+        &[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME],
+        &JOINT_ANGLE_VALUES,
+    ]),
     open: false,
 };
 
@@ -681,7 +626,10 @@ pub static JOINT_KINETICS: TableSchema = TableSchema {
                   from the ground reaction up, de Leva 1996 segment parameters. Sagittal support \
                   moments: ankle plantarflexor = −ankle_moment_z, knee extensor = +knee_moment_z, \
                   hip extensor = −hip_moment_z. Power positive when the joint generates energy.",
-    columns: &columns::<29>(&[&[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME], &JOINT_KINETIC_VALUES]),
+    columns: &columns::<29>(&[
+        &[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME],
+        &JOINT_KINETIC_VALUES,
+    ]),
     open: false,
 };
 
@@ -689,7 +637,7 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
     name: "landing_metrics",
     version: 3,
     layout: Layout::Summary,
-    description: "One row per landing: seed 001's outcome variables from the inverse dynamics \
+    description: "One row per landing: Xu et al. 2024's outcome variables from the inverse dynamics \
                   (`stance-id`). The ACL stage's peaks are in `acl_metrics`; the statistics \
                   stages and `stance export` join the two on subject, trial and side.",
     conventions: "Landing phase from initial contact (landing plate vertical force > 10 N) to the \
@@ -718,7 +666,11 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
         value("peak_knee_valgus_moment_nm_kg", "N m/kg", "Peak external knee valgus moment (= internal adduction moment)"),
         value("peak_knee_flexion_deg", "deg", "Peak knee flexion"),
         value("body_mass_kg", "kg", "Body mass used for normalisation"),
-        value("com_energy_loss_j_kg", "J/kg", "Loss of potential + kinetic energy of the pelvis centre (proxy for the body's centre of mass) over the landing phase"),
+        value(
+            "com_energy_loss_j_kg",
+            "J/kg",
+            "Loss of potential + kinetic energy of the pelvis centre (proxy for the body's centre of mass) over the landing phase",
+        ),
         value("energy_balance_ratio", "1", "TED / com_energy_loss: the share of the body's energy loss the leg's joints absorb"),
     ],
     open: false,
@@ -734,7 +686,7 @@ pub static ACL_METRICS: TableSchema = TableSchema {
     conventions: "Peak force and strains over the landing phase of `landing_metrics` (initial \
                   contact to peak knee flexion); peak loads over the injury window from initial \
                   contact (100 ms by default). Anterior shear and valgus moment are external \
-                  loads in the tibial frame with seed 000's signs (see the `acl` table).",
+                  loads in the tibial frame with McLean et al. 2008's signs (see the `acl` table).",
     columns: &[
         SUBJECT,
         TRIAL,
@@ -746,8 +698,8 @@ pub static ACL_METRICS: TableSchema = TableSchema {
         value("peak_pl_strain", "1", "Peak posterolateral bundle strain over the landing phase"),
         value("peak_anterior_shear_n", "N", "Peak anterior tibial shear (drawer) over the injury window from initial contact"),
         value("peak_valgus_moment_nm", "N m", "Peak external knee valgus moment over the injury window"),
-        flag("acl_injury_anterior_shear", "Peak anterior shear above its threshold (seed 000: 2000 N)"),
-        flag("acl_injury_valgus", "Peak valgus moment above its threshold (seed 000: 125 N m)"),
+        flag("acl_injury_anterior_shear", "Peak anterior shear above its threshold (McLean et al. 2008: 2000 N)"),
+        flag("acl_injury_valgus", "Peak valgus moment above its threshold (McLean et al. 2008: 125 N m)"),
     ],
     open: false,
 };
@@ -784,7 +736,7 @@ pub static CORRELATIONS: TableSchema = TableSchema {
     version: 1,
     layout: Layout::Summary,
     description: "Pearson correlation of every numeric variable with each predictor \
-                  (`stance-stats correlate`): seed 001's Table.",
+                  (`stance-stats correlate`): Xu et al. 2024's Table.",
     conventions: "Complete pairs only (n per row). P two-sided from Student's t with n − 2 df; 95 % \
                   CI by Fisher's z, tanh(atanh r ± 1.95996/√(n − 3)); the least-squares line \
                   variable = intercept + slope·predictor, in the variables' units.",
@@ -814,7 +766,7 @@ pub static GROUP_COMPARISON: TableSchema = TableSchema {
     version: 1,
     layout: Layout::Long,
     description: "One-way ANOVA of every numeric variable across the groups of a column \
-                  (`stance-stats compare`), one row per variable and group: seed 000's Table 2.",
+                  (`stance-stats compare`), one row per variable and group: McLean et al. 2008's Table 2.",
     conventions: "Missing values dropped per variable. The test columns repeat on each group's \
                   row. Bonferroni alpha = 0.05 / (variables tested). For two groups: Cohen's d = \
                   (mean₁ − mean₂)/s_pooled, Hedges' g = d·(1 − 3/(4N − 9)), and the effect size r = \
@@ -845,7 +797,7 @@ pub static FRIEDMAN: TableSchema = TableSchema {
     version: 1,
     layout: Layout::Long,
     description: "Friedman test of a value across conditions within blocks (`stance-stats \
-                  friedman`), one row per condition: seed 000's Fig. 4.",
+                  friedman`), one row per condition: McLean et al. 2008's Fig. 4.",
     conventions: "Blocks with a missing condition are dropped (listwise). Ranks within each block, \
                   ties averaged; χ² tie-corrected, df = k − 1; Kendall's W = χ²/(n(k − 1)).",
     columns: &[
@@ -886,7 +838,7 @@ pub static RISK: TableSchema = TableSchema {
     name: "injury_risk",
     version: 1,
     layout: Layout::Summary,
-    description: "Seed 001's normalised injury risk against a predictor and the balanced value \
+    description: "Xu et al. 2024's normalised injury risk against a predictor and the balanced value \
                   where two risks cross (`stance-stats risk`), one row per risk variable.",
     conventions: "Risk = (value − min)/(max − min) over the complete cases, fitted linearly \
                   against the predictor. Balanced value: where the first two risks' lines cross \
@@ -936,7 +888,7 @@ pub static SIM_STANCE: TableSchema = TableSchema {
     name: "sim_stance",
     version: 2,
     layout: Layout::Wide,
-    description: "A simulated stance (`stance-sim run`) at 1 ms: seed 000's twelve variables (ground \
+    description: "A simulated stance (`stance-sim run`) at 1 ms: McLean et al. 2008's twelve variables (ground \
                   reaction force, pelvis, hip, knee and ankle angles) and the knee loads in the \
                   tibial frame.",
     conventions: "World axes: x forward, y to the left, z up; GRF is the ground's force on the foot. \
@@ -945,7 +897,7 @@ pub static SIM_STANCE: TableSchema = TableSchema {
                   axis). Joint angles are the model's coordinates in degrees: hip flexion, adduction, \
                   internal rotation; knee flexion; ankle dorsiflexion; subtalar inversion. Knee loads \
                   are the external loads on the joint from the femur–tibia wrench (the hinge's \
-                  constraint moments included), in the tibia's axes, seed 000's signs: anterior \
+                  constraint moments included), in the tibia's axes, McLean et al. 2008's signs: anterior \
                   drawer (intersegmental; no tendon-angle curve for the muscles' part), extension, \
                   valgus, external rotation positive.",
     columns: &[
@@ -992,7 +944,13 @@ pub static SYNTH_TRUTH: TableSchema = TableSchema {
                   controller and constraint). Lab axes: X forward, Y left, Z up; GRF is the \
                   ground's force on the foot. `contact` is 1 from initial contact on.",
     columns: &columns::<58>(&[
-        &[SUBJECT, TRIAL, index("sample", "Analog sample number (1 kHz), 0-based"), TIME, flag("contact", "1 from initial contact on (the simulated stance), 0 in flight")],
+        &[
+            SUBJECT,
+            TRIAL,
+            index("sample", "Analog sample number (1 kHz), 0-based"),
+            TIME,
+            flag("contact", "1 from initial contact on (the simulated stance), 0 in flight"),
+        ],
         &JOINT_ANGLE_VALUES,
         &JOINT_KINETIC_VALUES,
         &[
@@ -1007,13 +965,17 @@ pub static SYNTH_TRUTH: TableSchema = TableSchema {
             value("grf_x_n", "N", "Ground reaction force, forward"),
             value("grf_y_n", "N", "Ground reaction force, to the left"),
             value("grf_z_n", "N", "Ground reaction force, up"),
-            value("anterior_drawer_n", "N", "External anterior tibial shear, intersegmental (seed 000 signs)"),
+            value("anterior_drawer_n", "N", "External anterior tibial shear, intersegmental (McLean et al. 2008 signs)"),
             value("knee_extension_moment_nm", "N m", "External knee extension moment (tibial frame)"),
             value("knee_valgus_moment_nm", "N m", "External knee valgus moment (tibial frame)"),
             value("knee_external_rotation_moment_nm", "N m", "External knee external-rotation moment (tibial frame)"),
             value("anterior_drawer_quadriceps_n", "N", "The quadriceps' pull on the tibia along the plateau, F_q·sin θ_PT (anterior +)"),
             value("anterior_drawer_hamstrings_n", "N", "The hamstrings' pull on the tibia along the plateau, −F_h·sin θ_H (anterior +)"),
-            value("anterior_drawer_total_n", "N", "Anterior drawer on the knee's passive structures: intersegmental + quadriceps + hamstrings"),
+            value(
+                "anterior_drawer_total_n",
+                "N",
+                "Anterior drawer on the knee's passive structures: intersegmental + quadriceps + hamstrings",
+            ),
             value("acl_am_length_m", "m", "ACL anteromedial bundle mean fibre length (Lenhart 2015 fibres, as stance-acl)"),
             value("acl_pl_length_m", "m", "ACL posterolateral bundle mean fibre length"),
         ],
@@ -1032,7 +994,7 @@ pub static SIM_MUSCLES: TableSchema = TableSchema {
         SUBJECT,
         TRIAL,
         key("muscle", "Gait2392 muscle name"),
-        key("group", "Functional group (seed 000's 12)"),
+        key("group", "Functional group (McLean et al. 2008's 12)"),
         TIME,
         value("force_n", "N", "Tendon force"),
         value("activation", "1", "Activation"),
@@ -1046,13 +1008,13 @@ pub static ACL: TableSchema = TableSchema {
     version: 1,
     layout: Layout::Wide,
     description: "ACL bundles and knee loads per frame of the landing leg (`stance-acl`): bundle \
-                  length, strain, strain rate, stress and force by seed 001's strain-rate-dependent \
+                  length, strain, strain rate, stress and force by Xu et al. 2024's strain-rate-dependent \
                   law, and the external knee loads in the tibial frame.",
     conventions: "Bundles: Lenhart 2015 ACL fibres (anteromedial `am`, posterolateral `pl`), bundle \
                   length the mean of six fibres; strain ε = (L − Lr)/Lr, stretch λ = L/Lr, strain \
                   rate the central difference of ε. Stress is σ(ε, ε̇) of eq. 13, or force/area when \
                   the law is scaled to the maximum isometric force (the provenance names the \
-                  scaling). Knee loads are external, in the shank's ISB axes, with seed 000's \
+                  scaling). Knee loads are external, in the shank's ISB axes, with McLean et al. 2008's \
                   signs: anterior tibial shear (drawer), extension, valgus and external rotation \
                   positive.",
     columns: &[
@@ -1124,8 +1086,34 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
     static ALL: [&TableSchema; 28] = [
-        &TRIAL_INFO, &MARKERS, &ANALOGS, &FORCES, &EVENTS, &EMG, &EMG_PHASE, &SUBJECT_MODEL, &SEGMENT_PARAMETERS, &SEGMENT_POSES, &JOINT_ANGLES, &JOINT_KINETICS, &LANDING_METRICS, &ACL_METRICS, &LANDING_CURVES, &ACL,
-        &KNEE_MUSCLE_FORCES, &SIM_STANCE, &SIM_MUSCLES, &SYNTH_TRUTH, &DESCRIBE, &RESIDUALS, &NORMALITY, &CORRELATIONS, &GROUP_COMPARISON, &FRIEDMAN, &PAIRWISE, &RISK,
+        &TRIAL_INFO,
+        &MARKERS,
+        &ANALOGS,
+        &FORCES,
+        &EVENTS,
+        &EMG,
+        &EMG_PHASE,
+        &SUBJECT_MODEL,
+        &SEGMENT_PARAMETERS,
+        &SEGMENT_POSES,
+        &JOINT_ANGLES,
+        &JOINT_KINETICS,
+        &LANDING_METRICS,
+        &ACL_METRICS,
+        &LANDING_CURVES,
+        &ACL,
+        &KNEE_MUSCLE_FORCES,
+        &SIM_STANCE,
+        &SIM_MUSCLES,
+        &SYNTH_TRUTH,
+        &DESCRIBE,
+        &RESIDUALS,
+        &NORMALITY,
+        &CORRELATIONS,
+        &GROUP_COMPARISON,
+        &FRIEDMAN,
+        &PAIRWISE,
+        &RISK,
     ];
     &ALL
 }
@@ -1146,7 +1134,7 @@ impl TableSchema {
         Schema::new(self.columns.iter().map(Column::field).collect::<Vec<_>>())
     }
 
-    /// Render the schema as a Markdown section (for the README).
+    /// Render the schema as a Markdown section (for docs/schemas.md).
     pub fn markdown(&self) -> String {
         let mut s = format!(
             "### `{}` (v{}, {})\n\n{}\n\n**Conventions.** {}\n\n| column | type | unit | role | description |\n|---|---|---|---|---|\n",
@@ -1190,9 +1178,7 @@ impl Column {
 
 /// The whole schema reference as Markdown.
 pub fn reference_markdown() -> String {
-    let mut s = String::from(
-        "Generated from `stages/table/src/schema.rs` by `stance schemas`; do not edit by hand.\n\n",
-    );
+    let mut s = String::from("Generated from `stages/table/src/schema.rs` by `stance schemas`; do not edit by hand.\n\n");
     s.push_str(
         "Every table is Parquet. Its key-value metadata holds `stance.table` (the schema name), \
          `stance.columns` (unit, role and description per column) and `stance.provenance` \

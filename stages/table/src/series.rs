@@ -22,12 +22,7 @@ impl Series {
 
     /// The keys other than subject and trial, as `k=v;k=v` (empty if none).
     pub fn label(&self) -> String {
-        self.keys
-            .iter()
-            .filter(|(k, _)| k != "subject" && k != "trial")
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect::<Vec<_>>()
-            .join(";")
+        self.keys.iter().filter(|(k, _)| k != "subject" && k != "trial").map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(";")
     }
 }
 
@@ -46,31 +41,19 @@ fn key_string(array: &dyn Array, row: usize) -> String {
 impl Table {
     /// Columns with the given role, in column order.
     pub fn columns_with_role(&self, role: Role) -> Vec<String> {
-        self.batch
-            .schema()
-            .fields()
-            .iter()
-            .map(|f| f.name().clone())
-            .filter(|n| self.role(n) == Some(role))
-            .collect()
+        self.batch.schema().fields().iter().map(|f| f.name().clone()).filter(|n| self.role(n) == Some(role)).collect()
     }
 
     /// The series of the table, in order of first appearance.
     pub fn series(&self) -> Result<Vec<Series>, TableError> {
         let keys = self.columns_with_role(Role::Key);
-        let key_arrays: Vec<&dyn Array> = keys
-            .iter()
-            .map(|k| self.batch.column_by_name(k).expect("listed").as_ref())
-            .collect();
+        let key_arrays: Vec<&dyn Array> = keys.iter().map(|k| self.batch.column_by_name(k).expect("listed").as_ref()).collect();
         let mut out: Vec<Series> = Vec::new();
         let mut index: std::collections::HashMap<Vec<String>, usize> = Default::default();
         for row in 0..self.num_rows() {
             let values: Vec<String> = key_arrays.iter().map(|a| key_string(*a, row)).collect();
             let slot = *index.entry(values.clone()).or_insert_with(|| {
-                out.push(Series {
-                    keys: keys.iter().cloned().zip(values).collect(),
-                    rows: Vec::new(),
-                });
+                out.push(Series { keys: keys.iter().cloned().zip(values).collect(), rows: Vec::new() });
                 out.len() - 1
             });
             out[slot].rows.push(row);

@@ -51,24 +51,39 @@ pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
 /// (through the kinematics library): the subject model, segment
 /// parameters and poses tables.
 #[allow(dead_code)]
-pub fn model_and_poses(dir: &Path, static_markers: &Path, markers: &Path, marker_set: &Path, sex: stance_kinematics::inertia::Sex, measurements: &[&str]) -> (PathBuf, PathBuf, PathBuf) {
+pub fn model_and_poses(
+    dir: &Path,
+    static_markers: &Path,
+    markers: &Path,
+    marker_set: &Path,
+    sex: stance_kinematics::inertia::Sex,
+    measurements: &[&str],
+) -> (PathBuf, PathBuf, PathBuf) {
     use stance_kinematics::jcs::Side;
     use stance_kinematics::model::{Trajectories, calibrate_with, frame_times, limb_frames, parse_measurements};
     let set = stance_kinematics::markerset::MarkerSet::load(marker_set).unwrap();
     let measurements = parse_measurements(&measurements.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
     let st = read_table(static_markers).unwrap();
     let t = Trajectories::from_table(&st).unwrap();
-    let sides: Vec<Side> = [Side::Right, Side::Left].into_iter().filter(|&s| calibrate_with(&t, "static", &set, &[s], &measurements).is_ok()).collect();
+    let sides: Vec<Side> =
+        [Side::Right, Side::Left].into_iter().filter(|&s| calibrate_with(&t, "static", &set, &[s], &measurements).is_ok()).collect();
     let model = calibrate_with(&t, "static", &set, &sides, &measurements).unwrap();
     let (subject, trial) = (st.str("subject").unwrap().value(0).to_string(), st.str("trial").unwrap().value(0).to_string());
     let prov = Provenance::new("test", "0", serde_json::json!({}));
     let (m, s, p) = (dir.join(format!("{trial}_model.parquet")), dir.join(format!("{trial}_segments.parquet")), dir.join("poses.parquet"));
     write_table(&m, &schema::SUBJECT_MODEL, &stance_kinematics::subject::model_table(&model, &subject, &trial).unwrap(), &prov).unwrap();
-    write_table(&s, &schema::SEGMENT_PARAMETERS, &stance_kinematics::subject::parameters_table(&model, &subject, &trial, sex).unwrap(), &prov).unwrap();
+    write_table(
+        &s,
+        &schema::SEGMENT_PARAMETERS,
+        &stance_kinematics::subject::parameters_table(&model, &subject, &trial, sex).unwrap(),
+        &prov,
+    )
+    .unwrap();
     let dt = read_table(markers).unwrap();
     let d = Trajectories::from_table(&dt).unwrap();
     let frames: Vec<(Side, Vec<_>)> = sides.iter().map(|&side| (side, limb_frames(&model, side, &d))).collect();
-    let batch = stance_kinematics::poses::poses_table(&subject, dt.str("trial").unwrap().value(0), &frame_times(&dt, &d).unwrap(), &frames).unwrap();
+    let batch = stance_kinematics::poses::poses_table(&subject, dt.str("trial").unwrap().value(0), &frame_times(&dt, &d).unwrap(), &frames)
+        .unwrap();
     write_table(&p, &schema::SEGMENT_POSES, &batch, &prov).unwrap();
     (m, s, p)
 }
