@@ -110,7 +110,7 @@ pub struct BundleParameters {
     pub area_m2: f64,
     /// Maximum isometric force (N).
     pub max_isometric_n: f64,
-    /// The seed's rest length (m).
+    /// Xu et al. 2024's rest length (m).
     pub seed_rest_length_m: f64,
 }
 

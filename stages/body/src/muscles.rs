@@ -1,6 +1,6 @@
 //! The 31 Gait2392 right-leg muscles in McLean et al. 2008's 12 functional groups
 //! (`data/muscles/gait2392_right_leg_muscles.csv`; our grouping, since the
-//! seed does not list it), with musculotendon lengths as polynomials of the
+//! study does not list it), with musculotendon lengths as polynomials of the
 //! six leg coordinates fitted to OpenSim 4.6 (`data/muscles/
 //! gait2392_length_polynomials.csv`, by tests/reference/muscle_paths.py) and
 //! moment arms as their negative derivatives. As an [`Actuation`], each

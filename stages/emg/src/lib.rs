@@ -9,7 +9,7 @@
 //! 5. normalise by the muscle's MVC reference → excitation e(t): the peak of
 //!    the MVC trial's envelope (`envelope_peak`, default) or the peak of a
 //!    moving RMS of its band-passed signal (`rms_peak`, window configurable);
-//! 6. neural activation, seed eq. 1 (Lloyd & Besier 2003):
+//! 6. neural activation, Xu et al. 2024 eq. 1 (Lloyd & Besier 2003):
 //!    u(t) = α·e(t − d) − β1·u(t − 1) − β2·u(t − 2), with d = 10 ms,
 //!    β1 = C1 + C2, β2 = C1·C2, α = 1 + β1 + β2 (unit gain at rest), stable
 //!    for |C1|, |C2| < 1 — other values are an error. Before the first
@@ -24,7 +24,7 @@
 //!    activation dynamics at all; on simulated
 //!    muscles it led their activation by 10–30 ms.) Calibrate them per
 //!    subject for real work;
-//! 7. activation, seed eq. 2: a = (e^{A·u} − 1)/(e^{A} − 1), A = 1.5 by
+//! 7. activation, Xu et al. 2024 eq. 2: a = (e^{A·u} − 1)/(e^{A} − 1), A = 1.5 by
 //!    default; computed with expm1, and a = u in the limit A → 0.
 //!
 //! The filtering is `stance-filter`'s (SciPy-exact) design and zero-lag pass.
@@ -129,7 +129,7 @@ pub fn mvc_reference(raw: &[f64], fs: f64, p: &EmgParams) -> Result<f64, EmgErro
     Ok(value)
 }
 
-/// Step 6, seed eq. 1.
+/// Step 6, Xu et al. 2024 eq. 1.
 pub fn neural_activation(e: &[f64], fs: f64, delay_s: f64, c1: f64, c2: f64) -> Result<Vec<f64>, EmgError> {
     if !(c1.abs() < 1.0 && c2.abs() < 1.0) {
         return Err(EmgError::Unstable { c1, c2 });
@@ -147,7 +147,7 @@ pub fn neural_activation(e: &[f64], fs: f64, delay_s: f64, c1: f64, c2: f64) -> 
     Ok(u)
 }
 
-/// Step 7, seed eq. 2.
+/// Step 7, Xu et al. 2024 eq. 2.
 pub fn muscle_activation(u: &[f64], shape: f64) -> Vec<f64> {
     if shape.abs() < 1e-9 {
         return u.to_vec();

@@ -1,6 +1,6 @@
 //! Scenarios on the engine: a subject's right leg from
-//! heel strike, with the initial posture and velocity of a **sidestep** (seed
-//! 000: 0–200 ms) or a **single-leg drop landing** (Xu et al. 2024: from a
+//! heel strike, with the initial posture and velocity of a **sidestep** (McLean et al.
+//! 2008: 0–200 ms) or a **single-leg drop landing** (Xu et al. 2024: from a
 //! platform, initial contact velocity √(2gh), to 500 ms), stimulation nodes
 //! per muscle group, integrated by linearly implicit Euler steps and
 //! recorded at 1 ms. Parameters are TOML; every default is documented here.
@@ -84,7 +84,7 @@ pub struct PostureSpec {
 /// Initial velocities at contact. The pelvis's replaces the scenario's
 /// (√(2gh) down for a drop, the approach speed for a sidestep); a joint
 /// rate replaces zero (or, for the sidestep's hip flexion, the swing that
-/// keeps the foot still). Degrees per second, seed signs (knee flexion +).
+/// keeps the foot still). Degrees per second, the studies' signs (knee flexion +).
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct VelocitySpec {

@@ -136,8 +136,8 @@ impl Dataset {
         Ok(())
     }
 
-    /// Means of the value columns per group of `by` (e.g. `subject`, as seed
-    /// 001 averages its five trials); key columns constant within a group
+    /// Means of the value columns per group of `by` (e.g. `subject`, as Xu et
+    /// al. 2024 average each subject's five trials); key columns constant within a group
     /// are kept.
     pub fn mean_by(&self, by: &[String]) -> Result<Dataset, StatsError> {
         for b in by {

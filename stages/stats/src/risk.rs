@@ -4,7 +4,7 @@
 //! normalised over the sample, R = (v − min)/(max − min), and fitted against
 //! the predictor x (e.g. AICA) by least squares. Where two fitted lines
 //! cross inside the predictor's range is the **balanced** value (Xu et al. 2024:
-//! 34.09° AICA). The seed calls 30–40° the balanced range without defining
+//! 34.09° AICA). Xu et al. 2024 call 30–40° the balanced range without defining
 //! it; here it is where the two lines differ by at most a tolerance on the
 //! normalised scale (default 0.1): x* ± tolerance/|slope_a − slope_b|,
 //! clipped to the data range.

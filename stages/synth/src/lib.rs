@@ -13,8 +13,8 @@
 //! mass N(81.93, 12.81) kg. Sidestep (McLean et al. 2008): alternately men
 //! N(184.7, 8.0) cm, N(81.9, 9.8) kg and women N(176.0, 11.1) cm,
 //! N(76.1, 12.4) kg. Draws are truncated to ±2.5 SD. Each subject has a
-//! landing strategy, drawn once: the ankle angle at initial contact (seed
-//! 001's AICA, plantarflexion N(33.5, 5.2)°), knee and hip flexion at
+//! landing strategy, drawn once: the ankle angle at initial contact (Xu et al.
+//! 2024's AICA, plantarflexion N(33.5, 5.2)°), knee and hip flexion at
 //! contact, a target (deepest) posture, the controller's stiffness (soft
 //! below 900 N m/rad, stiff above; the manifest's `group`), its time to
 //! target, and extensor stimulation. Each trial perturbs them (±2° posture,
