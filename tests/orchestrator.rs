@@ -167,6 +167,18 @@ fn deleting_or_altering_an_output_reruns_its_task() {
     assert!(s.stdout.contains("was altered since it was written"), "{s:?}");
     let r = p.stance(&["run"]);
     assert_eq!(r.ran(), vec!["describe_subject/S01".to_string()], "{r:?}");
+    // A directory output (the report's figures): a figure edited or deleted
+    // by hand is noticed, and the report redone.
+    let figures = p.path("out/reports/figures");
+    let svg = std::fs::read_dir(&figures).unwrap().flatten().map(|e| e.path()).find(|f| f.extension().is_some_and(|x| x == "svg")).unwrap();
+    std::fs::write(&svg, "<svg/>").unwrap();
+    let s = p.stance(&["status"]);
+    assert!(s.stdout.contains("output `figures` (out/reports/figures/) was altered since it was written"), "{s:?}");
+    assert_eq!(p.stance(&["run"]).ran(), vec!["report".to_string()]);
+    std::fs::remove_file(&svg).unwrap();
+    assert!(p.stance(&["status"]).stdout.contains("output `figures` (out/reports/figures/) was altered"));
+    assert_eq!(p.stance(&["run"]).ran(), vec!["report".to_string()]);
+    assert!(svg.exists());
 }
 
 #[test]
@@ -192,8 +204,15 @@ fn a_stage_killed_mid_write_leaves_nothing_valid_and_the_rerun_matches_a_clean_r
 }
 
 /// A stage script that writes half its output, then waits to be killed.
-const SLOW_WRITER: &str =
-    "#!/bin/sh\nprintf 'partial' > \"$1\"\necho started > \"$1.started\"\nsleep 30\nprintf ' and the rest' >> \"$1\"\n";
+/// It writes its pid beside the output, and starts `sleep` as a child of its
+/// own (a grandchild of the orchestrator).
+const SLOW_WRITER: &str = "#!/bin/sh\nprintf 'partial' > \"$1\"\necho $$ > \"$1.pid\"\necho started > \"$1.started\"\nsleep 30\nprintf ' and the rest' >> \"$1\"\n";
+
+/// Whether a process is alive (a zombie counts as gone).
+fn alive(pid: &str) -> bool {
+    std::fs::read_to_string(format!("/proc/{}/stat", pid.trim()))
+        .is_ok_and(|s| !s.split(") ").nth(1).is_some_and(|rest| rest.starts_with('Z')))
+}
 
 fn script_project(name: &str) -> Project {
     let p = Project::new(name);
@@ -308,16 +327,23 @@ fn run_until_the_slow_stage_writes(name: &str) -> (Project, std::process::Child)
 #[test]
 fn an_orchestrator_killed_mid_task_redoes_exactly_that_task() {
     let (p, mut child) = run_until_the_slow_stage_writes("sigkill");
-    // kill -9 the orchestrator: no cleanup runs; the stage's partial output stays.
+    // kill -9 the orchestrator: no cleanup runs; the stage's partial output
+    // stays, and the stage dies with it (nobody cleans up after it here).
+    let stage_pid = p.read("build/all.txt.pid");
+    assert!(alive(&stage_pid));
     child.kill().unwrap();
     child.wait().unwrap();
+    let t0 = std::time::Instant::now();
+    while alive(&stage_pid) {
+        assert!(t0.elapsed().as_secs() < 10, "the stage (pid {}) outlived the orchestrator", stage_pid.trim());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
     assert_eq!(p.read("build/all.txt"), "partial");
     let s = p.stance(&["status"]);
     assert!(s.stdout.contains("stale       everything") && s.stdout.contains("never run (or interrupted)"), "{s:?}");
     assert!(s.stdout.contains("1 stale, 5 up to date"), "{s:?}");
     // Finish it with the real gather: exactly the interrupted task runs.
     p.write("pipeline.toml", SCRIPT_PIPELINE);
-    let _ = std::process::Command::new("pkill").args(["-f", &p.path("slow.sh").to_string_lossy()]).status();
     let r = p.stance(&["run"]);
     assert_eq!(r.ran(), vec!["everything".to_string()], "{r:?}");
     assert_eq!(p.read("build/all.txt").matches("raw").count(), 3);
@@ -458,4 +484,98 @@ fn the_docs_hold_the_current_schema_reference() {
         readme[start..stop] == stance_table::schema::reference_markdown(),
         "docs/schemas.md is stale: regenerate its schema section with `stance schemas`"
     );
+}
+
+#[test]
+fn a_manifest_edit_reaches_the_tasks_that_read_the_manifest() {
+    let p = demo_project("manifest", 3, 1);
+    assert_eq!(p.stance(&["run"]).counts().2, 0);
+    let groups = |p: &Project| -> Vec<(String, i64)> {
+        let t = stance_table::read_table(&p.path("out/stats/compare_group.parquet")).unwrap();
+        let (var, group, n) = (t.str("variable").unwrap(), t.str("group").unwrap(), t.i64("n").unwrap());
+        (0..t.num_rows()).filter(|&i| var.value(i) == "pvgrf_n_kg").map(|i| (group.value(i).to_string(), n.value(i))).collect()
+    };
+    let before = groups(&p);
+    // Move S01 to the other group (every one of its rows).
+    let manifest = p.read("data/cohort.csv");
+    let s01_group = manifest.lines().find(|l| l.starts_with("S01,")).unwrap().split(',').nth(7).unwrap().to_string();
+    let other = if s01_group == "soft" { "stiff" } else { "soft" };
+    let edited: String = manifest
+        .lines()
+        .map(|l| if l.starts_with("S01,") { l.replace(&format!(",{s01_group},"), &format!(",{other},")) } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n";
+    assert_ne!(edited, manifest);
+    p.write("data/cohort.csv", &edited);
+    let s = p.stance(&["status"]);
+    assert!(s.stdout.contains("stale       compare") && s.stdout.contains("manifest column `group` changed for S01"), "{s:?}");
+    assert!(s.stdout.contains("stale       report"), "{s:?}");
+    let r = p.stance(&["run"]);
+    assert_eq!(r.code, Some(0), "{r:?}");
+    assert!(r.ran().contains(&"compare".to_string()) && r.ran().contains(&"report".to_string()), "{r:?}");
+    let after = groups(&p);
+    let n = |g: &[(String, i64)], name: &str| g.iter().find(|x| x.0 == name).map_or(0, |x| x.1);
+    assert_eq!(n(&after, &s01_group), n(&before, &s01_group) - 1, "{before:?} → {after:?}");
+    assert_eq!(n(&after, other), n(&before, other) + 1, "{before:?} → {after:?}");
+    // A comment changes the file the report reads (its SYNTHETIC marker), not the rows.
+    p.write("data/cohort.csv", &format!("# a new comment\n{edited}"));
+    let s = p.stance(&["status"]);
+    assert!(s.stdout.contains("stale       report") && s.stdout.contains("input `{manifest}` (data/cohort.csv) changed"), "{s:?}");
+    assert!(s.stdout.contains("up to date  describe_cohort"), "a stage that does not read the manifest stays: {s:?}");
+}
+
+#[test]
+fn two_runs_against_a_stale_lock_never_both_run() {
+    let p = script_project("lock");
+    p.write("in/b.txt", "raw b ok\n");
+    p.write(
+        "pipeline.toml",
+        &SCRIPT_PIPELINE
+            .replace("[\"./gather.sh\", \"{out.all}\", \"{in.subjects}\"]", "[\"./slow.sh\", \"{out.all}\", \"{in.subjects}\"]"),
+    );
+    // A lock left by a run that was killed (its pid long gone).
+    p.write("build/.stance/lock", "999999");
+    let start = || {
+        std::process::Command::new(stance_e2e::stance_bin())
+            .args(["run", "-j", "1"])
+            .current_dir(&p.dir)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (mut a, mut b) = (start(), start());
+    // The one that got the lock reaches the slow stage; the other gives up at once.
+    let started = p.path("build/all.txt.started");
+    let t0 = std::time::Instant::now();
+    while !started.exists() {
+        assert!(t0.elapsed().as_secs() < 60, "neither run reached the slow stage");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let finished: Vec<(bool, String)> = [&mut a, &mut b]
+        .into_iter()
+        .map(|c| {
+            let t0 = std::time::Instant::now();
+            loop {
+                if let Some(status) = c.try_wait().unwrap() {
+                    let mut err = String::new();
+                    use std::io::Read;
+                    c.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+                    return (status.success(), err);
+                }
+                if t0.elapsed().as_secs() >= 2 {
+                    return (true, "still running".to_string());
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+        })
+        .collect();
+    let refused: Vec<&(bool, String)> = finished.iter().filter(|(ok, err)| !ok && err.contains("another stance process")).collect();
+    assert_eq!(refused.len(), 1, "exactly one run is refused the lock: {finished:?}");
+    assert_eq!(finished.iter().filter(|(_, e)| e == "still running").count(), 1, "{finished:?}");
+    for c in [&mut a, &mut b] {
+        let _ = c.kill();
+        let _ = c.wait();
+    }
 }

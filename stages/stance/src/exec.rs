@@ -178,10 +178,16 @@ impl Progress {
 
 fn remove_outputs(root: &Path, task: &Task) {
     for (_, p) in &task.outputs {
-        let p = root.join(p);
-        let _ = std::fs::remove_file(&p);
-        stance_table::atomic::remove_stale_temporaries(&p);
+        remove_output(&root.join(p));
     }
+}
+
+/// Remove an output file (and its stale temporaries) or a directory output
+/// with everything in it; true when something was there.
+pub fn remove_output(p: &Path) -> bool {
+    let removed = if p.is_dir() { std::fs::remove_dir_all(p).is_ok() } else { std::fs::remove_file(p).is_ok() };
+    stance_table::atomic::remove_stale_temporaries(p);
+    removed
 }
 
 /// The part of a log worth showing: from the last line that starts an error
@@ -233,7 +239,7 @@ pub fn run(graph: &Graph, state: &StateDir, cache: &mut HashCache, options: &Run
         if interrupted.load(Ordering::SeqCst) {
             summary.interrupted = true;
             for (i, mut r) in running.drain() {
-                let _ = r.child.kill();
+                kill_task(&mut r.child);
                 let _ = r.child.wait();
                 remove_outputs(root, &graph.tasks[i]);
                 progress.message(&format!("interrupted {}", graph.tasks[i].id));
@@ -392,8 +398,11 @@ fn start_or_skip(
     state.forget(&task.id)?;
     remove_outputs(&graph.root, task);
     for (_, p) in &task.outputs {
-        if let Some(parent) = graph.root.join(p).parent() {
-            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        let full = graph.root.join(p);
+        // A directory output is created for the stage; a file's folder too.
+        let dir = if crate::state::is_dir_output(p) { Some(full.as_path()) } else { full.parent() };
+        if let Some(dir) = dir {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         }
     }
     stance_table::atomic::write_atomic(&state.params_path(&task.id), task.params_toml.as_bytes())?;
@@ -401,14 +410,16 @@ fn start_or_skip(
     let mut log = File::create(&log_path).with_context(|| format!("cannot create {}", log_path.display()))?;
     writeln!(log, "$ {}", task.argv.join(" "))?;
     let err = log.try_clone()?;
-    let child = Command::new(&task.argv[0])
+    let mut command = Command::new(&task.argv[0]);
+    command
         .args(&task.argv[1..])
         .current_dir(&graph.root)
         .envs(task.env.iter().cloned())
         .stdin(Stdio::null())
         .stdout(Stdio::from(log))
-        .stderr(Stdio::from(err))
-        .spawn();
+        .stderr(Stdio::from(err));
+    die_with_the_orchestrator(&mut command);
+    let child = command.spawn();
     match child {
         Ok(child) => {
             progress.started(&task.id);
@@ -424,4 +435,38 @@ fn start_or_skip(
             Ok(false)
         }
     }
+}
+
+/// Each task in its own process group, killed when the orchestrator dies:
+/// the kernel sends the task SIGKILL when the thread that started it (the
+/// scheduler's, the main thread) ends, however it ends — `kill -9` of
+/// `stance run` included — so no stage outlives the run that started it.
+/// A task whose parent died before the signal was armed exits at once.
+fn die_with_the_orchestrator(command: &mut Command) {
+    use std::os::unix::process::CommandExt;
+    command.process_group(0);
+    let parent = std::process::id() as libc::pid_t;
+    // SAFETY: between fork and exec only async-signal-safe calls: prctl,
+    // getppid and _exit.
+    unsafe {
+        command.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            if libc::getppid() != parent {
+                libc::_exit(137);
+            }
+            Ok(())
+        });
+    }
+}
+
+/// Kill a task and everything it started (its process group).
+fn kill_task(child: &mut std::process::Child) {
+    // SAFETY: kill(2) on the task's own process group (its pid, by
+    // `process_group(0)`).
+    unsafe {
+        libc::kill(-(child.id() as libc::pid_t), libc::SIGKILL);
+    }
+    let _ = child.kill();
 }

@@ -257,9 +257,13 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
                     outputs.extend(paths.into_iter().map(|p| (key.clone(), PathBuf::from(p))));
                 }
             }
+            // A stage that reads the manifest itself (`{manifest}` in its
+            // command or inputs) depends on all of it: its cohort task
+            // records every row (and its inputs the file, below).
             let rows_json = match &scope {
                 Scope::Trial(r) => r.to_json(),
                 Scope::Subject(_, rows) => serde_json::Value::Array(rows.iter().map(|r| r.to_json()).collect()),
+                Scope::Cohort(_) if reads_manifest(stage) => serde_json::Value::Array(cohort.rows.iter().map(|r| r.to_json()).collect()),
                 Scope::Cohort(_) => serde_json::Value::Null,
             };
             by_stage.entry(name).or_default().push(tasks.len());
@@ -330,6 +334,11 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
                     }
                 }
             }
+            // The manifest, for a stage that reads it: its content (comments
+            // too, e.g. a SYNTHETIC marker) is an input like any file.
+            if reads_manifest(stage) {
+                inputs.push((MANIFEST_INPUT.to_string(), PathBuf::from(&pipeline.manifest)));
+            }
             // Path-matched dependencies and missing inputs.
             for (key, path) in &inputs {
                 match producer.get(&normalise(path)) {
@@ -381,6 +390,16 @@ pub fn build(pipeline: &Pipeline, cohort: &Cohort) -> Result<Graph> {
 
     let order = topological_order(&tasks)?;
     Ok(Graph { root, tasks, order })
+}
+
+/// The input key under which a task that reads the manifest records it.
+pub const MANIFEST_INPUT: &str = "{manifest}";
+
+/// Whether a stage reads the manifest itself: `{manifest}` in its command
+/// or in an input template.
+fn reads_manifest(stage: &StageSpec) -> bool {
+    let mentions = |t: &str| t.contains("{manifest}");
+    stage.command.iter().any(|c| mentions(c)) || stage.inputs.values().flat_map(|spec| spec.templates()).any(mentions)
 }
 
 fn scopes<'a>(stage: &StageSpec, cohort: &'a Cohort) -> Vec<Scope<'a>> {

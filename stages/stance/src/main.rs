@@ -224,11 +224,9 @@ fn real_main(cli: Cli) -> Result<ExitCode> {
                     continue;
                 }
                 for (_, p) in &task.outputs {
-                    let p = graph.root.join(p);
-                    if std::fs::remove_file(&p).is_ok() {
+                    if stance::exec::remove_output(&graph.root.join(p)) {
                         removed += 1;
                     }
-                    stance_table::atomic::remove_stale_temporaries(&p);
                 }
                 state.forget(&task.id)?;
                 let _ = std::fs::remove_file(state.log_path(&task.id));

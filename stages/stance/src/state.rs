@@ -6,10 +6,13 @@
 //!   task succeeded and its outputs were hashed; deleted before a task starts.
 //!   So a task killed at any moment — or an orchestrator killed with it — has
 //!   no record, and the next run redoes it.
-//! * `hashes.json` — a cache of content hashes keyed by (size, mtime, inode),
-//!   so a no-op rerun stats files instead of reading them. Like git's index it
-//!   distrusts entries whose mtime is too close to when they were hashed (a
-//!   write in the same clock tick keeps the mtime), and rehashes those.
+//! * `hashes.json` — a cache of content hashes keyed by (size, mtime, ctime,
+//!   inode), so a no-op rerun stats files instead of reading them. Like git's
+//!   index it keys on the ctime too — a same-size rewrite restored to its old
+//!   mtime (`cp -p`, `rsync -t --inplace`, `touch -r`) still changes the
+//!   ctime, which no user can set — and distrusts entries whose mtime or
+//!   ctime is too close to when they were hashed (a write in the same clock
+//!   tick keeps both), and rehashes those.
 //! * `logs/<task>.log` — each task's stdout and stderr.
 //! * `params/<task>.toml` — the parameters, for stages that read `{params_file}`.
 //! * `lock` — the pid of the `stance` process using this folder.
@@ -75,12 +78,25 @@ pub enum Reason {
     CommandChanged,
     ExecutableChanged(String),
     ParamChanged(String),
-    RowsChanged,
-    InputChanged { key: String, path: String },
+    /// What changed in the task's manifest rows, one line each.
+    RowsChanged(Vec<String>),
+    InputChanged {
+        key: String,
+        path: String,
+    },
     InputsListChanged(String),
-    InputMissing { key: String, path: String },
-    OutputMissing { key: String, path: String },
-    OutputAltered { key: String, path: String },
+    InputMissing {
+        key: String,
+        path: String,
+    },
+    OutputMissing {
+        key: String,
+        path: String,
+    },
+    OutputAltered {
+        key: String,
+        path: String,
+    },
     Upstream(String),
 }
 
@@ -91,7 +107,8 @@ impl std::fmt::Display for Reason {
             Reason::CommandChanged => write!(f, "command line changed"),
             Reason::ExecutableChanged(p) => write!(f, "executable {p} changed"),
             Reason::ParamChanged(p) => write!(f, "param `{p}` changed"),
-            Reason::RowsChanged => write!(f, "manifest row changed"),
+            Reason::RowsChanged(what) if what.is_empty() => write!(f, "manifest row changed"),
+            Reason::RowsChanged(what) => write!(f, "{}", what.join("; ")),
             Reason::InputChanged { key, path } => write!(f, "input `{key}` ({path}) changed"),
             Reason::InputsListChanged(key) => write!(f, "input `{key}` now lists other files"),
             Reason::InputMissing { key, path } => write!(f, "input `{key}` ({path}) is missing"),
@@ -108,6 +125,9 @@ impl std::fmt::Display for Reason {
 struct CacheEntry {
     len: u64,
     mtime_ns: i128,
+    /// Entries written before the ctime was kept have none: never trusted.
+    #[serde(default)]
+    ctime_ns: Option<i128>,
     ino: u64,
     hashed_at_ns: i128,
     blake3: String,
@@ -142,7 +162,9 @@ impl HashCache {
         Ok(())
     }
 
-    /// Content hash of a file, or `None` if it does not exist.
+    /// Content hash of a file, or `None` if it does not exist. A directory
+    /// (a stage's directory output) hashes as the sorted list of its files'
+    /// relative paths and content hashes.
     pub fn hash(&mut self, path: &Path) -> Result<Option<String>> {
         use std::os::unix::fs::MetadataExt;
         let meta = match std::fs::metadata(path) {
@@ -150,21 +172,75 @@ impl HashCache {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(e).with_context(|| format!("cannot stat {}", path.display())),
         };
+        if meta.is_dir() {
+            return self.hash_dir(path).map(Some);
+        }
         let key = path.to_string_lossy().into_owned();
         let mtime_ns = meta.mtime() as i128 * 1_000_000_000 + meta.mtime_nsec() as i128;
+        let ctime_ns = meta.ctime() as i128 * 1_000_000_000 + meta.ctime_nsec() as i128;
         if let Some(e) = self.entries.get(&key)
             && e.len == meta.len()
             && e.mtime_ns == mtime_ns
+            && e.ctime_ns == Some(ctime_ns)
             && e.ino == meta.ino()
-            && e.hashed_at_ns - mtime_ns > RACY_NS
+            && e.hashed_at_ns - mtime_ns.max(ctime_ns) > RACY_NS
         {
             return Ok(Some(e.blake3.clone()));
         }
         let blake3 = stance_table::hash_file(path)?;
-        self.entries.insert(key, CacheEntry { len: meta.len(), mtime_ns, ino: meta.ino(), hashed_at_ns: now_ns(), blake3: blake3.clone() });
+        self.entries.insert(
+            key,
+            CacheEntry {
+                len: meta.len(),
+                mtime_ns,
+                ctime_ns: Some(ctime_ns),
+                ino: meta.ino(),
+                hashed_at_ns: now_ns(),
+                blake3: blake3.clone(),
+            },
+        );
         self.dirty = true;
         Ok(Some(blake3))
     }
+}
+
+impl HashCache {
+    fn hash_dir(&mut self, dir: &Path) -> Result<String> {
+        let mut files = Vec::new();
+        let mut stack = vec![dir.to_path_buf()];
+        while let Some(d) = stack.pop() {
+            for entry in std::fs::read_dir(&d).with_context(|| format!("cannot list {}", d.display()))? {
+                let entry = entry.with_context(|| format!("cannot list {}", d.display()))?;
+                let p = entry.path();
+                if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                    stack.push(p);
+                } else {
+                    files.push(p);
+                }
+            }
+        }
+        let mut lines: Vec<(String, String)> = Vec::new();
+        for f in files {
+            let rel = f
+                .strip_prefix(dir)
+                .unwrap_or(&f)
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+                .join("/");
+            let h = self.hash(&f)?.unwrap_or_default();
+            lines.push((rel, h));
+        }
+        lines.sort();
+        let listing: String = lines.iter().map(|(p, h)| format!("{p}\t{h}\n")).collect();
+        Ok(stance_table::hash_bytes(listing.as_bytes()))
+    }
+}
+
+/// Whether an output path template (or path) names a directory: it ends
+/// with `/`.
+pub fn is_dir_output(path: &Path) -> bool {
+    path.as_os_str().to_string_lossy().ends_with('/')
 }
 
 pub struct StateDir {
@@ -288,10 +364,15 @@ impl StateDir {
             }
         }
         if old.rows != current.rows {
-            reasons.push(Reason::RowsChanged);
+            reasons.push(Reason::RowsChanged(rows_diff(&old.rows, &current.rows)));
         }
         let keys: std::collections::BTreeSet<&String> = current.inputs.iter().map(|f| &f.key).collect();
         for key in keys {
+            // A changed manifest is named by what changed in its rows, where
+            // the rows say it; otherwise (a comment, say) as the file.
+            if key == crate::graph::MANIFEST_INPUT && reasons.iter().any(|r| matches!(r, Reason::RowsChanged(_))) {
+                continue;
+            }
             let o: Vec<&FileHash> = old.inputs.iter().filter(|f| &f.key == key).collect();
             let n: Vec<&FileHash> = current.inputs.iter().filter(|f| &f.key == key).collect();
             let same_files = o.len() == n.len() && o.iter().zip(&n).all(|(a, b)| a.path == b.path);
@@ -323,45 +404,137 @@ impl StateDir {
     }
 }
 
-/// Exclusive use of a state folder by one `stance` process.
+/// What differs between two recordings of a task's manifest rows (a row,
+/// or a list of them): "manifest column `group` changed for S03", a row
+/// added or removed.
+fn rows_diff(old: &serde_json::Value, new: &serde_json::Value) -> Vec<String> {
+    let list = |v: &serde_json::Value| -> Vec<serde_json::Map<String, serde_json::Value>> {
+        match v {
+            serde_json::Value::Object(m) => vec![m.clone()],
+            serde_json::Value::Array(a) => a.iter().filter_map(|r| r.as_object().cloned()).collect(),
+            _ => Vec::new(),
+        }
+    };
+    let id = |r: &serde_json::Map<String, serde_json::Value>| {
+        let s = |k: &str| r.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
+        (s("subject"), s("trial"))
+    };
+    let (o, n) = (list(old), list(new));
+    let mut out: Vec<String> = Vec::new();
+    let mut push = |line: String| {
+        if !out.contains(&line) {
+            out.push(line);
+        }
+    };
+    for r in &n {
+        match o.iter().find(|x| id(x) == id(r)) {
+            None => push(format!("manifest row {}/{} added", id(r).0, id(r).1)),
+            Some(x) => {
+                let columns: std::collections::BTreeSet<&String> = x.keys().chain(r.keys()).collect();
+                for c in columns {
+                    if x.get(c) != r.get(c) {
+                        push(format!("manifest column `{c}` changed for {}", id(r).0));
+                    }
+                }
+            }
+        }
+    }
+    for x in &o {
+        if !n.iter().any(|r| id(r) == id(x)) {
+            push(format!("manifest row {}/{} removed", id(x).0, id(x).1));
+        }
+    }
+    out
+}
+
+/// Exclusive use of a state folder by one `stance` process: an advisory
+/// lock (`flock`) on `lock`, taken atomically and released by the kernel
+/// when the process ends however it ends, so a lock left by a killed run
+/// is never stale and two runs can never both take it. The file holds the
+/// holder's pid, for the message.
 pub struct Lock {
-    path: PathBuf,
+    _file: std::fs::File,
 }
 
 impl Lock {
     pub fn acquire(state_dir: &Path) -> Result<Lock> {
         std::fs::create_dir_all(state_dir).with_context(|| format!("cannot create {}", state_dir.display()))?;
         let path = state_dir.join("lock");
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    use std::io::Write;
-                    write!(f, "{}", std::process::id())?;
-                    return Ok(Lock { path });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let pid = std::fs::read_to_string(&path).unwrap_or_default();
-                    let alive = !pid.trim().is_empty() && Path::new(&format!("/proc/{}", pid.trim())).exists();
-                    if alive {
-                        bail!(
-                            "another stance process (pid {}) is using {}; wait for it or remove {} if it is gone",
-                            pid.trim(),
-                            state_dir.display(),
-                            path.display()
-                        );
-                    }
-                    // Left by a process that was killed: take it over.
-                    let _ = std::fs::remove_file(&path);
-                }
-                Err(e) => return Err(e).with_context(|| format!("cannot create {}", path.display())),
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let pid = std::fs::read_to_string(&path).unwrap_or_default();
+                bail!(
+                    "another stance process{} is using {}; wait for it to finish",
+                    if pid.trim().is_empty() { String::new() } else { format!(" (pid {})", pid.trim()) },
+                    state_dir.display()
+                );
             }
+            Err(std::fs::TryLockError::Error(e)) => return Err(e).with_context(|| format!("cannot lock {}", path.display())),
         }
-        bail!("cannot take the lock {}", path.display())
+        use std::io::{Seek, Write};
+        file.set_len(0)?;
+        file.rewind()?;
+        write!(file, "{}", std::process::id())?;
+        file.flush()?;
+        Ok(Lock { _file: file })
     }
 }
 
-impl Drop for Lock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_same_size_rewrite_restored_to_the_old_mtime_is_rehashed() {
+        let dir = std::env::temp_dir().join(format!("stance-cache-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("table.parquet");
+        std::fs::write(&f, b"first content").unwrap();
+        // An old mtime, so the entry is trusted (not racy) by mtime alone.
+        let old = SystemTime::now() - std::time::Duration::from_secs(3600);
+        std::fs::File::options().write(true).open(&f).unwrap().set_modified(old).unwrap();
+        let mut cache = HashCache::default();
+        let first = cache.hash(&f).unwrap().unwrap();
+        assert_eq!(first, stance_table::hash_file(&f).unwrap());
+        // `cp -p` / `touch -r`: the same size, other bytes, the old mtime back.
+        std::fs::write(&f, b"other content").unwrap();
+        std::fs::File::options().write(true).open(&f).unwrap().set_modified(old).unwrap();
+        let second = cache.hash(&f).unwrap().unwrap();
+        assert_ne!(second, first, "the cache was fooled by the restored mtime");
+        assert_eq!(second, stance_table::hash_file(&f).unwrap());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rows_diff_names_the_column_and_subject() {
+        let row = |g: &str| serde_json::json!({"subject": "S03", "trial": "T01", "group": g});
+        assert_eq!(rows_diff(&row("soft"), &row("stiff")), vec!["manifest column `group` changed for S03".to_string()]);
+        let all = serde_json::json!([row("soft"), {"subject": "S04", "trial": "T01", "group": "soft"}]);
+        let fewer = serde_json::json!([row("soft")]);
+        assert_eq!(rows_diff(&all, &fewer), vec!["manifest row S04/T01 removed".to_string()]);
+    }
+
+    #[test]
+    fn the_lock_is_exclusive_and_never_stale() {
+        let dir = std::env::temp_dir().join(format!("stance-lock-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // A pid left by a killed run does not hold the lock.
+        std::fs::write(dir.join("lock"), "999999").unwrap();
+        let held = Lock::acquire(&dir).unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("lock")).unwrap(), std::process::id().to_string());
+        // A second holder (another open file description) is refused while it is held.
+        let e = Lock::acquire(&dir).err().unwrap().to_string();
+        assert!(e.contains("another stance process") && e.contains(&std::process::id().to_string()), "{e}");
+        drop(held);
+        Lock::acquire(&dir).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
