@@ -174,6 +174,14 @@ fn the_measured_chain_recovers_the_simulated_truth() {
         );
         assert!(rel.abs() <= 0.08, "{trial}: TED off by {:.1} % with Xu et al. 2024's filters", 100.0 * rel);
         assert!(rel_matched.abs() <= 0.05, "{trial}: TED off by {:.1} % with matched 20 Hz cutoffs", 100.0 * rel_matched);
+        // Initial contact: the landing plate's Force On, on the unfiltered
+        // force, 1–2 ms after the simulated contact (the file's Foot Strike);
+        // the 10 N rule on the 20 Hz force would put it over 10 ms early.
+        let events = read_table(&p.path(&format!("out/import/{trial}/events.parquet"))).unwrap();
+        let (label, time) = (events.str("label").unwrap(), events.f64("time_s").unwrap());
+        let simulated = (0..events.num_rows()).find(|&r| label.value(r) == "Foot Strike").map(|r| time.value(r)).unwrap();
+        let ic_s = read_table(&p.path(&format!("out/id/{trial}_metrics.parquet"))).unwrap().f64("ic_time_s").unwrap().value(0);
+        assert!((0.0..=2.5e-3).contains(&(ic_s - simulated)), "{trial}: initial contact {ic_s} s, the simulated contact {simulated} s");
         // Activations: stance-emg's (Xu et al. 2024's model on the EMG) against the
         // simulated muscles'.
         let emg = p.path(&format!("out/emg/{trial}_emg.parquet"));

@@ -24,7 +24,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn markers(c3d: &Path) -> Table {
-    let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: "t".into(), wrench: Default::default() };
+    let opts = stance_import::ImportOptions::new("FAILT01", "t");
     stance_import::markers_table(c3d, &opts).unwrap()
 }
 

@@ -15,7 +15,7 @@ use stance_kinematics::model::{Trajectories, calibrate, joint_angles, limb_frame
 use stance_table::Table;
 
 fn markers(c3d: &Path) -> Table {
-    let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: "t".into(), wrench: Default::default() };
+    let opts = stance_import::ImportOptions::new("FAILT01", "t");
     stance_import::markers_table(c3d, &opts).unwrap()
 }
 

@@ -1,8 +1,12 @@
 //! Landing events and the outcome variables of Xu et al. 2024's Table.
 //!
-//! * Initial contact: the first analog sample where the landing plate's
-//!   vertical force exceeds 10 N. Landing phase: from initial contact to the
-//!   maximum knee flexion within the following second.
+//! * Initial contact: the landing plate's first `Force On` event — the
+//!   first analog sample where its **unfiltered** vertical force exceeds
+//!   10 N for 10 ms, as `stance-import` detects it ([`force_on`]). Without
+//!   an events table, [`initial_contact`] applies the same rule to the
+//!   force it is given; on the 20 Hz-filtered force that lands several
+//!   milliseconds early. Landing phase: from initial contact to the maximum
+//!   knee flexion within the following second.
 //! * Sagittal moments (internal, per kg), positive as the support moments:
 //!   ankle plantarflexor = −M·Z_foot, knee extensor = +M·Z_shank, hip
 //!   extensor = −M·Z_thigh (Z to the right on both sides).
@@ -14,13 +18,30 @@
 //!   phase (trapezoidal), per kg and positive; TED = ankle + knee + hip;
 //!   positive work likewise.
 
+use arrow_array::Array;
 use stance_kinematics::jcs::Side;
 
 use crate::limb::{JointKinetics, LegKinetics};
 
-/// First time the force exceeds the threshold.
-pub fn initial_contact(fz: &[f64], time: &[f64], threshold_n: f64) -> Option<f64> {
-    fz.iter().position(|f| *f > threshold_n).map(|i| time[i])
+/// The start of the first contact on `fz` that begins inside the recording:
+/// the first sample of a run above `threshold_n` at least `min_samples`
+/// long (`stance_filter::events`, the rule `stance-import` applies to the
+/// unfiltered force).
+pub fn initial_contact(fz: &[f64], time: &[f64], threshold_n: f64, min_samples: usize) -> Option<f64> {
+    stance_filter::events::threshold_crossings(fz, threshold_n, min_samples).into_iter().find(|c| c.on > 0).map(|c| time[c.on])
+}
+
+/// The first `Force On` event of plate `plate` (1-based) in a trial's
+/// `events` table: stance-import's contact on the unfiltered force (source
+/// `force`, context `Plate N`). `None` when the plate has none.
+pub fn force_on(events: &stance_table::Table, plate: i64) -> Result<Option<f64>, stance_table::TableError> {
+    let (label, context, source, time) = (events.str("label")?, events.str("context")?, events.str("source")?, events.f64("time_s")?);
+    let context_want = format!("Plate {plate}");
+    Ok((0..events.num_rows())
+        .filter(|&r| label.value(r) == "Force On" && source.value(r) == "force" && context.value(r) == context_want)
+        .filter(|&r| time.is_valid(r))
+        .map(|r| time.value(r))
+        .min_by(f64::total_cmp))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Parser;
-use stance_dynamics::landing::{com_energy_loss, impulse_mass, initial_contact, landing_metrics};
+use stance_dynamics::landing::{com_energy_loss, force_on, impulse_mass, initial_contact, landing_metrics};
 use stance_dynamics::limb::leg_kinetics;
 use stance_dynamics::plates::{assign, ground_loads, landing, plates, vertical_force};
 use stance_kinematics::jcs::Side;
@@ -14,7 +14,7 @@ use stance_kinematics::model::angles_of;
 use stance_kinematics::poses::read_poses;
 use stance_kinematics::subject::Subject;
 use stance_table::schema::{JOINT_KINETICS, LANDING_CURVES, LANDING_METRICS};
-use stance_table::{Provenance, TableBuilder, read_table, write_table};
+use stance_table::{Provenance, Table, TableBuilder, read_table, write_table};
 
 #[derive(Parser)]
 #[command(
@@ -40,6 +40,12 @@ struct Args {
     /// The trial's (filtered) forces table.
     #[arg(long)]
     forces: PathBuf,
+    /// The trial's `events` table (stance-import): initial contact is the
+    /// landing plate's `Force On`, detected on the unfiltered force. Without
+    /// it, the same rule runs on --forces, which lands several milliseconds
+    /// early when they are filtered.
+    #[arg(long)]
+    events: Option<PathBuf>,
     /// Body mass (kg).
     #[arg(long)]
     mass_kg: Option<String>,
@@ -56,7 +62,9 @@ struct Args {
     /// The landing side, R or L, instead of the foot over the plate.
     #[arg(long)]
     side: Option<String>,
-    /// Vertical force above which a plate counts as loaded (N).
+    /// Vertical force above which a plate counts as loaded (N): for the
+    /// plate assignment and the ground loads, and for initial contact when
+    /// no --events are given.
     #[arg(long, default_value_t = 10.0)]
     contact_threshold: f64,
     #[arg(long)]
@@ -66,6 +74,23 @@ struct Args {
     /// Also write the landing phase time-normalised to 101 points.
     #[arg(long)]
     out_curves: Option<PathBuf>,
+}
+
+/// A plate's sample rate from its sample times.
+fn plate_rate(time: &[f64]) -> f64 {
+    match time {
+        [a, b, ..] if b > a => 1.0 / (b - a),
+        _ => 1000.0,
+    }
+}
+
+/// The events table must be the trial's.
+fn check_trial(events: &Table, name: &str, subject: &str, trial: &str) -> Result<()> {
+    let (s, t) = (events.str("subject")?, events.str("trial")?);
+    if let Some(r) = (0..events.num_rows()).find(|&r| s.value(r) != subject || t.value(r) != trial) {
+        bail!("{name}: row {r} is subject {} trial {}, but the poses are subject {subject} trial {trial}", s.value(r), t.value(r));
+    }
+    Ok(())
 }
 
 fn main() -> Result<()> {
@@ -122,9 +147,24 @@ fn main() -> Result<()> {
     let ground = ground_loads(p, &frame_time, args.contact_threshold);
     let vgrf = vertical_force(p, &frame_time);
     let s_idx = if side == Side::Right { 0 } else { 1 };
-    let fz: Vec<f64> = p.force.iter().map(|f| f.z).collect();
-    let ic = initial_contact(&fz, &p.time, args.contact_threshold)
-        .with_context(|| format!("{fname}: plate {landing_plate} is never loaded above {} N", args.contact_threshold))?;
+    let (ic, ic_source) = match &args.events {
+        Some(path) => {
+            let events = read_table(path)?;
+            let ename = path.display().to_string();
+            check_trial(&events, &ename, &poses.subject, &poses.trial)?;
+            let ic = force_on(&events, landing_plate)?.with_context(|| {
+                format!("{ename}: no `Force On` event of Plate {landing_plate} (stance-import detects them on the unfiltered force)")
+            })?;
+            (ic, format!("`Force On` of Plate {landing_plate} in the events table (unfiltered force)"))
+        }
+        None => {
+            let fz: Vec<f64> = p.force.iter().map(|f| f.z).collect();
+            let ic = initial_contact(&fz, &p.time, args.contact_threshold, (0.01 * plate_rate(&p.time)).round() as usize).with_context(
+                || format!("{fname}: plate {landing_plate} is never loaded above {} N after the first sample", args.contact_threshold),
+            )?;
+            (ic, format!("{} N on the given forces (no events table)", args.contact_threshold))
+        }
+    };
     let pelvis: Vec<Option<nalgebra::Vector3<f64>>> = frames[s_idx].iter().map(|l| l.map(|l| l.pelvis.origin)).collect();
     let (mass, mass_source) = match given_mass {
         Some(m) => (m, "given".to_string()),
@@ -204,6 +244,7 @@ fn main() -> Result<()> {
         "segment_parameters": "de Leva 1996 (thigh HJC-KJC, shank KJC-AJC, foot HEEL-TOE) at the static calibration's lengths",
         "segment_lengths_m": {"thigh": leg.lengths_m[0], "shank": leg.lengths_m[1], "foot": leg.lengths_m[2]},
         "contact_threshold_n": args.contact_threshold,
+        "initial_contact": ic_source,
         "landing_plate": landing_plate,
         "landing_side": side_s,
         "subject_model": subject.static_trial,
@@ -215,6 +256,10 @@ fn main() -> Result<()> {
         .with_input(&args.subject_model)?
         .with_input(&args.segments)?
         .with_input(&args.forces)?;
+    let provenance = match &args.events {
+        Some(e) => provenance.with_input(e)?,
+        None => provenance,
+    };
     if let Some(path) = &args.out_curves {
         // Angles, moments and powers between initial contact and the end,
         // time-normalised.

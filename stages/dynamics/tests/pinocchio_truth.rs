@@ -22,7 +22,7 @@ fn dir() -> std::path::PathBuf {
 }
 
 fn imported(name: &str) -> stance_import::Imported {
-    let opts = stance_import::ImportOptions { subject: "truth".into(), trial: name.into(), wrench: Default::default() };
+    let opts = stance_import::ImportOptions::new("truth", name);
     stance_import::import(&dir().join(format!("{name}.c3d")), &opts).unwrap()
 }
 
@@ -118,7 +118,7 @@ fn recovers_pinocchios_angles_moments_and_powers() {
     let frame_time: Vec<f64> = (0..t.frames).map(|f| f as f64 / t.rate_hz).collect();
     let fzv: Vec<f64> = (0..fz.len()).map(|s| fz.value(s)).collect();
     let times: Vec<f64> = (0..fz.len()).map(|s| s as f64 / 1000.0).collect();
-    let ic = stance_dynamics::landing::initial_contact(&fzv, &times, 10.0).unwrap();
+    let ic = stance_dynamics::landing::initial_contact(&fzv, &times, 10.0, 10).unwrap();
     let vgrf: Vec<f64> = (0..t.frames).map(|f| fz.value(10 * f)).collect();
     let m = stance_dynamics::landing::landing_metrics(Side::Right, &frame_time, &angles, &kinetics, &vgrf, ic, 75.0).unwrap();
     let (f0, f1) = (frame_time.iter().position(|x| *x >= ic).unwrap(), frame_time.iter().position(|x| *x >= m.landing_end_time_s).unwrap());

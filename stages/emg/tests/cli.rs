@@ -12,7 +12,7 @@ fn setup(name: &str) -> Option<(PathBuf, PathBuf)> {
     let d = std::env::temp_dir().join(format!("stance-emg-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    let opts = stance_import::ImportOptions { subject: "S1".into(), trial: "gait".into(), wrench: Default::default() };
+    let opts = stance_import::ImportOptions::new("S1", "gait");
     let imported = stance_import::import(&file, &opts).unwrap();
     let prov = Provenance::new("test", "0", serde_json::json!({}));
     let analogs = d.join("analogs.parquet");

@@ -15,6 +15,7 @@
 //! for marker kinematics and 20 Hz for kinetics.
 
 pub mod butterworth;
+pub mod events;
 pub mod gaps;
 pub mod normalise;
 pub mod residual;

@@ -6,7 +6,10 @@
 //! * `analogs.parquet` — every channel and sample, scaled, in its own unit;
 //! * `forces.parquet` — the ground-reaction wrench of each force platform in
 //!   the lab frame (see `stance_c3d::forceplate` for the conventions);
-//! * `events.parquet` — the trial's events.
+//! * `events.parquet` — the trial's events: those the file carries (EVENT
+//!   group, header), then each plate's contacts detected on the unfiltered
+//!   vertical force (`Force On` / `Force Off`, context `Plate N`, source
+//!   `force`; see [`ContactOptions`] and `stance_filter::events`).
 //!
 //! All tables are built in memory first, so a file that cannot be read
 //! leaves nothing behind; each is then written atomically.
@@ -25,6 +28,58 @@ pub struct ImportOptions {
     pub subject: String,
     pub trial: String,
     pub wrench: WrenchOptions,
+    pub contact: ContactOptions,
+}
+
+impl ImportOptions {
+    /// A trial's options with the default wrench and contact settings.
+    pub fn new(subject: impl Into<String>, trial: impl Into<String>) -> Self {
+        ImportOptions { subject: subject.into(), trial: trial.into(), wrench: WrenchOptions::default(), contact: ContactOptions::default() }
+    }
+}
+
+/// Contact detection on each plate's unfiltered vertical force: a contact
+/// starts at the first sample of a run above `threshold_n` lasting at least
+/// `min_duration_s`, and ends at the first sample of as long a run at or
+/// below it. A contact already under way at the first sample has no
+/// `Force On` (the instant was not recorded), only its `Force Off`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactOptions {
+    /// Vertical force above which a plate is loaded (N); Visual3D's and both
+    /// studies' 10 N.
+    pub threshold_n: f64,
+    /// Shortest run that counts (s): a noise spike is not a contact.
+    pub min_duration_s: f64,
+}
+
+impl Default for ContactOptions {
+    fn default() -> Self {
+        ContactOptions { threshold_n: 10.0, min_duration_s: 0.01 }
+    }
+}
+
+/// One detected event, before it becomes a row.
+struct ForceEvent {
+    label: &'static str,
+    plate: usize,
+    time_s: f64,
+}
+
+/// Each plate's contacts on its unfiltered vertical force, in plate order.
+fn force_events(plates: &[(usize, Vec<f64>)], rate_hz: f64, contact: &ContactOptions) -> Vec<ForceEvent> {
+    let min_samples = (contact.min_duration_s * rate_hz).round() as usize;
+    let mut out = Vec::new();
+    for (plate, fz) in plates {
+        for c in stance_filter::events::threshold_crossings(fz, contact.threshold_n, min_samples) {
+            if c.on > 0 {
+                out.push(ForceEvent { label: "Force On", plate: *plate, time_s: c.on as f64 / rate_hz });
+            }
+            if let Some(off) = c.off {
+                out.push(ForceEvent { label: "Force Off", plate: *plate, time_s: off as f64 / rate_hz });
+            }
+        }
+    }
+    out
 }
 
 #[derive(Debug)]
@@ -114,6 +169,16 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
     if c3d.analogs.samples > 0 && !(c3d.analogs.rate_hz > 0.0 && c3d.analogs.rate_hz.is_finite()) {
         return Err(field_err("ANALOG:RATE", format!("{} Hz; expected a positive sample rate", c3d.analogs.rate_hz)));
     }
+    let contact = &options.contact;
+    if !(contact.threshold_n >= 0.0 && contact.threshold_n.is_finite() && contact.min_duration_s >= 0.0 && contact.min_duration_s < 10.0) {
+        return Err(field_err(
+            "contact detection",
+            format!(
+                "threshold {} N, minimum duration {} s; expected a finite threshold ≥ 0 N and a duration of 0–10 s",
+                contact.threshold_n, contact.min_duration_s
+            ),
+        ));
+    }
 
     // Markers.
     let to_m = if pts.count == 0 {
@@ -178,8 +243,11 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
     }
     let mut fcols: [Vec<Option<f64>>; 10] = Default::default();
     let (mut plate_no, mut fsample, mut ftime) = (Vec::new(), Vec::new(), Vec::new());
+    let mut vertical: Vec<(usize, Vec<f64>)> = Vec::with_capacity(plates.len());
     for plate in &plates {
-        for (smp, w) in c3d.wrenches(plate, &options.wrench)?.into_iter().enumerate() {
+        let wrenches = c3d.wrenches(plate, &options.wrench)?;
+        vertical.push((plate.index, wrenches.iter().map(|w| w.force_n[2]).collect()));
+        for (smp, w) in wrenches.into_iter().enumerate() {
             plate_no.push(plate.index as i64);
             fsample.push(smp as i64);
             ftime.push(Some(smp as f64 / an.rate_hz));
@@ -211,18 +279,24 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
     )
     .expect("forces schema");
 
-    // Events.
-    let ne = c3d.events.len();
+    // Events: the file's, then the plates' contacts on the unfiltered force.
+    let detected = force_events(&vertical, an.rate_hz, contact);
+    let ms = contact.min_duration_s * 1e3;
+    let describe = |e: &ForceEvent| match e.label {
+        "Force On" => format!("unfiltered Fz above {} N for at least {ms} ms", contact.threshold_n),
+        _ => format!("unfiltered Fz at or below {} N for at least {ms} ms", contact.threshold_n),
+    };
+    let ne = c3d.events.len() + detected.len();
     let events = RecordBatch::try_new(
         Arc::new(EVENTS.arrow_schema()),
         vec![
             repeat(s, ne),
             repeat(t, ne),
-            strings(c3d.events.iter().map(|e| e.label.clone()).collect()),
-            strings(c3d.events.iter().map(|e| e.context.clone()).collect()),
-            floats(c3d.events.iter().map(|e| Some(e.time_s)).collect()),
-            strings(c3d.events.iter().map(|e| e.description.clone()).collect()),
-            strings(c3d.events.iter().map(|e| e.source.to_string()).collect()),
+            strings(c3d.events.iter().map(|e| e.label.clone()).chain(detected.iter().map(|e| e.label.to_string())).collect()),
+            strings(c3d.events.iter().map(|e| e.context.clone()).chain(detected.iter().map(|e| format!("Plate {}", e.plate))).collect()),
+            floats(c3d.events.iter().map(|e| Some(e.time_s)).chain(detected.iter().map(|e| Some(e.time_s))).collect()),
+            strings(c3d.events.iter().map(|e| e.description.clone()).chain(detected.iter().map(describe)).collect()),
+            strings(c3d.events.iter().map(|e| e.source.to_string()).chain(detected.iter().map(|_| "force".to_string())).collect()),
         ],
     )
     .expect("events schema");

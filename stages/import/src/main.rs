@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Parser;
 use stance_c3d::forceplate::WrenchOptions;
-use stance_import::{ImportOptions, import};
+use stance_import::{ContactOptions, ImportOptions, import};
 use stance_table::schema::{ANALOGS, EVENTS, FORCES, MARKERS, TRIAL_INFO};
 use stance_table::{Provenance, write_table, write_table_with_metadata};
 
@@ -18,7 +18,8 @@ use stance_table::{Provenance, write_table, write_table_with_metadata};
 trial.parquet (one row: rates, counts, units, processor, manufacturer, warnings), markers.parquet \
 (metres, null where invalid), analogs.parquet (scaled, each channel in its own unit), forces.parquet \
 (ground reaction per force platform in the lab frame; moments about the lab origin; COP null below \
---cop-threshold) and events.parquet. A file that cannot be read gives a one-line error naming it \
+--cop-threshold) and events.parquet (the file's events, then each plate's `Force On` / `Force Off` \
+detected on the unfiltered vertical force: --contact-threshold, --contact-min-duration). A file that cannot be read gives a one-line error naming it \
 and leaves nothing behind."
 )]
 struct Args {
@@ -39,6 +40,14 @@ struct Args {
     /// Do not subtract the FORCE_PLATFORM:ZERO baseline.
     #[arg(long)]
     no_zero_baseline: bool,
+    /// Vertical force (N) above which a plate is in contact: each plate's
+    /// `Force On` / `Force Off` events, detected on the unfiltered force.
+    #[arg(long, default_value_t = 10.0)]
+    contact_threshold: f64,
+    /// Shortest run above (or below) the threshold that makes a contact
+    /// (or ends one), in seconds: a noise spike is not a contact.
+    #[arg(long, default_value_t = 0.01)]
+    contact_min_duration: f64,
 }
 
 fn main() {
@@ -65,6 +74,7 @@ fn run(args: Args) -> Result<()> {
         subject,
         trial,
         wrench: WrenchOptions { cop_threshold_n: args.cop_threshold, zero_baseline: !args.no_zero_baseline },
+        contact: ContactOptions { threshold_n: args.contact_threshold, min_duration_s: args.contact_min_duration },
     };
     let imported = import(&args.file, &options)?;
     let params = serde_json::json!({
@@ -72,6 +82,8 @@ fn run(args: Args) -> Result<()> {
         "trial": options.trial,
         "cop_threshold_n": options.wrench.cop_threshold_n,
         "zero_baseline": options.wrench.zero_baseline,
+        "contact_threshold_n": options.contact.threshold_n,
+        "contact_min_duration_s": options.contact.min_duration_s,
     });
     let provenance =
         Provenance::new("stance-import", env!("CARGO_PKG_VERSION"), params).synthetic(imported.synthetic).with_input(&args.file)?;

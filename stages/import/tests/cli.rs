@@ -54,7 +54,31 @@ fn writes_the_five_tables() {
     let loaded = (0..forces.num_rows()).find(|&i| fz.value(i) > 500.0).unwrap();
     assert!(cz.value(loaded).abs() < 1e-9);
     let events = read_table(&out.join("events.parquet")).unwrap();
-    assert_eq!(events.str("label").unwrap().value(0), "Foot Strike");
+    let (label, context, source) = (events.str("label").unwrap(), events.str("context").unwrap(), events.str("source").unwrap());
+    assert_eq!(events.num_rows(), 2);
+    assert_eq!((label.value(0), context.value(0), source.value(0)), ("Foot Strike", "Right", "EVENT"));
+    // The plate's contact, detected on the unfiltered force: its first
+    // sample above 10 N.
+    assert_eq!((label.value(1), context.value(1), source.value(1)), ("Force On", "Plate 1", "force"));
+    let plate_times = forces.f64("time_s").unwrap();
+    let first = (0..forces.num_rows()).find(|&i| fz.value(i) > 10.0).unwrap();
+    assert_eq!(events.f64("time_s").unwrap().value(1), plate_times.value(first));
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn contact_detection_options_are_checked_and_change_the_events() {
+    let out = tmp("contact");
+    let import = |extra: &[&str]| Command::new(bin()).arg(bundled()).arg("--out").arg(&out).args(extra).output().unwrap();
+    let r = import(&["--contact-threshold", "NaN"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success() && err.trim().lines().count() == 1, "{err}");
+    assert!(err.contains("S01_T01.c3d") && err.contains("contact detection") && err.contains("threshold NaN N"), "{err}");
+    assert!(!out.join("events.parquet").exists(), "nothing is written for bad options");
+    // A threshold no sample reaches: no contact, so only the file's event.
+    let r = import(&["--contact-threshold", "1e6"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(read_table(&out.join("events.parquet")).unwrap().num_rows(), 1);
     std::fs::remove_dir_all(&out).unwrap();
 }
 

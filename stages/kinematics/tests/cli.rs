@@ -14,7 +14,7 @@ fn shared() -> Option<PathBuf> {
 /// A recording's markers table (through the import library, as the
 /// pipeline's import stage builds it), without the labels in `drop`.
 fn markers(c3d: &Path, out: &Path, drop: &[&str]) {
-    let opts = stance_import::ImportOptions { subject: "FAILT01".into(), trial: "t".into(), wrench: Default::default() };
+    let opts = stance_import::ImportOptions::new("FAILT01", "t");
     let batch = stance_import::import(c3d, &opts).unwrap().markers;
     let label = batch.column_by_name("marker").unwrap().as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
     let keep = BooleanArray::from((0..batch.num_rows()).map(|i| !drop.contains(&label.value(i))).collect::<Vec<_>>());

@@ -231,17 +231,22 @@ pub static EVENTS: TableSchema = TableSchema {
     name: "events",
     version: 1,
     layout: Layout::Summary,
-    description: "Events of a trial (foot strike, foot off, ...), from the EVENT group or the C3D header.",
-    conventions: "time_s is from the first frame of the recording, like every time column; \
-                  `source` says whether the event came from the EVENT group or the header.",
+    description: "Events of a trial: those the C3D file carries (EVENT group or header), then each force plate's \
+                  contacts detected by stance-import on the unfiltered vertical force.",
+    conventions: "time_s is from the first frame of the recording, like every time column. `source` says where \
+                  an event came from: `EVENT` (parameter group), `header`, or `force` — a `Force On` where the \
+                  plate's unfiltered Fz first stays above the threshold (10 N by default, held for 10 ms) and a \
+                  `Force Off` where it first stays at or below it, context `Plate N`. Initial contact is the \
+                  landing plate's `Force On`: on the 20 Hz-filtered force the threshold is crossed several \
+                  milliseconds early. A contact under way at the first sample has no `Force On`.",
     columns: &[
         SUBJECT,
         TRIAL,
-        key("label", "Event label, e.g. `Foot Strike`"),
-        key("context", "Context, e.g. `Left` or `Right` (empty when none)"),
+        key("label", "Event label, e.g. `Foot Strike` (from the file) or `Force On` / `Force Off` (detected)"),
+        key("context", "Context, e.g. `Left` or `Right`, `Plate 1` for a detected event (empty when none)"),
         TIME,
-        key("description", "Event description (empty when none)"),
-        key("source", "`EVENT` (parameter group) or `header`"),
+        key("description", "Event description (empty when none); a detected event's states its rule"),
+        key("source", "`EVENT` (parameter group), `header` or `force` (detected on the unfiltered force)"),
     ],
     open: false,
 };
@@ -648,7 +653,7 @@ pub static LANDING_METRICS: TableSchema = TableSchema {
         SUBJECT,
         TRIAL,
         key("side", "Landing side, `R` or `L`"),
-        value("ic_time_s", "s", "Initial contact: landing plate vertical force first above 10 N"),
+        value("ic_time_s", "s", "Initial contact: the landing plate's Force On event (unfiltered vertical force above 10 N)"),
         value("landing_end_time_s", "s", "End of the landing phase: maximum knee flexion"),
         value("aica_deg", "deg", "Ankle plantarflexion at initial contact (plantarflexion positive)"),
         value("arom_deg", "deg", "Ankle sagittal range of motion over the landing phase"),

@@ -8,13 +8,16 @@ use stance_table::{Provenance, read_table, schema, write_named, write_table};
 #[allow(dead_code)]
 /// Import a recording and filter it as the default pipeline does (markers
 /// 10 Hz, forces 20 Hz, 4th-order zero-lag): the markers and forces tables.
+/// The import's events (with the contacts on the unfiltered force) are
+/// written beside them as `{name}_events.parquet`.
 pub fn prepare(dir: &Path, subject: &str, name: &str, c3d: &Path) -> (PathBuf, PathBuf) {
-    let opts = stance_import::ImportOptions { subject: subject.into(), trial: name.into(), wrench: Default::default() };
+    let opts = stance_import::ImportOptions::new(subject, name);
     let imp = stance_import::import(c3d, &opts).unwrap();
     let prov = Provenance::new("test", "0", serde_json::json!({}));
     let (m, f) = (dir.join(format!("{name}_markers_raw.parquet")), dir.join(format!("{name}_forces_raw.parquet")));
     write_table(&m, &schema::MARKERS, &imp.markers, &prov).unwrap();
     write_table(&f, &schema::FORCES, &imp.forces, &prov).unwrap();
+    write_table(&dir.join(format!("{name}_events.parquet")), &schema::EVENTS, &imp.events, &prov).unwrap();
     let spec = |hz: f64, columns: Option<Vec<String>>| FilterSpec {
         band: Band::Lowpass(hz),
         order: 2,
