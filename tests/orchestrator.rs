@@ -29,11 +29,11 @@ fn first_run_runs_everything_second_run_nothing() {
     // 4 ACL, 2 subject summaries, 1 cohort summary, 5 cohort statistics
     // (normality, correlations, comparison, two risk tables), 2 exports and
     // the report.
-    assert_eq!(r.counts(), (49, 0, 0));
+    assert_eq!(r.counts(), (53, 0, 0));
     let r = p.stance(&["run"]);
-    assert_eq!(r.summary(), "0 run, 49 up to date, 0 failed");
+    assert_eq!(r.summary(), "0 run, 53 up to date, 0 failed");
     let s = p.stance(&["status"]);
-    assert!(s.stdout.contains("0 stale, 49 up to date"), "{s:?}");
+    assert!(s.stdout.contains("0 stale, 53 up to date"), "{s:?}");
     // The outputs are real tables with provenance naming their inputs.
     let t = stance_table::read_table(&p.path("out/describe_cohort.parquet")).unwrap();
     assert_eq!(t.table_name.as_deref(), Some("describe"));
@@ -61,7 +61,7 @@ fn comments_and_reordering_in_pipeline_toml_change_nothing() {
     assert_ne!(edited, text);
     p.write("pipeline.toml", &edited);
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (0, 29, 0), "{r:?}");
+    assert_eq!(r.counts(), (0, 31, 0), "{r:?}");
 }
 
 #[test]
@@ -80,6 +80,7 @@ fn changing_a_param_reruns_that_stage_and_its_dependents_only() {
     expected.extend(trial_tasks("kinematics", 2, 2));
     expected.extend(trial_tasks("id", 2, 2));
     expected.extend(trial_tasks("acl", 2, 2));
+    expected.extend(trial_tasks("model_coordinates", 2, 2));
     expected.extend([
         "compare".to_string(),
         "correlate".into(),
@@ -100,7 +101,7 @@ fn changing_a_param_reruns_that_stage_and_its_dependents_only() {
         "subject_model/S02/static".into(),
     ]);
     assert_eq!(r.ran(), sorted(expected), "{r:?}");
-    assert_eq!(r.counts(), (33, 16, 0));
+    assert_eq!(r.counts(), (37, 16, 0));
     // The new cutoff is in the output's provenance.
     let t = stance_table::read_table(&p.path("out/filtered/S01_T01_markers.parquet")).unwrap();
     assert_eq!(t.provenance.unwrap().params["cutoff_hz"], serde_json::json!([8.0]));
@@ -115,7 +116,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
     let bytes = std::fs::read(&f).unwrap();
     std::thread::sleep(std::time::Duration::from_millis(20));
     std::fs::write(&f, &bytes).unwrap();
-    assert_eq!(p.stance(&["run"]).counts(), (0, 49, 0));
+    assert_eq!(p.stance(&["run"]).counts(), (0, 53, 0));
     // New content (another synthetic trial in its place): its chain reruns.
     std::fs::copy(p.path("data/trials/S01_T01.c3d"), &f).unwrap();
     let s = p.stance(&["status"]);
@@ -137,6 +138,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
             "id/S02/T01".into(),
             "import/S02/T01".into(),
             "kinematics/S02/T01".into(),
+            "model_coordinates/S02/T01".into(),
             "normality".into(),
             "report".into(),
             "risk".into(),
@@ -144,7 +146,7 @@ fn changing_one_trials_input_reruns_that_trials_chain_and_the_gathers() {
         ]),
         "{r:?}"
     );
-    assert_eq!(r.counts(), (17, 32, 0));
+    assert_eq!(r.counts(), (18, 35, 0));
 }
 
 #[test]
@@ -157,7 +159,7 @@ fn deleting_or_altering_an_output_reruns_its_task() {
     let r = p.stance(&["run"]);
     // The rerun writes identical bytes, so its dependents stay up to date.
     assert_eq!(r.ran(), vec!["filter_kinetics/S01/T02".to_string()], "{r:?}");
-    assert_eq!(r.counts(), (1, 28, 0));
+    assert_eq!(r.counts(), (1, 30, 0));
     // Altering an output by hand is detected too.
     let f = p.path("out/describe/S01.parquet");
     let mut bytes = std::fs::read(&f).unwrap();
@@ -199,7 +201,7 @@ fn a_stage_killed_mid_write_leaves_nothing_valid_and_the_rerun_matches_a_clean_r
     assert!(s.stdout.contains("never run (or interrupted)"), "{s:?}");
     // The next run completes and matches the clean run byte for byte.
     let r = p.stance(&["run"]);
-    assert_eq!(r.counts(), (29, 0, 0), "{r:?}");
+    assert_eq!(r.counts(), (31, 0, 0), "{r:?}");
     assert_eq!(p.snapshot("out"), clean.snapshot("out"));
 }
 

@@ -88,7 +88,7 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     let markers = "params = { cutoff_hz = 10.0, order = 2, fill_gaps = 10 }";
     assert!(text.contains(markers), "pipeline.toml's marker filter changed: update this test");
     std::fs::write(p.path("matched.toml"), text.replace(markers, "params = { cutoff_hz = 20.0, order = 2, fill_gaps = 10 }")).unwrap();
-    let run = p.stance(&["run", "--pipeline", "matched.toml", "--out-dir", "out_matched", "kinematics", "acl"]);
+    let run = p.stance(&["run", "--pipeline", "matched.toml", "--out-dir", "out_matched", "kinematics", "acl", "model_coordinates"]);
     assert_eq!(run.counts().2, 0, "{run:?}");
     let angles = [
         "hip_flexion_deg",
@@ -141,6 +141,31 @@ fn the_measured_chain_recovers_the_simulated_truth() {
             (worst, rel, hip)
         };
         let (seed_filters, matched_filters) = (chain("out"), chain("out_matched"));
+        // The model's own coordinates (`stance-sim ik`) against the
+        // simulated state, first 300 ms of contact: (worst angle RMS, worst
+        // pelvis position RMS).
+        let coordinates = |out: &str| -> (f64, f64) {
+            let file = p.path(&format!("{out}/kinematics/{trial}_coordinates.parquet"));
+            let (mut angle, mut position) = (0.0f64, 0.0f64);
+            let mut line = String::new();
+            for c in &stance_table::schema::MODEL_COORDINATES.columns[5..17] {
+                let pr = paired(&series(&file, c.name, None), &series(&truth, &format!("q_{}", c.name), None), ic, ic + 300);
+                assert!(pr.len() > 50, "{trial} {}: {} paired frames", c.name, pr.len());
+                let e = rms(&pr);
+                if c.name.ends_with("_m") {
+                    position = position.max(e);
+                    line += &format!(" {}={:.1}mm", c.name.trim_end_matches("_m"), e * 1e3);
+                } else {
+                    angle = angle.max(e);
+                    line += &format!(" {}={e:.2}", c.name.trim_end_matches("_deg"));
+                }
+            }
+            eprintln!("{trial} {out} model coordinate RMS (deg, mm):{line}");
+            (angle, position)
+        };
+        let (seed_ik, matched_ik) = (coordinates("out"), coordinates("out_matched"));
+        assert!(matched_ik.0 <= 0.5 && matched_ik.1 <= 0.005, "{trial}: model coordinates with matched 20 Hz cutoffs: {matched_ik:?}");
+        assert!(seed_ik.0 <= 1.6 && seed_ik.1 <= 0.005, "{trial}: model coordinates with Xu et al. 2024's filters: {seed_ik:?}");
         // The issue's ≤ 1° on matched 20 Hz cutoffs; Xu et al. 2024's 10 Hz marker
         // filter smooths the ankle's impact rotation (a heel slap after the
         // forefoot contact) to ≈ 1.4° RMS.
@@ -233,6 +258,64 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     }
     let v = params.velocity.pelvis_m_s.unwrap();
     assert!(v[2] < -2.3 && v[2] > -3.1, "pelvis velocity at contact {v:?}");
+    // From the model's coordinates (stance-sim ik, matched cutoffs): the
+    // model's own posture at Foot Strike and the pelvis; the truth's `q_`
+    // columns are the simulated state.
+    let sim = |args: &[&str]| {
+        std::process::Command::new(stance_e2e::bin_dir().join("stance-sim")).args(args).current_dir(&p.dir).output().unwrap()
+    };
+    let from_coordinates = |coordinates: &str, out: &str| {
+        sim(&[
+            "initial",
+            "--coordinates",
+            coordinates,
+            "--events",
+            "out/import/S02_T01/events.parquet",
+            "--scenario",
+            "drop-landing",
+            "--subject",
+            "M,80,1.8",
+            "--out",
+            out,
+        ])
+    };
+    let out = from_coordinates("out_matched/kinematics/S02_T01_coordinates.parquet", "S02_T01_from_coordinates.toml");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let params =
+        stance_sim::scenario::Params::parse(&std::fs::read_to_string(p.path("S02_T01_from_coordinates.toml")).unwrap(), "initial").unwrap();
+    for (column, got) in [
+        ("q_hip_flexion_deg", params.posture.hip_flexion_deg),
+        ("q_knee_flexion_deg", params.posture.knee_flexion_deg),
+        ("q_ankle_dorsiflexion_deg", params.posture.ankle_dorsiflexion_deg),
+        ("q_pelvis_somersault_deg", params.pelvis.somersault_deg),
+    ] {
+        let want = truth.f64(column).unwrap().value(ic);
+        assert!((got.unwrap() - want).abs() < 1.0, "{column} at contact: {:.2}° from the coordinates, {want:.2}° simulated", got.unwrap());
+    }
+    assert!(params.pelvis.angular_velocity_deg_s.is_some());
+    // A joint_angles table is not model coordinates; a static trial of
+    // another subject is not the model's.
+    let out = from_coordinates("out_matched/kinematics/S02_T01_angles.parquet", "wrong.toml");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("S02_T01_angles.parquet") && err.contains("expected `model_coordinates`"), "{err}");
+    assert!(!p.path("wrong.toml").exists());
+    let out = sim(&[
+        "ik",
+        "out/filtered/S02_T01_markers.parquet",
+        "--static-markers",
+        "out/filtered/S01_static_markers.parquet",
+        "--subject-model",
+        "out/subjects/S02_static_model.parquet",
+        "--segments",
+        "out/subjects/S02_static_segments.parquet",
+        "--subject",
+        "M,80,1.8",
+        "--out",
+        "wrong.parquet",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("S01_static_markers.parquet") && err.contains("S02's `static`"), "{err}");
+    assert!(!p.path("wrong.parquet").exists());
     // The right foot's strike is not the left's.
     let out = initial(&["--side", "L", "--out", "left.toml"]);
     assert!(

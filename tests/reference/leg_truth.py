@@ -53,7 +53,9 @@ T0, DUR = 0.1, 1.0  # motion (and contact) start, motion duration
 BW = BODY_MASS * G
 
 # de Leva (1996) Table 4, male, as stages/dynamics/src/inertia.rs:
-# mass fraction, COM fraction from the first endpoint, rg sagittal (about Z), transverse (X), longitudinal (Y).
+# mass fraction, COM fraction from the first endpoint, rg sagittal (about the medio-lateral Z axis),
+# transverse (about the third axis), longitudinal (about the long axis: Y for thigh and shank; the foot's
+# axes are X heel -> metatarsal heads, Z right, so its long axis is X and its transverse axis Y).
 DE_LEVA = {
     "thigh": (0.1416, 0.4095, 0.329, 0.329, 0.149),
     "shank": (0.0433, 0.4395, 0.251, 0.246, 0.102),
@@ -322,6 +324,15 @@ AXES_STATIC = {b: SK[b][1] for b in BODIES}
 P_REL = {b: AXES_STATIC[PARENT[b]].T @ AXES_STATIC[b] for b in PARENT}
 
 
+def de_leva_inertia(name, m, length):
+    """Principal inertia about the COM in the segment's own axes (see DE_LEVA)."""
+    _, _, rg_sag, rg_tr, rg_long = DE_LEVA[name]
+    sag, tr, lon = (m * (rg * length) ** 2 for rg in (rg_sag, rg_tr, rg_long))
+    if name == "foot":
+        return np.diag([lon, tr, sag])
+    return np.diag([tr, lon, sag])
+
+
 def segment_parameters():
     lengths = {
         "thigh": np.linalg.norm(SK["hip_centre"] - SK["knee_centre"]),
@@ -333,7 +344,7 @@ def segment_parameters():
         m, length = mf * BODY_MASS, lengths[name]
         a, b = (SK[e] for e in ENDPOINTS[name])
         com = a + cf * (b - a)
-        inertia = np.diag([m * (rg_tr * length) ** 2, m * (rg_long * length) ** 2, m * (rg_sag * length) ** 2])
+        inertia = de_leva_inertia(name, m, length)
         out[name] = {"mass": m, "length": length, "com_static": com, "inertia": inertia,
                      "com_fraction": cf, "rg": (rg_sag, rg_tr, rg_long)}
     # Pelvis (the root; its inertia does not enter the leg's joint loads): de Leva's lower trunk mass.
@@ -742,13 +753,13 @@ def stance_chain(stance, dyn, dlabels, truth):
         al = [None, None] + [(w[t + 1] - w[t - 1]) / (2 * h) for t in range(2, N_FRAMES - 2)] + [None, None]
         state[b] = {"axes": ax, "w": w, "al": al}
         if b in ends:
-            mf, cf, rg_sag, rg_tr, rg_long = DE_LEVA[b]
+            mf, cf, *_ = DE_LEVA[b]
             m, length = mf * BODY_MASS, lengths[b]
             a, e = ends[b]
             com = [f[a] + cf * (f[e] - f[a]) for f in lf]
             acc = [None] + [(com[t + 1] - 2 * com[t] + com[t - 1]) / h**2 for t in range(1, N_FRAMES - 1)] + [None]
             state[b].update(mass=m, com=com, acc=acc,
-                            inertia=np.diag([m * (rg_tr * length) ** 2, m * (rg_long * length) ** 2, m * (rg_sag * length) ** 2]))
+                            inertia=de_leva_inertia(b, m, length))
     err = {j: {"moment_lab_max_nm": 0.0, "force_lab_max_n": 0.0, "power_max_w": 0.0} for j in ("hip", "knee", "ankle")}
     for t in range(2, N_FRAMES - 2):
         f, cop, tz = stance_type2(an[:6, t * SPF].astype(float), corners, origin)
@@ -881,7 +892,8 @@ def write_truth(times, per, truth, checks, static_path, landing_path):
                              "shank ankle centre, foot heel marker",
             "inertia": "de Leva 1996 male, thigh HJC->KJC, shank KJC->AJC, foot HEEL->TOE marker; COM on that line at "
                        "com_fraction from the first endpoint; inertia about the COM diagonal in the segment's ISB axes "
-                       "[Ixx = m (rg_transverse L)^2, Iyy = m (rg_longitudinal L)^2, Izz = m (rg_sagittal L)^2]; "
+                       "[thigh, shank: Ixx = m (rg_transverse L)^2, Iyy = m (rg_longitudinal L)^2; foot (long along X): "
+                       "Ixx = m (rg_longitudinal L)^2, Iyy = m (rg_transverse L)^2; all: Izz = m (rg_sagittal L)^2]; "
                        "com_in_joint_frame_m: COM in the segment's axes from its proximal joint centre (pelvis: mid-ASIS)",
             "markers_m": "exact (float64) dynamic marker positions, lab metres; landing.c3d stores them in float32 mm",
             "c3d": "static.c3d: 100 frames of the static pose (20 markers incl. RLEPI RMEPI RLMAL RMMAL), 100 Hz, mm. "

@@ -15,7 +15,7 @@ use stance_kinematics::model::LimbFrames;
 
 use crate::derivatives::{acceleration, angular_velocity, central_difference};
 use crate::newton_euler::{GRAVITY, Load, SegmentState, proximal_load, reversed};
-use stance_kinematics::inertia::scaled;
+use stance_kinematics::inertia::{Segment, scaled};
 use stance_kinematics::subject::LegSegments;
 
 /// The ground reaction on the foot in one frame (lab, SI), or none in swing.
@@ -64,9 +64,9 @@ type Motion = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 /// segment parameters and the body mass.
 pub fn geometry(segments: &LegSegments, body_mass_kg: f64) -> [SegmentGeometry; 3] {
     let mut out = [SegmentGeometry { length_m: 0.0, mass_kg: 0.0, inertia_local: Matrix3::zeros(), com_fraction: 0.0 }; 3];
-    for k in 0..3 {
+    for (k, segment) in [Segment::Thigh, Segment::Shank, Segment::Foot].into_iter().enumerate() {
         let p = segments.parameters[k];
-        let (m, i) = scaled(p, body_mass_kg, segments.lengths_m[k]);
+        let (m, i) = scaled(p, segment, body_mass_kg, segments.lengths_m[k]);
         out[k] = SegmentGeometry { length_m: segments.lengths_m[k], mass_kg: m, inertia_local: i, com_fraction: p.com_fraction };
     }
     out
@@ -87,7 +87,11 @@ pub fn leg_kinetics(
     let com = |k: usize, l: &LimbFrames| match k {
         0 => l.hip_centre + geo[0].com_fraction * (l.knee_centre - l.hip_centre),
         1 => l.knee_centre + geo[1].com_fraction * (l.ankle_centre - l.knee_centre),
-        _ => l.heel + geo[2].com_fraction * (l.toe - l.heel),
+        // de Leva's foot runs from the heel to the tip of the longest toe:
+        // the centre of mass at its fraction of the foot's length (the
+        // markers' heel → toe distance, or the measured foot length) along
+        // the heel → toe marker direction.
+        _ => l.heel + geo[2].com_fraction * geo[2].length_m * (l.toe - l.heel).normalize(),
     };
     let axes = |k: usize, l: &LimbFrames| match k {
         0 => l.thigh.axes,

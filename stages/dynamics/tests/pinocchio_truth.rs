@@ -72,6 +72,21 @@ fn recovers_pinocchios_angles_moments_and_powers() {
         }
     }
     let segments = stance_kinematics::subject::leg_segments(&model, Side::Right, Sex::Male).unwrap();
+    // Masses and inertias as the reference built its Pinocchio bodies (the
+    // foot long along its X axis).
+    let geometry = stance_dynamics::limb::geometry(&segments, 75.0);
+    for (k, name) in ["thigh", "shank", "foot"].iter().enumerate() {
+        let s = &truth["model"]["segments"][name];
+        let g = &geometry[k];
+        assert!((g.mass_kg - s["mass_kg"].as_f64().unwrap()).abs() < 1e-9, "{name} mass");
+        let want = vec3(&s["inertia_com_diag_xyz_kgm2"]).unwrap();
+        assert!(
+            (g.inertia_local.diagonal() - want).norm() <= 1e-6 * want.norm(),
+            "{name} inertia {:?} vs {want:?}",
+            g.inertia_local.diagonal()
+        );
+        assert!((g.inertia_local - nalgebra::Matrix3::from_diagonal(&g.inertia_local.diagonal())).norm() == 0.0);
+    }
     let kinetics = leg_kinetics(&frames, &ground, t.rate_hz, 75.0, &segments);
     let joints = ["hip", "knee", "ankle"];
     let mut worst_angle = 0.0f64;

@@ -56,12 +56,31 @@ pub fn de_leva(sex: Sex, segment: Segment) -> SegmentParameters {
     }
 }
 
-/// Mass (kg) and inertia about the centre of mass in the segment's ISB axes
-/// (X antero-posterior, Y long axis, Z medio-lateral), kg·m².
-pub fn scaled(params: SegmentParameters, body_mass_kg: f64, length_m: f64) -> (f64, Matrix3<f64>) {
+/// The principal moments of inertia about the centre of mass, kg·m², in the
+/// segment's own axes: X, Y, Z as the segment frames of
+/// [`crate::model`] (and the simulation model's bodies) define them.
+///
+/// de Leva's radii of gyration are about the segment's long axis, the
+/// medio-lateral axis (his "sagittal" radius, flexion–extension) and the
+/// axis perpendicular to both (his "transverse" radius). The thigh's and
+/// shank's long axis is their Y axis (ISB: Y proximal, Z right, X anterior),
+/// so X takes the transverse radius; the foot's long axis is its X axis
+/// (heel → metatarsal heads, Z right), so X takes the longitudinal radius and
+/// its vertical Y axis the transverse one.
+pub fn principal_moments(params: SegmentParameters, segment: Segment, mass_kg: f64, length_m: f64) -> Vector3<f64> {
+    let i = |rg: f64| mass_kg * (rg * length_m).powi(2);
+    let (long, transverse, sagittal) = (i(params.rg_longitudinal), i(params.rg_transverse), i(params.rg_sagittal));
+    match segment {
+        Segment::Thigh | Segment::Shank => Vector3::new(transverse, long, sagittal),
+        Segment::Foot => Vector3::new(long, transverse, sagittal),
+    }
+}
+
+/// Mass (kg) and inertia about the centre of mass in the segment's axes
+/// ([`principal_moments`]), kg·m².
+pub fn scaled(params: SegmentParameters, segment: Segment, body_mass_kg: f64, length_m: f64) -> (f64, Matrix3<f64>) {
     let m = params.mass_fraction * body_mass_kg;
-    let i = |rg: f64| m * (rg * length_m).powi(2);
-    (m, Matrix3::from_diagonal(&Vector3::new(i(params.rg_transverse), i(params.rg_longitudinal), i(params.rg_sagittal))))
+    (m, Matrix3::from_diagonal(&principal_moments(params, segment, m, length_m)))
 }
 
 #[cfg(test)]
@@ -93,8 +112,24 @@ mod tests {
 
     #[test]
     fn scaling() {
-        let (m, i) = scaled(de_leva(Sex::Male, Segment::Shank), 80.0, 0.4);
+        let (m, i) = scaled(de_leva(Sex::Male, Segment::Shank), Segment::Shank, 80.0, 0.4);
         assert!((m - 3.464).abs() < 1e-12);
         assert!((i[(2, 2)] - 3.464 * (0.251f64 * 0.4).powi(2)).abs() < 1e-12);
+    }
+
+    /// The foot is long along X: its smallest moment is about X, and its
+    /// vertical (Y) axis carries the transverse radius. Fails if the foot is
+    /// scaled like the leg segments, long along Y.
+    #[test]
+    fn the_foot_is_long_along_x() {
+        let p = de_leva(Sex::Male, Segment::Foot);
+        let (m, i) = scaled(p, Segment::Foot, 80.0, 0.26);
+        let d = i.diagonal();
+        assert!(d.x < d.y && d.x < d.z, "{d:?}");
+        assert!((d.x - m * (p.rg_longitudinal * 0.26f64).powi(2)).abs() < 1e-15);
+        assert!((d.y - m * (p.rg_transverse * 0.26f64).powi(2)).abs() < 1e-15);
+        let (_, shank) = scaled(de_leva(Sex::Male, Segment::Shank), Segment::Shank, 80.0, 0.4);
+        let s = shank.diagonal();
+        assert!(s.y < s.x && s.y < s.z, "{s:?}");
     }
 }

@@ -9,7 +9,10 @@ use clap::{Parser, Subcommand};
 use stance_kinematics::inertia::Sex;
 use stance_kinematics::jcs::Side;
 use stance_kinematics::markerset::MarkerSet;
-use stance_kinematics::model::{Trajectories, angles_of, calibrate_with, check_tracked, frame_times, limb_frames, parse_measurements};
+use stance_kinematics::model::{
+    OPTIONAL_MEASUREMENTS, Trajectories, angles_of, calibrate_with, check_tracked, frame_times, limb_frames, parse_measurements,
+    unknown_measurements,
+};
 use stance_kinematics::poses::poses_table;
 use stance_kinematics::subject::{Subject, model_table, parameters_table};
 use stance_table::schema::{JOINT_ANGLES, SEGMENT_PARAMETERS, SEGMENT_POSES, SUBJECT_MODEL};
@@ -43,8 +46,12 @@ enum Command {
         /// F or M: which of de Leva's segment tables.
         #[arg(long)]
         sex: Option<String>,
-        /// A subject measurement the marker set needs, NAME=METRES
-        /// (repeatable): e.g. `knee_width=0.105` (Plug-in Gait).
+        /// A subject measurement, NAME=METRES (repeatable): the widths the
+        /// marker set's chords need, e.g. `knee_width=0.105` (Plug-in
+        /// Gait), and optionally `foot_length` (heel to the tip of the
+        /// longest toe), which replaces the heel → toe marker distance as
+        /// the foot's length. `right_`/`left_` prefixes apply to one side;
+        /// an empty value (a blank manifest cell) means not measured.
         #[arg(long = "measurement", value_name = "NAME=METRES")]
         measurements: Vec<String>,
         /// Sides to calibrate (default: every side whose markers are all
@@ -135,6 +142,10 @@ fn calibrate(
         eprintln!("warning: {}: {w}", marker_set.display());
     }
     let measurements = parse_measurements(measurements).map_err(anyhow::Error::msg)?;
+    let known: Vec<String> = set.measurements().into_iter().chain(OPTIONAL_MEASUREMENTS.map(String::from)).collect();
+    for name in unknown_measurements(&measurements, &known) {
+        eprintln!("warning: --measurement {name}: not one the marker set {} or stance uses ({known:?}); ignored", set.name);
+    }
     let table = read_table(static_markers)?;
     let t = Trajectories::from_table(&table)?;
     let sides = if sides.is_empty() {

@@ -111,6 +111,10 @@ pub enum ModelError {
         "{trial}: segment `{segment}`: the chord function has no solution (width {width} m, offset {offset} m from the lateral marker): check the width's units (metres) and the wand marker"
     )]
     Chord { trial: String, segment: String, width: f64, offset: f64 },
+    #[error(
+        "{trial}: segment `{segment}`: the measurement foot_length = {measured} m is {percent:.0} % of the heel → toe marker distance ({markers:.3} m): expected 80–150 % (heel to the tip of the longest toe, in metres)"
+    )]
+    FootLength { trial: String, segment: String, measured: f64, markers: f64, percent: f64 },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -130,6 +134,17 @@ pub struct SubjectModel {
     pub pelvic_depth_m: f64,
     /// The foot's medio-lateral axis comes from the shank (Plug-in Gait).
     pub foot_axis_from_shank: bool,
+    /// Measured foot lengths (heel to the tip of the longest toe, the
+    /// `foot_length` measurement) per side, which replace the heel → toe
+    /// marker distance as the foot's segment length.
+    pub measured_foot_length_m: Vec<(Side, f64)>,
+}
+
+impl SubjectModel {
+    /// The measured foot length of a side, if one was given.
+    pub fn measured_foot_length(&self, side: Side) -> Option<f64> {
+        self.measured_foot_length_m.iter().find(|(s, _)| *s == side).map(|(_, l)| *l)
+    }
 }
 
 fn side_char(side: Side) -> char {
@@ -273,12 +288,21 @@ fn segment_model(
 /// sides, `right_knee_width` / `left_knee_width` to one and take precedence.
 pub type Measurements = BTreeMap<String, f64>;
 
-/// Parses `NAME=VALUE` command-line measurements (metres).
+/// The optional measurements stance knows besides the marker set's chord
+/// widths: `foot_length`, heel to the tip of the longest toe (de Leva's
+/// foot), which replaces the heel → toe marker distance.
+pub const OPTIONAL_MEASUREMENTS: [&str; 1] = ["foot_length"];
+
+/// Parses `NAME=VALUE` command-line measurements (metres). An empty value
+/// (`NAME=`, e.g. a blank manifest cell) means not measured.
 pub fn parse_measurements(items: &[String]) -> Result<Measurements, String> {
     let mut m = Measurements::new();
     for item in items {
         let (name, value) =
             item.split_once('=').ok_or_else(|| format!("--measurement `{item}`: expected NAME=VALUE (metres), e.g. knee_width=0.105"))?;
+        if value.trim().is_empty() {
+            continue;
+        }
         let v: f64 = value.trim().parse().map_err(|_| format!("--measurement `{item}`: `{value}` is not a number"))?;
         if !(v.is_finite() && v > 0.0 && v < 3.0) {
             return Err(format!("--measurement `{item}`: {v} is not a length in metres (expected 0–3 m; millimetres must be converted)"));
@@ -288,9 +312,24 @@ pub fn parse_measurements(items: &[String]) -> Result<Measurements, String> {
     Ok(m)
 }
 
+/// The names in `m` that are neither one of `known` nor its sided form.
+pub fn unknown_measurements<'a>(m: &'a Measurements, known: &[String]) -> Vec<&'a str> {
+    m.keys()
+        .map(String::as_str)
+        .filter(|k| {
+            let bare = k.strip_prefix("right_").or_else(|| k.strip_prefix("left_")).unwrap_or(k);
+            !known.iter().any(|n| n == k || n == bare)
+        })
+        .collect()
+}
+
+fn optional_measurement(m: &Measurements, name: &str, side: Side) -> Option<f64> {
+    m.get(&format!("{}_{name}", side_name(side))).or_else(|| m.get(name)).copied()
+}
+
 fn measurement(m: &Measurements, name: &str, side: Side, trial: &str, segment: &str) -> Result<f64, ModelError> {
     let sided = format!("{}_{name}", side_name(side));
-    m.get(&sided).or_else(|| m.get(name)).copied().ok_or_else(|| ModelError::Measurement {
+    optional_measurement(m, name, side).ok_or_else(|| ModelError::Measurement {
         trial: trial.into(),
         segment: segment.into(),
         name: name.into(),
@@ -384,6 +423,13 @@ pub fn calibrate_with(
         let thigh = segment_model(t, trial, &segment("thigh"), &tracking(&set.thigh), &thigh_lm, &[("hip_centre", hjc)])?;
         let shank = segment_model(t, trial, &segment("shank"), &tracking(&set.shank), &shank_lm, &[("knee_centre", kjc)])?;
         let foot = segment_model(t, trial, &segment("foot"), &tracking(&set.foot), &foot_lm, &[("ankle_centre", ajc)])?;
+        if let Some(measured) = optional_measurement(measurements, "foot_length", side) {
+            let markers = (get(&foot_lm, "toe").expect("required by the marker set") - get(&foot_lm, "heel").expect("required")).norm();
+            let percent = 100.0 * measured / markers;
+            if !(80.0..=150.0).contains(&percent) {
+                return Err(ModelError::FootLength { trial: trial.into(), segment: segment("foot"), measured, markers, percent });
+            }
+        }
         limbs.push((side, [thigh, shank, foot]));
     }
     let mut pelvis_lm = vec![("right_asis".to_string(), rasi), ("left_asis".to_string(), lasi), ("sacrum".to_string(), sacrum)];
@@ -391,7 +437,8 @@ pub fn calibrate_with(
     let pelvis_tracking: Vec<String> = p.tracking.iter().map(|m| label(m, 'R')).collect();
     let pelvis = segment_model(t, trial, "pelvis", &pelvis_tracking, &pelvis_lm, &[])?;
     let foot_axis_from_shank = set.foot.mediolateral == Some(crate::markerset::Mediolateral::Shank);
-    Ok(SubjectModel { pelvis, limbs, pelvic_width_m: pw, pelvic_depth_m: pd, foot_axis_from_shank })
+    let measured_foot_length_m = sides.iter().filter_map(|&s| Some((s, optional_measurement(measurements, "foot_length", s)?))).collect();
+    Ok(SubjectModel { pelvis, limbs, pelvic_width_m: pw, pelvic_depth_m: pd, foot_axis_from_shank, measured_foot_length_m })
 }
 
 /// Anatomical frames of one frame of a trial.

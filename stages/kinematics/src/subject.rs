@@ -88,14 +88,22 @@ pub fn model_table(model: &SubjectModel, subject: &str, static_trial: &str) -> R
 
 /// The leg segments' static lengths: thigh hip → knee centre, shank knee →
 /// ankle centre, foot heel → toe, from the calibration's points (the
-/// segment's own landmarks, so in one frame).
-fn static_lengths(limb: &[SegmentModel; 3]) -> Option<[f64; 3]> {
+/// segment's own landmarks, so in one frame) — the foot's replaced by its
+/// measured length where one was given. The flag says the foot's is measured.
+fn static_lengths(model: &SubjectModel, side: Side, limb: &[SegmentModel; 3]) -> Option<([f64; 3], bool)> {
     let lm = |s: &SegmentModel, k: &str| s.local_landmarks.get(k).copied();
-    Some([
-        (lm(&limb[0], "hip_centre")? - lm(&limb[0], "knee_centre")?).norm(),
-        (lm(&limb[1], "knee_centre")? - lm(&limb[1], "ankle_centre")?).norm(),
-        (lm(&limb[2], "toe")? - lm(&limb[2], "heel")?).norm(),
-    ])
+    let measured = model.measured_foot_length(side);
+    Some((
+        [
+            (lm(&limb[0], "hip_centre")? - lm(&limb[0], "knee_centre")?).norm(),
+            (lm(&limb[1], "knee_centre")? - lm(&limb[1], "ankle_centre")?).norm(),
+            match measured {
+                Some(l) => l,
+                None => (lm(&limb[2], "toe")? - lm(&limb[2], "heel")?).norm(),
+            },
+        ],
+        measured.is_some(),
+    ))
 }
 
 /// A calibrated leg's segments for the inverse dynamics: the static
@@ -105,7 +113,7 @@ pub fn leg_segments(model: &SubjectModel, side: Side, sex: Sex) -> Option<LegSeg
     let (_, limb) = model.limbs.iter().find(|(s, _)| *s == side)?;
     Some(LegSegments {
         sex,
-        lengths_m: static_lengths(limb)?,
+        lengths_m: static_lengths(model, side, limb)?.0,
         parameters: [Segment::Thigh, Segment::Shank, Segment::Foot].map(|s| de_leva(sex, s)),
     })
 }
@@ -117,11 +125,12 @@ pub fn parameters_table(
     static_trial: &str,
     sex: Sex,
 ) -> Result<arrow_array::RecordBatch, SubjectError> {
-    let mut rows: Vec<(Side, usize, f64, SegmentParameters)> = Vec::new();
+    let mut rows: Vec<(Side, usize, f64, SegmentParameters, &str)> = Vec::new();
     for (side, limb) in &model.limbs {
-        let lengths = static_lengths(limb).expect("a calibrated limb has its joint centres, heel and toe");
+        let (lengths, measured_foot) = static_lengths(model, *side, limb).expect("a calibrated limb has its joint centres, heel and toe");
         for (k, segment) in [Segment::Thigh, Segment::Shank, Segment::Foot].into_iter().enumerate() {
-            rows.push((*side, k, lengths[k], de_leva(sex, segment)));
+            let source = if k == 2 && measured_foot { "measurement" } else { "landmarks" };
+            rows.push((*side, k, lengths[k], de_leva(sex, segment), source));
         }
     }
     let n = rows.len();
@@ -135,6 +144,7 @@ pub fn parameters_table(
     b.texts("distal", &rows.iter().map(|r| endpoints[r.1].1).collect::<Vec<_>>())?;
     b.texts("mediolateral_axis", &rows.iter().map(|r| axis(r.1)).collect::<Vec<_>>())?;
     b.floats("length_m", rows.iter().map(|r| Some(r.2)))?;
+    b.texts("length_source", &rows.iter().map(|r| r.4).collect::<Vec<_>>())?;
     b.floats("mass_fraction", rows.iter().map(|r| Some(r.3.mass_fraction)))?;
     b.floats("com_fraction", rows.iter().map(|r| Some(r.3.com_fraction)))?;
     b.floats("rg_sagittal", rows.iter().map(|r| Some(r.3.rg_sagittal)))?;
@@ -246,6 +256,8 @@ impl Subject {
         // The segment parameters per side.
         let (pside, pseg, sex_col, axis) =
             (parameters.str("side")?, parameters.str("segment")?, parameters.str("sex")?, parameters.str("mediolateral_axis")?);
+        let length_source = parameters.str("length_source")?;
+        let mut measured_foot_length_m = Vec::new();
         let cols: Vec<&arrow_array::Float64Array> =
             ["length_m", "mass_fraction", "com_fraction", "rg_sagittal", "rg_transverse", "rg_longitudinal"]
                 .iter()
@@ -277,6 +289,16 @@ impl Subject {
                     "M" => Sex::Male,
                     other => return Err(content(parameters, format!("row {r}: sex `{other}`: expected F or M"))),
                 });
+                match (k, length_source.value(r)) {
+                    (2, "measurement") => measured_foot_length_m.push((*side, v[0])),
+                    (_, "landmarks") => {}
+                    (_, other) => {
+                        return Err(content(
+                            parameters,
+                            format!("row {r}: length_source `{other}`: expected `landmarks` (or `measurement` for a foot)"),
+                        ));
+                    }
+                }
                 if k == 2 {
                     foot_axis_from_shank = match axis.value(r) {
                         "shank" => true,
@@ -298,6 +320,7 @@ impl Subject {
             pelvic_width_m: (rasi - lasi).norm(),
             pelvic_depth_m: (mid - sacrum).norm(),
             foot_axis_from_shank,
+            measured_foot_length_m,
         };
         Ok(Subject { subject, static_trial: trial, model, legs })
     }
@@ -383,5 +406,43 @@ mod tests {
         let wrong = table_of(model_table(&model, "S01", "static").unwrap(), "markers");
         let e = Subject::from_tables(&wrong, &p).unwrap_err().to_string();
         assert!(e.contains("a `markers` table, expected `subject_model`"), "{e}");
+    }
+
+    /// A measured foot length replaces the heel → toe marker distance, is
+    /// marked as measured, survives the round trip, and one outside
+    /// 80–150 % of the marker distance (centimetres, a typo) is refused.
+    #[test]
+    fn a_measured_foot_length_replaces_the_markers() {
+        use crate::model::{calibrate_with, parse_measurements};
+        let (t, set) = static_trial();
+        let markers: f64 = (Vector3::new(0.17, -0.1, 0.04) - Vector3::new(-0.05, -0.1, 0.05)).norm();
+        let plain = calibrate(&t, "static", &set, &[Side::Right]).unwrap();
+        assert!((leg_segments(&plain, Side::Right, Sex::Male).unwrap().lengths_m[2] - markers).abs() < 1e-12);
+        let measured = parse_measurements(&["right_foot_length=0.264".into(), "knee_width=".into()]).unwrap();
+        assert_eq!(measured.len(), 1, "an empty value is not a measurement");
+        let model = calibrate_with(&t, "static", &set, &[Side::Right], &measured).unwrap();
+        assert_eq!(leg_segments(&model, Side::Right, Sex::Male).unwrap().lengths_m[2], 0.264);
+        let p = table_of(parameters_table(&model, "S01", "static", Sex::Male).unwrap(), "segment_parameters");
+        let source = p.str("length_source").unwrap();
+        assert_eq!((0..3).map(|r| source.value(r)).collect::<Vec<_>>(), ["landmarks", "landmarks", "measurement"]);
+        let m = table_of(model_table(&model, "S01", "static").unwrap(), "subject_model");
+        let back = Subject::from_tables(&m, &p).unwrap();
+        assert_eq!(back.model.measured_foot_length(Side::Right), Some(0.264));
+        assert_eq!(back.leg(Side::Right).unwrap().lengths_m[2], 0.264);
+        // The other side's measurement does not apply.
+        let left = parse_measurements(&["left_foot_length=0.264".into()]).unwrap();
+        let model = calibrate_with(&t, "static", &set, &[Side::Right], &left).unwrap();
+        assert!((leg_segments(&model, Side::Right, Sex::Male).unwrap().lengths_m[2] - markers).abs() < 1e-12);
+        let cm = parse_measurements(&["foot_length=0.0264".into()]).unwrap();
+        let e = calibrate_with(&t, "static", &set, &[Side::Right], &cm).unwrap_err().to_string();
+        assert!(e.contains("right_foot") && e.contains("foot_length = 0.0264 m") && e.contains("expected 80–150 %"), "{e}");
+    }
+
+    #[test]
+    fn unknown_measurement_names_are_found() {
+        let m = crate::model::parse_measurements(&["right_foot_length=0.25".into(), "foot_lenght=0.25".into(), "knee_width=0.1".into()])
+            .unwrap();
+        let known = vec!["knee_width".to_string(), "foot_length".to_string()];
+        assert_eq!(crate::model::unknown_measurements(&m, &known), vec!["foot_lenght"]);
     }
 }

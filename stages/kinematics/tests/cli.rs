@@ -103,5 +103,30 @@ fn missing_markers_are_named() {
         segments.as_os_str(),
     ]);
     assert!(!ok && err.contains("--sex F or M"), "{err}");
+    // A foot length in centimetres is refused before anything is written; a
+    // misspelt measurement is warned about.
+    let calibrate_with = |measurement: &str, out: &Path| {
+        kin(&[
+            "calibrate".as_ref(),
+            stat.as_os_str(),
+            "--marker-set".as_ref(),
+            set.as_os_str(),
+            "--sex".as_ref(),
+            "M".as_ref(),
+            "--measurement".as_ref(),
+            measurement.as_ref(),
+            "--out-model".as_ref(),
+            out.join("m.parquet").as_os_str(),
+            "--out-segments".as_ref(),
+            out.join("s.parquet").as_os_str(),
+        ])
+    };
+    let fresh = tmp.join("fresh");
+    std::fs::create_dir_all(&fresh).unwrap();
+    let (ok, err) = calibrate_with("foot_length=0.026", &fresh);
+    assert!(!ok && err.contains("static.parquet") && err.contains("foot_length = 0.026 m") && err.contains("80–150 %"), "{err}");
+    assert_eq!(std::fs::read_dir(&fresh).unwrap().count(), 0, "nothing written");
+    let (ok, err) = calibrate_with("foot_lenght=0.26", &fresh);
+    assert!(ok && err.contains("warning: --measurement foot_lenght") && err.contains("ignored"), "{err}");
     std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -91,14 +91,19 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Initial conditions from a recording: the posture and joint rates at
-    /// an event (the measured chain's joint angles) and the pelvis velocity
-    /// (its markers in the C3D), written as scenario parameters (TOML) for
-    /// `stance-sim run`. See the `initial` module.
+    /// Initial conditions from a recording: the posture, the joint rates
+    /// and the pelvis at an event — from the model's own coordinates
+    /// (`--coordinates`, stance-sim ik: posture, pelvis orientation and
+    /// velocities) or the measured chain's joint angles (`--angles`, the
+    /// pelvis velocity from its markers in `--c3d`) — written as scenario
+    /// parameters (TOML) for `stance-sim run`. See the `initial` module.
     Initial {
+        /// A `model_coordinates` table (stance-sim ik).
+        #[arg(long, conflicts_with_all = ["angles", "c3d"], required_unless_present = "angles")]
+        coordinates: Option<PathBuf>,
         /// A `joint_angles` table (stance-kinematics).
         #[arg(long)]
-        angles: PathBuf,
+        angles: Option<PathBuf>,
         /// An `events` table (stance-import).
         #[arg(long)]
         events: PathBuf,
@@ -123,6 +128,33 @@ enum Cmd {
         /// The parameters (TOML), written atomically.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Inverse kinematics to the simulation model's own 12 coordinates: the
+    /// subject's scaled leg fitted to each frame's markers (weighted least
+    /// squares, warm-started), normalised to the standing trial. See the
+    /// `ik` module.
+    Ik {
+        /// The trial's `markers` table (metres; usually filtered).
+        markers: PathBuf,
+        /// The standing (static) trial's `markers` table the subject model
+        /// was calibrated on.
+        #[arg(long)]
+        static_markers: PathBuf,
+        /// The `subject_model` table (stance-kinematics calibrate).
+        #[arg(long)]
+        subject_model: PathBuf,
+        /// The `segment_parameters` table (stance-kinematics calibrate).
+        #[arg(long)]
+        segments: PathBuf,
+        /// SEX,MASS_KG,HEIGHT_M.
+        #[arg(long)]
+        subject: String,
+        /// The `model_coordinates` table.
+        #[arg(long)]
+        out: PathBuf,
+        /// The `marker_errors` table (per marker and frame).
+        #[arg(long)]
+        out_errors: Option<PathBuf>,
     },
     /// Fit the typical sidestep strategy by simulated annealing (Corana et
     /// al. 1987 / Goffe et al. 1994) to the published ranges of the
@@ -194,8 +226,16 @@ fn main() -> Result<()> {
         Cmd::TuneSidestep { subject, speed_m_s, start, evaluations, seed, temperature, out } => {
             tune_sidestep(&subject, speed_m_s, start.as_deref(), evaluations, seed, temperature, &out)
         }
-        Cmd::Initial { angles, events, event, side, c3d, pelvis_markers, scenario, subject, out } => {
-            initial(&angles, &events, &event, &side, c3d.as_deref(), &pelvis_markers, &scenario, &subject, &out)
+        Cmd::Initial { coordinates, angles, events, event, side, c3d, pelvis_markers, scenario, subject, out } => {
+            let source = match (coordinates, angles) {
+                (Some(c), _) => Source::Coordinates(c),
+                (None, Some(a)) => Source::Angles { angles: a, c3d, pelvis_markers },
+                (None, None) => bail!("give --coordinates (stance-sim ik) or --angles (stance-kinematics)"),
+            };
+            initial(&source, &events, &event, &side, &scenario, &subject, &out)
+        }
+        Cmd::Ik { markers, static_markers, subject_model, segments, subject, out, out_errors } => {
+            ik(&markers, &static_markers, &subject_model, &segments, &subject, &out, out_errors.as_deref())
         }
         Cmd::Synth {
             scenario,
@@ -311,19 +351,87 @@ fn tune_sidestep(
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
+fn ik(
+    markers: &std::path::Path,
+    static_markers: &std::path::Path,
+    subject_model: &std::path::Path,
+    segments: &std::path::Path,
+    subject: &str,
+    out: &std::path::Path,
+    out_errors: Option<&std::path::Path>,
+) -> Result<()> {
+    use stance_kinematics::model::{Trajectories, frame_times};
+    let spec = parse_subject(subject)?;
+    let model =
+        stance_kinematics::subject::Subject::from_tables(&stance_table::read_table(subject_model)?, &stance_table::read_table(segments)?)?;
+    let standing = stance_table::read_table(static_markers)?;
+    let table = stance_table::read_table(markers)?;
+    for (t, what) in [(&standing, "the standing trial"), (&table, "the trial")] {
+        if t.table_name.as_deref() != Some("markers") {
+            bail!("{}: is a `{}` table, expected `markers` ({what})", t.path.display(), t.table_name.as_deref().unwrap_or("foreign"));
+        }
+    }
+    let (st_subject, st_trial) = (standing.str("subject")?.value(0).to_string(), standing.str("trial")?.value(0).to_string());
+    if (st_subject.as_str(), st_trial.as_str()) != (model.subject.as_str(), model.static_trial.as_str()) {
+        bail!(
+            "{}: is {st_subject}'s `{st_trial}`, but {} was calibrated on {}'s `{}`",
+            static_markers.display(),
+            subject_model.display(),
+            model.subject,
+            model.static_trial
+        );
+    }
+    let (subject_id, trial) = (table.str("subject")?.value(0).to_string(), table.str("trial")?.value(0).to_string());
+    if subject_id != model.subject {
+        bail!("{}: is {subject_id}'s trial, but {} is {}'s model", markers.display(), subject_model.display(), model.subject);
+    }
+    let st = Trajectories::from_table(&standing)?;
+    let mm = stance_sim::ik::subject_marker_model(&model, spec.mass_kg, spec.height_m, &st, &static_markers.display().to_string())?;
+    let t = Trajectories::from_table(&table)?;
+    let times = frame_times(&table, &t)?;
+    let solved = mm.solve(&t);
+    let done = solved.iter().flatten().count();
+    if done == 0 {
+        bail!("{}: no frame has three pelvis markers and two on each leg segment of the model's markers", markers.display());
+    }
+    let params = serde_json::json!({
+        "subject": {"sex": spec.sex, "mass_kg": spec.mass_kg, "height_m": spec.height_m},
+        "markers": mm.markers.iter().map(|m| m.label.clone()).collect::<Vec<_>>(),
+        "standing": "the model's zero joint coordinates (McLean et al. 2008's neutral standing pose)",
+    });
+    let synthetic = table.provenance.as_ref().is_some_and(|p| p.synthetic);
+    let prov = Provenance::new("stance-sim ik", env!("CARGO_PKG_VERSION"), params)
+        .synthetic(synthetic)
+        .with_input(markers)?
+        .with_input(static_markers)?
+        .with_input(subject_model)?
+        .with_input(segments)?;
+    let batch = stance_sim::ik::coordinates_table(&subject_id, &trial, &times, &solved, &mm)?;
+    if let Some(path) = out_errors {
+        let errors = stance_sim::ik::errors_table(&subject_id, &trial, &times, &solved, &mm)?;
+        stance_table::write_table(path, &stance_table::schema::MARKER_ERRORS, &errors, &prov)?;
+    }
+    stance_table::write_table(out, &stance_table::schema::MODEL_COORDINATES, &batch, &prov)?;
+    eprintln!("stance-sim ik: {subject_id} {trial}: {done} of {} frames solved → {}", t.frames, out.display());
+    Ok(())
+}
+
+/// Where `stance-sim initial` reads the posture.
+enum Source {
+    Coordinates(PathBuf),
+    Angles { angles: PathBuf, c3d: Option<PathBuf>, pelvis_markers: Vec<String> },
+}
+
 fn initial(
-    angles: &std::path::Path,
+    source: &Source,
     events: &std::path::Path,
     event: &str,
     side: &str,
-    c3d: Option<&std::path::Path>,
-    pelvis: &[String],
     scenario: &str,
     subject: &str,
     out: &std::path::Path,
 ) -> Result<()> {
-    use stance_sim::initial::{InitialConditions, from_angles, pelvis_velocity, to_toml};
+    use stance_sim::initial::{InitialConditions, from_angles, from_coordinates, pelvis_velocity, to_toml};
     if scenario != "sidestep" && scenario != "drop-landing" {
         bail!("--scenario `{scenario}`: expected sidestep or drop-landing");
     }
@@ -343,13 +451,26 @@ fn initial(
     let row =
         rows.iter().copied().find(|&r| ctx(r).eq_ignore_ascii_case(context)).or_else(|| rows.iter().copied().find(|&r| ctx(r).is_empty()));
     let t = row.map(|r| times.value(r)).with_context(|| format!("{}: no `{event}` event of the {context} side", events.display()))?;
-    let table = stance_table::read_table(angles).with_context(|| format!("reading {}", angles.display()))?;
-    let (posture, mut velocity) = from_angles(&table, &angles.display().to_string(), side, t)?;
-    if let Some(c) = c3d {
-        let names: Vec<&str> = pelvis.iter().map(String::as_str).collect();
-        velocity.pelvis_m_s = Some(pelvis_velocity(c, &names, t)?);
-    }
-    let text = to_toml(&InitialConditions { time_s: t, posture, velocity }, scenario, (sex, mass, height), &angles.display().to_string());
+    let (ic, from) = match source {
+        Source::Coordinates(path) => {
+            if side != "R" {
+                bail!("--side {side}: the model's coordinates are of the right leg (the simulation model's)");
+            }
+            let table = stance_table::read_table(path).with_context(|| format!("reading {}", path.display()))?;
+            let (posture, velocity, pelvis) = from_coordinates(&table, &path.display().to_string(), t)?;
+            (InitialConditions { time_s: t, posture, velocity, pelvis }, path)
+        }
+        Source::Angles { angles, c3d, pelvis_markers } => {
+            let table = stance_table::read_table(angles).with_context(|| format!("reading {}", angles.display()))?;
+            let (posture, mut velocity) = from_angles(&table, &angles.display().to_string(), side, t)?;
+            if let Some(c) = c3d {
+                let names: Vec<&str> = pelvis_markers.iter().map(String::as_str).collect();
+                velocity.pelvis_m_s = Some(pelvis_velocity(c, &names, t)?);
+            }
+            (InitialConditions { time_s: t, posture, velocity, pelvis: Default::default() }, angles)
+        }
+    };
+    let text = to_toml(&ic, scenario, (sex, mass, height), &from.display().to_string());
     // What `run` would read back, and accept.
     let params = stance_sim::scenario::Params::parse(&text, &out.display().to_string())?;
     stance_sim::scenario::prepare(&params)
@@ -402,6 +523,7 @@ fn run_scenario(
             speed_m_s: None,
             posture: Default::default(),
             velocity: Default::default(),
+            pelvis: Default::default(),
             stimulation: Default::default(),
             default_stimulation: None,
             duration_s: None,

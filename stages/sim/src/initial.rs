@@ -5,7 +5,15 @@
 //! from (McLean et al. 2008 start each simulation from the segment positions
 //! and velocities measured at heel strike).
 //!
-//! * **Posture**: the joint coordinate system angles at the event time,
+//! * **From the model's coordinates** ([`from_coordinates`], a
+//!   `model_coordinates` table from `stance-sim ik`): the posture is the
+//!   model's own six leg coordinates at the event, interpolated linearly;
+//!   the pelvis's orientation (somersault, tilt, twist) likewise, its
+//!   angular velocity the table's (interpolated), its linear velocity and
+//!   the joint rates the five-frame slope below. This is what McLean et
+//!   al. 2008 start from: "body segment positions and velocities quantified
+//!   experimentally at heel strike".
+//! * **From joint angles** ([`from_angles`]): the joint coordinate system angles at the event time,
 //!   interpolated linearly between frames — hip flexion, adduction and
 //!   internal rotation, knee flexion, ankle dorsiflexion and inversion (as
 //!   subtalar inversion). They are the marker set's ISB/JCS angles, not the
@@ -32,7 +40,7 @@ use std::path::Path;
 use arrow_array::Array;
 use stance_table::io::Table;
 
-use crate::scenario::{PostureSpec, VelocitySpec};
+use crate::scenario::{PelvisSpec, PostureSpec, VelocitySpec};
 
 #[derive(Debug, thiserror::Error)]
 pub enum InitialError {
@@ -54,6 +62,7 @@ pub struct InitialConditions {
     pub time_s: f64,
     pub posture: PostureSpec,
     pub velocity: VelocitySpec,
+    pub pelvis: PelvisSpec,
 }
 
 /// Value and slope (per second) at `t` of a sampled series: linear
@@ -81,6 +90,31 @@ fn value_and_slope(times: &[f64], values: &[f64], t: f64) -> Option<(f64, f64)> 
     Some((value, sxy / sxx))
 }
 
+/// The posture and joint rates of the six leg coordinates' (value, rate)
+/// pairs, in the order hip flexion, adduction, rotation, knee flexion, ankle
+/// dorsiflexion, subtalar inversion.
+fn leg_spec(c: [(f64, f64); 6], pelvis_m_s: Option<[f64; 3]>) -> (PostureSpec, VelocitySpec) {
+    let [hf, ha, hr, kf, ad, si] = c;
+    let posture = PostureSpec {
+        hip_flexion_deg: Some(hf.0),
+        hip_adduction_deg: Some(ha.0),
+        hip_rotation_deg: Some(hr.0),
+        knee_flexion_deg: Some(kf.0),
+        ankle_dorsiflexion_deg: Some(ad.0),
+        subtalar_inversion_deg: Some(si.0),
+    };
+    let velocity = VelocitySpec {
+        pelvis_m_s,
+        hip_flexion_deg_s: Some(hf.1),
+        hip_adduction_deg_s: Some(ha.1),
+        hip_rotation_deg_s: Some(hr.1),
+        knee_flexion_deg_s: Some(kf.1),
+        ankle_dorsiflexion_deg_s: Some(ad.1),
+        subtalar_inversion_deg_s: Some(si.1),
+    };
+    (posture, velocity)
+}
+
 /// The joint angles' posture and rates at `t` from a `joint_angles` table
 /// (rows of `side` where the table has a side column).
 pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(PostureSpec, VelocitySpec), InitialError> {
@@ -99,32 +133,55 @@ pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(
         value_and_slope(&times, &v, t)
             .ok_or_else(|| err(format!("{source}: {column} has no valid samples around {t:.3} s (needs ±2 frames)")))
     };
-    let (hf, ha, hr, kf, ad, ai) = (
+    let c = [
         at("hip_flexion_deg")?,
         at("hip_adduction_deg")?,
         at("hip_internal_rotation_deg")?,
         at("knee_flexion_deg")?,
         at("ankle_dorsiflexion_deg")?,
         at("ankle_inversion_deg")?,
-    );
-    let posture = PostureSpec {
-        hip_flexion_deg: Some(hf.0),
-        hip_adduction_deg: Some(ha.0),
-        hip_rotation_deg: Some(hr.0),
-        knee_flexion_deg: Some(kf.0),
-        ankle_dorsiflexion_deg: Some(ad.0),
-        subtalar_inversion_deg: Some(ai.0),
+    ];
+    Ok(leg_spec(c, None))
+}
+
+/// The posture, velocities and pelvis at `t` from a `model_coordinates`
+/// table (`stance-sim ik`), named `source` in messages.
+pub fn from_coordinates(coordinates: &Table, source: &str, t: f64) -> Result<(PostureSpec, VelocitySpec, PelvisSpec), InitialError> {
+    if coordinates.table_name.as_deref() != Some(stance_table::schema::MODEL_COORDINATES.name) {
+        return Err(err(format!(
+            "{source}: is a `{}` table, expected `model_coordinates` (stance-sim ik)",
+            coordinates.table_name.as_deref().unwrap_or("foreign")
+        )));
+    }
+    let time = coordinates.f64("time_s")?;
+    let times: Vec<f64> = (0..coordinates.num_rows()).map(|r| time.value(r)).collect();
+    let series = |column: &str| -> Result<Vec<f64>, InitialError> {
+        let c = coordinates.f64(column)?;
+        Ok((0..c.len()).map(|r| if c.is_valid(r) { c.value(r) } else { f64::NAN }).collect())
     };
-    let velocity = VelocitySpec {
-        pelvis_m_s: None,
-        hip_flexion_deg_s: Some(hf.1),
-        hip_adduction_deg_s: Some(ha.1),
-        hip_rotation_deg_s: Some(hr.1),
-        knee_flexion_deg_s: Some(kf.1),
-        ankle_dorsiflexion_deg_s: Some(ad.1),
-        subtalar_inversion_deg_s: Some(ai.1),
+    let at = |column: &str| -> Result<(f64, f64), InitialError> {
+        value_and_slope(&times, &series(column)?, t)
+            .ok_or_else(|| err(format!("{source}: {column} has no solved frames around {t:.3} s (needs ±2 frames)")))
     };
-    Ok((posture, velocity))
+    let c = [
+        at("hip_flexion_deg")?,
+        at("hip_adduction_deg")?,
+        at("hip_rotation_deg")?,
+        at("knee_flexion_deg")?,
+        at("ankle_dorsiflexion_deg")?,
+        at("subtalar_inversion_deg")?,
+    ];
+    let (som, tilt, twist) = (at("pelvis_somersault_deg")?, at("pelvis_tilt_deg")?, at("pelvis_twist_deg")?);
+    let (vx, vy, vz) = (at("pelvis_x_m")?, at("pelvis_y_m")?, at("pelvis_z_m")?);
+    let (wx, wy, wz) = (at("pelvis_wx_deg_s")?, at("pelvis_wy_deg_s")?, at("pelvis_wz_deg_s")?);
+    let (posture, velocity) = leg_spec(c, Some([vx.1, vy.1, vz.1]));
+    let pelvis = PelvisSpec {
+        somersault_deg: Some(som.0),
+        tilt_deg: Some(tilt.0),
+        twist_deg: Some(twist.0),
+        angular_velocity_deg_s: Some([wx.0, wy.0, wz.0]),
+    };
+    Ok((posture, velocity, pelvis))
 }
 
 /// The velocity (m/s, lab axes) at `t` of the mean of `markers` in a C3D.
@@ -168,7 +225,15 @@ pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64) -> Result<[f64; 3],
 pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: (&str, f64, f64), source: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Initial conditions at {:.4} s of {source} (stance-sim initial): posture and rates", ic.time_s);
-    let _ = writeln!(s, "# from the joint angles (JCS), the pelvis velocity from its markers.");
+    let _ = writeln!(
+        s,
+        "# from {}.",
+        if ic.pelvis.somersault_deg.is_some() {
+            "the model's coordinates (stance-sim ik)"
+        } else {
+            "the joint angles (JCS), the pelvis velocity from its markers"
+        }
+    );
     let _ = writeln!(s, "scenario = \"{scenario}\"");
     let _ = writeln!(s, "subject = {{ sex = \"{}\", mass_kg = {}, height_m = {} }}", subject.0, subject.1, subject.2);
     let p = &ic.posture;
@@ -195,6 +260,19 @@ pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: (&str, f64, f64)
         f(v.ankle_dorsiflexion_deg_s),
         f(v.subtalar_inversion_deg_s)
     );
+    let pl = &ic.pelvis;
+    if [pl.somersault_deg, pl.tilt_deg, pl.twist_deg].iter().any(Option::is_some) || pl.angular_velocity_deg_s.is_some() {
+        let mut fields = Vec::new();
+        for (name, v) in [("somersault_deg", pl.somersault_deg), ("tilt_deg", pl.tilt_deg), ("twist_deg", pl.twist_deg)] {
+            if let Some(v) = v {
+                fields.push(format!("{name} = {v:.4}"));
+            }
+        }
+        if let Some(w) = pl.angular_velocity_deg_s {
+            fields.push(format!("angular_velocity_deg_s = [{:.4}, {:.4}, {:.4}]", w[0], w[1], w[2]));
+        }
+        let _ = writeln!(s, "pelvis = {{ {} }}", fields.join(", "));
+    }
     s
 }
 

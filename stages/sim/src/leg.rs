@@ -150,6 +150,11 @@ pub struct Posture {
     pub subtalar: f64,
     /// Pelvis linear velocity in the world (m/s).
     pub pelvis_velocity: V3,
+    /// Pelvis orientation against upright (somersault, tilt, twist, rad;
+    /// [`crate::scenario::pelvis_angles_deg`]'s angles); upright if `None`.
+    pub pelvis_angles: Option<[f64; 3]>,
+    /// Pelvis angular velocity in the world (rad/s).
+    pub pelvis_angular_velocity: V3,
     /// Swing the leg back at contact (hip flexion velocity) so that the
     /// lowest contact element has no forward velocity, as a runner's
     /// retracting leg touches down; otherwise the leg moves with the pelvis.
@@ -168,6 +173,8 @@ impl Default for Posture {
             ankle: 0.1,
             subtalar: 0.0,
             pelvis_velocity: V3::new(0.0, 0.0, -1.0),
+            pelvis_angles: None,
+            pelvis_angular_velocity: V3::zeros(),
             foot_still: false,
             joint_rates: [None; 6],
         }
@@ -194,9 +201,14 @@ pub fn stance_from(
     let j = joints(&model);
     let mut q = model.neutral();
     // Upright: OpenSim's Y-up pelvis turned +90° about x into the Z-up world.
-    let upright = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2).into_inner();
+    let upright = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+    let orientation = match posture.pelvis_angles {
+        Some(angles) => upright * crate::scenario::pelvis_rotation_from_angles(angles),
+        None => upright,
+    }
+    .into_inner();
     let pq = model.joints[j.pelvis].idx_q;
-    q[pq + 3..pq + 7].copy_from_slice(&[upright.i, upright.j, upright.k, upright.w]);
+    q[pq + 3..pq + 7].copy_from_slice(&[orientation.i, orientation.j, orientation.k, orientation.w]);
     let set = |q: &mut Vec<f64>, joint: usize, v: f64| q[model.joints[joint].idx_q] = v;
     for k in 0..3 {
         set(&mut q, j.hip[k], posture.hip[k]);
@@ -215,6 +227,7 @@ pub fn stance_from(
     let local = r.transpose() * posture.pelvis_velocity;
     let pv = model.joints[j.pelvis].idx_v;
     v[pv..pv + 3].copy_from_slice(local.as_slice());
+    v[pv + 3..pv + 6].copy_from_slice((r.transpose() * posture.pelvis_angular_velocity).as_slice());
     for (k, joint) in [j.hip[0], j.hip[1], j.hip[2], j.knee, j.ankle, j.subtalar].into_iter().enumerate() {
         if let Some(rate) = posture.joint_rates[k] {
             v[model.joints[joint].idx_v] = rate;

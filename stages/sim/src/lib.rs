@@ -11,7 +11,10 @@
 //!   implicitly);
 //! * [`scenario`] — sidestep and drop-landing runs at 1 ms (`stance-sim
 //!   run`): [`scenario::prepare`] and [`scenario::Prepared::simulate`];
-//! * [`initial`] — initial conditions from a recording;
+//! * [`ik`] — inverse kinematics of the subject's scaled leg to markers:
+//!   the model's own 12 coordinates (`stance-sim ik`, `model_coordinates`);
+//! * [`initial`] — initial conditions from a recording (the model's
+//!   coordinates or the joint angles);
 //! * [`anneal`] — simulated annealing with adaptive steps (Corana et al.
 //!   1987, Goffe et al. 1994: McLean et al. 2008's fitting method);
 //!   [`sidestep`] — the typical sidestep strategy fitted with it to
@@ -21,6 +24,7 @@
 
 pub mod anneal;
 pub mod control;
+pub mod ik;
 pub mod initial;
 pub mod leg;
 pub mod random;

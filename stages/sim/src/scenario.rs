@@ -13,6 +13,8 @@
 //! posture = { hip_flexion_deg = 20.0, knee_flexion_deg = 15.0, ankle_dorsiflexion_deg = -25.0 }
 //! # optional initial velocities (e.g. measured at initial contact):
 //! # velocity = { pelvis_m_s = [0.1, 0.0, -2.8], knee_flexion_deg_s = 150.0 }
+//! # optional pelvis orientation against upright and angular velocity (world):
+//! # pelvis = { somersault_deg = 5.0, tilt_deg = 0.0, twist_deg = 0.0, angular_velocity_deg_s = [0.0, 0.0, 0.0] }
 //! stimulation = { vasti = [0.3, 0.6, 0.6, 0.4, 0.3], soleus = [0.4, 0.5, 0.5, 0.4, 0.3] }
 //! default_stimulation = 0.2        # groups not listed, all five nodes
 //! duration_s = 0.5
@@ -30,7 +32,8 @@
 //! 0.2 s. Stimulation 0.2 in every group at the five nodes (0, 50, 100, 150,
 //! 200 ms). Steps of 0.5 ms (the benchmark's accurate setting).
 //!
-//! The pelvis starts upright; the heel (or forefoot) 1 mm above the ground.
+//! The pelvis starts upright and still unless `pelvis` says otherwise; the
+//! heel (or forefoot) 1 mm above the ground.
 //! Without `control` the leg moves on open-loop stimulation alone and
 //! collapses or kicks over within a few hundred milliseconds; with it the
 //! six leg coordinates track a smooth reference (see [`crate::control`]).
@@ -96,6 +99,22 @@ pub struct VelocitySpec {
     pub knee_flexion_deg_s: Option<f64>,
     pub ankle_dorsiflexion_deg_s: Option<f64>,
     pub subtalar_inversion_deg_s: Option<f64>,
+}
+
+/// The pelvis at contact (e.g. from `model_coordinates` at initial
+/// contact): its orientation against upright and its angular velocity.
+/// Absent angles keep it upright, an absent angular velocity is zero.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PelvisSpec {
+    /// Anterior tilt (+), about the pelvis's lateral axis (deg).
+    pub somersault_deg: Option<f64>,
+    /// Right side down (+), about its forward axis (deg).
+    pub tilt_deg: Option<f64>,
+    /// Front turning left (+), about its long axis (deg).
+    pub twist_deg: Option<f64>,
+    /// World frame: forward, left, up (deg/s).
+    pub angular_velocity_deg_s: Option<[f64; 3]>,
 }
 
 /// The landing controller ([`crate::control`]): the six leg coordinates
@@ -175,6 +194,10 @@ pub struct Params {
     /// absent ones keep the scenario's.
     #[serde(default)]
     pub velocity: VelocitySpec,
+    /// The pelvis's orientation and angular velocity at contact: upright
+    /// and still by default.
+    #[serde(default)]
+    pub pelvis: PelvisSpec,
     #[serde(default)]
     pub stimulation: BTreeMap<String, [f64; 5]>,
     pub default_stimulation: Option<f64>,
@@ -242,6 +265,16 @@ pub fn pelvis_angles_deg(quat_xyzw: &[f64]) -> [f64; 3] {
     let rel = upright.transpose() * q.to_rotation_matrix().into_inner();
     let [a, b, g] = stance_kinematics::jcs::cardan_zxy(&nalgebra::Matrix3::identity(), &rel);
     [-a.to_degrees(), b.to_degrees(), g.to_degrees()]
+}
+
+/// The pelvis's rotation against upright from its somersault, tilt and
+/// twist (rad): the inverse of [`pelvis_angles_deg`] (Gait2392's sequence,
+/// somersault the negative of the first angle).
+pub fn pelvis_rotation_from_angles([somersault, tilt, twist]: [f64; 3]) -> nalgebra::UnitQuaternion<f64> {
+    use nalgebra::{UnitQuaternion, Vector3};
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -somersault)
+        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt)
+        * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), twist)
 }
 
 /// What a scenario's observer sees at each recorded instant.
@@ -328,6 +361,25 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         ankle: deg(p.ankle_dorsiflexion_deg, if drop { -25.0 } else { 10.0 }),
         subtalar: deg(p.subtalar_inversion_deg, 0.0),
         pelvis_velocity: velocity,
+        pelvis_angles: {
+            let pl = &params.pelvis;
+            let angles = [pl.somersault_deg, pl.tilt_deg, pl.twist_deg];
+            for (name, a) in ["somersault", "tilt", "twist"].iter().zip(angles) {
+                if let Some(a) = a
+                    && !(a.is_finite() && a.abs() <= 180.0)
+                {
+                    return Err(err(format!("pelvis.{name}_deg = {a}: expected an angle of at most 180° in magnitude")));
+                }
+            }
+            angles.iter().any(Option::is_some).then(|| angles.map(|a| a.unwrap_or(0.0).to_radians()))
+        },
+        pelvis_angular_velocity: match params.pelvis.angular_velocity_deg_s {
+            None => V3::zeros(),
+            Some(w) if w.iter().all(|x| x.is_finite() && x.abs() <= 3000.0) => V3::new(w[0], w[1], w[2]) * std::f64::consts::PI / 180.0,
+            Some(w) => {
+                return Err(err(format!("pelvis.angular_velocity_deg_s = {w:?}: expected three finite components of at most 3000 °/s")));
+            }
+        },
         foot_still: !drop,
         joint_rates: {
             let w = &params.velocity;
@@ -593,6 +645,17 @@ mod tests {
         let upright = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
         let q = UnitQuaternion::from_rotation_matrix(&(world_rotation * upright)).into_inner();
         super::pelvis_angles_deg(&[q.i, q.j, q.k, q.w])
+    }
+
+    #[test]
+    fn pelvis_angles_invert() {
+        let upright = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+        let angles = [0.3, -0.2, 0.5];
+        let q = (upright * super::pelvis_rotation_from_angles(angles)).into_inner();
+        let back = super::pelvis_angles_deg(&[q.i, q.j, q.k, q.w]);
+        for k in 0..3 {
+            assert!((back[k] - angles[k].to_degrees()).abs() < 1e-9, "{back:?}");
+        }
     }
 
     #[test]

@@ -400,6 +400,7 @@ impl Strategy {
             speed_m_s: Some(speed_m_s),
             posture: contact,
             velocity: Default::default(),
+            pelvis: Default::default(),
             stimulation,
             default_stimulation: Some(0.15),
             duration_s: Some(0.2),

@@ -12,7 +12,9 @@
 //! * **Masses and inertias**: thigh, shank and foot masses are de Leva's
 //!   fractions of body mass for the sex; inertias are m·(r·L)² with de
 //!   Leva's radii of gyration and the scaled segment length, about the
-//!   segment's long (Y), antero-posterior (X) and medio-lateral (Z) axes.
+//!   segment's long axis (Y for thigh and shank, X for the foot), the
+//!   medio-lateral axis (Z) and the axis perpendicular to both
+//!   ([`stance_kinematics::inertia::principal_moments`]).
 //!   Thigh and shank centres of mass lie at de Leva's fraction of the
 //!   hip → knee and knee → ankle lines (Gait2392's lie 1–2 % off them);
 //!   the foot keeps Gait2392's, calcaneus and toes lumped.
@@ -28,12 +30,12 @@
 //!   mean of thigh and shank for those crossing the knee, the shank's for
 //!   muscles crossing only the ankle.
 
-use stance_kinematics::inertia::{Segment, Sex, de_leva};
+use stance_kinematics::inertia::{Segment, Sex, de_leva, principal_moments};
 
 use crate::leg::{LegSimulation, Posture, add_soft_tissue, joints, seed_wobbles, stance_from};
 use stance_body::model::{Model, ModelError};
 use stance_body::muscles::{Muscle, Stimulation, gait2392_muscles};
-use stance_body::spatial::{M3, V3};
+use stance_body::spatial::M3;
 use stance_body::system::ContactPoint;
 use stance_body::wobbling::Wobble;
 
@@ -135,8 +137,8 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
         if segment == Segment::Foot {
             m -= talus_mass;
         }
-        let i = |rg: f64| m * (rg * length).powi(2);
-        // Gait2392 segment axes: X anterior, Y long, Z medio-lateral.
+        // Gait2392's body axes are the ISB segment axes (X anterior, Y up,
+        // Z right): the thigh and shank are long along Y, the foot along X.
         rigid.inertias[body].mass = m;
         // The centre of mass at de Leva's fraction of the joint-to-joint
         // line, as inverse dynamics places it (thigh hip → knee, shank
@@ -151,7 +153,7 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
         if let Some(d) = distal {
             rigid.inertias[body].com = p.com_fraction * rigid.joints[d].placement.pos;
         }
-        rigid.inertias[body].rot_inertia = M3::from_diagonal(&V3::new(i(p.rg_transverse), i(p.rg_longitudinal), i(p.rg_sagittal)));
+        rigid.inertias[body].rot_inertia = M3::from_diagonal(&principal_moments(p, segment, m, length));
     }
     rigid.inertias[j.ankle].mass = talus_mass;
     rigid.inertias[j.ankle].rot_inertia = M3::identity() * (0.001 * a.mass_kg / 75.0 * scales.foot.powi(2));

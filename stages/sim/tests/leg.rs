@@ -88,6 +88,7 @@ fn friction_does_not_chatter_at_half_millisecond_steps() {
             ..Default::default()
         },
         velocity: Default::default(),
+        pelvis: Default::default(),
         stimulation: Default::default(),
         default_stimulation: Some(0.2),
         duration_s: Some(0.08),

@@ -41,6 +41,7 @@ fn prepared() -> Prepared {
             ..Default::default()
         },
         velocity: Default::default(),
+        pelvis: Default::default(),
         stimulation: Default::default(),
         default_stimulation: Some(0.2),
         duration_s: Some(0.1),

@@ -108,7 +108,8 @@
 //! from the bodies' angular velocities; activations of the EMG muscles;
 //! the knee loads in the tibial frame (McLean et al. 2008's signs, as `stance-acl`),
 //! with the quadriceps' and hamstrings' drawer ([`stance_sim::scenario::MuscleDrawer`]);
-//! ACL bundle lengths (Lenhart 2015 fibres, as `stance-acl`).
+//! ACL bundle lengths (Lenhart 2015 fibres, as `stance-acl`); the model's
+//! own 12 coordinates, the simulated state itself (`q_…`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -439,6 +440,7 @@ pub fn trial_params(kind: Kind, subject: &Subject, rng: &mut SplitMix64) -> Para
             subtalar_inversion_deg: None,
         },
         velocity: Default::default(),
+        pelvis: Default::default(),
         stimulation,
         default_stimulation: Some(other),
         duration_s: Some(0.5),
@@ -875,6 +877,9 @@ pub fn truth(model: &Model, markers: &[MarkerDef], rec: &Recorded, static_t: &Tr
         row.extend([quadriceps, hamstrings, knee[0] + quadriceps + hamstrings]);
         let lengths = poses[k].map(|p| stance_acl::geometry::bundle_lengths(&fibres, &p, Side::Right, scale)).unwrap_or([f64::NAN; 2]);
         row.extend(lengths);
+        let mut q = stance_sim::ik::coordinates_of(model, &rec.states[k]);
+        q.pelvis_position += offset;
+        row.extend(q.table_values());
         debug_assert_eq!(row.len(), names.len());
         for (c, v) in row.into_iter().enumerate() {
             cols[c][k] = v;
@@ -1097,6 +1102,7 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
             subtalar_inversion_deg: Some(0.0),
         },
         velocity: Default::default(),
+        pelvis: Default::default(),
         stimulation: BTreeMap::new(),
         default_stimulation: None,
         duration_s: None,

@@ -49,6 +49,7 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
         time_s: sim.rec.contact_s,
         posture,
         velocity: stance_sim::scenario::VelocitySpec { pelvis_m_s: Some(v), ..velocity },
+        pelvis: Default::default(),
     };
     let text = to_toml(&ic, "drop-landing", ("M", subject.mass_kg, subject.height_m), "truth");
     let params = Params::parse(&text, "initial.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));

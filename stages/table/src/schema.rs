@@ -566,17 +566,20 @@ pub static SUBJECT_MODEL: TableSchema = TableSchema {
 
 pub static SEGMENT_PARAMETERS: TableSchema = TableSchema {
     name: "segment_parameters",
-    version: 1,
+    version: 2,
     layout: Layout::Summary,
     description: "The leg segments' inertial parameters and definitions from the static \
                   calibration (`stance-kinematics calibrate`): lengths between the segment's \
                   endpoints and de Leva's (1996) fractions for the subject's sex.",
     conventions: "Thigh hip centre → knee centre, shank knee centre → ankle centre (de Leva's \
                   KJC–AJC shank), foot heel → toe, each length between the static calibration's \
-                  points. Mass as a fraction of body mass (the body mass is the inverse \
-                  dynamics'); centre of mass as a fraction of the length from the proximal \
-                  endpoint; radii of gyration as fractions of the length about the sagittal \
-                  (medio-lateral), transverse (antero-posterior) and long axes.",
+                  points; a measured foot length (`--measurement foot_length=METRES`, heel to \
+                  the tip of the longest toe as de Leva's foot) replaces the foot's. Mass as a \
+                  fraction of body mass (the body mass is the inverse dynamics'); centre of mass \
+                  as a fraction of the length from the proximal endpoint, along the endpoints' \
+                  line; radii of gyration as fractions of the length about the medio-lateral \
+                  (de Leva's sagittal), the third (transverse) and the long axes — the long axis \
+                  is Y for thigh and shank, X (heel → metatarsal heads) for the foot.",
     columns: &[
         SUBJECT,
         key("trial", "The static trial the parameters were calibrated from"),
@@ -589,11 +592,19 @@ pub static SEGMENT_PARAMETERS: TableSchema = TableSchema {
             "mediolateral_axis",
             "Where the segment's Z axis comes from in each frame: `landmarks` (its own), or `shank` (a Plug-in Gait foot)",
         ),
-        scalar("length_m", "m", "Static distance between the endpoints"),
+        scalar("length_m", "m", "Static distance between the endpoints, or the foot's measured length"),
+        key(
+            "length_source",
+            "`landmarks` (the static calibration's endpoints) or, for a foot, `measurement` (the `foot_length` subject measurement)",
+        ),
         scalar("mass_fraction", "1", "Segment mass / body mass"),
         scalar("com_fraction", "1", "Centre of mass from the proximal endpoint / length"),
         scalar("rg_sagittal", "1", "Radius of gyration about the medio-lateral axis / length"),
-        scalar("rg_transverse", "1", "Radius of gyration about the antero-posterior axis / length"),
+        scalar(
+            "rg_transverse",
+            "1",
+            "Radius of gyration about the axis perpendicular to the long and medio-lateral axes (thigh, shank: antero-posterior; foot: vertical) / length",
+        ),
         scalar("rg_longitudinal", "1", "Radius of gyration about the long axis / length"),
     ],
     open: false,
@@ -616,6 +627,86 @@ pub static JOINT_ANGLES: TableSchema = TableSchema {
         &[SUBJECT, TRIAL, key("side", "`R` or `L`"), index("frame", "Video frame number, 0-based"), TIME],
         &JOINT_ANGLE_VALUES,
     ]),
+    open: false,
+};
+
+/// The simulation model's 12 coordinates (McLean et al. 2008's degrees of
+/// freedom), shared by `model_coordinates` and `synth_truth` (`q_` there).
+const MODEL_COORDINATE_VALUES: [Column; 12] = [
+    value("pelvis_x_m", "m", "Pelvis origin (the model's pelvis frame), lab X"),
+    value("pelvis_y_m", "m", "Pelvis origin, lab Y"),
+    value("pelvis_z_m", "m", "Pelvis origin, lab Z"),
+    value("pelvis_somersault_deg", "deg", "Pelvis anterior (+) / posterior (−) tilt against upright, about its lateral axis"),
+    value("pelvis_tilt_deg", "deg", "Pelvis list, right side down (+), about its forward axis"),
+    value("pelvis_twist_deg", "deg", "Pelvis rotation, front turning left (+), about its long axis"),
+    value("hip_flexion_deg", "deg", "Hip flexion (+), the model's first hip axis (Gait2392 Z)"),
+    value("hip_adduction_deg", "deg", "Hip adduction (+), the model's second hip axis (X)"),
+    value("hip_rotation_deg", "deg", "Hip internal (+) rotation, the model's third hip axis (Y)"),
+    value("knee_flexion_deg", "deg", "Knee flexion (+) about the model's knee axis (Gait2392's knee_angle with its sign reversed)"),
+    value("ankle_dorsiflexion_deg", "deg", "Talocrural dorsiflexion (+) about the model's oblique ankle axis"),
+    value("subtalar_inversion_deg", "deg", "Subtalar inversion (+) about the model's oblique subtalar axis"),
+];
+
+pub static MODEL_COORDINATES: TableSchema = TableSchema {
+    name: "model_coordinates",
+    version: 1,
+    layout: Layout::Wide,
+    description: "The simulation model's own 12 coordinates per frame by inverse kinematics \
+                  (`stance-sim ik`): the subject's scaled leg fitted to the markers by weighted \
+                  least squares, with their rates and the fit's marker errors.",
+    conventions: "The model (Gait2392's right leg as `stance-sim` simulates it) stands at zero \
+                  joint coordinates in the standing trial, so the hip, knee, ankle and subtalar \
+                  coordinates are normalised to standing (McLean et al. 2008). The pelvis's \
+                  position and orientation are in the lab: upright (0, 0, 0) faces lab +X with \
+                  lab +Z up; the angles are Gait2392's sequence (lateral, forward, long axis) \
+                  and the quaternion [x, y, z, w] is the free joint's (exact; the angles are \
+                  for reading). Rates are central differences of neighbouring frames; the \
+                  pelvis's velocity is in the lab, its angular velocity in lab axes. Null where \
+                  the frame has too few markers (three on the pelvis, two on each other segment).",
+    columns: &columns::<36>(&[
+        &[SUBJECT, TRIAL, key("side", "`R` (the simulation model's leg)"), index("frame", "Video frame number, 0-based"), TIME],
+        &MODEL_COORDINATE_VALUES,
+        &[
+            value("pelvis_qx", "1", "Pelvis orientation quaternion, x (the free joint's, against the lab)"),
+            value("pelvis_qy", "1", "Pelvis orientation quaternion, y"),
+            value("pelvis_qz", "1", "Pelvis orientation quaternion, z"),
+            value("pelvis_qw", "1", "Pelvis orientation quaternion, w"),
+            value("pelvis_vx_m_s", "m/s", "Pelvis origin velocity, lab X"),
+            value("pelvis_vy_m_s", "m/s", "Pelvis origin velocity, lab Y"),
+            value("pelvis_vz_m_s", "m/s", "Pelvis origin velocity, lab Z"),
+            value("pelvis_wx_deg_s", "deg/s", "Pelvis angular velocity, lab X"),
+            value("pelvis_wy_deg_s", "deg/s", "Pelvis angular velocity, lab Y"),
+            value("pelvis_wz_deg_s", "deg/s", "Pelvis angular velocity, lab Z"),
+            value("hip_flexion_deg_s", "deg/s", "Rate of hip_flexion_deg"),
+            value("hip_adduction_deg_s", "deg/s", "Rate of hip_adduction_deg"),
+            value("hip_rotation_deg_s", "deg/s", "Rate of hip_rotation_deg"),
+            value("knee_flexion_deg_s", "deg/s", "Rate of knee_flexion_deg"),
+            value("ankle_dorsiflexion_deg_s", "deg/s", "Rate of ankle_dorsiflexion_deg"),
+            value("subtalar_inversion_deg_s", "deg/s", "Rate of subtalar_inversion_deg"),
+            value("rms_marker_error_m", "m", "Root mean square distance between the model's markers and the measured ones"),
+            value("max_marker_error_m", "m", "Largest distance between a model marker and its measured one"),
+            count("markers_used", "Markers in the fit (0 where the frame was not solved)"),
+        ],
+    ]),
+    open: false,
+};
+
+pub static MARKER_ERRORS: TableSchema = TableSchema {
+    name: "marker_errors",
+    version: 1,
+    layout: Layout::Long,
+    description: "Per frame and marker, the distance between the inverse kinematics' model \
+                  marker and the measured one (`stance-sim ik --out-errors`).",
+    conventions: "Lab metres; null where the marker was not visible or the frame not solved.",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("marker", "Marker label"),
+        key("segment", "The model body it rides on: pelvis, thigh, shank or foot"),
+        index("frame", "Video frame number, 0-based"),
+        TIME,
+        value("error_m", "m", "Distance between the model's marker and the measured one"),
+    ],
     open: false,
 };
 
@@ -934,9 +1025,25 @@ pub static SIM_STANCE: TableSchema = TableSchema {
     open: false,
 };
 
+/// The simulation's own coordinates in `synth_truth`.
+const TRUTH_MODEL_COORDINATES: [Column; 12] = [
+    value("q_pelvis_x_m", "m", "The simulation's own coordinate: `model_coordinates`' pelvis_x_m"),
+    value("q_pelvis_y_m", "m", "The simulation's own coordinate: `model_coordinates`' pelvis_y_m"),
+    value("q_pelvis_z_m", "m", "The simulation's own coordinate: `model_coordinates`' pelvis_z_m"),
+    value("q_pelvis_somersault_deg", "deg", "The simulation's own coordinate: `model_coordinates`' pelvis_somersault_deg"),
+    value("q_pelvis_tilt_deg", "deg", "The simulation's own coordinate: `model_coordinates`' pelvis_tilt_deg"),
+    value("q_pelvis_twist_deg", "deg", "The simulation's own coordinate: `model_coordinates`' pelvis_twist_deg"),
+    value("q_hip_flexion_deg", "deg", "The simulation's own coordinate: `model_coordinates`' hip_flexion_deg"),
+    value("q_hip_adduction_deg", "deg", "The simulation's own coordinate: `model_coordinates`' hip_adduction_deg"),
+    value("q_hip_rotation_deg", "deg", "The simulation's own coordinate: `model_coordinates`' hip_rotation_deg"),
+    value("q_knee_flexion_deg", "deg", "The simulation's own coordinate: `model_coordinates`' knee_flexion_deg"),
+    value("q_ankle_dorsiflexion_deg", "deg", "The simulation's own coordinate: `model_coordinates`' ankle_dorsiflexion_deg"),
+    value("q_subtalar_inversion_deg", "deg", "The simulation's own coordinate: `model_coordinates`' subtalar_inversion_deg"),
+];
+
 pub static SYNTH_TRUTH: TableSchema = TableSchema {
     name: "synth_truth",
-    version: 2,
+    version: 3,
     layout: Layout::Wide,
     description: "The truth behind a synthetic recording (`stance-sim synth`) at 1 kHz on the \
                   recording's clock: joint angles, internal joint moments, forces and powers, \
@@ -947,8 +1054,11 @@ pub static SYNTH_TRUTH: TableSchema = TableSchema {
                   (proximal on distal) about the joint centres in the distal segment's anatomical \
                   axes, per kg of body mass, from the simulation's joint wrenches (muscles, \
                   controller and constraint). Lab axes: X forward, Y left, Z up; GRF is the \
-                  ground's force on the foot. `contact` is 1 from initial contact on.",
-    columns: &columns::<58>(&[
+                  ground's force on the foot. `contact` is 1 from initial contact on. The `q_` \
+                  columns are the simulated model's own coordinates (the state the simulator \
+                  integrated), in `model_coordinates`' units and signs, the pelvis position in \
+                  the recording's lab.",
+    columns: &columns::<70>(&[
         &[
             SUBJECT,
             TRIAL,
@@ -984,6 +1094,7 @@ pub static SYNTH_TRUTH: TableSchema = TableSchema {
             value("acl_am_length_m", "m", "ACL anteromedial bundle mean fibre length (Lenhart 2015 fibres, as stance-acl)"),
             value("acl_pl_length_m", "m", "ACL posterolateral bundle mean fibre length"),
         ],
+        &TRUTH_MODEL_COORDINATES,
     ]),
     open: false,
 };
@@ -1090,7 +1201,7 @@ pub static LANDING_CURVES: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 28] = [
+    static ALL: [&TableSchema; 30] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1102,6 +1213,8 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &SEGMENT_PARAMETERS,
         &SEGMENT_POSES,
         &JOINT_ANGLES,
+        &MODEL_COORDINATES,
+        &MARKER_ERRORS,
         &JOINT_KINETICS,
         &LANDING_METRICS,
         &ACL_METRICS,
