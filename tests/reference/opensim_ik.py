@@ -75,8 +75,12 @@ def build(problem):
     return model
 
 
-def main():
-    problem = json.loads((DIR / "problem.json").read_text())
+def load():
+    return json.loads((DIR / "problem.json").read_text())
+
+
+def prepare(problem):
+    """The OpenSim model, its solver and a state at the first frame, assembled from standing."""
     model = build(problem)
     state = model.initSystem()
     labels = [m["label"] for m in problem["markers"]]
@@ -106,14 +110,23 @@ def main():
         free.get_coordinates(3 + k).setValue(state, problem["standing"]["pelvis_position_m"][k], False)
     for j in problem["joints"][1:]:
         model.getCoordinateSet().get(j["name"]).setValue(state, 0.0, False)
-    times = table.getIndependentColumn()
+    times = list(table.getIndependentColumn())
     state.setTime(times[0])
     solver.assemble(state)
+    return {"problem": problem, "model": model, "solver": solver, "state": state, "times": times}
+
+
+def track(prepared, record=True):
+    """Track every frame (warm-started); with `record`, each frame's coordinates and errors."""
+    problem, model, solver, state = prepared["problem"], prepared["model"], prepared["solver"], prepared["state"]
     pelvis_body = model.getBodySet().get(problem["joints"][0]["name"])
     out = []
-    for t in times:
+    for t in prepared["times"]:
         state.setTime(t)
         solver.track(state)
+        if not record:
+            out.append(None)
+            continue
         model.realizePosition(state)
         coords = {j["name"]: model.getCoordinateSet().get(j["name"]).getValue(state) for j in problem["joints"][1:]}
         xf = pelvis_body.getTransformInGround(state)
@@ -128,6 +141,11 @@ def main():
             "pelvis_rotation": rot,
             "rms_marker_error_m": math.sqrt(sum(e * e for e in errors) / len(errors)),
         })
+    return out
+
+
+def main():
+    out = track(prepare(load()))
     doc = {
         "description": "OpenSim's InverseKinematicsSolver on problem.json (see tests/reference/opensim_ik.py)",
         "versions": {"opensim": osim.GetVersion(), "numpy": np.__version__},
