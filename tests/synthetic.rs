@@ -227,6 +227,9 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     // `stance-sim initial` on the measured chain's outputs: the posture at
     // Foot Strike from the matched-cutoff angles is the truth's, and the
     // parameters run.
+    let sim = |args: &[&str]| {
+        std::process::Command::new(stance_e2e::bin_dir().join("stance-sim")).args(args).current_dir(&p.dir).output().unwrap()
+    };
     let initial = |extra: &[&str]| {
         let base = [
             "initial",
@@ -239,7 +242,7 @@ fn the_measured_chain_recovers_the_simulated_truth() {
             "--subject",
             "M,80,1.8",
         ];
-        std::process::Command::new(stance_e2e::bin_dir().join("stance-sim")).args(base).args(extra).current_dir(&p.dir).output().unwrap()
+        sim(&[&base[..], extra].concat())
     };
     let out = initial(&["--c3d", "data/trials/S02_T01.c3d", "--out", "S02_T01_initial.toml"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -261,9 +264,6 @@ fn the_measured_chain_recovers_the_simulated_truth() {
     // From the model's coordinates (stance-sim ik, matched cutoffs): the
     // model's own posture at Foot Strike and the pelvis; the truth's `q_`
     // columns are the simulated state.
-    let sim = |args: &[&str]| {
-        std::process::Command::new(stance_e2e::bin_dir().join("stance-sim")).args(args).current_dir(&p.dir).output().unwrap()
-    };
     let from_coordinates = |coordinates: &str, out: &str| {
         sim(&[
             "initial",

@@ -26,7 +26,7 @@
 //!   (the pelvis's free joint on SE(3), the revolute joints additively),
 //!   with the engine's analytic point Jacobians; it starts from the previous
 //!   frame's solution, or after a gap from the standing pose moved onto the
-//!   pelvis markers (a least-squares rigid fit). A frame needs three visible
+//!   pelvis markers (their rigid fit, `stance_kinematics::pose::fit`). A frame needs three visible
 //!   pelvis markers and two on each other segment; others are left empty.
 //! * **Rates** are central differences of neighbouring solved frames: the
 //!   joints' in °/s, the pelvis's velocity in the lab (m/s) and its angular
@@ -94,7 +94,6 @@ pub struct Solved {
     /// Per model marker: the distance between the model's marker and the
     /// measured one (m), `None` where the marker was not visible.
     pub residuals: Vec<Option<f64>>,
-    pub iterations: usize,
 }
 
 fn segment_body(j: &LegJoints, segment: usize) -> usize {
@@ -193,16 +192,6 @@ pub fn subject_marker_model(
     place_markers(model, &subject.model, standing, trial)
 }
 
-/// Least-squares rigid transform (rotation, translation) taking the points
-/// `a` onto `b` (Kabsch / Söderkvist–Wedin).
-fn rigid_fit(a: &[V3], b: &[V3]) -> (Matrix3<f64>, V3) {
-    let n = a.len() as f64;
-    let (ca, cb) = (a.iter().sum::<V3>() / n, b.iter().sum::<V3>() / n);
-    let h = a.iter().zip(b).fold(Matrix3::zeros(), |s, (p, q)| s + (q - cb) * (p - ca).transpose());
-    let r = nearest_rotation(&h);
-    (r, cb - r * ca)
-}
-
 impl MarkerModel {
     fn joints(&self) -> LegJoints {
         joints(&self.model)
@@ -220,17 +209,10 @@ impl MarkerModel {
     fn start(&self, observed: &[Option<V3>]) -> Option<Vec<f64>> {
         let j = self.joints();
         let standing = self.marker_positions(&self.standing);
-        let (a, b): (Vec<V3>, Vec<V3>) = self
-            .markers
-            .iter()
-            .enumerate()
-            .filter(|(_, m)| m.body == j.pelvis)
-            .filter_map(|(i, _)| Some((standing[i], observed[i]?)))
-            .unzip();
-        if a.len() < 3 {
-            return None;
-        }
-        let (r, t) = rigid_fit(&a, &b);
+        let (a, b): (Vec<V3>, Vec<Option<V3>>) =
+            self.markers.iter().enumerate().filter(|(_, m)| m.body == j.pelvis).map(|(i, _)| (standing[i], observed[i])).unzip();
+        let (fitted, _) = stance_kinematics::pose::fit(&a, &b).ok()?;
+        let (r, t) = (fitted.rotation, fitted.translation);
         let mut q = self.standing.clone();
         let pq = self.model.joints[j.pelvis].idx_q;
         let p0 = V3::new(q[pq], q[pq + 1], q[pq + 2]);
@@ -255,9 +237,8 @@ impl MarkerModel {
     }
 
     /// Weighted squared error and residual vector at `q`.
-    fn cost(&self, data: &mut Data, q: &[f64], observed: &[Option<V3>]) -> f64 {
-        let zero = vec![0.0; self.model.nv];
-        forward_kinematics(&self.model, data, q, &zero, &zero);
+    fn cost(&self, data: &mut Data, zero: &[f64], q: &[f64], observed: &[Option<V3>]) -> f64 {
+        forward_kinematics(&self.model, data, q, zero, zero);
         self.markers
             .iter()
             .zip(observed)
@@ -271,25 +252,28 @@ impl MarkerModel {
         let zero = vec![0.0; nv];
         let mut data = Data::new(&self.model);
         let mut q = q0.to_vec();
-        let mut cost = self.cost(&mut data, &q, observed);
+        let mut cost = self.cost(&mut data, &zero, &q, observed);
         let mut mu = 1e-6;
         let mut jac = vec![0.0; 6 * nv];
-        let mut iterations = 0;
         let mut trial = vec![0.0; q.len()];
-        for it in 0..100 {
-            iterations = it + 1;
+        let (mut h, mut g) = (DMatrix::<f64>::zeros(nv, nv), DVector::<f64>::zeros(nv));
+        'iterate: for _ in 0..100 {
             forward_kinematics(&self.model, &mut data, &q, &zero, &zero);
-            let mut h = DMatrix::<f64>::zeros(nv, nv);
-            let mut g = DVector::<f64>::zeros(nv);
+            // Normal equations JᵀWJ and JᵀWr over the visible markers.
+            h.fill(0.0);
+            g.fill(0.0);
             for (m, o) in self.markers.iter().zip(observed) {
                 let Some(o) = o else { continue };
                 point_jacobian(&self.model, &data, m.body, &m.local, &mut jac);
                 let r = data.o_m_i[m.body].transform_point(&m.local) - o;
-                let jm = DMatrix::from_row_slice(3, nv, &jac[..3 * nv]);
-                h += m.weight * jm.transpose() * &jm;
-                g += m.weight * jm.transpose() * DVector::from_column_slice(r.as_slice());
+                for a in 0..nv {
+                    let ja = [jac[a], jac[nv + a], jac[2 * nv + a]];
+                    g[a] += m.weight * (ja[0] * r.x + ja[1] * r.y + ja[2] * r.z);
+                    for b in 0..nv {
+                        h[(a, b)] += m.weight * (ja[0] * jac[b] + ja[1] * jac[nv + b] + ja[2] * jac[2 * nv + b]);
+                    }
+                }
             }
-            let mut accepted = false;
             for _ in 0..20 {
                 let mut damped = h.clone();
                 for k in 0..nv {
@@ -300,31 +284,27 @@ impl MarkerModel {
                     continue;
                 };
                 integrate(&self.model, &q, step.as_slice(), 1.0, &mut trial);
-                let c = self.cost(&mut data, &trial, observed);
+                let c = self.cost(&mut data, &zero, &trial, observed);
                 if c <= cost {
-                    let small = step.amax() < 1e-10;
                     q.copy_from_slice(&trial);
                     cost = c;
                     mu = (mu / 3.0).max(1e-12);
-                    accepted = true;
-                    if small {
-                        return self.finish(q, observed, iterations);
+                    if step.amax() < 1e-10 {
+                        break 'iterate;
                     }
-                    break;
+                    continue 'iterate;
                 }
                 mu *= 4.0;
             }
-            if !accepted {
-                break;
-            }
+            // No step lowers the cost: converged as far as it goes.
+            break;
         }
-        self.finish(q, observed, iterations)
-    }
-
-    fn finish(&self, q: Vec<f64>, observed: &[Option<V3>], iterations: usize) -> Solved {
-        let p = self.marker_positions(&q);
-        let residuals = p.iter().zip(observed).map(|(p, o)| o.map(|o| (p - o).norm())).collect();
-        Solved { q, residuals, iterations }
+        // The residuals at the solution (the last cost evaluation may have
+        // been a rejected trial).
+        forward_kinematics(&self.model, &mut data, &q, &zero, &zero);
+        let residuals =
+            self.markers.iter().zip(observed).map(|(m, o)| o.map(|o| (data.o_m_i[m.body].transform_point(&m.local) - o).norm())).collect();
+        Solved { q, residuals }
     }
 
     /// The observed positions of the model's markers in frame `f`.
@@ -488,19 +468,4 @@ pub fn errors_table(
     b.text("subject", subject)?.text("trial", trial)?.texts("marker", &marker)?.texts("segment", &seg)?;
     b.ints("frame", frame)?.floats("time_s", time)?.floats("error_m", error)?;
     b.finish()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rigid_fit_recovers_a_transform() {
-        let r = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.1).into_inner();
-        let t = V3::new(0.1, -0.4, 0.9);
-        let a = [V3::new(0.0, 0.0, 0.0), V3::new(0.1, 0.0, 0.0), V3::new(0.0, 0.2, 0.0), V3::new(0.0, 0.0, 0.05)];
-        let b: Vec<V3> = a.iter().map(|p| r * p + t).collect();
-        let (rr, tt) = rigid_fit(&a, &b);
-        assert!((rr - r).norm() < 1e-12 && (tt - t).norm() < 1e-12);
-    }
 }
