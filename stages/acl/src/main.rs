@@ -175,7 +175,11 @@ struct RunArgs {
     out_metrics: PathBuf,
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-acl", real_main())
+}
+
+fn real_main() -> Result<()> {
     match Cli::parse().command {
         Command::Law { strain, strain_rate, bundle, law } => {
             let (l, scaling) = law.law()?;

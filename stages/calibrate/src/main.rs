@@ -141,7 +141,11 @@ enum Cmd {
     },
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-calibrate", real_main())
+}
+
+fn real_main() -> Result<()> {
     match Cli::parse().command {
         Cmd::Targets { coordinates, forces, events, plate, scenario, subject, out, out_initial } => {
             targets(&coordinates, &forces, &events, plate, &scenario, &subject, &out, &out_initial)

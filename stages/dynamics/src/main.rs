@@ -93,7 +93,11 @@ fn check_trial(events: &Table, name: &str, subject: &str, trial: &str) -> Result
     Ok(())
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-id", real_main())
+}
+
+fn real_main() -> Result<()> {
     let args = Args::parse();
     let given_mass: Option<f64> = match args.mass_kg.as_deref().map(str::trim) {
         None | Some("") if args.mass_from_landing => None,

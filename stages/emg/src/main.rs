@@ -134,7 +134,11 @@ fn event_time(events: &Table, spec: &str, after: f64) -> Result<f64> {
     best.with_context(|| format!("{}: no event `{spec}` at or after {after} s", events.path.display()))
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-emg", real_main())
+}
+
+fn real_main() -> Result<()> {
     let args = Args::parse();
     let params = EmgParams {
         bandpass_hz: (args.bandpass[0], args.bandpass[1]),

@@ -60,7 +60,11 @@ struct Args {
     residuals: Option<PathBuf>,
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-filter", real_main())
+}
+
+fn real_main() -> Result<()> {
     let args = Args::parse();
     let auto_cutoff = args.lowpass.as_deref() == Some("auto");
     let lowpass = match args.lowpass.as_deref() {

@@ -50,13 +50,8 @@ struct Args {
     contact_min_duration: f64,
 }
 
-fn main() {
-    let args = Args::parse();
-    if let Err(e) = run(args) {
-        // One line: the error chain joined.
-        eprintln!("stance-import: {}", format!("{e:#}").replace('\n', " "));
-        std::process::exit(1);
-    }
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-import", run(Args::parse()))
 }
 
 fn run(args: Args) -> Result<()> {

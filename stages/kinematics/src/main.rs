@@ -109,7 +109,11 @@ fn code(side: Side) -> &'static str {
     if side == Side::Right { "R" } else { "L" }
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-kinematics", real_main())
+}
+
+fn real_main() -> Result<()> {
     match Cli::parse().command {
         Command::Calibrate { static_markers, marker_set, sex, measurements, sides, out_model, out_segments, out_poses } => {
             calibrate(&static_markers, &marker_set, sex.as_deref(), &measurements, &sides, &out_model, &out_segments, out_poses.as_ref())

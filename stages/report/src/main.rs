@@ -75,7 +75,11 @@ struct Args {
     figures: PathBuf,
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-report", real_main())
+}
+
+fn real_main() -> Result<()> {
     let a = Args::parse();
     let inputs = stance_report::Inputs {
         manifest: a.manifest,

@@ -231,7 +231,11 @@ fn units(model: &Model) -> Vec<[&'static str; 3]> {
     v
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-sim", real_main())
+}
+
+fn real_main() -> Result<()> {
     match Cli::parse().command {
         Cmd::Run { scenario, params, subject, out, out_muscles } => run_scenario(&scenario, params, subject, &out, out_muscles.as_deref()),
         Cmd::Dynamics { model, free_root, states, out } => dynamics(model, free_root, states, out),

@@ -197,7 +197,7 @@ fn excerpt(path: &Path, lines: usize) -> String {
     let all: Vec<&str> = text.lines().collect();
     let start = all
         .iter()
-        .rposition(|l| l.starts_with("Error") || l.starts_with("error") || l.contains("panicked at"))
+        .rposition(|l| l.starts_with("Error") || l.starts_with("error") || l.contains(": error: ") || l.contains("panicked at"))
         .unwrap_or(all.len().saturating_sub(lines));
     all[start..(start + lines).min(all.len())].join("\n")
 }

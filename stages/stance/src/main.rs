@@ -133,7 +133,7 @@ fn main() -> ExitCode {
     match real_main(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("stance: error: {e:#}");
+            eprintln!("{}", stance_table::cli::error_line("stance", &e));
             ExitCode::from(2)
         }
     }

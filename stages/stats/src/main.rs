@@ -141,7 +141,11 @@ fn with_params(p: Provenance, params: serde_json::Value, synthetic: bool) -> Pro
     Provenance { params, ..p }.synthetic(synthetic)
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    stance_table::cli::exit("stance-stats", real_main())
+}
+
+fn real_main() -> Result<()> {
     match Args::parse().command {
         Cmd::Describe { inputs, out } => {
             let mut rows = Vec::new();

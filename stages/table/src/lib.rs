@@ -20,6 +20,7 @@
 
 pub mod atomic;
 pub mod builder;
+pub mod cli;
 pub mod gather;
 pub mod hash;
 pub mod io;
