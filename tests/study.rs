@@ -2,7 +2,8 @@
 //! end to end on a small synthetic sidestep cohort: the measured chain,
 //! the model's coordinates, per-subject targets, calibration (a short
 //! budget here), the fit and curves tables, the calibrated model's knee
-//! loads and the SPSS export; a rerun does nothing.
+//! loads and their peaks, Table 2's test, the report and the SPSS export; a
+//! rerun does nothing.
 
 use arrow_array::Array as _;
 use stance_e2e::{Project, repo_root};
@@ -48,12 +49,49 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         let loads = read_table(&out(&format!("calibrate/{s}_calibrated_stance.parquet"))).unwrap();
         assert_eq!(loads.table_name.as_deref(), Some("sim_stance"));
         assert!(loads.num_rows() >= 200, "{s}: {} samples", loads.num_rows());
+        assert_eq!(loads.str("subject").unwrap().value(0), s, "the cohort's subject identifier");
+        // The peaks: each the extreme of its signed load over 0-199 ms of
+        // the simulation's own table.
+        let peaks = read_table(&out(&format!("calibrate/{s}_peaks.parquet"))).unwrap();
+        assert_eq!((peaks.table_name.as_deref(), peaks.num_rows()), (Some("knee_load_peaks"), 1), "{s}");
+        let time = loads.f64("time_s").unwrap();
+        let extreme = |column: &str, sign: f64| {
+            let c = loads.f64(column).unwrap();
+            (0..c.len()).filter(|&r| time.value(r) < 0.2 - 1e-9).map(|r| sign * c.value(r)).fold(f64::NEG_INFINITY, f64::max)
+        };
+        for (peak, column, sign) in [
+            ("peak_anterior_drawer_n", "anterior_drawer_total_n", 1.0),
+            ("peak_extension_moment_nm", "knee_extension_moment_nm", 1.0),
+            ("peak_flexion_moment_nm", "knee_extension_moment_nm", -1.0),
+            ("peak_valgus_moment_nm", "knee_valgus_moment_nm", 1.0),
+            ("peak_varus_moment_nm", "knee_valgus_moment_nm", -1.0),
+            ("peak_external_rotation_moment_nm", "knee_external_rotation_moment_nm", 1.0),
+            ("peak_internal_rotation_moment_nm", "knee_external_rotation_moment_nm", -1.0),
+        ] {
+            assert_eq!(peaks.f64(peak).unwrap().value(0), extreme(column, sign), "{s} {peak}");
+        }
+        let muscles = read_table(&out(&format!("calibrate/{s}_calibrated_muscles.parquet"))).unwrap();
+        assert_eq!(muscles.table_name.as_deref(), Some("sim_muscles"));
         let calibrated = std::fs::read_to_string(out(&format!("calibrate/{s}_calibrated.toml"))).unwrap();
         let params = stance_sim::scenario::Params::parse(&calibrated, s).unwrap();
         assert!(params.control.is_none() && params.joint_limits == Some(true), "{s}: not a muscle-driven calibrated model");
         assert!(!out(&format!("calibrate/{s}.checkpoint.json")).exists(), "{s}: the checkpoint outlived the calibration");
     }
     assert!(out("export/calibration_fit.sav").exists());
+    // Table 2's test: 7 measures × 2 sexes.
+    let by_sex = read_table(&out("stats/knee_loads_by_sex.parquet")).unwrap();
+    assert_eq!((by_sex.table_name.as_deref(), by_sex.num_rows()), (Some("group_comparison"), 14));
+    // The report: Tables 1 and 2, each subject's acceptance, Fig. 2 and an
+    // overlay per subject.
+    let html = std::fs::read_to_string(out("reports/index.html")).unwrap();
+    for heading in ["Calibration: Table 1", "Calibration per subject", "Calibration: Table 2"] {
+        assert!(html.contains(heading), "the report has no `{heading}` section");
+    }
+    assert!(html.contains("Medio-lateral force (Fx)") && html.contains("M_Val"), "the study's columns are missing");
+    for figure in ["calibration_fig2_activations", "calibration_overlay_S01", "calibration_overlay_S02"] {
+        let svg = std::fs::read_to_string(out(&format!("reports/figures/{figure}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && html.contains(&format!("id=\"{figure}\"")), "{figure}");
+    }
     let again = p.stance(&args);
     assert_eq!(again.counts().0, 0, "a rerun ran tasks: {again:?}");
 }

@@ -41,6 +41,8 @@
 //! in a generic sans-serif family, so no font files are needed; HTML is
 //! rendered by minijinja with auto-escaping.
 
+mod calibration;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -108,6 +110,16 @@ pub struct Inputs {
     pub truth: Vec<PathBuf>,
     /// The manifest column that groups subjects (curves, metrics summary).
     pub group: String,
+    /// `calibration_fit` tables (stance-calibrate run): Table 1 and each
+    /// subject's acceptance.
+    pub calibration_fit: Vec<PathBuf>,
+    /// `calibration_curves` tables: each subject's overlay.
+    pub calibration_curves: Vec<PathBuf>,
+    /// The `group_comparison` of the calibrated models' `knee_load_peaks`
+    /// (stance-stats compare): Table 2.
+    pub calibration_loads: Option<PathBuf>,
+    /// `sim_muscles` tables of the calibrated simulations: Fig. 2.
+    pub calibration_muscles: Vec<PathBuf>,
 }
 
 /// A built report: the page and its figures (file stem, SVG).
@@ -615,6 +627,9 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     figures.extend(emg_figures(&g)?);
     sections.extend(comparison_section(inputs, &comparison));
     figures.extend(curve_figures(&g)?);
+    let (calibration_sections, calibration_figures) = calibration::parts(&g)?;
+    sections.extend(calibration_sections);
+    figures.extend(calibration_figures);
     let (provenance, date, parameters) = provenance(inputs)?;
     let mut env = minijinja::Environment::new();
     env.add_template("index.html", TEMPLATE).context("the report template")?;

@@ -64,6 +64,22 @@ struct Args {
     /// activations join the EMG figures.
     #[arg(long, num_args = 1..)]
     truth: Vec<PathBuf>,
+    /// `calibration_fit` tables (stance-calibrate run): McLean et al. 2008's
+    /// Table 1 and each subject's acceptance.
+    #[arg(long, num_args = 1..)]
+    calibration_fit: Vec<PathBuf>,
+    /// `calibration_curves` tables: each subject's calibrated simulation
+    /// against the measured mean ± SD.
+    #[arg(long, num_args = 1..)]
+    calibration_curves: Vec<PathBuf>,
+    /// The `group_comparison` table of the calibrated models' peak knee
+    /// loads (stance-stats compare of knee_load_peaks): Table 2.
+    #[arg(long)]
+    calibration_loads: Option<PathBuf>,
+    /// `sim_muscles` tables of the calibrated simulations (stance-sim run
+    /// --out-muscles): Fig. 2's activations.
+    #[arg(long, num_args = 1..)]
+    calibration_muscles: Vec<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -99,6 +115,10 @@ fn real_main() -> Result<()> {
         qc_markers: a.qc_markers,
         truth: a.truth,
         group: a.group,
+        calibration_fit: a.calibration_fit,
+        calibration_curves: a.calibration_curves,
+        calibration_loads: a.calibration_loads,
+        calibration_muscles: a.calibration_muscles,
     };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;

@@ -48,6 +48,17 @@ enum Cmd {
         /// Also the `sim_muscles` table.
         #[arg(long)]
         out_muscles: Option<PathBuf>,
+        /// Also the `knee_load_peaks` table: McLean et al. 2008's seven peak
+        /// knee loads over --peak-window-s from the start (heel strike).
+        #[arg(long)]
+        out_peaks: Option<PathBuf>,
+        /// The peaks' window after heel strike, s.
+        #[arg(long, default_value_t = stance_sim::peaks::STANCE_WINDOW_S)]
+        peak_window_s: f64,
+        /// The subject identifier the tables' `subject` column carries (the
+        /// cohort's, e.g. S01); default SEX_MASSkg_HEIGHTm.
+        #[arg(long)]
+        id: Option<String>,
     },
     /// Write a synthetic cohort with a known truth: per subject a static and
     /// an MVC trial, per landing or sidestep a C3D (LASEM markers, a type-2
@@ -237,7 +248,15 @@ fn main() -> std::process::ExitCode {
 
 fn real_main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Run { scenario, params, subject, out, out_muscles } => run_scenario(&scenario, params, subject, &out, out_muscles.as_deref()),
+        Cmd::Run { scenario, params, subject, out, out_muscles, out_peaks, peak_window_s, id } => run_scenario(
+            &scenario,
+            params,
+            subject,
+            &out,
+            out_muscles.as_deref(),
+            out_peaks.as_deref().map(|p| (p, peak_window_s)),
+            id.as_deref(),
+        ),
         Cmd::Dynamics { model, free_root, states, out } => dynamics(model, free_root, states, out),
         Cmd::TuneSidestep { subject, speed_m_s, start, evaluations, seed, temperature, out } => {
             tune_sidestep(&subject, speed_m_s, start.as_deref(), evaluations, seed, temperature, &out)
@@ -516,8 +535,15 @@ fn run_scenario(
     subject: Option<String>,
     out: &std::path::Path,
     out_muscles: Option<&std::path::Path>,
+    out_peaks: Option<(&std::path::Path, f64)>,
+    id: Option<&str>,
 ) -> Result<()> {
     use stance_sim::scenario::{Kind, Params, run};
+    if let Some((_, w)) = out_peaks
+        && !(w.is_finite() && w > 0.0)
+    {
+        bail!("--peak-window-s {w}: expected a positive number of seconds");
+    }
     let kind = match scenario {
         "sidestep" => Kind::Sidestep,
         "drop-landing" => Kind::DropLanding,
@@ -561,7 +587,7 @@ fn run_scenario(
     let outcome = run(&params)?;
     let spec = params.subject.clone().expect("run checked it");
     let trial = params.trial.clone().unwrap_or_else(|| scenario.to_string());
-    let subject_id = format!("{}_{}kg_{}m", spec.sex, spec.mass_kg, spec.height_m);
+    let subject_id = id.map_or_else(|| format!("{}_{}kg_{}m", spec.sex, spec.mass_kg, spec.height_m), str::to_string);
     let n = outcome.samples.len();
     let samples = &outcome.samples;
     let mut stance = TableBuilder::new(&stance_table::schema::SIM_STANCE, n);
@@ -597,8 +623,7 @@ fn run_scenario(
     }
     stance.floats("anterior_drawer_quadriceps_n", samples.iter().map(|s| Some(s.knee_muscle_drawer[0])))?;
     stance.floats("anterior_drawer_hamstrings_n", samples.iter().map(|s| Some(s.knee_muscle_drawer[1])))?;
-    stance
-        .floats("anterior_drawer_total_n", samples.iter().map(|s| Some(s.knee[0] + s.knee_muscle_drawer[0] + s.knee_muscle_drawer[1])))?;
+    stance.floats("anterior_drawer_total_n", samples.iter().map(|s| Some(stance_sim::peaks::total_drawer(s))))?;
     let batch = stance.finish()?;
     let prov_params = serde_json::json!({
         "scenario": scenario,
@@ -645,6 +670,35 @@ fn run_scenario(
             .floats("excitation", exc)?;
         let batch = table.finish()?;
         stance_table::write_table(path, &stance_table::schema::SIM_MUSCLES, &batch, &prov)?;
+    }
+    if let Some((path, window)) = out_peaks {
+        let p = stance_sim::peaks::knee_peaks(samples, window).with_context(|| {
+            format!(
+                "--peak-window-s {window}: the simulation has no sample before it (it starts at {:.3} s)",
+                samples.first().map_or(0.0, |s| s.time_s)
+            )
+        })?;
+        let mut table = TableBuilder::new(&stance_table::schema::KNEE_LOAD_PEAKS, 1);
+        let simulation = params
+            .trial
+            .clone()
+            .or_else(|| params_path.as_ref().and_then(|p| p.file_stem()).map(|n| n.to_string_lossy().into_owned()))
+            .unwrap_or_else(|| scenario.to_string());
+        table.text("subject", &subject_id)?.text("simulation", &simulation)?;
+        for (name, v) in [
+            ("window_s", p.window_s),
+            ("peak_anterior_drawer_n", p.anterior_drawer_n),
+            ("peak_extension_moment_nm", p.extension_nm),
+            ("peak_flexion_moment_nm", p.flexion_nm),
+            ("peak_valgus_moment_nm", p.valgus_nm),
+            ("peak_varus_moment_nm", p.varus_nm),
+            ("peak_external_rotation_moment_nm", p.external_rotation_nm),
+            ("peak_internal_rotation_moment_nm", p.internal_rotation_nm),
+        ] {
+            table.floats(name, [Some(v)])?;
+        }
+        let batch = table.finish()?;
+        stance_table::write_table(path, &stance_table::schema::KNEE_LOAD_PEAKS, &batch, &prov)?;
     }
     Ok(())
 }

@@ -33,6 +33,7 @@ pub mod initial;
 pub mod leg;
 pub mod limits;
 pub mod moments;
+pub mod peaks;
 pub mod perturb;
 pub mod random;
 pub mod scenario;

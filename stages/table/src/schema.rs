@@ -1326,9 +1326,37 @@ pub static CALIBRATION_MOMENTS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static KNEE_LOAD_PEAKS: TableSchema = TableSchema {
+    name: "knee_load_peaks",
+    version: 1,
+    layout: Layout::Summary,
+    description: "Peak knee loads of a simulated stance over the window from heel strike (`stance-sim run \
+                  --out-peaks`; 0-200 ms by default): McLean et al. 2008's Table 2 measures, one row per \
+                  simulation. `stance-stats compare --group sex` gives the table's ANOVA and effect size.",
+    conventions: "External loads in the tibial frame with McLean et al. 2008's signs (the `sim_stance` \
+                  table). Each measure is the largest value over the window of a signed load: the anterior \
+                  drawer on the knee's passive structures (intersegmental + quadriceps + hamstrings; \
+                  negative when posterior throughout), and for each moment the opposing peaks (extension \
+                  and flexion, valgus and varus, external and internal rotation), negative when the load \
+                  never turns that way. Injury thresholds: drawer above 2000 N, valgus above 125 N m.",
+    columns: &[
+        SUBJECT,
+        key("simulation", "Which simulation: the parameters' `trial`, else their file's name without extension (e.g. S01_calibrated)"),
+        scalar("window_s", "s", "The window after heel strike: its last sample's time"),
+        value("peak_anterior_drawer_n", "N", "FD_A: peak anterior drawer, including the quadriceps' and hamstrings' pull"),
+        value("peak_extension_moment_nm", "N m", "M_Ext: peak external knee extension moment"),
+        value("peak_flexion_moment_nm", "N m", "M_Fle: peak external knee flexion moment"),
+        value("peak_valgus_moment_nm", "N m", "M_Val: peak external knee valgus moment"),
+        value("peak_varus_moment_nm", "N m", "M_Var: peak external knee varus moment"),
+        value("peak_external_rotation_moment_nm", "N m", "M_ER: peak external knee external-rotation moment"),
+        value("peak_internal_rotation_moment_nm", "N m", "M_IR: peak external knee internal-rotation moment"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 34] = [
+    static ALL: [&TableSchema; 35] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1355,6 +1383,7 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &CALIBRATION_FIT,
         &CALIBRATION_CURVES,
         &CALIBRATION_MOMENTS,
+        &KNEE_LOAD_PEAKS,
         &DESCRIBE,
         &RESIDUALS,
         &NORMALITY,
