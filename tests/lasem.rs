@@ -118,3 +118,75 @@ fn lasem_pipeline_runs_on_the_real_drop_jumps() {
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// The drop-landing model calibrated to FAILT01's three left-leg jumps,
+/// mirrored to the right leg (tests/pipelines/lasem/calibration.toml, a
+/// short budget here): the chain runs to the fit table, the report and the
+/// export; the default 20 mm inverse-kinematics gate refuses these trials
+/// (the model's hinge knee does not follow the markers through the
+/// landing's deep flexion), which is why the pipeline raises it.
+#[test]
+fn the_drop_landing_model_calibrates_to_the_real_mirrored_jumps() {
+    let Some(data) = stance_table::testdata::shared_data("c3d/psbiomech_lasem") else { return };
+    let root = repo_root();
+    let dir = root.join("tests/pipelines/lasem");
+    let out = std::env::temp_dir().join(format!("stance-lasem-calibration-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let text = std::fs::read_to_string(dir.join("calibration.toml")).unwrap();
+    let budget = "evaluations = 20000";
+    assert!(text.contains(budget), "the pipeline's budget changed: update this test");
+    let abs = |p: std::path::PathBuf| p.display().to_string();
+    let text = text
+        .replace(budget, "evaluations = 120")
+        .replace("../../../../shared/data/c3d/psbiomech_lasem/", &format!("{}/", abs(data)))
+        .replace("../../../data/markersets/", &format!("{}/", abs(root.join("data/markersets"))))
+        .replace("\"calibration_cohort.csv\"", &format!("\"{}\"", abs(dir.join("calibration_cohort.csv"))));
+    std::fs::write(out.join("calibration.toml"), text).unwrap();
+    let r = Run::from_output(
+        std::process::Command::new(stance_bin())
+            .arg("-p")
+            .arg(out.join("calibration.toml"))
+            .arg("--out-dir")
+            .arg(out.join("out"))
+            .arg("run")
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(r.counts().2, 0, "{r:?}");
+    let o = |rel: &str| out.join("out").join(rel);
+    // Mirrored on import: the left foot's events are the right's now.
+    let trial = stance_table::read_table(&o("import/FAILT01_SLDJ03/trial.parquet")).unwrap();
+    assert!(trial.str("warnings").unwrap().value(0).contains("mirrored"));
+    // The fit to the mean and each of the three trials' predictions.
+    let fit = stance_table::read_table(&o("calibrate/FAILT01_fit.parquet")).unwrap();
+    assert_eq!(fit.num_rows(), 12 * 4);
+    assert!(o("reports/index.html").exists() && o("export/calibration_fit.sav").exists());
+    // The default gate refuses the real jumps, naming the trial.
+    let tables = |kind: &str| -> Vec<String> {
+        ["SLDJ03", "SLDJ04", "SLDJ06b"]
+            .iter()
+            .map(|t| match kind {
+                "coordinates" => abs(o(&format!("kinematics/FAILT01_{t}_coordinates.parquet"))),
+                k => abs(o(&format!("import/FAILT01_{t}/{k}.parquet"))),
+            })
+            .collect()
+    };
+    let refused = std::process::Command::new(stance_e2e::bin_dir().join("stance-calibrate"))
+        .arg("targets")
+        .args(tables("coordinates"))
+        .arg("--forces")
+        .args(tables("forces"))
+        .arg("--events")
+        .args(tables("events"))
+        .args(["--plate", "2", "--scenario", "drop-landing", "--subject", "M,50.8,1.69"])
+        .arg("--out")
+        .arg(out.join("t.parquet"))
+        .arg("--out-initial")
+        .arg(out.join("t.toml"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && stderr.contains("FAILT01 SLDJ0") && stderr.contains("mm RMS from the markers"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+}

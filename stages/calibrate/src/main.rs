@@ -48,6 +48,12 @@ enum Cmd {
         /// The landing plate (numbered from 1).
         #[arg(long, default_value_t = 1)]
         plate: i64,
+        /// The largest RMS marker error (m) of a trial's inverse kinematics
+        /// within the 200 ms: above it the trial is refused (a wrong
+        /// solution, a mislabelled marker). Raise it only for a model known
+        /// not to follow the markers (say why in the pipeline).
+        #[arg(long, default_value_t = stance_calibrate::targets::MAX_MARKER_ERROR_M)]
+        max_marker_error_m: f64,
         /// sidestep or drop-landing.
         #[arg(long)]
         scenario: String,
@@ -128,6 +134,10 @@ enum Cmd {
         /// The landing plate (numbered from 1).
         #[arg(long, default_value_t = 1)]
         plate: i64,
+        /// The targets' largest RMS marker error of a predicted trial's
+        /// inverse kinematics (m; as `targets --max-marker-error-m`).
+        #[arg(long, default_value_t = stance_calibrate::targets::MAX_MARKER_ERROR_M)]
+        max_marker_error_m: f64,
     },
     /// eq. 1 of a parameter file's simulation (muscle-driven, 0–199 ms)
     /// against a targets table; prints JSON.
@@ -147,8 +157,8 @@ fn main() -> std::process::ExitCode {
 
 fn real_main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Targets { coordinates, forces, events, plate, scenario, subject, out, out_initial } => {
-            targets(&coordinates, &forces, &events, plate, &scenario, &subject, &out, &out_initial)
+        Cmd::Targets { coordinates, forces, events, plate, max_marker_error_m, scenario, subject, out, out_initial } => {
+            targets(&coordinates, &forces, &events, (plate, max_marker_error_m), &scenario, &subject, &out, &out_initial)
         }
         Cmd::Objective { targets, params } => objective(&targets, &params),
         Cmd::Run {
@@ -168,8 +178,13 @@ fn real_main() -> Result<()> {
             forces,
             events,
             plate,
+            max_marker_error_m,
         } => {
-            let predict = if coordinates.is_empty() { Vec::new() } else { read_trials(&coordinates, &forces, &events, plate)?.0 };
+            let predict = if coordinates.is_empty() {
+                Vec::new()
+            } else {
+                read_trials(&coordinates, &forces, &events, (plate, max_marker_error_m))?.0
+            };
             let inputs: Vec<PathBuf> = coordinates.into_iter().chain(forces).chain(events).collect();
             let budget = stance_calibrate::fit::Budget { evaluations, chains, seed, cycles, adjustments };
             let outputs = Outputs { params: &out, fit: &out_fit, curves: out_curves.as_deref(), moments: out_moments.as_deref() };
@@ -193,8 +208,11 @@ fn read_trials(
     coordinates: &[PathBuf],
     forces: &[PathBuf],
     events: &[PathBuf],
-    plate: i64,
+    (plate, max_marker_error_m): (i64, f64),
 ) -> Result<(Vec<stance_calibrate::targets::TrialCurves>, bool)> {
+    if !(max_marker_error_m > 0.0 && max_marker_error_m <= 0.2) {
+        bail!("--max-marker-error-m {max_marker_error_m}: expected metres, more than 0 and at most 0.2");
+    }
     let read = |paths: &[PathBuf]| -> Result<Vec<stance_table::Table>> {
         paths.iter().map(|p| read_table(p).with_context(|| format!("reading {}", p.display()))).collect()
     };
@@ -212,7 +230,7 @@ fn read_trials(
             found.with_context(|| format!("{}: no {what} table of {} {} among --{what}", c.path.display(), key.0, key.1))
         };
         let (f, e) = (find(&ft, "forces")?, find(&et, "events")?);
-        curves.push(trial_curves(&TrialTables { coordinates: c, forces: &ft[f], events: &et[e] }, plate)?);
+        curves.push(trial_curves(&TrialTables { coordinates: c, forces: &ft[f], events: &et[e] }, plate, max_marker_error_m)?);
     }
     let synthetic = ct.iter().any(|c| c.provenance.as_ref().is_some_and(|p| p.synthetic));
     Ok((curves, synthetic))
@@ -223,7 +241,7 @@ fn targets(
     coordinates: &[PathBuf],
     forces: &[PathBuf],
     events: &[PathBuf],
-    plate: i64,
+    (plate, max_marker_error_m): (i64, f64),
     scenario: &str,
     subject: &str,
     out: &Path,
@@ -234,7 +252,7 @@ fn targets(
     }
     let spec = stance_sim::scenario::SubjectSpec::from_cli(subject)?;
     let (sex, mass, height) = (spec.sex, spec.mass_kg, spec.height_m);
-    let (curves, synthetic) = read_trials(coordinates, forces, events, plate)?;
+    let (curves, synthetic) = read_trials(coordinates, forces, events, (plate, max_marker_error_m))?;
     let t = ensemble(&curves)?;
     let params = serde_json::json!({
         "trials": t.trials,
@@ -243,6 +261,11 @@ fn targets(
         "samples": SAMPLES,
         "step_s": STEP_S,
     });
+    let mut params = params;
+    if max_marker_error_m != stance_calibrate::targets::MAX_MARKER_ERROR_M {
+        // Only when raised, so that default targets keep their provenance.
+        params["max_marker_error_m"] = serde_json::json!(max_marker_error_m);
+    }
     let mut prov = Provenance::new("stance-calibrate targets", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic);
     for p in coordinates.iter().chain(forces).chain(events) {
         prov = prov.with_input(p)?;

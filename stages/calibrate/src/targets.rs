@@ -181,8 +181,11 @@ fn linear(times: &[f64], values: &[f64], t: f64) -> Option<f64> {
 /// millimetres off a rigid model; centimetres mean a wrong solution.
 pub const MAX_MARKER_ERROR_M: f64 = 0.02;
 
-/// One trial's curves and initial conditions, heel strike on plate `plate`.
-pub fn trial_curves(tables: &TrialTables, plate: i64) -> Result<TrialCurves, TargetError> {
+/// One trial's curves and initial conditions, heel strike on plate `plate`;
+/// a frame of the window whose inverse kinematics is more than
+/// `max_marker_error_m` RMS from its markers refuses the trial
+/// ([`MAX_MARKER_ERROR_M`] by default).
+pub fn trial_curves(tables: &TrialTables, plate: i64, max_marker_error_m: f64) -> Result<TrialCurves, TargetError> {
     let TrialTables { coordinates, forces, events } = tables;
     expect_table(coordinates, "model_coordinates", "stance-sim ik")?;
     expect_table(forces, "forces", "stance-import or stance-filter")?;
@@ -205,13 +208,13 @@ pub fn trial_curves(tables: &TrialTables, plate: i64) -> Result<TrialCurves, Tar
     // wrong minimum, a mislabelled marker) would pass as a movement.
     let marker_error = series(coordinates, "rms_marker_error_m")?;
     let window = heel_strike_s - STEP_S..=heel_strike_s + SAMPLES as f64 * STEP_S;
-    if let Some(k) = (0..times.len()).find(|&k| window.contains(&times[k]) && marker_error[k] > MAX_MARKER_ERROR_M) {
+    if let Some(k) = (0..times.len()).find(|&k| window.contains(&times[k]) && marker_error[k] > max_marker_error_m) {
         return Err(err(format!(
             "{}: {subject} {trial}: the model is {:.0} mm RMS from the markers at {:.3} s (at most {:.0} mm expected): check the markers' labels and the inverse kinematics before calibrating to this trial",
             coordinates.path.display(),
             marker_error[k] * 1e3,
             times[k],
-            MAX_MARKER_ERROR_M * 1e3
+            max_marker_error_m * 1e3
         )));
     }
     let mut values = vec![[f64::NAN; 12]; SAMPLES];

@@ -29,12 +29,20 @@ pub struct ImportOptions {
     pub trial: String,
     pub wrench: WrenchOptions,
     pub contact: ContactOptions,
+    /// Mirror the recording across the lab's XZ plane (see [`mirror_label`]).
+    pub mirror: bool,
 }
 
 impl ImportOptions {
     /// A trial's options with the default wrench and contact settings.
     pub fn new(subject: impl Into<String>, trial: impl Into<String>) -> Self {
-        ImportOptions { subject: subject.into(), trial: trial.into(), wrench: WrenchOptions::default(), contact: ContactOptions::default() }
+        ImportOptions {
+            subject: subject.into(),
+            trial: trial.into(),
+            wrench: WrenchOptions::default(),
+            contact: ContactOptions::default(),
+            mirror: false,
+        }
     }
 }
 
@@ -153,6 +161,37 @@ pub fn markers_table(path: &Path, options: &ImportOptions) -> Result<stance_tabl
     })
 }
 
+/// A marker label's other side under mirroring: a first letter `L` or `R`
+/// (after any `Subject:` prefix) swapped, when the swapped label is also in
+/// the trial (`LASI` ↔ `RASI`; `C7`, or a `RHEEL` without an `LHEEL`, stay).
+///
+/// Mirroring (`ImportOptions::mirror`) reflects the whole recording across
+/// the lab's XZ plane, y → −y, so that a left-leg movement is analysed with a
+/// right-leg model, as Visual3D's mirroring does: marker y, force y, the
+/// centre of pressure's y negated; the moments about the origin, being
+/// pseudovectors, become (−Mx, My, −Mz) and the free moment −Tz; marker sides
+/// swapped by this rule and event contexts `Left` ↔ `Right`. Analog channels
+/// are kept as recorded. For Z-up labs only (the reflection must be in a
+/// vertical plane).
+pub fn mirror_label(label: &str, present: &std::collections::BTreeSet<&str>) -> Option<String> {
+    let (prefix, name) = label.rsplit_once(':').map_or(("", label), |(p, n)| (p, n));
+    let swapped = match name.chars().next()? {
+        'L' => format!("R{}", &name[1..]),
+        'R' => format!("L{}", &name[1..]),
+        _ => return None,
+    };
+    let full = if prefix.is_empty() { swapped } else { format!("{prefix}:{swapped}") };
+    present.contains(full.as_str()).then_some(full)
+}
+
+fn mirror_context(context: &str) -> String {
+    match context.to_ascii_lowercase().as_str() {
+        "left" => "Right".into(),
+        "right" => "Left".into(),
+        _ => context.to_string(),
+    }
+}
+
 pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportError> {
     let bytes = std::fs::read(path).map_err(|source| C3dError::Io { path: path.to_path_buf(), source })?;
     let c3d = C3d::from_bytes(&bytes).map_err(|e| C3dError::File { path: path.to_path_buf(), source: Box::new(e) })?;
@@ -187,7 +226,27 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
         length_to_m(&pts.units)
             .ok_or_else(|| field_err("POINT:UNITS", format!("`{}` is not a length unit stance knows (mm, cm, m, in)", pts.units)))?
     };
-    let labels = unique_labels(&pts.labels, "marker", &mut warnings);
+    let mut labels = unique_labels(&pts.labels, "marker", &mut warnings);
+    let sign_y = if options.mirror { -1.0 } else { 1.0 };
+    if options.mirror {
+        // The reflection must be in a vertical plane: refuse a lab whose
+        // markers spread further along Y than along Z (a Y-up lab).
+        let spread = |d: usize| {
+            let v: Vec<f64> =
+                pts.xyz.iter().zip(&pts.residual).filter(|(p, r)| **r >= 0.0 && p[d].is_finite()).map(|(p, _)| p[d] as f64).collect();
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min)
+        };
+        if spread(1) > spread(2) {
+            return Err(field_err(
+                "POINT:DATA",
+                "the markers spread further along lab Y than along Z: mirroring (y → −y) needs a Z-up lab".into(),
+            ));
+        }
+        let present: std::collections::BTreeSet<&str> = labels.iter().map(String::as_str).collect();
+        let swapped: Vec<String> = labels.iter().map(|l| mirror_label(l, &present).unwrap_or_else(|| l.clone())).collect();
+        labels = swapped;
+        warnings.push("mirrored across the lab's XZ plane (y → −y): marker sides and event contexts Left/Right swapped".into());
+    }
     let n = pts.count * pts.frames;
     let (mut marker, mut frame, mut time) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let mut cols: [Vec<Option<f64>>; 4] = Default::default();
@@ -199,7 +258,8 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
             time.push(Some(f as f64 / pts.rate_hz));
             let valid = pts.residual[i] >= 0.0 && pts.xyz[i].iter().all(|v| v.is_finite());
             for (d, col) in cols.iter_mut().take(3).enumerate() {
-                col.push(valid.then(|| pts.xyz[i][d] as f64 * to_m));
+                let sign = if d == 1 { sign_y } else { 1.0 };
+                col.push(valid.then(|| sign * pts.xyz[i][d] as f64 * to_m));
             }
             cols[3].push(valid.then(|| pts.residual[i] as f64 * to_m));
         }
@@ -252,17 +312,19 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
             fsample.push(smp as i64);
             ftime.push(Some(smp as f64 / an.rate_hz));
             let cop = w.cop_m.map_or([None; 3], |c| c.map(Some));
+            // Under mirroring the force and the centre of pressure are
+            // vectors (y negated), the moments pseudovectors (x and z negated).
             let values = [
                 Some(w.force_n[0]),
-                Some(w.force_n[1]),
+                Some(sign_y * w.force_n[1]),
                 Some(w.force_n[2]),
-                Some(w.moment_nm[0]),
+                Some(sign_y * w.moment_nm[0]),
                 Some(w.moment_nm[1]),
-                Some(w.moment_nm[2]),
+                Some(sign_y * w.moment_nm[2]),
                 cop[0],
-                cop[1],
+                cop[1].map(|y| sign_y * y),
                 cop[2],
-                w.tz_nm,
+                w.tz_nm.map(|t| sign_y * t),
             ];
             for (k, v) in values.into_iter().enumerate() {
                 fcols[k].push(v.filter(|x| x.is_finite()));
@@ -293,7 +355,13 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, ImportEr
             repeat(s, ne),
             repeat(t, ne),
             strings(c3d.events.iter().map(|e| e.label.clone()).chain(detected.iter().map(|e| e.label.to_string())).collect()),
-            strings(c3d.events.iter().map(|e| e.context.clone()).chain(detected.iter().map(|e| format!("Plate {}", e.plate))).collect()),
+            strings(
+                c3d.events
+                    .iter()
+                    .map(|e| if options.mirror { mirror_context(&e.context) } else { e.context.clone() })
+                    .chain(detected.iter().map(|e| format!("Plate {}", e.plate)))
+                    .collect(),
+            ),
             floats(c3d.events.iter().map(|e| Some(e.time_s)).chain(detected.iter().map(|e| Some(e.time_s))).collect()),
             strings(c3d.events.iter().map(|e| e.description.clone()).chain(detected.iter().map(describe)).collect()),
             strings(c3d.events.iter().map(|e| e.source.to_string()).chain(detected.iter().map(|_| "force".to_string())).collect()),

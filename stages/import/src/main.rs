@@ -48,6 +48,12 @@ struct Args {
     /// (or ends one), in seconds: a noise spike is not a contact.
     #[arg(long, default_value_t = 0.01)]
     contact_min_duration: f64,
+    /// Mirror the recording across the lab's XZ plane (y → −y; marker
+    /// sides and event contexts Left/Right swapped; moments as
+    /// pseudovectors), so that a left-leg movement is analysed with a
+    /// right-leg model. Z-up labs only.
+    #[arg(long)]
+    mirror: bool,
 }
 
 fn main() -> std::process::ExitCode {
@@ -70,6 +76,7 @@ fn run(args: Args) -> Result<()> {
         trial,
         wrench: WrenchOptions { cop_threshold_n: args.cop_threshold, zero_baseline: !args.no_zero_baseline },
         contact: ContactOptions { threshold_n: args.contact_threshold, min_duration_s: args.contact_min_duration },
+        mirror: args.mirror,
     };
     let imported = import(&args.file, &options)?;
     let params = serde_json::json!({
@@ -80,6 +87,11 @@ fn run(args: Args) -> Result<()> {
         "contact_threshold_n": options.contact.threshold_n,
         "contact_min_duration_s": options.contact.min_duration_s,
     });
+    let mut params = params;
+    if options.mirror {
+        // Only when set, so that unmirrored tables keep their provenance.
+        params["mirror"] = serde_json::json!(true);
+    }
     let provenance =
         Provenance::new("stance-import", env!("CARGO_PKG_VERSION"), params).synthetic(imported.synthetic).with_input(&args.file)?;
     let units = serde_json::to_string(&imported.channel_units)?;

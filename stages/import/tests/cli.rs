@@ -154,3 +154,56 @@ fn real_single_leg_drop_jump() {
     assert!(labels.contains(&"Foot Strike"), "{labels:?}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// Mirroring a real left-leg drop jump: every marker comes back as its
+/// other side's label with y negated, the force's y and the moments' x and z
+/// negated (a pseudovector under reflection), contexts Left/Right swapped.
+#[test]
+fn mirroring_swaps_sides_and_reflects_the_lab() {
+    let Some(c3d) = stance_table::testdata::shared_data("c3d/psbiomech_lasem/Baseline/FAILT01_SLDJ03.c3d") else { return };
+    let plain = stance_import::import(&c3d, &stance_import::ImportOptions::new("FAILT01", "SLDJ03")).unwrap();
+    let mut options = stance_import::ImportOptions::new("FAILT01", "SLDJ03");
+    options.mirror = true;
+    let mirrored = stance_import::import(&c3d, &options).unwrap();
+    let text = |b: &arrow_array::RecordBatch, c: &str| {
+        let a = b.column_by_name(c).unwrap().as_any().downcast_ref::<arrow_array::StringArray>().unwrap().clone();
+        (0..a.len()).map(|i| a.value(i).to_string()).collect::<Vec<_>>()
+    };
+    let float = |b: &arrow_array::RecordBatch, c: &str| {
+        let a = b.column_by_name(c).unwrap().as_any().downcast_ref::<arrow_array::Float64Array>().unwrap().clone();
+        (0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i))).collect::<Vec<_>>()
+    };
+    // Markers: rows of label L in the mirror are the rows of its other side
+    // in the recording (same frames), y negated.
+    let (pl, ml) = (text(&plain.markers, "marker"), text(&mirrored.markers, "marker"));
+    let (py, my) = (float(&plain.markers, "y_m"), float(&mirrored.markers, "y_m"));
+    let (px, mx) = (float(&plain.markers, "x_m"), float(&mirrored.markers, "x_m"));
+    let rows_of = |labels: &[String], l: &str| labels.iter().enumerate().filter(|(_, x)| *x == l).map(|(i, _)| i).collect::<Vec<_>>();
+    for (a, b) in [("LASI", "RASI"), ("RHEEL", "LHEEL"), ("C7", "C7")] {
+        let (mine, theirs) = (rows_of(&ml, a), rows_of(&pl, b));
+        assert!(!mine.is_empty() && mine.len() == theirs.len(), "{a}");
+        for (&i, &j) in mine.iter().zip(&theirs) {
+            assert_eq!(my[i], py[j].map(|v| -v), "{a} y");
+            assert_eq!(mx[i], px[j], "{a} x");
+        }
+    }
+    // Forces: same rows.
+    for (c, sign) in
+        [("fx_n", 1.0), ("fy_n", -1.0), ("fz_n", 1.0), ("mx_nm", -1.0), ("my_nm", 1.0), ("mz_nm", -1.0), ("cop_y_m", -1.0), ("tz_nm", -1.0)]
+    {
+        let (p, m) = (float(&plain.forces, c), float(&mirrored.forces, c));
+        assert!(p.iter().zip(&m).all(|(p, m)| *m == p.map(|v| sign * v)), "{c}");
+    }
+    let (pc, mc) = (text(&plain.events, "context"), text(&mirrored.events, "context"));
+    assert!(pc.iter().any(|c| c == "Left"));
+    for (p, m) in pc.iter().zip(&mc) {
+        let want = match p.as_str() {
+            "Left" => "Right",
+            "Right" => "Left",
+            other => other,
+        };
+        assert_eq!(m, want);
+    }
+    let warnings = text(&mirrored.trial, "warnings");
+    assert!(warnings[0].contains("mirrored"), "{warnings:?}");
+}
