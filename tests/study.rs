@@ -95,3 +95,29 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
     let again = p.stance(&args);
     assert_eq!(again.counts().0, 0, "a rerun ran tasks: {again:?}");
 }
+
+/// The study cohort's committed calibrated models (data/calibrated/sidestep):
+/// each is a muscle-driven sidestep model with its trials' variability, and
+/// one runs its 200 ms.
+#[test]
+fn the_committed_calibrated_models_are_muscle_driven_and_run() {
+    let dir = repo_root().join("data/calibrated/sidestep");
+    let mut n = 0;
+    for s in (1..=20).map(|k| format!("S{k:02}")) {
+        let path = dir.join(format!("{s}_calibrated.toml"));
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(text.starts_with(&format!("# Calibrated by stance-calibrate run (McLean et al. 2008 eq. 1): subject {s},")), "{s}");
+        let params = stance_sim::scenario::Params::parse(&text, &path.display().to_string()).unwrap();
+        assert_eq!(params.scenario, stance_sim::scenario::Kind::Sidestep);
+        assert!(params.control.is_none() && params.joint_limits == Some(true), "{s}: not muscle-driven");
+        assert!(params.variability.is_some(), "{s}: no between-trial variability for perturbations");
+        assert_eq!(params.stimulation.len(), 12, "{s}: 12 muscle groups");
+        n += 1;
+        if s == "S01" {
+            let outcome = stance_sim::scenario::run(&params).unwrap();
+            let peaks = stance_sim::peaks::knee_peaks(&outcome.samples, stance_sim::peaks::STANCE_WINDOW_S).unwrap();
+            assert!((peaks.window_s - 0.199).abs() < 1e-9 && peaks.flexion_nm.is_finite(), "{peaks:?}");
+        }
+    }
+    assert_eq!(n, 20);
+}

@@ -40,10 +40,8 @@ fail=0
 csv() { "$bin/stance" export "$1" --format csv --out "$2" >/dev/null; }
 # Column index of a name in a CSV header.
 col() { head -1 "$1" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1; }
-peak() { # peak of a column over 0-0.199 s
-  local f="$1" c t
-  c="$(col "$f" "$2")"; t="$(col "$f" time_s)"
-  awk -F, -v c="$c" -v t="$t" 'NR > 1 && $t <= 0.1995 { if (m == "" || $c > m) m = $c } END { printf "%.3f", m }' "$f"
+value() { # a column of a one-row table's CSV
+  local c; c="$(col "$1" "$2")"; awk -F, -v c="$c" 'NR == 2 { printf "%.3f", $c }' "$1"
 }
 i=0
 for g in "${gens[@]}"; do
@@ -61,12 +59,13 @@ for g in "${gens[@]}"; do
       END { for (x in pm) printf "%s prediction %s: %d trial(s) over 2 SD  MISS\n", s, x, pm[x]; exit miss }' "$work/${s}_fit.csv"; then
     fail=1
   fi
-  "$bin/stance-sim" run --scenario "$scenario" --params "$g" --out "$work/${s}_generator_stance.parquet"
-  csv "$work/${s}_generator_stance.parquet" "$work/${s}_generator_stance.csv"
-  csv "$out/${s}_calibrated_stance.parquet" "$work/${s}_calibrated_stance.csv"
-  for m in "knee_valgus_moment_nm 10" "anterior_drawer_total_n 100"; do
+  "$bin/stance-sim" run --scenario "$scenario" --params "$g" --id "$s" --out "$work/${s}_generator_stance.parquet" \
+    --out-peaks "$work/${s}_generator_peaks.parquet"
+  csv "$work/${s}_generator_peaks.parquet" "$work/${s}_generator_peaks.csv"
+  csv "$out/${s}_peaks.parquet" "$work/${s}_calibrated_peaks.csv"
+  for m in "peak_valgus_moment_nm 10" "peak_anterior_drawer_n 100"; do
     set -- $m
-    want="$(peak "$work/${s}_generator_stance.csv" "$1")"; got="$(peak "$work/${s}_calibrated_stance.csv" "$1")"
+    want="$(value "$work/${s}_generator_peaks.csv" "$1")"; got="$(value "$work/${s}_calibrated_peaks.csv" "$1")"
     if ! awk -v a="$got" -v b="$want" -v floor="$2" -v s="$s" -v n="$1" 'BEGIN {
         d = a - b; if (d < 0) d = -d; lim = 0.15 * (b < 0 ? -b : b); if (lim < floor) lim = floor
         printf "%s peak %s: calibrated %.1f, generator %.1f (|diff| %.1f, limit %.1f)%s\n", s, n, a, b, d, lim, (d <= lim) ? "" : "  MISS"

@@ -327,7 +327,8 @@ fn table2(comparison: &[Row]) -> Section {
         note: "Peak external knee loads over 0–200 ms after heel strike of each subject's calibrated simulation (the knee_load_peaks \
                table: anterior drawer FD_A including the quadriceps' and hamstrings' pull; opposing peaks of the flexion–extension, \
                varus–valgus and rotation moments), one-way ANOVA for the effect of the group with the Bonferroni alpha over the \
-               measures and the effect size r (stance-stats compare); the study's columns are its Table 2."
+               measures and the effect size r (stance-stats compare; signed, positive when the first group in sorted order has \
+               the larger mean, where the study prints |r|); the study's columns are its Table 2."
             .into(),
         header,
         rows,
