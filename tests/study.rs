@@ -41,6 +41,14 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
             let rms = c.f64("rms_marker_error_m").unwrap();
             let worst = (0..rms.len()).filter(|&r| rms.is_valid(r)).map(|r| rms.value(r)).fold(0.0, f64::max);
             assert!(worst < 0.005, "{s} T{t:02}: a frame's RMS marker error is {:.1} mm", worst * 1e3);
+            // Each rotation as the angle it is, not that angle ± 360° (S02
+            // T05's fresh start once converged to a hip flexion of −314°
+            // for +46°: the same pose, but its mean and SD corrupted).
+            for column in ["hip_flexion_deg", "hip_adduction_deg", "hip_rotation_deg", "knee_flexion_deg", "pelvis_twist_deg"] {
+                let v = c.f64(column).unwrap();
+                let out = (0..v.len()).filter(|&r| v.is_valid(r)).map(|r| v.value(r)).find(|a| a.abs() > 180.0);
+                assert!(out.is_none(), "{s} T{t:02}: {column} = {out:?} deg");
+            }
         }
         let curves = read_table(&out(&format!("calibrate/{s}_curves.parquet"))).unwrap();
         assert_eq!((curves.table_name.as_deref(), curves.num_rows()), (Some("calibration_curves"), 12 * 200), "{s}");

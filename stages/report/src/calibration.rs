@@ -89,12 +89,20 @@ fn label(variable: &str, study: &[BTreeMap<String, String>]) -> String {
 struct Fits {
     fit: BTreeMap<(String, String), f64>,
     prediction: BTreeMap<(String, String), Vec<f64>>,
+    /// Per subject, the trials whose prediction diverged (no finite error:
+    /// left out of Table 1's means, counted as misses).
+    diverged: BTreeMap<String, std::collections::BTreeSet<String>>,
     units: BTreeMap<String, String>,
 }
 
 fn fits(rows: &[Row]) -> Fits {
-    let mut f = Fits { fit: BTreeMap::new(), prediction: BTreeMap::new(), units: BTreeMap::new() };
+    let mut f = Fits { fit: BTreeMap::new(), prediction: BTreeMap::new(), diverged: BTreeMap::new(), units: BTreeMap::new() };
     for r in rows {
+        if let (Some(s), Some(t), Some("prediction"), None) =
+            (r.keys.get("subject"), r.keys.get("trial"), r.keys.get("kind").map(String::as_str), r.values.get("rms_sd"))
+        {
+            f.diverged.entry(s.clone()).or_default().insert(t.clone());
+        }
         let (Some(s), Some(v), Some(kind), Some(x)) =
             (r.keys.get("subject"), r.keys.get("variable"), r.keys.get("kind"), r.values.get("rms_sd"))
         else {
@@ -232,7 +240,14 @@ fn acceptance(g: &Gathered, f: &Fits) -> Section {
         };
         let (angle, force) = (worst(false), worst(true));
         let preds: Vec<f64> = f.prediction.iter().filter(|(k, _)| &k.0 == s).flat_map(|(_, p)| p.iter().copied()).collect();
-        let over = preds.iter().filter(|x| **x > PREDICTION_SD).count();
+        let diverged = f.diverged.get(s).map_or(0, |d| d.len());
+        let variables = f.units.len().max(1);
+        let over = preds.iter().filter(|x| **x > PREDICTION_SD).count() + diverged * variables;
+        let total = preds.len() + diverged * variables;
+        let diverged_text = match f.diverged.get(s) {
+            Some(d) if !d.is_empty() => format!(" ({} diverged: {})", d.len(), d.iter().cloned().collect::<Vec<_>>().join(", ")),
+            _ => String::new(),
+        };
         let fit_ok = angle.is_none_or(|a| a.1 <= ANGLE_FIT_SD) && force.is_none_or(|a| a.1 <= FORCE_FIT_SD);
         let text = |w: Option<(&String, f64)>| w.map_or_else(|| "—".into(), |(v, x)| format!("{} ({v})", fmt(x)));
         rows.push(vec![
@@ -240,7 +255,7 @@ fn acceptance(g: &Gathered, f: &Fits) -> Section {
             g.group_of(s),
             text(angle),
             text(force),
-            format!("{over} of {}", preds.len()),
+            format!("{over} of {total}{diverged_text}"),
             if fit_ok { "yes".into() } else { "no".into() },
         ]);
     }
@@ -248,7 +263,8 @@ fn acceptance(g: &Gathered, f: &Fits) -> Section {
         title: "Calibration per subject".into(),
         note: format!(
             "The worst fitted variable of each kind (RMS in SD_j over 200 ms) and the predictions (trial × variable, 100 ms) above \
-             {PREDICTION_SD} SD. McLean et al. 2008 accept a fit with kinematics within {ANGLE_FIT_SD} SD and forces within \
+             {PREDICTION_SD} SD; a trial whose prediction diverged counts as a miss for every variable (and is left out of Table 1's \
+             means). McLean et al. 2008 accept a fit with kinematics within {ANGLE_FIT_SD} SD and forces within \
              {FORCE_FIT_SD} SD."
         ),
         header: [

@@ -99,6 +99,12 @@ pub struct Solved {
     pub residuals: Vec<Option<f64>>,
 }
 
+/// An angle in (−π, π]; unchanged (bit for bit) when already in it.
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI { a } else { a - TAU * ((a - PI) / TAU).ceil() }
+}
+
 /// Hip and knee flexions (deg) a fresh start tries, each with each.
 pub const START_FLEXIONS_DEG: [f64; 4] = [0.0, 30.0, 60.0, 90.0];
 
@@ -342,7 +348,20 @@ impl MarkerModel {
                 }
             }
         }
-        best.map(|(_, s)| s)
+        // An angle and the angle ± 360° are the same pose but not the same
+        // coordinate: a start far from the solution can converge to, say, a
+        // hip flexion of −314° for +46°, which would corrupt the trial's
+        // mean and SD. Every revolute coordinate is brought into
+        // (−180°, 180°]; the frames warm-started from this one follow on
+        // continuously.
+        best.map(|(_, mut s)| {
+            for joint in &self.model.joints {
+                if let stance_body::model::JointKind::Revolute { .. } = joint.kind {
+                    s.q[joint.idx_q] = wrap_angle(s.q[joint.idx_q]);
+                }
+            }
+            s
+        })
     }
 
     /// The observed positions of the model's markers in frame `f`.
@@ -505,4 +524,20 @@ pub fn errors_table(
     b.text("subject", subject)?.text("trial", trial)?.texts("marker", &marker)?.texts("segment", &seg)?;
     b.ints("frame", frame)?.floats("time_s", time)?.floats("error_m", error)?;
     b.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn angles_wrap_into_minus_pi_to_pi() {
+        use std::f64::consts::PI;
+        for (a, want) in
+            [(0.5, 0.5), (PI, PI), (-PI, PI), (1.5 * PI, -0.5 * PI), (-314f64.to_radians(), 46f64.to_radians()), (5.0 * PI, PI)]
+        {
+            assert!((wrap_angle(a) - want).abs() < 1e-12, "{a} -> {} (want {want})", wrap_angle(a));
+        }
+        assert_eq!(wrap_angle(0.3f64.next_up()), 0.3f64.next_up(), "an angle in range is kept bit for bit");
+    }
 }
