@@ -254,14 +254,13 @@ fn targets(
     let (sex, mass, height) = (spec.sex, spec.mass_kg, spec.height_m);
     let (curves, synthetic) = read_trials(coordinates, forces, events, (plate, max_marker_error_m))?;
     let t = ensemble(&curves)?;
-    let params = serde_json::json!({
+    let mut params = serde_json::json!({
         "trials": t.trials,
         "heel_strike_s": curves.iter().map(|c| (c.trial.clone(), c.heel_strike_s)).collect::<std::collections::BTreeMap<_, _>>(),
         "plate": plate,
         "samples": SAMPLES,
         "step_s": STEP_S,
     });
-    let mut params = params;
     if max_marker_error_m != stance_calibrate::targets::MAX_MARKER_ERROR_M {
         // Only when raised, so that default targets keep their provenance.
         params["max_marker_error_m"] = serde_json::json!(max_marker_error_m);

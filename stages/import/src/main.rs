@@ -79,7 +79,7 @@ fn run(args: Args) -> Result<()> {
         mirror: args.mirror,
     };
     let imported = import(&args.file, &options)?;
-    let params = serde_json::json!({
+    let mut params = serde_json::json!({
         "subject": options.subject,
         "trial": options.trial,
         "cop_threshold_n": options.wrench.cop_threshold_n,
@@ -87,7 +87,6 @@ fn run(args: Args) -> Result<()> {
         "contact_threshold_n": options.contact.threshold_n,
         "contact_min_duration_s": options.contact.min_duration_s,
     });
-    let mut params = params;
     if options.mirror {
         // Only when set, so that unmirrored tables keep their provenance.
         params["mirror"] = serde_json::json!(true);

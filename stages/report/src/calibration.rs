@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use anyhow::{Context, Result};
 use plotters::prelude::*;
 
-use super::{Figure, Gathered, PALETTE, Row, Section, bounds, fmt, fmt_p, mean_sd, plot, read_all};
+use super::{Figure, Gathered, PALETTE, Row, Section, bounds, fmt, fmt_p, mean_band, mean_sd, plot, read_all};
 
 /// McLean et al. 2008's Table 1 (see the file's header).
 const STUDY_TABLE1: &str = include_str!("../../../data/published/mclean2008_table1.csv");
@@ -232,12 +232,8 @@ fn acceptance(g: &Gathered, f: &Fits) -> Section {
     for s in subjects {
         let mine: Vec<(&String, f64)> = f.fit.iter().filter(|(k, _)| &k.0 == s).map(|(k, v)| (&k.1, *v)).collect();
         let is_force = |v: &str| f.units.get(v).is_some_and(|u| u == "N");
-        let worst = |force: bool| {
-            mine.iter().filter(|(v, _)| is_force(v) == force).fold(None::<(&String, f64)>, |w, (v, x)| match w {
-                Some((_, wx)) if wx >= *x => w,
-                _ => Some((v, *x)),
-            })
-        };
+        // The largest of a kind (the first of equals).
+        let worst = |force: bool| mine.iter().copied().filter(|(v, _)| is_force(v) == force).reduce(|w, x| if w.1 >= x.1 { w } else { x });
         let (angle, force) = (worst(false), worst(true));
         let preds: Vec<f64> = f.prediction.iter().filter(|(k, _)| &k.0 == s).flat_map(|(_, p)| p.iter().copied()).collect();
         let diverged = f.diverged.get(s).map_or(0, |d| d.len());
@@ -408,21 +404,6 @@ fn panels_svg(title: &str, panels: &[Panel], columns: usize, size: (u32, u32)) -
     Ok(s)
 }
 
-/// Mean ± SD over series of (t, v) sampled alike: the mean line and the
-/// band's outline.
-fn band_of(series: &[Vec<(f64, f64)>]) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
-    let n = series.iter().map(Vec::len).min().unwrap_or(0);
-    let stats: Vec<(f64, f64, f64)> = (0..n)
-        .map(|i| {
-            let v: Vec<f64> = series.iter().map(|s| s[i].1).collect();
-            let (m, sd) = mean_sd(&v);
-            (series[0][i].0, m, if sd.is_finite() { sd } else { 0.0 })
-        })
-        .collect();
-    let band = stats.iter().map(|s| (s.0, s.1 + s.2)).chain(stats.iter().rev().map(|s| (s.0, s.1 - s.2))).collect();
-    (stats.iter().map(|s| (s.0, s.1)).collect(), band)
-}
-
 /// Fig. 2: each subject's group activation (mean over the group's muscles)
 /// at 1 ms, mean ± SD over the subjects of each group.
 fn fig2(g: &Gathered) -> Result<Figure> {
@@ -444,15 +425,25 @@ fn fig2(g: &Gathered) -> Result<Figure> {
         let mut series = Vec::new();
         for (k, gr) in group_order(by_group.keys()).into_iter().enumerate() {
             let subjects = &by_group[gr];
-            let curves: Vec<Vec<(f64, f64)>> = subjects
+            // Each subject's group activation indexed by millisecond (NaN
+            // where a millisecond is missing), for the report's `mean_band`.
+            let curves: Vec<Vec<f64>> = subjects
                 .iter()
                 .filter_map(|s| acts.get(&(s.clone(), muscle.to_string())))
-                .map(|c| c.iter().map(|(t, a)| (*t as f64, a.iter().sum::<f64>() / a.len() as f64)).collect())
+                .map(|c| {
+                    let len = c.keys().next_back().map_or(0, |&t| t.max(0) as usize + 1);
+                    let mut v = vec![f64::NAN; len];
+                    for (t, a) in c.iter().filter(|(t, _)| **t >= 0) {
+                        v[*t as usize] = a.iter().sum::<f64>() / a.len() as f64;
+                    }
+                    v
+                })
                 .collect();
             if curves.is_empty() {
                 continue;
             }
-            let (line, band) = band_of(&curves);
+            let len = curves.iter().map(Vec::len).max().unwrap_or(0);
+            let (line, band) = mean_band(&curves, len, 0.0);
             series.push(Series {
                 name: format!("{gr} (n = {})", curves.len()),
                 colour: PALETTE[k % PALETTE.len()],
@@ -538,7 +529,7 @@ mod tests {
     fn the_published_tables_cover_the_calibration_variables() {
         let t1 = published(STUDY_TABLE1);
         assert_eq!(t1.len(), 12);
-        let names = stance_sim_free_names();
+        let names = calibration_variables();
         assert_eq!(names.len(), 12);
         for name in names {
             assert!(t1.iter().any(|r| r["variable"] == name), "{name} not in the study's Table 1");
@@ -550,7 +541,7 @@ mod tests {
     }
 
     /// The 12 calibration variables: `sim_stance`'s GRF components and angles.
-    fn stance_sim_free_names() -> Vec<String> {
+    fn calibration_variables() -> Vec<String> {
         stance_table::schema::SIM_STANCE
             .columns
             .iter()
@@ -558,15 +549,5 @@ mod tests {
             .filter(|n| n.ends_with("_deg") || (n.starts_with("grf_") && n.ends_with("_n")))
             .map(String::from)
             .collect()
-    }
-
-    #[test]
-    fn a_band_is_the_mean_plus_and_minus_the_sd() {
-        let a = vec![(0.0, 1.0), (1.0, 2.0)];
-        let b = vec![(0.0, 3.0), (1.0, 2.0)];
-        let (line, band) = band_of(&[a, b]);
-        assert_eq!(line, vec![(0.0, 2.0), (1.0, 2.0)]);
-        let sd = 2.0_f64.sqrt();
-        assert_eq!(band, vec![(0.0, 2.0 + sd), (1.0, 2.0), (1.0, 2.0), (0.0, 2.0 - sd)]);
     }
 }
