@@ -236,6 +236,27 @@ pub fn fit_table(problem: &Problem, simulated: &[[f64; 12]], mass_kg: f64) -> Ve
     rms_table(problem, simulated, &problem.targets.mean, SAMPLES, mass_kg, "mean", "fit")
 }
 
+/// A model's simulation from a trial's own initial conditions: `params`
+/// (subject, scenario, model options) at `initial`, driven by the
+/// stimulation `parameters`, over `samples` samples at 1 ms. The outer
+/// error is a parameter file that does not prepare; the inner one a
+/// simulation that diverged (why, and when).
+pub fn predicted_curves(
+    params: &Params,
+    parameters: &[f64],
+    initial: &stance_sim::initial::InitialConditions,
+    samples: usize,
+) -> Result<Result<Vec<[f64; 12]>, String>, ScenarioError> {
+    let mut p = params.clone();
+    p.posture = initial.posture.clone();
+    p.velocity = initial.velocity.clone();
+    p.pelvis = initial.pelvis.clone();
+    p.duration_s = Some((samples - 1) as f64 * STEP_S);
+    let prepared = prepare(&p)?;
+    let mut data = prepared.sim.data.clone();
+    Ok(simulated_curves(&prepared, &stimulation(parameters), &mut data).map_err(|e| e.to_string()))
+}
+
 /// One trial's prediction: the calibrated model (`params`, the parameters
 /// the calibration started from, with the calibrated stimulation
 /// `parameters`) simulated from the trial's own initial conditions over
@@ -249,16 +270,9 @@ pub fn prediction(
     trial: &TrialCurves,
     mass_kg: f64,
 ) -> Result<(Vec<VariableFit>, Option<String>), ScenarioError> {
-    let mut p = params.clone();
-    p.posture = trial.initial.posture.clone();
-    p.velocity = trial.initial.velocity.clone();
-    p.pelvis = trial.initial.pelvis.clone();
-    p.duration_s = Some((PREDICTION_SAMPLES - 1) as f64 * STEP_S);
-    let prepared = prepare(&p)?;
-    let mut data = prepared.sim.data.clone();
-    let (simulated, diverged) = match simulated_curves(&prepared, &stimulation(parameters), &mut data) {
+    let (simulated, diverged) = match predicted_curves(params, parameters, &trial.initial, PREDICTION_SAMPLES)? {
         Ok(c) => (c, None),
-        Err(e) => (Vec::new(), Some(e.to_string())),
+        Err(e) => (Vec::new(), Some(e)),
     };
     Ok((rms_table(problem, &simulated, &trial.values, PREDICTION_SAMPLES, mass_kg, &trial.trial, "prediction"), diverged))
 }

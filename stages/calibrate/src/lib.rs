@@ -14,12 +14,14 @@
 //!   conditions;
 //! * [`checkpoint`] — each chain's progress in a file, so that a killed
 //!   calibration restarts where it stopped and ends as an uninterrupted
-//!   one.
+//!   one;
+//! * [`progress`] — a bar with ETA on a terminal, a line per tenth in a log.
 //!
-//! Not here yet: the report's tables and figures, the study pipeline (the
-//! calibration issue's later milestones).
+//! The diagnosis (`stance-diagnose`) calls these in-process: it recalibrates
+//! the base model on each fold's training trials.
 
 pub mod checkpoint;
 pub mod fit;
 pub mod objective;
+pub mod progress;
 pub mod targets;

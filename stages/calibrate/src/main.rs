@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use clap::{Parser, Subcommand};
 use stance_calibrate::objective::{Problem, parameters};
-use stance_calibrate::targets::{SAMPLES, STEP_S, Targets, TrialTables, VARIABLES, ensemble, trial_curves};
+use stance_calibrate::targets::{SAMPLES, STEP_S, Targets, VARIABLES, ensemble};
 use stance_table::{Provenance, read_table};
 
 #[derive(Parser)]
@@ -183,7 +183,7 @@ fn real_main() -> Result<()> {
             let predict = if coordinates.is_empty() {
                 Vec::new()
             } else {
-                read_trials(&coordinates, &forces, &events, (plate, max_marker_error_m))?.0
+                stance_calibrate::targets::read_trials(&coordinates, &forces, &events, (plate, max_marker_error_m))?.0
             };
             let inputs: Vec<PathBuf> = coordinates.into_iter().chain(forces).chain(events).collect();
             let budget = stance_calibrate::fit::Budget { evaluations, chains, seed, cycles, adjustments };
@@ -191,49 +191,6 @@ fn real_main() -> Result<()> {
             run(&targets, &initial, &budget, checkpoint.as_deref(), &outputs, (&predict, &inputs))
         }
     }
-}
-
-/// `(subject, trial)` of a table's first row, for matching.
-fn keys(t: &stance_table::Table) -> Result<(String, String)> {
-    let (s, tr) = (t.str("subject")?, t.str("trial")?);
-    if s.is_empty() {
-        bail!("{}: has no rows", t.path.display());
-    }
-    Ok((s.value(0).to_string(), tr.value(0).to_string()))
-}
-
-/// Each trial's curves and initial conditions from its tables (matched by
-/// their subject and trial keys), and whether any is synthetic.
-fn read_trials(
-    coordinates: &[PathBuf],
-    forces: &[PathBuf],
-    events: &[PathBuf],
-    (plate, max_marker_error_m): (i64, f64),
-) -> Result<(Vec<stance_calibrate::targets::TrialCurves>, bool)> {
-    if !(max_marker_error_m > 0.0 && max_marker_error_m <= 0.2) {
-        bail!("--max-marker-error-m {max_marker_error_m}: expected metres, more than 0 and at most 0.2");
-    }
-    let read = |paths: &[PathBuf]| -> Result<Vec<stance_table::Table>> {
-        paths.iter().map(|p| read_table(p).with_context(|| format!("reading {}", p.display()))).collect()
-    };
-    let (ct, ft, et) = (read(coordinates)?, read(forces)?, read(events)?);
-    let mut curves = Vec::new();
-    for c in &ct {
-        let key = keys(c)?;
-        let find = |tables: &[stance_table::Table], what: &str| -> Result<usize> {
-            let mut found = None;
-            for (i, t) in tables.iter().enumerate() {
-                if keys(t)? == key {
-                    found = Some(i);
-                }
-            }
-            found.with_context(|| format!("{}: no {what} table of {} {} among --{what}", c.path.display(), key.0, key.1))
-        };
-        let (f, e) = (find(&ft, "forces")?, find(&et, "events")?);
-        curves.push(trial_curves(&TrialTables { coordinates: c, forces: &ft[f], events: &et[e] }, plate, max_marker_error_m)?);
-    }
-    let synthetic = ct.iter().any(|c| c.provenance.as_ref().is_some_and(|p| p.synthetic));
-    Ok((curves, synthetic))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -252,7 +209,7 @@ fn targets(
     }
     let spec = stance_sim::scenario::SubjectSpec::from_cli(subject)?;
     let (sex, mass, height) = (spec.sex, spec.mass_kg, spec.height_m);
-    let (curves, synthetic) = read_trials(coordinates, forces, events, (plate, max_marker_error_m))?;
+    let (curves, synthetic) = stance_calibrate::targets::read_trials(coordinates, forces, events, (plate, max_marker_error_m))?;
     let t = ensemble(&curves)?;
     let mut params = serde_json::json!({
         "trials": t.trials,
@@ -510,7 +467,7 @@ fn run(
         }
     };
     let c = std::thread::scope(|scope| {
-        scope.spawn(|| progress(&done, &finished, evaluations));
+        scope.spawn(|| stance_calibrate::progress::watch("stance-calibrate run", "evaluations", &done, &finished, evaluations));
         let c = stance_calibrate::fit::calibrate(&problem, &start, budget, &saved, &done, &save);
         finished.store(true, std::sync::atomic::Ordering::Relaxed);
         c
@@ -666,35 +623,4 @@ fn curves_batch(t: &Targets, simulated: &[[f64; 12]]) -> Result<RecordBatch> {
         Arc::new(Float64Array::from(b.6)),
     ];
     Ok(RecordBatch::try_new(Arc::new(stance_table::schema::CALIBRATION_CURVES.arrow_schema()), cols)?)
-}
-
-/// Evaluations done of `total`: a bar with ETA on a terminal, a line per
-/// tenth otherwise, until `finished`.
-fn progress(done: &std::sync::atomic::AtomicUsize, finished: &std::sync::atomic::AtomicBool, total: usize) {
-    use std::io::IsTerminal;
-    use std::sync::atomic::Ordering;
-    let tick = std::time::Duration::from_millis(200);
-    if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(total as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30.cyan/blue}] {pos}/{len} evaluations ETA {eta}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        while !finished.load(Ordering::Relaxed) {
-            bar.set_position(done.load(Ordering::Relaxed).min(total) as u64);
-            std::thread::sleep(tick);
-        }
-        bar.finish_and_clear();
-    } else {
-        let mut shown = 0;
-        while !finished.load(Ordering::Relaxed) {
-            let tenth = done.load(Ordering::Relaxed).min(total) * 10 / total.max(1);
-            if tenth > shown {
-                shown = tenth;
-                eprintln!("stance-calibrate run: {}0 % of {total} evaluations", tenth);
-            }
-            std::thread::sleep(tick);
-        }
-    }
 }

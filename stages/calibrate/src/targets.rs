@@ -262,6 +262,46 @@ pub fn trial_curves(tables: &TrialTables, plate: i64, max_marker_error_m: f64) -
     })
 }
 
+/// `(subject, trial)` of a table's first row, for matching.
+fn keys(t: &Table) -> Result<(String, String), TargetError> {
+    Ok((first_str(t, "subject")?, first_str(t, "trial")?))
+}
+
+/// Each trial's curves and initial conditions from its tables, heel strike
+/// on plate `plate` (the tables matched by their subject and trial keys,
+/// not by their order), and whether any is synthetic.
+pub fn read_trials(
+    coordinates: &[std::path::PathBuf],
+    forces: &[std::path::PathBuf],
+    events: &[std::path::PathBuf],
+    (plate, max_marker_error_m): (i64, f64),
+) -> Result<(Vec<TrialCurves>, bool), TargetError> {
+    if !(max_marker_error_m > 0.0 && max_marker_error_m <= 0.2) {
+        return Err(err(format!("--max-marker-error-m {max_marker_error_m}: expected metres, more than 0 and at most 0.2")));
+    }
+    let read = |paths: &[std::path::PathBuf]| -> Result<Vec<Table>, TargetError> {
+        paths.iter().map(|p| stance_table::read_table(p).map_err(|e| err(format!("reading {}: {e}", p.display())))).collect()
+    };
+    let (ct, ft, et) = (read(coordinates)?, read(forces)?, read(events)?);
+    let mut curves = Vec::new();
+    for c in &ct {
+        let key = keys(c)?;
+        let find = |tables: &[Table], what: &str| -> Result<usize, TargetError> {
+            let mut found = None;
+            for (i, t) in tables.iter().enumerate() {
+                if keys(t)? == key {
+                    found = Some(i);
+                }
+            }
+            found.ok_or_else(|| err(format!("{}: no {what} table of {} {} among --{what}", c.path.display(), key.0, key.1)))
+        };
+        let (f, e) = (find(&ft, "forces")?, find(&et, "events")?);
+        curves.push(trial_curves(&TrialTables { coordinates: c, forces: &ft[f], events: &et[e] }, plate, max_marker_error_m)?);
+    }
+    let synthetic = ct.iter().any(|c| c.provenance.as_ref().is_some_and(|p| p.synthetic));
+    Ok((curves, synthetic))
+}
+
 fn mean_of(values: &[Option<f64>]) -> Option<f64> {
     let v: Vec<f64> = values.iter().flatten().copied().collect();
     (v.len() == values.len() && !v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
