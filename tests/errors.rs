@@ -56,6 +56,21 @@ const CASES: &[(&str, &[&str])] = &[
             "/nonexistent/fit.parquet",
         ],
     ),
+    (
+        "stance-diagnose",
+        &[
+            "--coordinates",
+            "/nonexistent/coordinates.parquet",
+            "--forces",
+            "/nonexistent/forces.parquet",
+            "--events",
+            "/nonexistent/events.parquet",
+            "--base",
+            "/nonexistent/base.toml",
+            "--out",
+            "/nonexistent/diagnosis",
+        ],
+    ),
     ("stance-stats", &["describe", "/nonexistent/metrics.parquet", "--out", "/nonexistent/out.parquet"]),
     (
         "stance-report",

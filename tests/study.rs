@@ -2,8 +2,8 @@
 //! end to end on a small synthetic sidestep cohort: the measured chain,
 //! the model's coordinates, per-subject targets, calibration (a short
 //! budget here), the fit and curves tables, the calibrated model's knee
-//! loads and their peaks, Table 2's test, the report and the SPSS export; a
-//! rerun does nothing.
+//! loads and their peaks, the diagnosis of the calibrated model, Table 2's
+//! test, the report and the SPSS export; a rerun does nothing.
 
 use arrow_array::Array as _;
 use stance_e2e::{Project, repo_root};
@@ -25,7 +25,9 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
     let text = std::fs::read_to_string(root.join("pipelines/sidestep-study.toml")).unwrap();
     let budget = "evaluations = 20000";
     assert!(text.contains(budget), "the study pipeline's budget changed: update this test");
-    p.write("pipelines/sidestep-study.toml", &text.replace(budget, "evaluations = 120"));
+    let diagnosis = "fold_evaluations = 3000";
+    assert!(text.contains(diagnosis), "the study pipeline's diagnosis budget changed: update this test");
+    p.write("pipelines/sidestep-study.toml", &text.replace(budget, "evaluations = 120").replace(diagnosis, "fold_evaluations = 40"));
     let args = ["--pipeline", "pipelines/sidestep-study.toml", "run"];
     let run = p.stance(&args);
     assert_eq!(run.counts().2, 0, "{run:?}");
@@ -84,6 +86,13 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         let params = stance_sim::scenario::Params::parse(&calibrated, s).unwrap();
         assert!(params.control.is_none() && params.joint_limits == Some(true), "{s}: not a muscle-driven calibrated model");
         assert!(!out(&format!("calibrate/{s}.checkpoint.json")).exists(), "{s}: the checkpoint outlived the calibration");
+        // The diagnosis of the calibrated model: its five trials held out in four folds.
+        let diagnosis: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out(&format!("diagnose/{s}/diagnosis.json"))).unwrap()).unwrap();
+        assert_eq!((diagnosis["subject"].as_str(), diagnosis["folds"].as_array().map(Vec::len)), (Some(s), Some(4)), "{s}");
+        let tested = diagnosis["trials"].as_array().unwrap().len();
+        let residuals = read_table(&out(&format!("diagnose/{s}/residuals.parquet"))).unwrap();
+        assert_eq!(residuals.num_rows(), 12 * tested * 200, "{s}");
     }
     assert!(out("export/calibration_fit.sav").exists());
     // Table 2's test: 7 measures × 2 sexes.

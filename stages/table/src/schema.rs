@@ -1354,9 +1354,102 @@ pub static KNEE_LOAD_PEAKS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static DIAGNOSIS_RESIDUALS: TableSchema = TableSchema {
+    name: "diagnosis_residuals",
+    version: 1,
+    layout: Layout::Long,
+    description: "Each held-out trial's residual curves (`stance-diagnose`): the base model, calibrated \
+                  without the trial, predicted from the trial's own initial conditions, against the \
+                  trial's recording, per channel at 1 ms over the 200 ms after heel strike.",
+    conventions: "Channels as `calibration_targets`' variables (the model's own coordinates, deg; the \
+                  landing plate's ground reaction in the lab, N). residual = simulated − recorded; \
+                  residual_sd divides it by the recordings' between-trial SD at the sample, floored \
+                  (0.5 deg, 0.02 body weights).",
+    columns: &[
+        SUBJECT,
+        TRIAL,
+        key("channel", "The channel (a calibration variable)"),
+        Column { unit: "", ..key("unit", "The channel's unit: deg or N") },
+        count("fold", "The cross-validation fold the trial was held out in (from 1)"),
+        index("sample", "Milliseconds after heel strike, 0–199"),
+        Column { description: "Time after heel strike", ..TIME },
+        value("recorded", "(unit)", "The trial's recording"),
+        value("simulated", "(unit)", "The held-out prediction from the trial's own initial conditions"),
+        value("residual", "(unit)", "simulated − recorded"),
+        value("residual_sd", "1", "The residual over the floored between-trial SD"),
+    ],
+    open: false,
+};
+
+pub static DIAGNOSIS_CURVES: TableSchema = TableSchema {
+    name: "diagnosis_curves",
+    version: 1,
+    layout: Layout::Long,
+    description: "Per channel and sample, the held-out predictions against the recordings over the tested \
+                  trials (`stance-diagnose`): means, between-trial SDs, the mean residual and the cluster \
+                  test's statistic.",
+    conventions: "As `diagnosis_residuals`. statistic is T = mean residual / sqrt((s² + floor²)/n) over \
+                  the n tested trials (s the residuals' sample SD). threshold is, for the default max-T \
+                  inference, the critical |T| (samples reaching it have a family-wise P at most alpha and \
+                  form the windows of `diagnosis_windows`), for cluster-mass inference the \
+                  cluster-forming threshold.",
+    columns: &[
+        SUBJECT,
+        key("channel", "The channel (a calibration variable)"),
+        Column { unit: "", ..key("unit", "The channel's unit: deg or N") },
+        index("sample", "Milliseconds after heel strike, 0–199"),
+        Column { description: "Time after heel strike", ..TIME },
+        value("recorded_mean", "(unit)", "The recordings' mean"),
+        value("recorded_sd", "(unit)", "The recordings' between-trial sample SD"),
+        value("simulated_mean", "(unit)", "The held-out predictions' mean"),
+        value("simulated_sd", "(unit)", "The held-out predictions' sample SD"),
+        value("residual_mean", "(unit)", "The mean residual (simulated − recorded)"),
+        value("residual_mean_sd", "1", "The mean residual over the floored between-trial SD"),
+        value("statistic", "1", "The cluster test's T"),
+        scalar("floor", "(unit)", "The floor under the channel's SD"),
+        value(
+            "threshold",
+            "1",
+            "The critical |T| (max-T; null when the trials are too few for any P to reach alpha) or the cluster-forming threshold (mass)",
+        ),
+    ],
+    open: false,
+};
+
+pub static DIAGNOSIS_WINDOWS: TableSchema = TableSchema {
+    name: "diagnosis_windows",
+    version: 1,
+    layout: Layout::Summary,
+    description: "The located windows (`stance-diagnose`): where the held-out predictions differ from the \
+                  recordings beyond trial-to-trial variation (a sign-flip permutation test, max-T or \
+                  cluster mass, with the family-wise error controlled over every channel and sample), \
+                  strongest first, with their signatures.",
+    conventions: "Times after heel strike. peak_sd and peak_physical are the mean residual (simulated − \
+                  recorded) at the window's largest |residual| in SD units, signed: positive where the \
+                  simulation is above the recordings. lag_s is the simulated mean's delay behind the \
+                  recorded mean that best aligns them around the window (positive: the simulation is late).",
+    columns: &[
+        SUBJECT,
+        index("window", "Rank of the window, 1 = strongest"),
+        key("channel", "The channel"),
+        Column { unit: "", ..key("unit", "The channel's unit: deg or N") },
+        scalar("t_start_s", "s", "First sample of the window"),
+        scalar("t_end_s", "s", "Last sample of the window"),
+        scalar("peak_time_s", "s", "Time of the largest |mean residual| in SD units"),
+        scalar("peak_sd", "1", "The mean residual there over the floored between-trial SD"),
+        scalar("peak_physical", "(unit)", "The mean residual there"),
+        scalar("mass", "1", "Sum of T over the window (its mass)"),
+        scalar("p", "1", "Family-wise corrected P"),
+        value("lag_s", "s", "The simulated mean's lag behind the recorded mean (null for windows under 5 ms)"),
+        value("lag_correlation", "1", "The correlation of the means at that lag"),
+        value("dominant_hz", "Hz", "The mean residual's dominant frequency over the window (null under 4 ms)"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 35] = [
+    static ALL: [&TableSchema; 38] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1384,6 +1477,9 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &CALIBRATION_CURVES,
         &CALIBRATION_MOMENTS,
         &KNEE_LOAD_PEAKS,
+        &DIAGNOSIS_RESIDUALS,
+        &DIAGNOSIS_CURVES,
+        &DIAGNOSIS_WINDOWS,
         &DESCRIBE,
         &RESIDUALS,
         &NORMALITY,

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Locating a concealed model difference (the diagnosis issue's first
+# milestone): sidesteps drawn from a calibrated study model (S01) with and
+# without wobbling masses, each diagnosed with the study's base (which has
+# them), and the located windows printed.
+#
+#   stages/diagnose/proofs/rigid_vs_wobbling.sh WORK [TRIALS] [EVALUATIONS]
+#
+# TRIALS (default 12) trials, seed 2; the study pipeline's chain to the
+# model's coordinates; stance-diagnose with 4 folds and EVALUATIONS
+# (default 2000) per fold. Binaries from STANCE_BIN (default
+# target/release: build with `cargo build --release` first). Minutes.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../../.." && pwd)"
+bin="${STANCE_BIN:-$root/target/release}"
+work="$1"; trials="${2:-12}"; evaluations="${3:-2000}"
+mkdir -p "$work"
+work="$(cd "$work" && pwd)"
+generator="$root/data/calibrated/sidestep/S01_calibrated.toml"
+# diagnose DIR OUT [OPTION...]: stance-diagnose on DIR's trials' tables.
+diagnose() {
+  local dir="$1" out="$2"; shift 2
+  local coordinates=() forces=() events=()
+  for t in $(seq -f "T%02g" 1 "$trials"); do
+    coordinates+=("$dir/out/kinematics/S01_${t}_coordinates.parquet")
+    forces+=("$dir/out/import/S01_${t}/forces.parquet")
+    events+=("$dir/out/import/S01_${t}/events.parquet")
+  done
+  "$bin/stance-diagnose" --coordinates "${coordinates[@]}" --forces "${forces[@]}" --events "${events[@]}" \
+      --base "$generator" --scenario sidestep --folds 4 --evaluations "$evaluations" --seed 1 --out "$out" "$@" 2>&1 | grep -v " % of "
+}
+for case in rigid wobbling; do
+  dir="$work/$case"
+  mkdir -p "$dir"
+  flag=()
+  [ "$case" = rigid ] && flag=(--no-wobbling-masses)
+  "$bin/stance-sim" synth --scenario sidestep --generator "$generator" --trials "$trials" --seed 2 --no-truth "${flag[@]}" --out "$dir/data" >/dev/null 2>&1
+  sed -e "s#\.\./studies/sidestep/out#out#; s#\.\./studies/sidestep/#data/#; s#\.\./data/markersets/#$root/data/markersets/#" \
+      "$root/pipelines/sidestep-study.toml" > "$dir/pipeline.toml"
+  PATH="$bin:$PATH" "$bin/stance" --pipeline "$dir/pipeline.toml" run model_coordinates import >/dev/null 2>&1
+  echo "== recordings $case, base with wobbling masses"
+  diagnose "$dir" "$dir/diagnosis"
+done
+# The same rigid case with cluster-mass inference (the same folds, seeds
+# and calibrations, so the same residuals).
+echo "== recordings rigid, base with wobbling masses, cluster-mass inference"
+diagnose "$work/rigid" "$work/rigid/diagnosis-mass" --inference mass

@@ -1,0 +1,65 @@
+//! The cluster permutation test against MNE-Python 1.8.0's
+//! `permutation_cluster_1samp_test` (tests/reference/cluster.py →
+//! fixtures/cluster.json: random residual curves with shifts and a bump,
+//! the floored t statistic as MNE's `stat_fun`, every sign flip
+//! enumerated), and the height (max-T) inference against its
+//! `permutation_t_test` on the same curves.
+
+use stance_diagnose::cluster::{Inference, Settings, test};
+
+#[test]
+fn the_cluster_test_matches_mne() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/cluster.json");
+    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let cases = fixture["cases"].as_object().unwrap();
+    assert_eq!(cases.len(), 4);
+    let floats = |v: &serde_json::Value| -> Vec<f64> { v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    for (name, case) in cases {
+        let residuals: Vec<Vec<Vec<f64>>> =
+            case["residuals"].as_array().unwrap().iter().map(|c| c.as_array().unwrap().iter().map(floats).collect()).collect();
+        let floors = floats(&case["floors"]);
+        let threshold = case["threshold"].as_f64().unwrap();
+        let given = case["threshold_given"].as_bool().unwrap();
+        let settings = Settings { inference: Inference::Mass, threshold: given.then_some(threshold), ..Settings::default() };
+        let out = test(&residuals, &floors, &settings).unwrap();
+        assert!((out.threshold - threshold).abs() < 1e-9, "{name}: threshold {} vs SciPy's {threshold}", out.threshold);
+        assert!(out.exact && out.permutations == case["permutations"].as_u64().unwrap() as usize, "{name}: {} flips", out.permutations);
+        for (c, expected) in case["statistic"].as_array().unwrap().iter().enumerate() {
+            for (i, e) in floats(expected).iter().enumerate() {
+                assert!((out.statistic[c][i] - e).abs() <= 1e-10 * e.abs().max(1.0), "{name}: T[{c}][{i}] {} vs {e}", out.statistic[c][i]);
+            }
+        }
+        let mut ours: Vec<(usize, usize, usize)> = out.clusters.iter().map(|k| (k.channel, k.start, k.end)).collect();
+        let mut theirs: Vec<(usize, usize, usize)> = case["clusters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| (k["channel"].as_u64().unwrap() as usize, k["start"].as_u64().unwrap() as usize, k["end"].as_u64().unwrap() as usize))
+            .collect();
+        ours.sort();
+        theirs.sort();
+        assert_eq!(ours, theirs, "{name}: the clusters");
+        for k in case["clusters"].as_array().unwrap() {
+            let key = (k["channel"].as_u64().unwrap() as usize, k["start"].as_u64().unwrap() as usize);
+            let mine = out.clusters.iter().find(|c| (c.channel, c.start) == key).unwrap();
+            let (mass, p) = (k["mass"].as_f64().unwrap(), k["p"].as_f64().unwrap());
+            assert!((mine.mass - mass).abs() <= 1e-9 * mass.abs().max(1.0), "{name} {key:?}: mass {} vs {mass}", mine.mass);
+            assert_eq!(mine.p, p, "{name} {key:?}: P");
+        }
+        // Max-T: every sample's family-wise P, and the windows are the runs at P ≤ 0.05.
+        let height = &case["height"];
+        let floor = height["floor"].as_f64().unwrap();
+        let out = test(&residuals, &vec![floor; floors.len()], &Settings::default()).unwrap();
+        assert!(out.exact && out.permutations == height["permutations"].as_u64().unwrap() as usize, "{name}: {} flips", out.permutations);
+        let mut located = 0;
+        for (c, expected) in height["p_samples"].as_array().unwrap().iter().enumerate() {
+            for (i, e) in floats(expected).iter().enumerate() {
+                assert_eq!(out.p_samples[c][i], *e, "{name}: P[{c}][{i}]");
+                located += usize::from(*e <= 0.05);
+            }
+        }
+        let in_windows: usize = out.clusters.iter().map(|w| w.end - w.start + 1).sum();
+        assert_eq!(in_windows, located, "{name}: the windows cover exactly the samples at P ≤ 0.05");
+        assert!(out.clusters.iter().all(|w| w.p <= 0.05));
+    }
+}
