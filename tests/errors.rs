@@ -71,6 +71,7 @@ const CASES: &[(&str, &[&str])] = &[
             "/nonexistent/diagnosis",
         ],
     ),
+    ("stance-mc", &["run", "--params", "/nonexistent/params.toml", "--id", "S01", "--out", "/nonexistent/simulations.parquet"]),
     ("stance-stats", &["describe", "/nonexistent/metrics.parquet", "--out", "/nonexistent/out.parquet"]),
     (
         "stance-report",

@@ -2,8 +2,9 @@
 //! end to end on a small synthetic sidestep cohort: the measured chain,
 //! the model's coordinates, per-subject targets, calibration (a short
 //! budget here), the fit and curves tables, the calibrated model's knee
-//! loads and their peaks, the diagnosis of the calibrated model, Table 2's
-//! test, the report and the SPSS export; a rerun does nothing.
+//! loads and their peaks, the diagnosis of the calibrated model, the Monte
+//! Carlo and its Friedman test, Table 2's test, the report and the SPSS
+//! export; a rerun does nothing.
 
 use arrow_array::Array as _;
 use stance_e2e::{Project, repo_root};
@@ -26,8 +27,13 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
     let budget = "evaluations = 20000";
     assert!(text.contains(budget), "the study pipeline's budget changed: update this test");
     let diagnosis = "fold_evaluations = 3000";
+    let samples = "samples = 5000";
+    assert!(text.contains(samples), "the study pipeline's Monte Carlo size changed: update this test");
     assert!(text.contains(diagnosis), "the study pipeline's diagnosis budget changed: update this test");
-    p.write("pipelines/sidestep-study.toml", &text.replace(budget, "evaluations = 120").replace(diagnosis, "fold_evaluations = 40"));
+    p.write(
+        "pipelines/sidestep-study.toml",
+        &text.replace(budget, "evaluations = 120").replace(diagnosis, "fold_evaluations = 40").replace(samples, "samples = 20"),
+    );
     let args = ["--pipeline", "pipelines/sidestep-study.toml", "run"];
     let run = p.stance(&args);
     assert_eq!(run.counts().2, 0, "{run:?}");
@@ -95,6 +101,13 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         assert_eq!(residuals.num_rows(), 12 * tested * 200, "{s}");
     }
     assert!(out("export/calibration_fit.sav").exists());
+    // The Monte Carlo: 7 series × 20 samples per model, and the series compared.
+    for s in ["S01", "S02"] {
+        let sims = read_table(&out(&format!("mc/{s}_simulations.parquet"))).unwrap();
+        assert_eq!((sims.table_name.as_deref(), sims.num_rows()), (Some("mc_simulations"), 7 * 20), "{s}");
+    }
+    let friedman = read_table(&out("stats/mc_friedman_valgus.parquet")).unwrap();
+    assert_eq!((friedman.table_name.as_deref(), friedman.num_rows()), (Some("friedman"), 7));
     // Table 2's test: 7 measures × 2 sexes.
     let by_sex = read_table(&out("stats/knee_loads_by_sex.parquet")).unwrap();
     assert_eq!((by_sex.table_name.as_deref(), by_sex.num_rows()), (Some("group_comparison"), 14));

@@ -14,8 +14,7 @@
 //!   conditions;
 //! * [`checkpoint`] — each chain's progress in a file, so that a killed
 //!   calibration restarts where it stopped and ends as an uninterrupted
-//!   one;
-//! * [`progress`] — a bar with ETA on a terminal, a line per tenth in a log.
+//!   one.
 //!
 //! The diagnosis (`stance-diagnose`) calls these in-process: it recalibrates
 //! the base model on each fold's training trials.
@@ -23,5 +22,4 @@
 pub mod checkpoint;
 pub mod fit;
 pub mod objective;
-pub mod progress;
 pub mod targets;

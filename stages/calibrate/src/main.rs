@@ -467,7 +467,7 @@ fn run(
         }
     };
     let c = std::thread::scope(|scope| {
-        scope.spawn(|| stance_calibrate::progress::watch("stance-calibrate run", "evaluations", &done, &finished, evaluations));
+        scope.spawn(|| stance_table::progress::watch("stance-calibrate run", "evaluations", &done, &finished, evaluations));
         let c = stance_calibrate::fit::calibrate(&problem, &start, budget, &saved, &done, &save);
         finished.store(true, std::sync::atomic::Ordering::Relaxed);
         c

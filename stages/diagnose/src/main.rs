@@ -151,7 +151,7 @@ fn real_main() -> Result<()> {
     let began = std::time::Instant::now();
     let (done, finished) = (AtomicUsize::new(0), AtomicBool::new(false));
     let cv = std::thread::scope(|scope| {
-        scope.spawn(|| stance_calibrate::progress::watch("stance-diagnose", "evaluations and predictions", &done, &finished, total));
+        scope.spawn(|| stance_table::progress::watch("stance-diagnose", "evaluations and predictions", &done, &finished, total));
         let cv = cross_validate(&curves, &base, cli.folds, &budget, &done);
         finished.store(true, Ordering::Relaxed);
         cv

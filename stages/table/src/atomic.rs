@@ -73,6 +73,35 @@ fn write_atomic_impl(target: &Path, bytes: &[u8], table: bool) -> Result<(), Tab
     })
 }
 
+/// A temporary path beside `target` (its folder created), for a file
+/// written in pieces and then [`commit`]ted.
+pub(crate) fn temp_for(target: &Path) -> Result<PathBuf, TableError> {
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    fs::create_dir_all(&dir).map_err(|e| TableError::io(&dir, e))?;
+    Ok(temp_path_for(target))
+}
+
+/// Sync `file` (written at `tmp`) and rename it over `target`, then sync
+/// the folder; on failure the temporary file is removed.
+pub(crate) fn commit(file: File, tmp: &Path, target: &Path) -> Result<(), TableError> {
+    let result = (|| {
+        file.sync_all()?;
+        drop(file);
+        fs::rename(tmp, target)?;
+        if let Some(d) = target.parent().filter(|d| !d.as_os_str().is_empty()).and_then(|d| File::open(d).ok()) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    })();
+    result.map_err(|e: std::io::Error| {
+        let _ = fs::remove_file(tmp);
+        TableError::io(target, e)
+    })
+}
+
 /// Remove temporary files that an interrupted [`write_atomic`] to `target`
 /// may have left. Returns how many were removed.
 pub fn remove_stale_temporaries(target: &Path) -> usize {

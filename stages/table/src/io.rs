@@ -3,7 +3,9 @@
 //! A table is written whole: serialised to memory, then atomically placed
 //! (see [`crate::atomic`]). Stance tables are per trial or per analysis and
 //! fit in memory many times over; in exchange no reader ever sees a partial
-//! file and a failed stage leaves nothing behind.
+//! file and a failed stage leaves nothing behind. A table too large to hold
+//! (a Monte Carlo's simulations) is streamed ([`TableStream`]) to a
+//! temporary file that is renamed into place when it is complete.
 
 use std::collections::HashMap;
 use std::fs::File;
@@ -99,16 +101,17 @@ pub fn write_named(path: &Path, name: &str, batch: &RecordBatch, provenance: &Pr
     }
 }
 
-fn write_inner(
-    path: &Path,
+/// The Arrow schema (the columns stamped with the schema's metadata, the
+/// table name and provenance on the schema) and the Parquet writer's
+/// properties (stance's keys, then `extra`) of a table written as `name`.
+fn stamped(
     name: &str,
     schema: Option<&TableSchema>,
-    batch: &RecordBatch,
+    batch_schema: &Schema,
     provenance: &Provenance,
     extra: &[(String, String)],
-) -> Result<(), TableError> {
-    let fields: Vec<Field> = batch
-        .schema()
+) -> (Arc<Schema>, WriterProperties) {
+    let fields: Vec<Field> = batch_schema
         .fields()
         .iter()
         .map(|f| match schema.and_then(|s| s.column(f.name())) {
@@ -139,19 +142,87 @@ fn write_inner(
     let mut schema_md = HashMap::new();
     schema_md.insert(TABLE_KEY.to_string(), name.to_string());
     schema_md.insert(PROVENANCE_KEY.to_string(), provenance.to_json());
-    let arrow_schema = Arc::new(Schema::new_with_metadata(fields, schema_md));
-    let batch = RecordBatch::try_new(arrow_schema.clone(), batch.columns().to_vec())
-        .map_err(|source| TableError::Arrow { path: path.to_path_buf(), source })?;
     let props = WriterProperties::builder()
         .set_compression(Compression::SNAPPY)
         .set_key_value_metadata(Some(kv))
         .set_created_by(format!("stance-table {}", env!("CARGO_PKG_VERSION")))
         .build();
+    (Arc::new(Schema::new_with_metadata(fields, schema_md)), props)
+}
+
+fn write_inner(
+    path: &Path,
+    name: &str,
+    schema: Option<&TableSchema>,
+    batch: &RecordBatch,
+    provenance: &Provenance,
+    extra: &[(String, String)],
+) -> Result<(), TableError> {
+    let (arrow_schema, props) = stamped(name, schema, &batch.schema(), provenance, extra);
+    let batch = RecordBatch::try_new(arrow_schema.clone(), batch.columns().to_vec())
+        .map_err(|source| TableError::Arrow { path: path.to_path_buf(), source })?;
     let pq = |source| TableError::Parquet { path: path.to_path_buf(), source };
     let mut writer = ArrowWriter::try_new(Vec::new(), arrow_schema, Some(props)).map_err(pq)?;
     writer.write(&batch).map_err(pq)?;
     let bytes = writer.into_inner().map_err(pq)?;
     atomic::write_table_bytes(path, &bytes)
+}
+
+/// A registered table written batch by batch, for tables too large to hold
+/// (a Monte Carlo's simulations): each batch is checked against the schema
+/// and written as its own row group to a temporary file beside the target;
+/// [`TableStream::finish`] closes it, syncs it and renames it over the
+/// target, so a reader sees the old table or the whole new one. Dropped
+/// unfinished (an error, a panic), the temporary file is removed.
+pub struct TableStream {
+    path: PathBuf,
+    tmp: PathBuf,
+    schema: &'static TableSchema,
+    arrow_schema: Arc<Schema>,
+    writer: Option<ArrowWriter<File>>,
+    rows: usize,
+}
+
+impl TableStream {
+    /// Start a table of `schema` at `path` (its folder created).
+    pub fn create(path: &Path, schema: &'static TableSchema, provenance: &Provenance) -> Result<TableStream, TableError> {
+        let (arrow_schema, props) = stamped(schema.name, Some(schema), &schema.arrow_schema(), provenance, &[]);
+        let tmp = atomic::temp_for(path)?;
+        let file = File::create(&tmp).map_err(|e| TableError::io(&tmp, e))?;
+        let writer = ArrowWriter::try_new(file, arrow_schema.clone(), Some(props))
+            .map_err(|source| TableError::Parquet { path: path.to_path_buf(), source })?;
+        Ok(TableStream { path: path.to_path_buf(), tmp, schema, arrow_schema, writer: Some(writer), rows: 0 })
+    }
+
+    /// Append a batch (one row group).
+    pub fn write(&mut self, batch: &RecordBatch) -> Result<(), TableError> {
+        check(self.schema, batch, &self.path)?;
+        let path = &self.path;
+        let batch = RecordBatch::try_new(self.arrow_schema.clone(), batch.columns().to_vec())
+            .map_err(|source| TableError::Arrow { path: path.clone(), source })?;
+        let writer = self.writer.as_mut().expect("written only before finish");
+        let pq = |source| TableError::Parquet { path: path.clone(), source };
+        writer.write(&batch).map_err(pq)?;
+        writer.flush().map_err(pq)?;
+        self.rows += batch.num_rows();
+        Ok(())
+    }
+
+    /// Close the file and put it in place; the rows written.
+    pub fn finish(mut self) -> Result<usize, TableError> {
+        let writer = self.writer.take().expect("finished once");
+        let file = writer.into_inner().map_err(|source| TableError::Parquet { path: self.path.clone(), source })?;
+        atomic::commit(file, &self.tmp, &self.path)?;
+        Ok(self.rows)
+    }
+}
+
+impl Drop for TableStream {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// Check a batch against a schema: every declared column present with its

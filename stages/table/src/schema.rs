@@ -1447,9 +1447,105 @@ pub static DIAGNOSIS_WINDOWS: TableSchema = TableSchema {
     open: false,
 };
 
+/// The perturbation and outcome columns of a Monte Carlo simulation.
+pub static MC_SIMULATIONS: TableSchema = TableSchema {
+    name: "mc_simulations",
+    version: 1,
+    layout: Layout::Summary,
+    description: "One row per Monte Carlo simulation (`stance-mc run`): McLean et al. 2008's perturbations of a \
+                  calibrated model — every change applied to its initial conditions and the stimulation \
+                  multipliers drawn — and the peak knee loads and injury flags over the window from heel \
+                  strike (0-100 ms by default).",
+    conventions: "d_* columns are what was added to the calibrated model's initial conditions (the series' \
+                  prescribed change is in the series, not here): joint angles and rates in the model's \
+                  signs (flexion, adduction, internal rotation, dorsiflexion, inversion +), the pelvis's \
+                  velocity and angular velocity in the world (forward, left, up), its angles as \
+                  `model_coordinates`. Multipliers are N(1, 1) draws before the stimulation they scale \
+                  is limited to [0, 1]; with two multipliers rectus femoris and vasti share one. Peaks \
+                  as `knee_load_peaks`; a diverged simulation has null peaks and flags. Rows in series \
+                  then sample order.",
+    columns: &[
+        SUBJECT,
+        key("series", "The Monte Carlo series (baseline or a prescribed change)"),
+        index("sample", "Sample number within the series, from 0"),
+        value("d_hip_flexion_deg", "deg", "Added to the initial hip flexion"),
+        value("d_hip_adduction_deg", "deg", "Added to the initial hip adduction"),
+        value("d_hip_rotation_deg", "deg", "Added to the initial hip internal rotation"),
+        value("d_knee_flexion_deg", "deg", "Added to the initial knee flexion"),
+        value("d_ankle_dorsiflexion_deg", "deg", "Added to the initial ankle dorsiflexion"),
+        value("d_subtalar_inversion_deg", "deg", "Added to the initial subtalar inversion"),
+        value("d_hip_flexion_deg_s", "deg/s", "Added to the initial hip flexion rate"),
+        value("d_hip_adduction_deg_s", "deg/s", "Added to the initial hip adduction rate"),
+        value("d_hip_rotation_deg_s", "deg/s", "Added to the initial hip internal rotation rate"),
+        value("d_knee_flexion_deg_s", "deg/s", "Added to the initial knee flexion rate"),
+        value("d_ankle_dorsiflexion_deg_s", "deg/s", "Added to the initial ankle dorsiflexion rate"),
+        value("d_subtalar_inversion_deg_s", "deg/s", "Added to the initial subtalar inversion rate"),
+        value("d_pelvis_velocity_x_m_s", "m/s", "Added to the pelvis's forward velocity"),
+        value("d_pelvis_velocity_y_m_s", "m/s", "Added to the pelvis's leftward velocity"),
+        value("d_pelvis_velocity_z_m_s", "m/s", "Added to the pelvis's upward velocity"),
+        value("d_pelvis_somersault_deg", "deg", "Added to the pelvis's somersault"),
+        value("d_pelvis_tilt_deg", "deg", "Added to the pelvis's tilt"),
+        value("d_pelvis_twist_deg", "deg", "Added to the pelvis's twist"),
+        value("d_pelvis_angular_velocity_x_deg_s", "deg/s", "Added to the pelvis's angular velocity about forward"),
+        value("d_pelvis_angular_velocity_y_deg_s", "deg/s", "Added to the pelvis's angular velocity about left"),
+        value("d_pelvis_angular_velocity_z_deg_s", "deg/s", "Added to the pelvis's angular velocity about up"),
+        value("multiplier_rectus_femoris", "1", "The rectus femoris' stimulation multiplier"),
+        value("multiplier_vasti", "1", "The vasti's stimulation multiplier"),
+        value("multiplier_hamstrings", "1", "The hamstrings' stimulation multiplier"),
+        value("peak_anterior_drawer_n", "N", "FD_A: peak anterior drawer, including the quadriceps' and hamstrings' pull"),
+        value("peak_extension_moment_nm", "N m", "Peak external knee extension moment"),
+        value("peak_flexion_moment_nm", "N m", "Peak external knee flexion moment"),
+        value("peak_valgus_moment_nm", "N m", "M_Val: peak external knee valgus moment"),
+        value("peak_varus_moment_nm", "N m", "Peak external knee varus moment"),
+        value("peak_external_rotation_moment_nm", "N m", "Peak external knee external-rotation moment"),
+        value("peak_internal_rotation_moment_nm", "N m", "Peak external knee internal-rotation moment"),
+        flag("injury_anterior_drawer", "FD_A above the anterior-drawer threshold (2000 N by default)"),
+        flag("injury_valgus", "M_Val above the valgus threshold (125 N m by default)"),
+        flag("diverged", "The simulation diverged before the window's end"),
+    ],
+    open: false,
+};
+
+pub static MC_SUMMARY: TableSchema = TableSchema {
+    name: "mc_summary",
+    version: 1,
+    layout: Layout::Summary,
+    description: "A Monte Carlo's outcome per model and series (`stance-mc run`, `stance-mc merge`): injury \
+                  counts and percentages, and the distribution of FD_A and M_Val. `stance-stats friedman \
+                  --block subject --condition series --value injuries_valgus` gives McLean et al. 2008's \
+                  Friedman test and Fig. 4's mean ranks.",
+    conventions: "Percentages are of the simulations that ran to the window's end (`samples` − `diverged`). \
+                  Percentiles are linear between order statistics (numpy's default). Each figure is \
+                  computed in sample order, so it does not depend on threads or shards.",
+    columns: &[
+        SUBJECT,
+        key("series", "The Monte Carlo series"),
+        count("samples", "Simulations in the series"),
+        count("diverged", "Simulations that diverged"),
+        count("injuries_anterior_drawer", "Simulations with FD_A above its threshold"),
+        count("injuries_valgus", "Simulations with M_Val above its threshold"),
+        value("injury_anterior_drawer_percent", "%", "Their share of the simulations that ran"),
+        value("injury_valgus_percent", "%", "Their share of the simulations that ran"),
+        value("anterior_drawer_mean_n", "N", "Mean FD_A"),
+        value("anterior_drawer_sd_n", "N", "Sample SD of FD_A"),
+        value("anterior_drawer_p05_n", "N", "5th percentile of FD_A"),
+        value("anterior_drawer_p50_n", "N", "Median FD_A"),
+        value("anterior_drawer_p95_n", "N", "95th percentile of FD_A"),
+        value("valgus_mean_nm", "N m", "Mean M_Val"),
+        value("valgus_sd_nm", "N m", "Sample SD of M_Val"),
+        value("valgus_p05_nm", "N m", "5th percentile of M_Val"),
+        value("valgus_p50_nm", "N m", "Median M_Val"),
+        value("valgus_p95_nm", "N m", "95th percentile of M_Val"),
+        scalar("anterior_drawer_threshold_n", "N", "The anterior-drawer injury threshold"),
+        scalar("valgus_threshold_nm", "N m", "The valgus injury threshold"),
+        scalar("window_s", "s", "The window after heel strike: its last sample's time"),
+    ],
+    open: false,
+};
+
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 38] = [
+    static ALL: [&TableSchema; 40] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1480,6 +1576,8 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &DIAGNOSIS_RESIDUALS,
         &DIAGNOSIS_CURVES,
         &DIAGNOSIS_WINDOWS,
+        &MC_SIMULATIONS,
+        &MC_SUMMARY,
         &DESCRIBE,
         &RESIDUALS,
         &NORMALITY,

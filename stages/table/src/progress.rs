@@ -1,6 +1,6 @@
 //! Progress of long work: a bar with ETA on a terminal, a line per tenth
-//! otherwise (a pipeline's log), shared by the calibration and the
-//! diagnosis.
+//! otherwise (a pipeline's log), for every stage that works for minutes
+//! (calibration, diagnosis, Monte Carlo).
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
