@@ -165,7 +165,7 @@ fn bad_input_is_one_clear_line() {
         .map(|l| format!("{l}\n"))
         .collect();
     p.write("zero_sd.toml", &zero);
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["run", "--params", "no_variability.toml", "--id", "S01", "--out", "x.parquet"], "no `variability`"),
         (&["run", "--params", "zero_sd.toml", "--id", "S01", "--out", "x.parquet"], "every SD zero"),
         (
@@ -174,6 +174,7 @@ fn bad_input_is_one_clear_line() {
         ),
         (&["run", "--params", &m, "--id", "S01", "--shard", "4/3", "--out", "x.parquet"], "--shard `4/3`"),
         (&["run", "--params", "missing.toml", "--id", "S01", "--out", "x.parquet"], "missing.toml"),
+        (&["run", "--params", &m, "--id", "S01", "--step-s", "0.0003", "--out", "x.parquet"], "must divide 1 ms"),
     ];
     for (args, expected) in cases {
         let _ = std::fs::remove_file(p.path("x.parquet"));

@@ -135,19 +135,20 @@ impl Experiment {
         Row { series: s.name, sample, perturbation, peaks }
     }
 
-    /// Samples `range` of a series, in chunks of [`CHUNK`] on rayon's
+    /// Samples `range` of a series (`model` from
+    /// [`Experiment::series_model`]), in chunks of [`CHUNK`] on rayon's
     /// threads; `each` gets every chunk's rows in sample order.
     pub fn run_series(
         &self,
         s: &Series,
+        model: &Params,
         range: std::ops::Range<u64>,
         mut each: impl FnMut(Vec<Row>) -> Result<(), String>,
     ) -> Result<(), String> {
-        let model = self.series_model(s)?;
         let mut start = range.start;
         while start < range.end {
             let end = (start + CHUNK as u64).min(range.end);
-            let rows: Vec<Row> = (start..end).into_par_iter().map(|k| self.simulate(s, &model, k)).collect();
+            let rows: Vec<Row> = (start..end).into_par_iter().map(|k| self.simulate(s, model, k)).collect();
             each(rows)?;
             start = end;
         }

@@ -55,6 +55,11 @@ enum Cmd {
         /// The window after heel strike the peaks are taken over (s).
         #[arg(long, default_value_t = WINDOW_S)]
         window_s: f64,
+        /// The integration step (s; must divide 1 ms), replacing the model's
+        /// (the scenario's default is 0.5 ms; docs/measured.md has the
+        /// convergence study).
+        #[arg(long)]
+        step_s: Option<f64>,
         /// Anterior-drawer injury threshold (N).
         #[arg(long, default_value_t = stance_sim::peaks::ACL_DRAWER_LIMIT_N)]
         drawer_threshold_n: f64,
@@ -98,6 +103,7 @@ fn real_main() -> Result<()> {
             seed,
             multipliers,
             window_s,
+            step_s,
             drawer_threshold_n,
             valgus_threshold_nm,
             shard,
@@ -111,7 +117,10 @@ fn real_main() -> Result<()> {
                 bail!("--samples 0: give at least one simulation per series");
             }
             let text = std::fs::read_to_string(&params).with_context(|| format!("reading {}", params.display()))?;
-            let base = stance_sim::scenario::Params::parse(&text, &params.display().to_string())?;
+            let mut base = stance_sim::scenario::Params::parse(&text, &params.display().to_string())?;
+            if let Some(step) = step_s {
+                base.step_s = Some(step);
+            }
             let thresholds = Thresholds { anterior_drawer_n: drawer_threshold_n, valgus_nm: valgus_threshold_nm };
             let e =
                 Experiment::new(&id, base, scheme, seed, window_s, thresholds).map_err(|e| anyhow::anyhow!("{}: {e}", params.display()))?;
@@ -125,6 +134,9 @@ fn real_main() -> Result<()> {
                 "valgus_threshold_nm": valgus_threshold_nm,
                 "model_key": stance_mc::experiment::model_key(&id).to_string(),
             });
+            if let Some(step) = step_s {
+                json["step_s"] = serde_json::json!(step);
+            }
             if let Some((i, n)) = shard {
                 json["shard"] = serde_json::json!(format!("{i}/{n}"));
             }
@@ -145,6 +157,9 @@ fn run(
     out: &Path,
     out_summary: Option<&Path>,
 ) -> Result<()> {
+    // Every series' model checked before anything is written.
+    let models: Vec<stance_sim::scenario::Params> =
+        series.iter().map(|s| e.series_model(s)).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
     let range = shard.map_or(0..samples, |(i, n)| shard_range(samples, i, n));
     let total = range.end.saturating_sub(range.start) as usize * series.len();
     eprintln!(
@@ -161,9 +176,9 @@ fn run(
     let result = std::thread::scope(|scope| {
         scope.spawn(|| stance_table::progress::watch("stance-mc run", "simulations", &done, &finished, total));
         let r = (|| -> Result<()> {
-            for s in series {
+            for (s, model) in series.iter().zip(&models) {
                 let mut peaks = Vec::new();
-                e.run_series(s, range.clone(), |rows: Vec<Row>| {
+                e.run_series(s, model, range.clone(), |rows: Vec<Row>| {
                     let batch = stance_mc::table::batch(&e.subject, &rows, &e.thresholds).map_err(|x| x.to_string())?;
                     stream.write(&batch).map_err(|x| x.to_string())?;
                     done.fetch_add(rows.len(), Ordering::Relaxed);
