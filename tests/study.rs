@@ -114,11 +114,27 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
     // The report: Tables 1 and 2, each subject's acceptance, Fig. 2 and an
     // overlay per subject.
     let html = std::fs::read_to_string(out("reports/index.html")).unwrap();
-    for heading in ["Calibration: Table 1", "Calibration per subject", "Calibration: Table 2"] {
+    for heading in [
+        "Calibration: Table 1",
+        "Calibration per subject",
+        "Calibration: Table 2",
+        "Monte Carlo: baseline injuries beside McLean et al. 2008",
+        "Monte Carlo: the series compared",
+    ] {
         assert!(html.contains(heading), "the report has no `{heading}` section");
     }
     assert!(html.contains("Medio-lateral force (Fx)") && html.contains("M_Val"), "the study's columns are missing");
-    for figure in ["calibration_fig2_activations", "calibration_overlay_S01", "calibration_overlay_S02"] {
+    assert!(html.contains("Valgus injuries (%)") && html.contains("27.1 (19.7)"), "the study's Monte Carlo percentages are missing");
+    // One model per sex: each cell is that model's baseline percentage.
+    for s in ["S01", "S02"] {
+        let summary = read_table(&out(&format!("mc/{s}_summary.parquet"))).unwrap();
+        let (series, percent) = (summary.str("series").unwrap(), summary.f64("injury_valgus_percent").unwrap());
+        let r = (0..summary.num_rows()).find(|&r| series.value(r) == "baseline").unwrap();
+        assert!(html.contains(&format!("{:.3}", percent.value(r))), "{s}'s baseline valgus injuries are not on the page");
+    }
+    for figure in
+        ["calibration_fig2_activations", "calibration_overlay_S01", "calibration_overlay_S02", "mc_fig3_peak_loads", "mc_fig4_mean_ranks"]
+    {
         let svg = std::fs::read_to_string(out(&format!("reports/figures/{figure}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") && html.contains(&format!("id=\"{figure}\"")), "{figure}");
     }

@@ -33,7 +33,7 @@ const PREDICTION_SD: f64 = 2.0;
 const FIG2_GROUPS: [(&str, &str); 3] = [("hamstrings", "A: hamstrings"), ("rectus_femoris", "B: rectus femoris"), ("vasti", "C: vasti")];
 
 /// A published table's rows: column name → text, in file order.
-fn published(text: &str) -> Vec<BTreeMap<String, String>> {
+pub(crate) fn published(text: &str) -> Vec<BTreeMap<String, String>> {
     let mut reader = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
     let header = reader.headers().expect("the bundled table has a header").clone();
     reader
@@ -46,7 +46,7 @@ fn published(text: &str) -> Vec<BTreeMap<String, String>> {
 }
 
 /// "mean (SD)" of values, or "—".
-fn mean_sd_text(v: &[f64]) -> String {
+pub(crate) fn mean_sd_text(v: &[f64]) -> String {
     match v.len() {
         0 => "—".into(),
         1 => fmt(v[0]),
@@ -58,7 +58,7 @@ fn mean_sd_text(v: &[f64]) -> String {
 }
 
 /// The study's "mean (SD)" from two columns of a published row.
-fn study_text(row: &BTreeMap<String, String>, prefix: &str) -> String {
+pub(crate) fn study_text(row: &BTreeMap<String, String>, prefix: &str) -> String {
     match (row.get(&format!("{prefix}_mean")), row.get(&format!("{prefix}_sd"))) {
         (Some(m), Some(s)) => format!("{m} ({s})"),
         _ => "—".into(),
@@ -154,7 +154,7 @@ fn rows_of(p: &std::path::Path) -> Result<Vec<Row>> {
 
 /// Group names in the study's order: men first, then women, then others
 /// (sorted).
-fn group_order<'a>(groups: impl Iterator<Item = &'a String>) -> Vec<&'a String> {
+pub(crate) fn group_order<'a>(groups: impl Iterator<Item = &'a String>) -> Vec<&'a String> {
     let rank = |g: &str| match g.to_ascii_lowercase().as_str() {
         "m" | "male" | "men" => 0,
         "f" | "female" | "women" => 1,

@@ -42,6 +42,7 @@
 //! rendered by minijinja with auto-escaping.
 
 mod calibration;
+mod montecarlo;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -120,6 +121,12 @@ pub struct Inputs {
     pub calibration_loads: Option<PathBuf>,
     /// `sim_muscles` tables of the calibrated simulations: Fig. 2.
     pub calibration_muscles: Vec<PathBuf>,
+    /// `mc_summary` tables (stance-mc): the baseline injuries by group and
+    /// Fig. 3.
+    pub mc_summary: Vec<PathBuf>,
+    /// A `friedman` table of the Monte Carlo's series (stance-stats
+    /// friedman on the summaries): Fig. 4.
+    pub mc_friedman: Option<PathBuf>,
 }
 
 /// A built report: the page and its figures (file stem, SVG).
@@ -630,6 +637,9 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     let (calibration_sections, calibration_figures) = calibration::parts(&g)?;
     sections.extend(calibration_sections);
     figures.extend(calibration_figures);
+    let (mc_sections, mc_figures) = montecarlo::parts(&g)?;
+    sections.extend(mc_sections);
+    figures.extend(mc_figures);
     let (provenance, date, parameters) = provenance(inputs)?;
     let mut env = minijinja::Environment::new();
     env.add_template("index.html", TEMPLATE).context("the report template")?;

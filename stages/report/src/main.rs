@@ -80,6 +80,14 @@ struct Args {
     /// --out-muscles): Fig. 2's activations.
     #[arg(long, num_args = 1..)]
     calibration_muscles: Vec<PathBuf>,
+    /// `mc_summary` tables (stance-mc run): the baseline injury
+    /// percentages by group beside McLean et al. 2008's, and Fig. 3.
+    #[arg(long, num_args = 1..)]
+    mc_summary: Vec<PathBuf>,
+    /// The `friedman` table of the Monte Carlo's series (stance-stats
+    /// friedman --block subject --condition series): Fig. 4.
+    #[arg(long)]
+    mc_friedman: Option<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -119,6 +127,8 @@ fn real_main() -> Result<()> {
         calibration_curves: a.calibration_curves,
         calibration_loads: a.calibration_loads,
         calibration_muscles: a.calibration_muscles,
+        mc_summary: a.mc_summary,
+        mc_friedman: a.mc_friedman,
     };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
