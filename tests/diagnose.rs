@@ -135,6 +135,18 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
         let row = (0..curves.num_rows()).find(|&r| cc.value(r) == j["channel"].as_str().unwrap() && cs.value(r) == sample).unwrap();
         assert_eq!(cm.value(row), j["peak_physical"].as_f64().unwrap());
     }
+    // The report's diagnosis part: the windows listed, the located channels drawn with the windows shaded.
+    let report = stance_report::build(&stance_report::Inputs {
+        diagnosis_curves: vec![p.path("diagnosis/curves.parquet")],
+        diagnosis_windows: vec![p.path("diagnosis/windows.parquet")],
+        group: "group".into(),
+        ..Default::default()
+    })
+    .unwrap();
+    assert!(report.html.contains("Diagnosis: where the model and the recordings differ"));
+    assert_eq!(report.html.matches("simulation below").count() + report.html.matches("simulation above").count(), located.len());
+    let (_, svg) = report.figures.iter().find(|(id, _)| id == "diagnosis_S01").expect("the subject's figure");
+    assert!(svg.contains("grf_z_n (N)"), "the vertical force's panel");
     // One thread gives the same bytes.
     let one = diagnose(&p, &args, "diagnosis-1", "1");
     assert_eq!(one, d);

@@ -119,6 +119,7 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         "Calibration per subject",
         "Calibration: Table 2",
         "Monte Carlo: baseline injuries beside McLean et al. 2008",
+        "Diagnosis: where the model and the recordings differ",
         "Monte Carlo: the series compared",
     ] {
         assert!(html.contains(heading), "the report has no `{heading}` section");

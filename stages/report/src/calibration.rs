@@ -348,21 +348,23 @@ fn table2(comparison: &[Row]) -> Section {
 }
 
 /// One curve (and an optional band as its upper then reversed lower edge).
-struct Series {
-    name: String,
-    colour: RGBColor,
-    dashed: bool,
-    line: Vec<(f64, f64)>,
-    band: Vec<(f64, f64)>,
+pub(crate) struct Series {
+    pub(crate) name: String,
+    pub(crate) colour: RGBColor,
+    pub(crate) dashed: bool,
+    pub(crate) line: Vec<(f64, f64)>,
+    pub(crate) band: Vec<(f64, f64)>,
 }
 
-struct Panel {
-    title: String,
-    series: Vec<Series>,
+pub(crate) struct Panel {
+    pub(crate) title: String,
+    pub(crate) series: Vec<Series>,
+    /// Windows (ms) shaded behind the curves.
+    pub(crate) shade: Vec<(f64, f64)>,
 }
 
 /// Panels in a grid, x in ms after heel strike; a legend in the first.
-fn panels_svg(title: &str, panels: &[Panel], columns: usize, size: (u32, u32)) -> Result<String> {
+pub(crate) fn panels_svg(title: &str, panels: &[Panel], columns: usize, size: (u32, u32)) -> Result<String> {
     let mut s = String::new();
     {
         let rows = panels.len().div_ceil(columns);
@@ -380,6 +382,9 @@ fn panels_svg(title: &str, panels: &[Panel], columns: usize, size: (u32, u32)) -
                 .build_cartesian_2d(0.0..x1, y0..y1)
                 .map_err(plot)?;
             chart.configure_mesh().x_desc("ms after heel strike").light_line_style(WHITE.mix(0.0)).draw().map_err(plot)?;
+            chart
+                .draw_series(p.shade.iter().map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], RGBColor(255, 200, 60).mix(0.35).filled())))
+                .map_err(plot)?;
             for se in &p.series {
                 if !se.band.is_empty() {
                     chart.draw_series(std::iter::once(Polygon::new(se.band.clone(), se.colour.mix(0.2)))).map_err(plot)?;
@@ -452,7 +457,7 @@ fn fig2(g: &Gathered) -> Result<Figure> {
                 band,
             });
         }
-        panels.push(Panel { title: format!("{title} activation"), series });
+        panels.push(Panel { title: format!("{title} activation"), series, shade: vec![] });
     }
     let svg = panels_svg("Calibrated muscle activations by group (McLean et al. 2008 Fig. 2)", &panels, 3, (400, 280))?;
     Ok(Figure {
@@ -506,7 +511,7 @@ fn overlays(g: &Gathered, study: &[BTreeMap<String, String>]) -> Result<Vec<Figu
                 .find(|r| r.get("variable") == Some(&v))
                 .and_then(|r| r.get("study_label"))
                 .map_or_else(|| v.clone(), |l| l.to_string());
-            panels.push(Panel { title: format!("{short} ({unit})"), series: vec![measured, simulated] });
+            panels.push(Panel { title: format!("{short} ({unit})"), series: vec![measured, simulated], shade: vec![] });
         }
         let svg = panels_svg(&format!("{subject} ({}): calibrated simulation vs measured", g.group_of(subject)), &panels, 4, (300, 200))?;
         out.push(Figure {

@@ -42,6 +42,7 @@
 //! rendered by minijinja with auto-escaping.
 
 mod calibration;
+mod diagnosis;
 mod montecarlo;
 
 use std::collections::BTreeMap;
@@ -127,6 +128,10 @@ pub struct Inputs {
     /// A `friedman` table of the Monte Carlo's series (stance-stats
     /// friedman on the summaries): Fig. 4.
     pub mc_friedman: Option<PathBuf>,
+    /// `diagnosis_curves` and `diagnosis_windows` tables (stance-diagnose):
+    /// the located windows per subject and their figures.
+    pub diagnosis_curves: Vec<PathBuf>,
+    pub diagnosis_windows: Vec<PathBuf>,
 }
 
 /// A built report: the page and its figures (file stem, SVG).
@@ -637,6 +642,9 @@ pub fn build(inputs: &Inputs) -> Result<Report> {
     let (calibration_sections, calibration_figures) = calibration::parts(&g)?;
     sections.extend(calibration_sections);
     figures.extend(calibration_figures);
+    let (diagnosis_sections, diagnosis_figures) = diagnosis::parts(&g)?;
+    sections.extend(diagnosis_sections);
+    figures.extend(diagnosis_figures);
     let (mc_sections, mc_figures) = montecarlo::parts(&g)?;
     sections.extend(mc_sections);
     figures.extend(mc_figures);

@@ -88,6 +88,13 @@ struct Args {
     /// friedman --block subject --condition series): Fig. 4.
     #[arg(long)]
     mc_friedman: Option<PathBuf>,
+    /// `diagnosis_curves` tables (stance-diagnose's curves.parquet): each
+    /// located channel's predictions against the recordings.
+    #[arg(long, num_args = 1..)]
+    diagnosis_curves: Vec<PathBuf>,
+    /// `diagnosis_windows` tables (stance-diagnose's windows.parquet).
+    #[arg(long, num_args = 1..)]
+    diagnosis_windows: Vec<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -129,6 +136,8 @@ fn real_main() -> Result<()> {
         calibration_muscles: a.calibration_muscles,
         mc_summary: a.mc_summary,
         mc_friedman: a.mc_friedman,
+        diagnosis_curves: a.diagnosis_curves,
+        diagnosis_windows: a.diagnosis_windows,
     };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;
