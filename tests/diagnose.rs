@@ -147,6 +147,18 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
     assert_eq!(report.html.matches("simulation below").count() + report.html.matches("simulation above").count(), located.len());
     let (_, svg) = report.figures.iter().find(|(id, _)| id == "diagnosis_S01").expect("the subject's figure");
     assert!(svg.contains("grf_z_n (N)"), "the vertical force's panel");
+    // The cohort summary of this one subject: the vertical force's windows counted.
+    let o = Command::new(bin_dir().join("stance-diagnose"))
+        .args(["summary", "--curves", "diagnosis/curves.parquet", "--windows", "diagnosis/windows.parquet", "--out", "summary.parquet"])
+        .current_dir(&p.dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read_table(&p.path("summary.parquet")).unwrap();
+    assert_eq!((s.table_name.as_deref(), s.num_rows()), (Some("diagnosis_summary"), 12));
+    let (ch, n, located_subjects) = (s.str("channel").unwrap(), s.i64("windows").unwrap(), s.i64("located_subjects").unwrap());
+    let r = (0..12).find(|&r| ch.value(r) == "grf_z_n").unwrap();
+    assert_eq!((n.value(r), located_subjects.value(r)), (z.len() as i64, 1));
     // One thread gives the same bytes.
     let one = diagnose(&p, &args, "diagnosis-1", "1");
     assert_eq!(one, d);

@@ -101,6 +101,10 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         assert_eq!(residuals.num_rows(), 12 * tested * 200, "{s}");
     }
     assert!(out("export/calibration_fit.sav").exists());
+    // The cohort's diagnoses per channel.
+    let summary = read_table(&out("stats/diagnosis_summary.parquet")).unwrap();
+    assert_eq!((summary.table_name.as_deref(), summary.num_rows()), (Some("diagnosis_summary"), 12));
+    assert_eq!(summary.i64("subjects").unwrap().value(0), 2);
     // The Monte Carlo: 7 series × 20 samples per model, and the series compared.
     for s in ["S01", "S02"] {
         let sims = read_table(&out(&format!("mc/{s}_simulations.parquet"))).unwrap();

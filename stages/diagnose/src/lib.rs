@@ -13,7 +13,9 @@
 //! * [`locate`] — the residual curves per channel in physical units and in
 //!   floored between-trial SDs, the located windows and their signatures
 //!   (direction, lag, dominant frequency);
-//! * [`diagnosis`] — `diagnosis.json`.
+//! * [`diagnosis`] — `diagnosis.json`;
+//! * [`summary`] — a cohort's diagnoses per channel (`stance-diagnose
+//!   summary`).
 //!
 //! **Not here yet**: the library of candidate physics, their fits,
 //! cross-validated acceptance and the extended `model.toml` (so no window
@@ -25,6 +27,7 @@ pub mod cluster;
 pub mod diagnosis;
 pub mod folds;
 pub mod locate;
+pub mod summary;
 
 #[derive(Debug, thiserror::Error)]
 pub enum DiagnoseError {

@@ -16,9 +16,13 @@ use stance_table::{Provenance, TableBuilder};
 #[command(
     name = "stance-diagnose",
     version,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
     about = "Where a subject's simulation and recordings differ beyond trial-to-trial variation: the base model cross-validated over the trials, held-out residuals per channel, located windows (a cluster permutation test, family-wise error over all channels)"
 )]
 struct Cli {
+    #[command(subcommand)]
+    command: Option<Cmd>,
     /// `model_coordinates` tables of the subject's trials (stance-sim ik).
     #[arg(long, required = true, num_args = 1..)]
     coordinates: Vec<PathBuf>,
@@ -79,8 +83,26 @@ struct Cli {
     permutations: usize,
     /// The output folder: diagnosis.json, residuals.parquet, curves.parquet,
     /// windows.parquet.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Subcommand)]
+enum Cmd {
+    /// A cohort's diagnoses per channel: in how many subjects a window was
+    /// located, how many windows, which way, when and how large.
+    Summary {
+        /// `diagnosis_curves` tables, one per subject diagnosed (the
+        /// subjects and channels).
+        #[arg(long, required = true, num_args = 1..)]
+        curves: Vec<PathBuf>,
+        /// `diagnosis_windows` tables.
+        #[arg(long, num_args = 1..)]
+        windows: Vec<PathBuf>,
+        /// The summary (diagnosis_summary).
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -135,6 +157,10 @@ fn base_params(cli: &Cli) -> Result<(Params, String)> {
 
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
+    if let Some(Cmd::Summary { curves, windows, out }) = &cli.command {
+        return summary(curves, windows, out);
+    }
+    let out_dir = cli.out.clone().context("--out is required")?;
     if !(cli.alpha > 0.0 && cli.alpha < 1.0) {
         bail!("--alpha {}: expected a probability between 0 and 1", cli.alpha);
     }
@@ -213,7 +239,7 @@ fn real_main() -> Result<()> {
     if !matches!(cli.base.as_str(), "default" | "rigid") {
         prov = prov.with_input(Path::new(&cli.base))?;
     }
-    std::fs::create_dir_all(&cli.out).with_context(|| format!("creating {}", cli.out.display()))?;
+    std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let json = stance_diagnose::diagnosis::to_json(&stance_diagnose::diagnosis::Context {
         subject: &subject,
         scenario: &scenario,
@@ -222,7 +248,7 @@ fn real_main() -> Result<()> {
         located: &located,
         tested: &names,
     });
-    let (out, table) = (&cli.out, |name: &str| cli.out.join(name));
+    let (out, table) = (&out_dir, |name: &str| out_dir.join(name));
     stance_table::write_table(
         &table("residuals.parquet"),
         &stance_table::schema::DIAGNOSIS_RESIDUALS,
@@ -354,4 +380,75 @@ fn windows_batch(subject: &str, l: &Located) -> Result<arrow_array::RecordBatch>
         .floats("lag_correlation", f(&|x| x.lag_correlation))?
         .floats("dominant_hz", f(&|x| x.dominant_hz))?;
     Ok(b.finish()?)
+}
+
+/// The cohort summary from the subjects' curves and windows tables.
+fn summary(curves: &[PathBuf], windows: &[PathBuf], out: &Path) -> Result<()> {
+    use arrow_array::Array as _;
+    let read = |p: &PathBuf, name: &str| -> Result<stance_table::Table> {
+        let t = stance_table::read_table(p).with_context(|| format!("reading {}", p.display()))?;
+        if t.table_name.as_deref() != Some(name) {
+            bail!("{}: is a `{}` table, expected `{name}` (stance-diagnose)", p.display(), t.table_name.as_deref().unwrap_or("foreign"));
+        }
+        Ok(t)
+    };
+    let mut subjects = std::collections::BTreeSet::new();
+    let mut channels: Vec<(String, String)> = Vec::new();
+    for p in curves {
+        let t = read(p, "diagnosis_curves")?;
+        let (s, c, u) = (t.str("subject")?, t.str("channel")?, t.str("unit")?);
+        for r in 0..t.num_rows() {
+            subjects.insert(s.value(r).to_string());
+            let pair = (c.value(r).to_string(), u.value(r).to_string());
+            if !channels.contains(&pair) {
+                channels.push(pair);
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for p in windows {
+        let t = read(p, "diagnosis_windows")?;
+        let (s, c) = (t.str("subject")?, t.str("channel")?);
+        let f = |name: &str| t.f64(name);
+        let (a, b, sd, ph) = (f("t_start_s")?, f("t_end_s")?, f("peak_sd")?, f("peak_physical")?);
+        for r in 0..t.num_rows() {
+            if !subjects.contains(s.value(r)) {
+                bail!("{}: {}'s windows, but no curves table of {} among --curves", p.display(), s.value(r), s.value(r));
+            }
+            rows.push(stance_diagnose::summary::WindowRow {
+                subject: s.value(r).to_string(),
+                channel: c.value(r).to_string(),
+                t_start_s: a.value(r),
+                t_end_s: b.value(r),
+                peak_sd: if sd.is_valid(r) { sd.value(r) } else { f64::NAN },
+                peak_physical: if ph.is_valid(r) { ph.value(r) } else { f64::NAN },
+            });
+        }
+    }
+    let summary = stance_diagnose::summary::summarise(&channels, &subjects, &rows);
+    let n = summary.len();
+    let mut b = TableBuilder::new(&stance_table::schema::DIAGNOSIS_SUMMARY, n);
+    b.texts("channel", &summary.iter().map(|c| c.channel.as_str()).collect::<Vec<_>>())?;
+    b.texts("unit", &summary.iter().map(|c| c.unit.as_str()).collect::<Vec<_>>())?;
+    b.ints("subjects", summary.iter().map(|c| c.subjects as i64))?
+        .ints("located_subjects", summary.iter().map(|c| c.located_subjects as i64))?;
+    b.ints("windows", summary.iter().map(|c| c.windows as i64))?.ints("above_windows", summary.iter().map(|c| c.above_windows as i64))?;
+    b.floats("median_t_start_s", summary.iter().map(|c| c.median_t_start_s))?
+        .floats("median_t_end_s", summary.iter().map(|c| c.median_t_end_s))?;
+    b.floats("median_abs_peak_sd", summary.iter().map(|c| c.median_abs_peak_sd))?;
+    b.floats("median_abs_peak_physical", summary.iter().map(|c| c.median_abs_peak_physical))?;
+    let mut prov = Provenance::new("stance-diagnose summary", env!("CARGO_PKG_VERSION"), serde_json::json!({ "subjects": subjects.len() }));
+    for p in curves.iter().chain(windows) {
+        prov = prov.with_input(p)?;
+    }
+    stance_table::write_table(out, &stance_table::schema::DIAGNOSIS_SUMMARY, &b.finish()?, &prov)?;
+    let located: Vec<String> =
+        summary.iter().filter(|c| c.located_subjects > 0).map(|c| format!("{} {}/{}", c.channel, c.located_subjects, c.subjects)).collect();
+    eprintln!(
+        "stance-diagnose summary: {} subjects; located in: {} → {}",
+        subjects.len(),
+        if located.is_empty() { "none".to_string() } else { located.join(", ") },
+        out.display()
+    );
+    Ok(())
 }

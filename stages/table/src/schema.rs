@@ -1447,6 +1447,31 @@ pub static DIAGNOSIS_WINDOWS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static DIAGNOSIS_SUMMARY: TableSchema = TableSchema {
+    name: "diagnosis_summary",
+    version: 1,
+    layout: Layout::Summary,
+    description: "A cohort's diagnoses per channel (`stance-diagnose summary`): in how many subjects a window \
+                  was located on the channel, how many windows, which way, when and how large (medians over \
+                  the windows).",
+    conventions: "Windows as `diagnosis_windows` (times after heel strike; peaks are the mean residual \
+                  simulated − recorded). Medians are of the windows' values; a channel with no window has \
+                  null medians.",
+    columns: &[
+        key("channel", "The channel"),
+        Column { unit: "", ..key("unit", "The channel's unit: deg or N") },
+        count("subjects", "Subjects diagnosed"),
+        count("located_subjects", "Subjects with at least one window on the channel"),
+        count("windows", "Windows on the channel over all subjects"),
+        count("above_windows", "Of them, windows where the simulation is above the recordings"),
+        value("median_t_start_s", "s", "Median first sample of the windows"),
+        value("median_t_end_s", "s", "Median last sample of the windows"),
+        value("median_abs_peak_sd", "1", "Median |peak| in floored between-trial SDs"),
+        value("median_abs_peak_physical", "(unit)", "Median |peak| in the channel's unit"),
+    ],
+    open: false,
+};
+
 /// The perturbation and outcome columns of a Monte Carlo simulation.
 pub static MC_SIMULATIONS: TableSchema = TableSchema {
     name: "mc_simulations",
@@ -1545,7 +1570,7 @@ pub static MC_SUMMARY: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 40] = [
+    static ALL: [&TableSchema; 41] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1576,6 +1601,7 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &DIAGNOSIS_RESIDUALS,
         &DIAGNOSIS_CURVES,
         &DIAGNOSIS_WINDOWS,
+        &DIAGNOSIS_SUMMARY,
         &MC_SIMULATIONS,
         &MC_SUMMARY,
         &DESCRIBE,
