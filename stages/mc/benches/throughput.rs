@@ -1,11 +1,12 @@
 //! Monte Carlo simulations per second on one core: baseline samples of a
 //! committed calibrated study model (data/calibrated/sidestep/S02, a
-//! woman), each perturbed, prepared and simulated over 0–100 ms as
-//! `stance-mc run` does, at linearly implicit steps of 1, 0.5 (the
-//! scenario's default) and 0.25 ms; and how much of a sample preparing the
-//! model takes (`stance_sim::scenario::prepare` alone). The median of
-//! `--repeats` (default 3) batches of `--samples` (default 40) on 1
-//! thread; the study's budget is 2.5 ms per simulation per core.
+//! woman), each perturbed and simulated over 0–100 ms as `stance-mc run`
+//! does (the series' model prepared once, each sample restarted from its
+//! own state), beside each sample prepared and run afresh
+//! (`stance_sim::scenario::run`, what the first version did), at linearly
+//! implicit steps of 1, 0.5 (the scenario's default) and 0.25 ms. The
+//! median of `--repeats` (default 3) batches of `--samples` (default 40) on
+//! 1 thread; the study's budget is 2.5 ms per simulation per core.
 //!
 //!     cargo bench -p stance-mc --bench throughput [-- --samples 40 --repeats 3]
 
@@ -47,24 +48,24 @@ fn main() {
                 start.elapsed().as_secs_f64() / samples as f64
             })
             .collect();
-        let prepare: Vec<f64> = (0..repeats)
+        let afresh: Vec<f64> = (0..repeats)
             .map(|_| {
                 let start = Instant::now();
                 for k in 0..samples {
                     let d = draw(&e.variability, e.scheme, &mut stream(1, 0, 0, k));
-                    std::hint::black_box(stance_sim::scenario::prepare(&apply(&series, &d)).unwrap());
+                    std::hint::black_box(stance_sim::scenario::run(&apply(&series.params, &d)).unwrap());
                 }
                 start.elapsed().as_secs_f64() / samples as f64
             })
             .collect();
-        let (t, p) = (median(times), median(prepare));
+        let (t, a) = (median(times), median(afresh));
         println!(
-            "step {:.2} ms: {:.2} ms per simulation ({:.0} per second per core), of which preparing {:.2} ms ({:.0} %)",
+            "step {:.2} ms: {:.2} ms per simulation ({:.0} per second per core); prepared and run afresh {:.2} ms ({:.2}x)",
             step * 1e3,
             t * 1e3,
             1.0 / t,
-            p * 1e3,
-            100.0 * p / t
+            a * 1e3,
+            a / t
         );
     }
 }

@@ -9,6 +9,13 @@
 //! from its position in a cohort, so a subject draws the same
 //! perturbations in any cohort and any run.
 //!
+//! **One model per series.** The series' model is prepared once; each
+//! sample restarts it from its own initial state and stimulation
+//! ([`Prepared::restart`], exactly the state `prepare` of the sample's
+//! parameters starts from) and records only the knee loads, so a sample is
+//! `stance_sim::scenario::run` of its parameters without building the leg
+//! again (a test asserts the peaks equal, bit for bit).
+//!
 //! **Samples in parallel.** Samples are simulated in chunks of
 //! [`CHUNK`], each chunk's samples on rayon's threads and collected in
 //! sample order: a row depends only on its key, so the rows, and every
@@ -16,9 +23,9 @@
 //! threads and for any split of the samples into shards.
 
 use rayon::prelude::*;
-use stance_sim::peaks::{ACL_DRAWER_LIMIT_N, ACL_VALGUS_LIMIT_NM, KneePeaks, knee_peaks};
+use stance_sim::peaks::{ACL_DRAWER_LIMIT_N, ACL_VALGUS_LIMIT_NM, KneeLoads, KneePeaks, peaks_of};
 use stance_sim::perturb::{Multipliers, Perturbation, apply, draw, stream};
-use stance_sim::scenario::{Params, Variability};
+use stance_sim::scenario::{MuscleDrawer, Params, Prepared, Variability, knee_loads};
 
 use crate::series::Series;
 
@@ -69,6 +76,37 @@ pub struct Experiment {
     pub thresholds: Thresholds,
 }
 
+/// A series' prepared model.
+pub struct SeriesModel {
+    /// The calibrated model with the series' change, over the window.
+    pub params: Params,
+    pub prepared: Prepared,
+    drawer: MuscleDrawer,
+    knee: usize,
+    knee_q: usize,
+}
+
+impl SeriesModel {
+    /// The knee loads at every millisecond of the model at `params` (its
+    /// initial conditions and stimulation; the model itself the series').
+    pub fn loads(&self, params: &Params) -> Result<Vec<KneeLoads>, stance_sim::scenario::ScenarioError> {
+        let (initial, stimulation) = self.prepared.restart(params)?;
+        let mut data = self.prepared.sim.data.clone();
+        let mut out = Vec::new();
+        self.prepared.simulate_with(&stimulation, &initial, &mut data, |o| {
+            let wrenches = o.system.joint_wrenches(o.time_s, o.state);
+            let forces = o.system.actuation.as_ref().map_or_else(Vec::new, |a| a.outputs().to_vec());
+            let flexion_deg = -o.state[self.knee_q].to_degrees();
+            out.push(KneeLoads {
+                time_s: o.time_s,
+                knee: knee_loads(&wrenches[self.knee]),
+                muscle_drawer: self.drawer.contributions(flexion_deg, &forces),
+            });
+        })?;
+        Ok(out)
+    }
+}
+
 /// The model's key in the random streams.
 pub fn model_key(subject: &str) -> u64 {
     let h = blake3::hash(subject.as_bytes());
@@ -116,22 +154,25 @@ impl Experiment {
         Ok(Experiment { subject: subject.to_string(), base, variability, scheme, seed, window_s, thresholds })
     }
 
-    /// The series' model: the calibrated one with the series' change, run
-    /// once unperturbed so that a model or change the scenario refuses is
-    /// an error here rather than a column of diverged samples.
-    pub fn series_model(&self, s: &Series) -> Result<Params, String> {
-        let mut p = crate::series::apply(&self.base, s)?;
-        p.duration_s = Some(self.window_s);
-        stance_sim::scenario::prepare(&p).map_err(|e| format!("series {}: {e}", s.name))?;
-        Ok(p)
+    /// The series' model: the calibrated one with the series' change,
+    /// prepared once (a model or change the scenario refuses is an error
+    /// here rather than a column of diverged samples).
+    pub fn series_model(&self, s: &Series) -> Result<SeriesModel, String> {
+        let mut params = crate::series::apply(&self.base, s)?;
+        params.duration_s = Some(self.window_s);
+        let prepared = stance_sim::scenario::prepare(&params).map_err(|e| format!("series {}: {e}", s.name))?;
+        let drawer = MuscleDrawer::new(prepared.sim.muscles.muscles());
+        let j = stance_sim::leg::joints(&prepared.sim.system.model);
+        let knee_q = prepared.sim.system.model.joints[j.knee].idx_q;
+        Ok(SeriesModel { params, prepared, drawer, knee: j.knee, knee_q })
     }
 
     /// One sample of a series (`model` from [`Experiment::series_model`]).
-    pub fn simulate(&self, s: &Series, model: &Params, sample: u64) -> Row {
+    pub fn simulate(&self, s: &Series, model: &SeriesModel, sample: u64) -> Row {
         let mut rng = stream(self.seed, model_key(&self.subject), s.key, sample);
         let perturbation = draw(&self.variability, self.scheme, &mut rng);
-        let params = apply(model, &perturbation);
-        let peaks = stance_sim::scenario::run(&params).ok().and_then(|o| knee_peaks(&o.samples, self.window_s));
+        let params = apply(&model.params, &perturbation);
+        let peaks = model.loads(&params).ok().and_then(|l| peaks_of(&l, self.window_s));
         Row { series: s.name, sample, perturbation, peaks }
     }
 
@@ -141,7 +182,7 @@ impl Experiment {
     pub fn run_series(
         &self,
         s: &Series,
-        model: &Params,
+        model: &SeriesModel,
         range: std::ops::Range<u64>,
         mut each: impl FnMut(Vec<Row>) -> Result<(), String>,
     ) -> Result<(), String> {

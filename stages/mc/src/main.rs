@@ -158,7 +158,7 @@ fn run(
     out_summary: Option<&Path>,
 ) -> Result<()> {
     // Every series' model checked before anything is written.
-    let models: Vec<stance_sim::scenario::Params> =
+    let models: Vec<stance_mc::experiment::SeriesModel> =
         series.iter().map(|s| e.series_model(s)).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
     let range = shard.map_or(0..samples, |(i, n)| shard_range(samples, i, n));
     let total = range.end.saturating_sub(range.start) as usize * series.len();

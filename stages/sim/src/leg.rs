@@ -186,19 +186,15 @@ pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: Stim
     Ok(stance_from(model, contacts, wobbles, gait2392_muscles(), posture, stimulation))
 }
 
-/// A stance simulation of a leg from its parts (e.g. a subject's scaled
-/// leg, [`crate::subject::subject_stance`]): the initial state at the
-/// posture, the lowest contact element 1 mm above the ground.
-pub fn stance_from(
-    model: Model,
-    contacts: Vec<ContactPoint>,
-    wobbles: Vec<Wobble>,
-    muscles: Vec<Muscle>,
-    posture: &Posture,
-    stimulation: Stimulation,
-) -> LegSimulation {
+/// The generalised positions and velocities of a leg at a posture: the
+/// pelvis oriented, the joints set, the pelvis lifted so that the lowest
+/// contact element is 1 mm above the ground, the velocities set (and, for
+/// a foot kept still, the hip's swing solved) — the state
+/// [`stance_from`] starts from, for a model already built (a Monte Carlo
+/// sample of a prepared model).
+pub fn stance_state(model: &Model, contacts: &[ContactPoint], posture: &Posture) -> (Vec<f64>, Vec<f64>) {
     use stance_body::algorithms::{Data, forward_kinematics, point_kinematics};
-    let j = joints(&model);
+    let j = joints(model);
     let mut q = model.neutral();
     // Upright: OpenSim's Y-up pelvis turned +90° about x into the Z-up world.
     let upright = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
@@ -217,8 +213,8 @@ pub fn stance_from(
     set(&mut q, j.ankle, posture.ankle);
     set(&mut q, j.subtalar, posture.subtalar);
     // Lift the pelvis so the lowest contact element is 1 mm above ground.
-    let mut data = Data::new(&model);
-    forward_kinematics(&model, &mut data, &q, &vec![0.0; model.nv], &vec![0.0; model.nv]);
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, &q, &vec![0.0; model.nv], &vec![0.0; model.nv]);
     let lowest = contacts.iter().map(|c| point_kinematics(&data, c.body, &c.point).0.z).fold(f64::MAX, f64::min);
     q[pq + 2] -= lowest - 0.001;
     let mut v = vec![0.0; model.nv];
@@ -243,8 +239,8 @@ pub fn stance_from(
             .min_by(|a, b| point_kinematics(&data, a.body, &a.point).0.z.total_cmp(&point_kinematics(&data, b.body, &b.point).0.z))
             .expect("contact elements");
         let forward = |v: &[f64]| {
-            let mut d = Data::new(&model);
-            forward_kinematics(&model, &mut d, &q, v, &vec![0.0; model.nv]);
+            let mut d = Data::new(model);
+            forward_kinematics(model, &mut d, &q, v, &vec![0.0; model.nv]);
             point_kinematics(&d, lowest.body, &lowest.point).1.x
         };
         let hv = model.joints[j.hip[0]].idx_v;
@@ -255,6 +251,21 @@ pub fn stance_from(
             v[hv] = -v0 / dv;
         }
     }
+    (q, v)
+}
+
+/// A stance simulation of a leg from its parts (e.g. a subject's scaled
+/// leg, [`crate::subject::subject_stance`]): the initial state at the
+/// posture, the lowest contact element 1 mm above the ground.
+pub fn stance_from(
+    model: Model,
+    contacts: Vec<ContactPoint>,
+    wobbles: Vec<Wobble>,
+    muscles: Vec<Muscle>,
+    posture: &Posture,
+    stimulation: Stimulation,
+) -> LegSimulation {
+    let (q, v) = stance_state(&model, &contacts, posture);
     let names = ["hip_r_1", "hip_r_2", "hip_r_3", "knee_r", "ankle_r", "subtalar_r"];
     let muscles = MuscleSet::with_muscles(&model, names, muscles, stimulation);
     let mut y = q.clone();

@@ -57,15 +57,33 @@ pub fn total_drawer(s: &Sample) -> f64 {
     s.knee[0] + s.knee_muscle_drawer[0] + s.knee_muscle_drawer[1]
 }
 
+/// One millisecond's knee loads, what the peaks are taken of: the
+/// intersegmental drawer and the extension, valgus and external-rotation
+/// moments ([`Sample::knee`]) and the muscles' drawer
+/// ([`Sample::knee_muscle_drawer`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KneeLoads {
+    pub time_s: f64,
+    pub knee: [f64; 4],
+    pub muscle_drawer: [f64; 2],
+}
+
 /// The peaks over the samples with time before `window_s` (0–199 ms of a
 /// 1 ms simulation for the study's 200 ms); `None` when no sample is in it.
 pub fn knee_peaks(samples: &[Sample], window_s: f64) -> Option<KneePeaks> {
-    let inside: Vec<&Sample> = samples.iter().filter(|s| s.time_s < window_s - 1e-9).collect();
+    let loads: Vec<KneeLoads> =
+        samples.iter().map(|s| KneeLoads { time_s: s.time_s, knee: s.knee, muscle_drawer: s.knee_muscle_drawer }).collect();
+    peaks_of(&loads, window_s)
+}
+
+/// [`knee_peaks`] of the loads alone (a Monte Carlo sample records no more).
+pub fn peaks_of(loads: &[KneeLoads], window_s: f64) -> Option<KneePeaks> {
+    let inside: Vec<&KneeLoads> = loads.iter().filter(|s| s.time_s < window_s - 1e-9).collect();
     let last = inside.last()?.time_s;
-    let max = |f: &dyn Fn(&Sample) -> f64| inside.iter().map(|s| f(s)).fold(f64::NEG_INFINITY, f64::max);
+    let max = |f: &dyn Fn(&KneeLoads) -> f64| inside.iter().map(|s| f(s)).fold(f64::NEG_INFINITY, f64::max);
     Some(KneePeaks {
         window_s: last,
-        anterior_drawer_n: max(&total_drawer),
+        anterior_drawer_n: max(&|s| s.knee[0] + s.muscle_drawer[0] + s.muscle_drawer[1]),
         extension_nm: max(&|s| s.knee[1]),
         flexion_nm: max(&|s| -s.knee[1]),
         valgus_nm: max(&|s| s.knee[2]),

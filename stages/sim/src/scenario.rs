@@ -356,27 +356,11 @@ pub struct Prepared {
     pub step_s: f64,
 }
 
-/// Check the parameters and build the subject's leg at initial contact.
-pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
-    let Some(spec) = &params.subject else {
-        return Err(err("no subject: give [subject] (sex, mass_kg, height_m) in the parameters or --subject SEX,MASS_KG,HEIGHT_M"));
-    };
-    let sex = match spec.sex.as_str() {
-        "M" | "m" | "male" => Sex::Male,
-        "F" | "f" | "female" => Sex::Female,
-        other => return Err(err(format!("subject.sex = `{other}`: expected M or F"))),
-    };
-    let subject = subject_leg_with(
-        &Anthropometrics {
-            sex,
-            mass_kg: spec.mass_kg,
-            height_m: spec.height_m,
-            thigh_m: spec.thigh_m,
-            shank_m: spec.shank_m,
-            foot_m: spec.foot_m,
-        },
-        spec.wobbling_masses.unwrap_or(true),
-    )?;
+/// The posture at contact and the stimulation of a scenario's parameters
+/// (their initial conditions and stimulation checked): what [`prepare`]
+/// builds the simulation at, and what [`Prepared::restart`] starts a
+/// prepared model from.
+fn posture_and_stimulation(params: &Params) -> Result<(Posture, Stimulation), ScenarioError> {
     let p = &params.posture;
     let drop = params.scenario == Kind::DropLanding;
     let deg = |v: Option<f64>, d: f64| v.unwrap_or(d).to_radians();
@@ -472,6 +456,32 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         }
         stim.values[g] = values.to_vec();
     }
+    Ok((posture, stim))
+}
+
+/// Check the parameters and build the subject's leg at initial contact.
+pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
+    let Some(spec) = &params.subject else {
+        return Err(err("no subject: give [subject] (sex, mass_kg, height_m) in the parameters or --subject SEX,MASS_KG,HEIGHT_M"));
+    };
+    let sex = match spec.sex.as_str() {
+        "M" | "m" | "male" => Sex::Male,
+        "F" | "f" | "female" => Sex::Female,
+        other => return Err(err(format!("subject.sex = `{other}`: expected M or F"))),
+    };
+    let subject = subject_leg_with(
+        &Anthropometrics {
+            sex,
+            mass_kg: spec.mass_kg,
+            height_m: spec.height_m,
+            thigh_m: spec.thigh_m,
+            shank_m: spec.shank_m,
+            foot_m: spec.foot_m,
+        },
+        spec.wobbling_masses.unwrap_or(true),
+    )?;
+    let (posture, stim) = posture_and_stimulation(params)?;
+    let drop = params.scenario == Kind::DropLanding;
     let duration = params.duration_s.unwrap_or(if drop { 0.5 } else { 0.2 });
     let step = params.step_s.unwrap_or(5e-4);
     if !(duration > 0.0 && duration <= 5.0) {
@@ -559,6 +569,22 @@ impl Prepared {
         let x = muscles.initial_states(&y[..nq]);
         y[nq + nv..nq + nv + x.len()].copy_from_slice(&x);
         y
+    }
+
+    /// The initial state and stimulation of `params` for this prepared
+    /// model: `params` differ from the prepared ones only in their initial
+    /// conditions and stimulation (a Monte Carlo sample), so the model is
+    /// not built again. The state is exactly the one [`prepare`] of
+    /// `params` starts from.
+    pub fn restart(&self, params: &Params) -> Result<(Vec<f64>, Stimulation), ScenarioError> {
+        let (posture, stimulation) = posture_and_stimulation(params)?;
+        let system = &self.sim.system;
+        let (q, v) = crate::leg::stance_state(&system.model, &system.contacts, &posture);
+        let muscles = MuscleSet::of(self.sim.muscles.model.clone(), stimulation.clone());
+        let mut y = q.clone();
+        y.extend(&v);
+        y.extend(muscles.initial_states(&q));
+        Ok((y, stimulation))
     }
 
     /// One simulation of the prepared scenario with its own stimulation and
