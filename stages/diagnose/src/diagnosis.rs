@@ -106,6 +106,6 @@ pub fn to_json(c: &Context) -> Value {
         "ambiguous": [],
         "unexplained": !l.windows.is_empty(),
         "effects": Value::Null,
-        "library": crate::diagnosis::LIBRARY,
+        "library": LIBRARY,
     })
 }

@@ -112,11 +112,10 @@ pub struct Located {
     pub windows: Vec<Window>,
 }
 
-fn mean_sd(x: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
-    let n = x.clone().count() as f64;
-    let m = x.clone().sum::<f64>() / n;
-    let v = x.map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, v.sqrt())
+/// The mean and sample SD (`stance_stats::inference::sd`) of values.
+fn mean_sd(x: impl Iterator<Item = f64>) -> (f64, f64) {
+    let v: Vec<f64> = x.collect();
+    (v.iter().sum::<f64>() / v.len() as f64, stance_stats::inference::sd(&v))
 }
 
 /// Pearson correlation of two equal-length slices (`None` when either is flat).

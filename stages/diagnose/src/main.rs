@@ -248,33 +248,26 @@ fn real_main() -> Result<()> {
         located: &located,
         tested: &names,
     });
-    let (out, table) = (&out_dir, |name: &str| out_dir.join(name));
-    stance_table::write_table(
-        &table("residuals.parquet"),
-        &stance_table::schema::DIAGNOSIS_RESIDUALS,
-        &residuals_batch(&subject, &names, &folds_of, &recorded, &located)?,
-        &prov,
-    )?;
-    stance_table::write_table(
-        &table("curves.parquet"),
-        &stance_table::schema::DIAGNOSIS_CURVES,
-        &curves_batch(&subject, &located)?,
-        &prov,
-    )?;
-    stance_table::write_table(
-        &table("windows.parquet"),
-        &stance_table::schema::DIAGNOSIS_WINDOWS,
-        &windows_batch(&subject, &located)?,
-        &prov,
-    )?;
-    stance_table::atomic::write_atomic(&table("diagnosis.json"), format!("{}\n", serde_json::to_string_pretty(&json)?).as_bytes())?;
+    let tables = [
+        (
+            "residuals.parquet",
+            &stance_table::schema::DIAGNOSIS_RESIDUALS,
+            residuals_batch(&subject, &names, &folds_of, &recorded, &located)?,
+        ),
+        ("curves.parquet", &stance_table::schema::DIAGNOSIS_CURVES, curves_batch(&subject, &located)?),
+        ("windows.parquet", &stance_table::schema::DIAGNOSIS_WINDOWS, windows_batch(&subject, &located)?),
+    ];
+    for (name, schema, batch) in &tables {
+        stance_table::write_table(&out_dir.join(name), schema, batch, &prov)?;
+    }
+    stance_table::atomic::write_atomic(&out_dir.join("diagnosis.json"), format!("{}\n", serde_json::to_string_pretty(&json)?).as_bytes())?;
     eprintln!(
         "stance-diagnose: {subject}: {} window(s) located (P ≤ {}, smallest attainable P {:.4}) in {:.1} s → {}",
         located.windows.len(),
         cli.alpha,
         located.test.p_min,
         began.elapsed().as_secs_f64(),
-        out.display()
+        out_dir.display()
     );
     for w in &located.windows {
         let ch = &located.channels[w.channel];

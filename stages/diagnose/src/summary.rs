@@ -32,14 +32,11 @@ pub struct ChannelSummary {
     pub median_abs_peak_physical: Option<f64>,
 }
 
-/// The median (the mean of the middle two for an even count).
-pub fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
+/// The median (`stance_stats::inference::quantile` at ½: the mean of the
+/// middle two for an even count).
+fn median(mut v: Vec<f64>) -> Option<f64> {
     v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+    stance_stats::inference::quantile(&v, 0.5)
 }
 
 /// The summary of `windows` over `subjects` diagnosed, for `channels`
@@ -100,6 +97,5 @@ mod tests {
         assert_eq!(z.median_t_start_s, Some(0.002));
         assert_eq!(z.median_abs_peak_physical, Some(500.0));
         assert_eq!((s[2].windows, s[2].median_t_start_s), (0, None));
-        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), Some(2.5));
     }
 }

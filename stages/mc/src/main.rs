@@ -287,14 +287,15 @@ fn merge(shards: &[PathBuf], out: &Path, out_summary: &Path) -> Result<()> {
     rows.sort_by_key(|r| (key(r.series), r.sample));
     let mut stream = TableStream::create(out, &stance_table::schema::MC_SIMULATIONS, &prov)?;
     let mut summaries = Vec::new();
+    // Sorted by series then sample, each series' rows are one run.
+    let mut runs = rows.chunk_by(|a, b| a.series == b.series);
     for s in &series {
-        let of: Vec<&Row> = rows.iter().filter(|r| r.series == s.name).collect();
+        let of = runs.next().filter(|r| r[0].series == s.name).unwrap_or(&[]);
         if of.len() as u64 != samples || of.iter().enumerate().any(|(k, r)| r.sample != k as u64) {
             bail!("series {}: the shards hold {} of its {samples} samples, not each once", s.name, of.len());
         }
         for chunk in of.chunks(CHUNK) {
-            let owned: Vec<Row> = chunk.iter().map(|r| (*r).clone()).collect();
-            stream.write(&stance_mc::table::batch(&subject, &owned, &thresholds)?)?;
+            stream.write(&stance_mc::table::batch(&subject, chunk, &thresholds)?)?;
         }
         let peaks: Vec<_> = of.iter().map(|r| r.peaks).collect();
         summaries.push(stance_mc::summary::summarise(s.name, &peaks, &thresholds));
