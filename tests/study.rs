@@ -130,13 +130,19 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
     }
     assert!(html.contains("Medio-lateral force (Fx)") && html.contains("M_Val"), "the study's columns are missing");
     assert!(html.contains("Valgus injuries (%)") && html.contains("27.1 (19.7)"), "the study's Monte Carlo percentages are missing");
-    // One model per sex: each cell is that model's baseline percentage.
-    for s in ["S01", "S02"] {
-        let summary = read_table(&out(&format!("mc/{s}_summary.parquet"))).unwrap();
-        let (series, percent) = (summary.str("series").unwrap(), summary.f64("injury_valgus_percent").unwrap());
-        let r = (0..summary.num_rows()).find(|&r| series.value(r) == "baseline").unwrap();
-        assert!(html.contains(&format!("{:.3}", percent.value(r))), "{s}'s baseline valgus injuries are not on the page");
-    }
+    // One model per sex (S01 a man, S02 a woman): the row's cells are the
+    // models' baseline percentages, men first, then the study's.
+    let cells: Vec<String> = ["S01", "S02"]
+        .iter()
+        .map(|s| {
+            let summary = read_table(&out(&format!("mc/{s}_summary.parquet"))).unwrap();
+            let (series, percent) = (summary.str("series").unwrap(), summary.f64("injury_valgus_percent").unwrap());
+            let r = (0..summary.num_rows()).find(|&r| series.value(r) == "baseline").unwrap();
+            format!("<td>{:.3}</td>", percent.value(r))
+        })
+        .collect();
+    let row = format!("<tr><td>Valgus injuries (%)</td>{}{}<td>27.1 (19.7)</td><td>34.5 (27.5)</td></tr>", cells[0], cells[1]);
+    assert!(html.contains(&row), "the baseline injury row is not {row}");
     for figure in
         ["calibration_fig2_activations", "calibration_overlay_S01", "calibration_overlay_S02", "mc_fig3_peak_loads", "mc_fig4_mean_ranks"]
     {
