@@ -72,7 +72,10 @@ pub struct SystemModel {
     pub contacts: Vec<ContactPoint>,
     pub contact: ContactParameters,
     pub wobbles: Vec<Wobble>,
-    /// Viscous damping on every revolute/prismatic joint (N m s/rad), 0 by default.
+    /// Viscous damping on every revolute joint (N m s/rad), 0 by default;
+    /// taken implicitly by [`System::step_linearly_implicit`], like the
+    /// actuation's joint impedance. Prismatic joints (a wobbling mass's
+    /// own spring–damper) and the free joint are left alone.
     pub joint_damping: f64,
 }
 
@@ -261,7 +264,7 @@ impl<'a> System<'a> {
         }
         if m.joint_damping > 0.0 {
             for j in &m.model.joints {
-                if j.kind != JointKind::Free {
+                if matches!(j.kind, JointKind::Revolute { .. }) {
                     d.tau[j.idx_v] -= m.joint_damping * v[j.idx_v];
                 }
             }
@@ -432,6 +435,13 @@ impl System<'_> {
             for &(i, k, dmp) in a.joint_impedance() {
                 w.lhs[i * nv + i] -= h * dmp + h * h * k;
                 w.kv[i] += k * v[i];
+            }
+        }
+        if self.model.joint_damping > 0.0 {
+            for j in &self.model.model.joints {
+                if matches!(j.kind, JointKind::Revolute { .. }) {
+                    w.lhs[j.idx_v * nv + j.idx_v] += h * self.model.joint_damping;
+                }
             }
         }
         for i in 0..nv {

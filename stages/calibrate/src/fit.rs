@@ -276,3 +276,52 @@ pub fn prediction(
     };
     Ok((rms_table(problem, &simulated, &trial.values, PREDICTION_SAMPLES, mass_kg, &trial.trial, "prediction"), diverged))
 }
+
+/// The parameters as TOML that `stance-sim run` (and a calibration) reads
+/// back: the scenario, subject (with its model options), initial conditions
+/// and duration of `p`, its physics, joint-range limits on, and
+/// `stimulation` (the 60 parameters) per group — in shortest round-trip
+/// decimals, so the file simulates exactly what was calibrated.
+pub fn calibrated_toml(p: &Params, stimulation: &[f64], header: &str) -> Result<String, ScenarioError> {
+    use std::fmt::Write;
+    let subject = p.subject.as_ref().ok_or_else(|| ScenarioError::Params("the parameters have no subject".into()))?;
+    let ic = stance_sim::initial::InitialConditions {
+        time_s: 0.0,
+        posture: p.posture.clone(),
+        velocity: p.velocity.clone(),
+        pelvis: p.pelvis.clone(),
+    };
+    let scenario = match p.scenario {
+        stance_sim::scenario::Kind::Sidestep => "sidestep",
+        stance_sim::scenario::Kind::DropLanding => "drop-landing",
+    };
+    let mut text = String::new();
+    for line in header.lines() {
+        let _ = writeln!(text, "# {line}");
+    }
+    text.push_str(&stance_sim::initial::to_toml(&ic, scenario, subject, "the targets"));
+    if let Some(h) = p.drop_height_m {
+        let _ = writeln!(text, "drop_height_m = {h}");
+    }
+    if let Some(v) = p.speed_m_s {
+        let _ = writeln!(text, "speed_m_s = {v}");
+    }
+    if let Some(s) = p.step_s {
+        let _ = writeln!(text, "step_s = {s}");
+    }
+    let _ = writeln!(text, "duration_s = {:.3}", (SAMPLES - 1) as f64 * STEP_S);
+    let _ = writeln!(text, "joint_limits = true");
+    if let Some(v) = &p.variability {
+        text.push_str(&stance_sim::perturb::to_toml(v));
+    }
+    if let Some(ph) = &p.physics {
+        text.push_str(&ph.to_toml());
+    }
+    let groups: Vec<String> = stance_body::muscles::GROUPS
+        .iter()
+        .zip(stimulation.chunks(5))
+        .map(|(g, v)| format!("{g} = [{}]", v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")))
+        .collect();
+    let _ = writeln!(text, "stimulation = {{ {} }}", groups.join(", "));
+    Ok(text)
+}

@@ -228,7 +228,8 @@ fn targets(
     }
     // The initial conditions: what `stance-sim run` reads back, and accepts.
     let source = format!("the mean over {} ({})", t.trials.join(", "), t.subject);
-    let mut text = stance_sim::initial::to_toml(&t.initial, scenario, (&sex, mass, height), &source);
+    let mut text =
+        stance_sim::initial::to_toml(&t.initial, scenario, &stance_sim::scenario::SubjectSpec::basic(&sex, mass, height), &source);
     text.push_str(&format!("duration_s = {:.3}\n", (SAMPLES - 1) as f64 * STEP_S));
     // A calibrated model stops at the ends of its joints' ranges.
     text.push_str("joint_limits = true\n");
@@ -358,51 +359,6 @@ fn objective(targets: &Path, params: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The parameters as TOML that `stance-sim run` reads back: the scenario,
-/// subject, initial conditions and duration of `p`, joint-range limits on,
-/// and `stimulation` per group.
-fn calibrated_toml(p: &stance_sim::scenario::Params, stimulation: &[f64], header: &str) -> Result<String> {
-    use std::fmt::Write;
-    let subject = p.subject.as_ref().context("the parameters have no subject")?;
-    let ic = stance_sim::initial::InitialConditions {
-        time_s: 0.0,
-        posture: p.posture.clone(),
-        velocity: p.velocity.clone(),
-        pelvis: p.pelvis.clone(),
-    };
-    let scenario = match p.scenario {
-        stance_sim::scenario::Kind::Sidestep => "sidestep",
-        stance_sim::scenario::Kind::DropLanding => "drop-landing",
-    };
-    let mut text = String::new();
-    for line in header.lines() {
-        let _ = writeln!(text, "# {line}");
-    }
-    text.push_str(&stance_sim::initial::to_toml(&ic, scenario, (&subject.sex, subject.mass_kg, subject.height_m), "the targets"));
-    if let Some(h) = p.drop_height_m {
-        let _ = writeln!(text, "drop_height_m = {h}");
-    }
-    if let Some(v) = p.speed_m_s {
-        let _ = writeln!(text, "speed_m_s = {v}");
-    }
-    if let Some(s) = p.step_s {
-        let _ = writeln!(text, "step_s = {s}");
-    }
-    let _ = writeln!(text, "duration_s = {:.3}", (SAMPLES - 1) as f64 * STEP_S);
-    let _ = writeln!(text, "joint_limits = true");
-    if let Some(v) = &p.variability {
-        text.push_str(&stance_sim::perturb::to_toml(v));
-    }
-    let groups: Vec<String> = stance_body::muscles::GROUPS
-        .iter()
-        .zip(stimulation.chunks(5))
-        // Shortest round-trip decimals: the file simulates exactly what was calibrated.
-        .map(|(g, v)| format!("{g} = [{}]", v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")))
-        .collect();
-    let _ = writeln!(text, "stimulation = {{ {} }}", groups.join(", "));
-    Ok(text)
-}
-
 /// Where `run` writes.
 struct Outputs<'a> {
     params: &'a Path,
@@ -498,7 +454,7 @@ fn run(
         c.evaluations,
         c.best_chain
     );
-    let toml = calibrated_toml(&params, &c.parameters, &header)?;
+    let toml = stance_calibrate::fit::calibrated_toml(&params, &c.parameters, &header)?;
     // What `stance-sim run` reads back, and accepts.
     let (out, out_fit) = (outputs.params, outputs.fit);
     let back = stance_sim::scenario::Params::parse(&toml, &out.display().to_string())?;

@@ -514,7 +514,7 @@ fn initial(
             (InitialConditions { time_s: t, posture, velocity, pelvis: Default::default() }, angles)
         }
     };
-    let text = to_toml(&ic, scenario, (sex, mass, height), &from.display().to_string());
+    let text = to_toml(&ic, scenario, &stance_sim::scenario::SubjectSpec::basic(sex, mass, height), &from.display().to_string());
     // What `run` would read back, and accept.
     let params = stance_sim::scenario::Params::parse(&text, &out.display().to_string())?;
     stance_sim::scenario::prepare(&params)
@@ -568,6 +568,7 @@ fn run_scenario(
             step_s: None,
             joint_limits: None,
             variability: None,
+            physics: None,
             control: None,
         },
     };

@@ -222,7 +222,7 @@ pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64) -> Result<[f64; 3],
 }
 
 /// The scenario parameters (TOML) holding these initial conditions.
-pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: (&str, f64, f64), source: &str) -> String {
+pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: &crate::scenario::SubjectSpec, source: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Initial conditions at {:.4} s of {source} (stance-sim initial): posture and rates", ic.time_s);
     let _ = writeln!(
@@ -235,7 +235,7 @@ pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: (&str, f64, f64)
         }
     );
     let _ = writeln!(s, "scenario = \"{scenario}\"");
-    let _ = writeln!(s, "subject = {{ sex = \"{}\", mass_kg = {}, height_m = {} }}", subject.0, subject.1, subject.2);
+    let _ = writeln!(s, "subject = {}", subject.to_toml());
     let p = &ic.posture;
     let f = |v: Option<f64>| v.map_or("nan".to_string(), |x| format!("{x:.4}"));
     let _ = writeln!(

@@ -282,9 +282,9 @@ pub fn stance_from(
 pub fn seed_wobbles(model: &Model) -> WobbleSpec {
     let j = joints(model);
     WobbleSpec {
-        pelvis_mass_kg: 0.9 * model.inertias[j.pelvis].mass,
-        thigh_mass_kg: 0.9 * model.inertias[j.hip[2]].mass,
-        natural_frequency_hz: 15.0,
-        damping_rate: 30.0,
+        pelvis_mass_kg: crate::subject::WOBBLE_SHARE * model.inertias[j.pelvis].mass,
+        thigh_mass_kg: crate::subject::WOBBLE_SHARE * model.inertias[j.hip[2]].mass,
+        natural_frequency_hz: crate::subject::WOBBLE_FREQUENCY_HZ,
+        damping_rate: crate::subject::WOBBLE_DAMPING_PER_S,
     }
 }

@@ -21,6 +21,8 @@
 //! step_s = 0.0005
 //! # optional joint-range limits (crate::limits): passive moments at the ends of the normal ranges
 //! # joint_limits = true
+//! # optional physics beyond the study model's defaults (Physics; a diagnosis's candidates write it)
+//! # physics = { wobble_share = 0.9, wobble_frequency_hz = 15.0, foot_friction = 0.8, joint_damping_nms_per_rad = 0.0 }
 //! # optional between-trial SDs at heel strike, for Monte Carlo and synthetic trials (crate::perturb); a run ignores them
 //! # variability = { trials = 10, posture_sd = { knee_flexion_deg = 2.1 }, velocity_sd = { knee_flexion_deg_s = 40.0 } }
 //! # optional landing controller (crate::control): targets reached at T
@@ -49,7 +51,7 @@ use stance_kinematics::inertia::Sex;
 
 use crate::control::{Controlled, Tracking};
 use crate::leg::{LegSimulation, Posture, joints};
-use crate::subject::{Anthropometrics, subject_leg_with, subject_stance};
+use crate::subject::{Anthropometrics, subject_stance};
 use stance_body::muscles::{GROUPS, MuscleSet, Stimulation};
 use stance_body::spatial::V3;
 use stance_body::system::{System, SystemData, SystemModel};
@@ -208,6 +210,82 @@ pub struct Variability {
     pub pelvis_sd: PelvisSpec,
 }
 
+/// Physics beyond the study model's defaults (what a diagnosis's
+/// candidates change; [`Physics::to_toml`] writes it back). Every absent
+/// field keeps the model's own value, so an empty table — or one giving the
+/// defaults — is the model exactly, bit for bit.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    /// The wobbling masses' share of the pelvis's (rest of the body's) and
+    /// the thigh's mass, 0–0.95 (McLean et al. 2008: 0.9; 0 leaves them
+    /// out). Needs wobbling masses (`subject.wobbling_masses` not false).
+    pub wobble_share: Option<f64>,
+    /// Their undamped natural frequency, 2–60 Hz (15).
+    pub wobble_frequency_hz: Option<f64>,
+    /// Their damping rate σ (the free oscillation decays as e^(−σt)),
+    /// 0–300 s⁻¹ (30).
+    pub wobble_damping_per_s: Option<f64>,
+    /// The foot–ground Coulomb friction coefficient μ, 0.05–3 (0.8).
+    pub foot_friction: Option<f64>,
+    /// Each of the 91 contact elements' stiffness k, 10³–10⁸ N/m^1.5 (10⁵).
+    pub contact_stiffness_n_per_m15: Option<f64>,
+    /// Their Hunt–Crossley damping c, 0–20 s/m (1).
+    pub contact_damping_s_per_m: Option<f64>,
+    /// Viscous damping at every joint of the leg (the hip's three, knee,
+    /// ankle, subtalar), 0–50 N m s/rad (0).
+    pub joint_damping_nms_per_rad: Option<f64>,
+}
+
+impl Physics {
+    /// The fields given, as (name, value), in declaration order.
+    pub fn given(&self) -> Vec<(&'static str, f64)> {
+        [
+            ("wobble_share", self.wobble_share),
+            ("wobble_frequency_hz", self.wobble_frequency_hz),
+            ("wobble_damping_per_s", self.wobble_damping_per_s),
+            ("foot_friction", self.foot_friction),
+            ("contact_stiffness_n_per_m15", self.contact_stiffness_n_per_m15),
+            ("contact_damping_s_per_m", self.contact_damping_s_per_m),
+            ("joint_damping_nms_per_rad", self.joint_damping_nms_per_rad),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|v| (n, v)))
+        .collect()
+    }
+
+    /// A `physics = { … }` line that [`Params::parse`] reads back to the
+    /// same values (shortest round-trip decimals); empty when nothing is
+    /// given.
+    pub fn to_toml(&self) -> String {
+        let given = self.given();
+        if given.is_empty() {
+            return String::new();
+        }
+        let fields: Vec<String> = given.iter().map(|(n, v)| format!("{n} = {v}")).collect();
+        format!("physics = {{ {} }}\n", fields.join(", "))
+    }
+
+    fn check(&self) -> Result<(), ScenarioError> {
+        let ranges = [
+            ("wobble_share", 0.0, 0.95),
+            ("wobble_frequency_hz", 2.0, 60.0),
+            ("wobble_damping_per_s", 0.0, 300.0),
+            ("foot_friction", 0.05, 3.0),
+            ("contact_stiffness_n_per_m15", 1e3, 1e8),
+            ("contact_damping_s_per_m", 0.0, 20.0),
+            ("joint_damping_nms_per_rad", 0.0, 50.0),
+        ];
+        for (name, v) in self.given() {
+            let (_, lo, hi) = ranges.iter().find(|r| r.0 == name).expect("every field has a range");
+            if !(v >= *lo && v <= *hi) {
+                return Err(err(format!("physics.{name} = {v}: expected {lo}–{hi}")));
+            }
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Params {
@@ -243,6 +321,9 @@ pub struct Params {
     /// Monte Carlo perturbs with); not used by the simulation.
     #[serde(default)]
     pub variability: Option<Variability>,
+    /// Physics beyond the study model's defaults ([`Physics`]).
+    #[serde(default)]
+    pub physics: Option<Physics>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -285,6 +366,29 @@ fn err(m: impl Into<String>) -> ScenarioError {
 }
 
 impl SubjectSpec {
+    /// A subject of this sex, mass and height: segment lengths from the
+    /// anthropometrics, wobbling masses by default.
+    pub fn basic(sex: &str, mass_kg: f64, height_m: f64) -> SubjectSpec {
+        SubjectSpec { sex: sex.to_string(), mass_kg, height_m, thigh_m: None, shank_m: None, foot_m: None, wobbling_masses: None }
+    }
+
+    /// The subject as an inline TOML table that [`Params::parse`] reads
+    /// back to the same values (shortest round-trip decimals; absent
+    /// fields left out).
+    pub fn to_toml(&self) -> String {
+        let mut fields =
+            vec![format!("sex = \"{}\"", self.sex), format!("mass_kg = {}", self.mass_kg), format!("height_m = {}", self.height_m)];
+        for (name, v) in [("thigh_m", self.thigh_m), ("shank_m", self.shank_m), ("foot_m", self.foot_m)] {
+            if let Some(v) = v {
+                fields.push(format!("{name} = {v}"));
+            }
+        }
+        if let Some(w) = self.wobbling_masses {
+            fields.push(format!("wobbling_masses = {w}"));
+        }
+        format!("{{ {} }}", fields.join(", "))
+    }
+
     /// A subject from the command line's `SEX,MASS_KG,HEIGHT_M` (e.g.
     /// `M,81.9,1.84`); segment lengths from the anthropometrics, wobbling
     /// masses by default. `prepare` checks the values.
@@ -469,7 +573,18 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         "F" | "f" | "female" => Sex::Female,
         other => return Err(err(format!("subject.sex = `{other}`: expected M or F"))),
     };
-    let subject = subject_leg_with(
+    let physics = params.physics.clone().unwrap_or_default();
+    physics.check()?;
+    let wobbling = spec.wobbling_masses.unwrap_or(true);
+    if !wobbling && physics.wobble_share.is_some_and(|s| s > 0.0) {
+        return Err(err("physics.wobble_share needs wobbling masses: the subject has wobbling_masses = false"));
+    }
+    let tissue = crate::subject::SoftTissue {
+        share: if wobbling { physics.wobble_share.unwrap_or(crate::subject::WOBBLE_SHARE) } else { 0.0 },
+        natural_frequency_hz: physics.wobble_frequency_hz.unwrap_or(crate::subject::WOBBLE_FREQUENCY_HZ),
+        damping_rate: physics.wobble_damping_per_s.unwrap_or(crate::subject::WOBBLE_DAMPING_PER_S),
+    };
+    let subject = crate::subject::subject_leg_soft(
         &Anthropometrics {
             sex,
             mass_kg: spec.mass_kg,
@@ -478,7 +593,7 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
             shank_m: spec.shank_m,
             foot_m: spec.foot_m,
         },
-        spec.wobbling_masses.unwrap_or(true),
+        &tissue,
     )?;
     let (posture, stim) = posture_and_stimulation(params)?;
     let drop = params.scenario == Kind::DropLanding;
@@ -491,7 +606,12 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     if !(per_ms >= 1.0 && ((1e-3 / step) - per_ms).abs() < 1e-9) {
         return Err(err(format!("step_s = {step}: must divide 1 ms (e.g. 0.001, 0.0005, 0.00025)")));
     }
-    let sim = subject_stance(subject, &posture, stim);
+    let mut sim = subject_stance(subject, &posture, stim);
+    let contact = &mut sim.system.contact;
+    contact.friction = physics.foot_friction.unwrap_or(contact.friction);
+    contact.stiffness = physics.contact_stiffness_n_per_m15.unwrap_or(contact.stiffness);
+    contact.damping = physics.contact_damping_s_per_m.unwrap_or(contact.damping);
+    sim.system.joint_damping = physics.joint_damping_nms_per_rad.unwrap_or(sim.system.joint_damping);
     let tracking = match &params.control {
         None => None,
         Some(c) => {

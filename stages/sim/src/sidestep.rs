@@ -407,6 +407,7 @@ impl Strategy {
             step_s: Some(5e-4),
             joint_limits: None,
             variability: None,
+            physics: None,
             control: Some(ControlSpec {
                 hip_flexion_deg: accept.hip_flexion_deg,
                 hip_adduction_deg: accept.hip_adduction_deg,

@@ -32,7 +32,7 @@
 
 use stance_kinematics::inertia::{Segment, Sex, de_leva, principal_moments};
 
-use crate::leg::{LegSimulation, Posture, add_soft_tissue, joints, seed_wobbles, stance_from};
+use crate::leg::{LegSimulation, Posture, add_soft_tissue, joints, stance_from};
 use stance_body::model::{Model, ModelError};
 use stance_body::muscles::{Muscle, Stimulation, gait2392_muscles};
 use stance_body::spatial::M3;
@@ -95,9 +95,31 @@ pub fn subject_leg(a: &Anthropometrics) -> Result<SubjectLeg, ModelError> {
     subject_leg_with(a, true)
 }
 
+/// McLean et al. 2008's wobbling masses: their share of the pelvis's (and,
+/// by the same rule, the thigh's) mass, natural frequency and damping rate.
+pub const WOBBLE_SHARE: f64 = 0.9;
+pub const WOBBLE_FREQUENCY_HZ: f64 = 15.0;
+pub const WOBBLE_DAMPING_PER_S: f64 = 30.0;
+
+/// The wobbling masses of a subject's leg: their share of the pelvis's and
+/// thigh's mass (0: none, every segment rigid), natural frequency (Hz) and
+/// damping rate (s⁻¹).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SoftTissue {
+    pub share: f64,
+    pub natural_frequency_hz: f64,
+    pub damping_rate: f64,
+}
+
 /// Build the subject's leg; `wobbling = false` leaves out the wobbling
 /// masses, every segment rigid with its whole de Leva mass and inertia.
 pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLeg, ModelError> {
+    let share = if wobbling { WOBBLE_SHARE } else { 0.0 };
+    subject_leg_soft(a, &SoftTissue { share, natural_frequency_hz: WOBBLE_FREQUENCY_HZ, damping_rate: WOBBLE_DAMPING_PER_S })
+}
+
+/// Build the subject's leg with these wobbling masses (share 0: none).
+pub fn subject_leg_soft(a: &Anthropometrics, tissue: &SoftTissue) -> Result<SubjectLeg, ModelError> {
     check(a)?;
     let by_height = a.height_m / GAIT2392_STATURE_M;
     let scales = Scales {
@@ -162,10 +184,11 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
     // The pelvis body stands for the rest of the body: Gait2392's pelvis
     // inertia scaled by mass and size.
     rigid.inertias[j.pelvis].mass = pelvis_mass;
-    let wob = if wobbling {
-        seed_wobbles(&rigid)
-    } else {
-        crate::leg::WobbleSpec { pelvis_mass_kg: 0.0, thigh_mass_kg: 0.0, ..seed_wobbles(&rigid) }
+    let wob = crate::leg::WobbleSpec {
+        pelvis_mass_kg: tissue.share * rigid.inertias[j.pelvis].mass,
+        thigh_mass_kg: tissue.share * rigid.inertias[j.hip[2]].mass,
+        natural_frequency_hz: tissue.natural_frequency_hz,
+        damping_rate: tissue.damping_rate,
     };
     rigid.inertias[j.pelvis].mass = pelvis_mass - wob.pelvis_mass_kg;
     rigid.inertias[j.pelvis].rot_inertia =

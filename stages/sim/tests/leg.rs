@@ -95,6 +95,7 @@ fn friction_does_not_chatter_at_half_millisecond_steps() {
         step_s: Some(step),
         joint_limits: None,
         variability: None,
+        physics: None,
         control: Some(ControlSpec {
             hip_flexion_deg: Some(33.0),
             hip_adduction_deg: Some(4.0),

@@ -48,6 +48,7 @@ fn prepared() -> Prepared {
         step_s: Some(1e-3),
         joint_limits: None,
         variability: None,
+        physics: None,
         control: Some(ControlSpec {
             hip_flexion_deg: Some(33.0),
             hip_adduction_deg: Some(4.0),

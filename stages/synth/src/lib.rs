@@ -479,6 +479,7 @@ pub fn trial_params(kind: Kind, subject: &Subject, rng: &mut SplitMix64) -> Para
         step_s: Some(5e-4),
         joint_limits: None,
         variability: None,
+        physics: None,
         control: Some(ControlSpec {
             hip_flexion_deg: Some(jitter(st.hip_target_deg, 2.0)),
             hip_adduction_deg: Some(adduction),
@@ -1204,6 +1205,7 @@ pub fn layout(opts: &SynthOptions, subject: &Subject) -> Result<Layout> {
         step_s: None,
         joint_limits: None,
         variability: None,
+        physics: None,
         control: None,
     };
     let stand = prepare(&standing)?;

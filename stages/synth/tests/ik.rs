@@ -145,7 +145,8 @@ fn initial_conditions_from_the_model_coordinates_are_the_simulation_s() {
     // Written, read back and prepared: the scenario starts where the
     // simulation did.
     let ic = InitialConditions { time_s: t, posture, velocity, pelvis };
-    let text = to_toml(&ic, "drop-landing", ("M", subject.mass_kg, subject.height_m), "coordinates");
+    let text =
+        to_toml(&ic, "drop-landing", &stance_sim::scenario::SubjectSpec::basic("M", subject.mass_kg, subject.height_m), "coordinates");
     let params = stance_sim::scenario::Params::parse(&text, "initial.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
     assert_eq!(params.pelvis.somersault_deg.map(|x| (x * 1e4).round()), ic.pelvis.somersault_deg.map(|x| (x * 1e4).round()));
     let prepared = stance_sim::scenario::prepare(&params).unwrap();

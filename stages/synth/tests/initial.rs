@@ -51,7 +51,7 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
         velocity: stance_sim::scenario::VelocitySpec { pelvis_m_s: Some(v), ..velocity },
         pelvis: Default::default(),
     };
-    let text = to_toml(&ic, "drop-landing", ("M", subject.mass_kg, subject.height_m), "truth");
+    let text = to_toml(&ic, "drop-landing", &stance_sim::scenario::SubjectSpec::basic("M", subject.mass_kg, subject.height_m), "truth");
     let params = Params::parse(&text, "initial.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
     let back = params.velocity.pelvis_m_s.unwrap();
     assert!((0..3).all(|k| (back[k] - v[k]).abs() < 1e-4), "{back:?} vs {v:?}");
