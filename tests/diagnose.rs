@@ -11,6 +11,12 @@
 //! * **a control**: the same draws with wobbling masses, the same base:
 //!   no vertical-force window of that size (what remains is the heel
 //!   strike's sampling, ~130 N in the first milliseconds);
+//! * the candidates (small budgets here: the verdicts at full budgets are
+//!   the proofs' and docs/measured.md's): every candidate at its null
+//!   starts from the base's objective exactly, the missing wobbling masses
+//!   improve the held-out error on the windows significantly, the verdict
+//!   is consistent with the scores, `model.toml` is a model `stance-sim`
+//!   runs; in the control, wobbling masses are not what is missing;
 //! * the tables against the JSON and each other, the exact test's flips,
 //!   and bit-identical outputs on one thread and on every core.
 
@@ -49,7 +55,7 @@ fn recordings(p: &Project, wobbling_masses: bool) -> Vec<String> {
     args.push("--events".into());
     args.extend(each("import/S01_{t}/events.parquet"));
     args.extend(["--base".into(), generator.display().to_string(), "--scenario".into(), "sidestep".into()]);
-    args.extend(["--folds", "4", "--evaluations", "300"].map(String::from));
+    args.extend(["--folds", "4", "--evaluations", "300", "--candidate-evaluations", "24", "--refit-evaluations", "100"].map(String::from));
     args
 }
 
@@ -100,8 +106,7 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
     assert_eq!(d["test"]["exact"], true);
     let p_min = d["test"]["p_min"].as_f64().unwrap();
     assert_eq!(p_min, 1.0 / 128.0);
-    assert_eq!(d["left_out"], serde_json::json!([]));
-    assert_eq!(d["unexplained"], true, "no candidate library yet: a located window is unexplained");
+    check_candidates(&p, &d);
     assert_eq!(d["folds"].as_array().unwrap().len(), 4);
     for f in d["folds"].as_array().unwrap() {
         assert!(f["objective"].as_f64().unwrap() <= f["start_objective"].as_f64().unwrap(), "{f}");
@@ -139,6 +144,7 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
     let report = stance_report::build(&stance_report::Inputs {
         diagnosis_curves: vec![p.path("diagnosis/curves.parquet")],
         diagnosis_windows: vec![p.path("diagnosis/windows.parquet")],
+        diagnosis_candidates: vec![p.path("diagnosis/candidates.parquet")],
         group: "group".into(),
         ..Default::default()
     })
@@ -147,6 +153,7 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
     assert_eq!(report.html.matches("simulation below").count() + report.html.matches("simulation above").count(), located.len());
     let (_, svg) = report.figures.iter().find(|(id, _)| id == "diagnosis_S01").expect("the subject's figure");
     assert!(svg.contains("grf_z_n (N)"), "the vertical force's panel");
+    assert!(report.html.contains("Diagnosis: candidate physics") && report.html.contains("wobble_share = "), "the candidates table");
     // The cohort summary of this one subject: the vertical force's windows counted.
     let o = Command::new(bin_dir().join("stance-diagnose"))
         .args(["summary", "--curves", "diagnosis/curves.parquet", "--windows", "diagnosis/windows.parquet", "--out", "summary.parquet"])
@@ -162,7 +169,8 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
     // One thread gives the same bytes.
     let one = diagnose(&p, &args, "diagnosis-1", "1");
     assert_eq!(one, d);
-    for table in ["residuals", "curves", "windows"] {
+    assert_eq!(p.read("diagnosis/model.toml"), p.read("diagnosis-1/model.toml"));
+    for table in ["residuals", "curves", "windows", "candidates"] {
         let a = std::fs::read(p.path(&format!("diagnosis/{table}.parquet"))).unwrap();
         let b = std::fs::read(p.path(&format!("diagnosis-1/{table}.parquet"))).unwrap();
         assert!(a == b, "{table}.parquet differs between 1 and 2 threads");
@@ -176,6 +184,70 @@ fn the_same_draws_with_the_bases_own_physics_show_no_impact_mismatch_of_that_siz
     let d = diagnose(&p, &args, "diagnosis", "2");
     let z = vertical_windows(&d);
     assert!(z.iter().all(|(_, _, f)| f.abs() < 300.0), "the control's vertical force: {z:?}");
+    let left_out: Vec<&str> = d["left_out"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
+    assert!(!left_out.contains(&"wobbling_masses"), "the base has the recordings' wobbling masses: {left_out:?}");
+}
+
+/// The candidates of the rigid case: nesting, the hidden effect's
+/// improvement, the verdict's consistency, the table and `model.toml`.
+fn check_candidates(p: &Project, d: &serde_json::Value) {
+    let candidates = d["candidates"].as_array().unwrap();
+    let fitted: Vec<&serde_json::Value> = candidates.iter().filter(|c| c["testable"] == true).collect();
+    let names: Vec<&str> = fitted.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["wobbling_masses", "foot_friction", "sole_compliance", "joint_damping", "sync_offset"]);
+    assert!(
+        candidates.iter().any(|c| c["name"] == "heel_pad" && c["testable"] == false && c["why"].as_str().unwrap().contains("not built"))
+    );
+    // At its null every candidate is the base: the same objective, bit for bit, in every fit.
+    let base = d["base_refit"]["training"].as_array().unwrap();
+    assert_eq!(base.len(), 5, "4 folds and every trial");
+    for c in &fitted {
+        for (f, b) in c["training"].as_array().unwrap().iter().zip(base) {
+            assert_eq!(f["base_objective"], b["start_objective"], "{}: fold {}", c["name"], f["fold"]);
+            assert!(f["objective"].as_f64().unwrap() <= f["base_objective"].as_f64().unwrap(), "{}: {f}", c["name"]);
+        }
+        for (name, q) in c["parameters"].as_object().unwrap() {
+            let (v, lo, hi) = (q["value"].as_f64().unwrap(), q["lower"].as_f64().unwrap(), q["upper"].as_f64().unwrap());
+            assert!(lo <= v && v <= hi, "{name} = {v} outside [{lo}, {hi}]");
+            assert!(q["ci_low"].as_f64().unwrap() <= v && v <= q["ci_high"].as_f64().unwrap(), "{name}: {q}");
+        }
+    }
+    // The missing physics: the wobbling masses' share fitted below the base's 0.9, the windows' held-out error down.
+    let wob = fitted[0];
+    assert!(wob["improvement"].as_f64().unwrap() > 0.1 && wob["p"].as_f64().unwrap() <= 0.05, "{wob}");
+    assert!(wob["parameters"]["wobble_share"]["value"].as_f64().unwrap() < 0.9, "{wob}");
+    // The verdict agrees with the scores.
+    let left_out: Vec<&str> = d["left_out"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
+    let accepted: Vec<&str> = fitted.iter().filter(|c| c["accepted"] == true).map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(left_out, accepted);
+    for c in fitted.iter().filter(|c| c["accepted"] == true) {
+        assert!(c["p_holm"].as_f64().unwrap() <= 0.05 && c["improvement"].as_f64().unwrap() >= 0.1, "{c}");
+        assert!(c["worst_channel"]["change"].as_f64().unwrap() <= 0.05, "{c}");
+    }
+    let located = d["located"].as_array().unwrap();
+    assert!(located.iter().all(|w| w["explained_by"].is_null() || left_out.contains(&w["explained_by"].as_str().unwrap())));
+    assert_eq!(d["unexplained"], located.iter().any(|w| w["explained_by"].is_null()));
+    // The candidates table is the JSON's, one row per parameter.
+    let t = read_table(&p.path("diagnosis/candidates.parquet")).unwrap();
+    let rows: usize = fitted.iter().map(|c| c["parameters"].as_object().unwrap().len()).sum();
+    assert_eq!((t.table_name.as_deref(), t.num_rows()), (Some("diagnosis_candidates"), rows));
+    let (cand, param, value, improvement) =
+        (t.str("candidate").unwrap(), t.str("parameter").unwrap(), t.f64("value").unwrap(), t.f64("improvement").unwrap());
+    for r in 0..t.num_rows() {
+        let c = fitted.iter().find(|c| c["name"] == cand.value(r)).unwrap();
+        assert_eq!(value.value(r), c["parameters"][param.value(r)]["value"].as_f64().unwrap());
+        assert_eq!(improvement.value(r), c["improvement"].as_f64().unwrap());
+    }
+    // model.toml: the base calibrated to every trial (with the accepted physics), a model stance-sim runs.
+    assert_eq!(d["model"], "model.toml");
+    let text = p.read("diagnosis/model.toml");
+    let model = stance_sim::scenario::Params::parse(&text, "model.toml").unwrap_or_else(|e| panic!("{e}"));
+    let run = stance_sim::scenario::run(&model).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(run.samples.len(), 200);
+    if let Some(a) = left_out.first().filter(|a| **a != "sync_offset") {
+        assert!(text.contains(&format!("with {a} added")) && model.physics.is_some(), "{text}");
+        assert!(d["effects"]["change"]["peak_valgus_moment_nm"].is_number(), "{}", d["effects"]);
+    }
 }
 
 #[test]

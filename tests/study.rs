@@ -26,13 +26,16 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
     let text = std::fs::read_to_string(root.join("pipelines/sidestep-study.toml")).unwrap();
     let budget = "evaluations = 20000";
     assert!(text.contains(budget), "the study pipeline's budget changed: update this test");
-    let diagnosis = "fold_evaluations = 3000";
+    let diagnosis = "fold_evaluations = 3000, candidate_evaluations = 120, refit_evaluations = 600";
     let samples = "samples = 5000";
     assert!(text.contains(samples), "the study pipeline's Monte Carlo size changed: update this test");
     assert!(text.contains(diagnosis), "the study pipeline's diagnosis budget changed: update this test");
     p.write(
         "pipelines/sidestep-study.toml",
-        &text.replace(budget, "evaluations = 120").replace(diagnosis, "fold_evaluations = 40").replace(samples, "samples = 20"),
+        &text
+            .replace(budget, "evaluations = 120")
+            .replace(diagnosis, "fold_evaluations = 40, candidate_evaluations = 12, refit_evaluations = 40")
+            .replace(samples, "samples = 20"),
     );
     let args = ["--pipeline", "pipelines/sidestep-study.toml", "run"];
     let run = p.stance(&args);
@@ -99,6 +102,13 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         let tested = diagnosis["trials"].as_array().unwrap().len();
         let residuals = read_table(&out(&format!("diagnose/{s}/residuals.parquet"))).unwrap();
         assert_eq!(residuals.num_rows(), 12 * tested * 200, "{s}");
+        // Its candidates fitted and judged; nothing is accepted where nothing was located.
+        assert!(diagnosis["candidates"].as_array().unwrap().iter().any(|c| c["name"] == "wobbling_masses" && c["testable"] == true), "{s}");
+        if diagnosis["located"].as_array().unwrap().is_empty() {
+            assert_eq!(diagnosis["left_out"], serde_json::json!([]), "{s}");
+        }
+        let model = std::fs::read_to_string(out(&format!("diagnose/{s}/model.toml"))).unwrap();
+        stance_sim::scenario::Params::parse(&model, "model.toml").unwrap_or_else(|e| panic!("{s}: {e}"));
     }
     assert!(out("export/calibration_fit.sav").exists());
     // The cohort's diagnoses per channel.

@@ -54,6 +54,18 @@ pub fn objective(targets: &Targets, simulated: &[[f64; 12]]) -> Objective {
     Objective { total, per_variable }
 }
 
+/// eq. 1 with a weight on each term (sample i, variable j).
+pub fn weighted_objective(targets: &Targets, simulated: &[[f64; 12]], weights: &[[f64; 12]]) -> Objective {
+    let mut per_variable = [0.0; 12];
+    for ((i, row), w) in simulated.iter().take(SAMPLES).enumerate().zip(weights) {
+        for j in 0..12 {
+            per_variable[j] += w[j] * ((targets.mean[i][j] - row[j]) / targets.sd_mean[j]).powi(2);
+        }
+    }
+    let total = if simulated.len() < SAMPLES { f64::INFINITY } else { per_variable.iter().sum() };
+    Objective { total, per_variable }
+}
+
 /// A stimulation from the 60 parameters, group-major (the 5 nodes of
 /// `GROUPS[0]`, then of `GROUPS[1]`, …).
 pub fn stimulation(p: &[f64]) -> Stimulation {
@@ -65,10 +77,20 @@ pub fn parameters(s: &Stimulation) -> Vec<f64> {
     s.values.iter().flatten().copied().collect()
 }
 
+/// A correction of simulated curves before they are compared with the
+/// targets (e.g. a diagnosis's measurement candidate: the forces shifted
+/// in time).
+pub type Adjust = std::sync::Arc<dyn Fn(&mut [[f64; 12]]) + Send + Sync>;
+
 /// The subject's model at the targets' initial conditions.
 pub struct Problem {
     pub targets: Targets,
     pub prepared: Prepared,
+    /// Applied to every simulation's curves before eq. 1; none by default.
+    pub adjust: Option<Adjust>,
+    /// Weights w_ij of eq. 1's terms (sample i, variable j): J = Σ w_ij
+    /// ((V_ij − V̂_ij) / SD_j)²; none: every term 1 (McLean et al. 2008's).
+    pub weights: Option<std::sync::Arc<Vec<[f64; 12]>>>,
 }
 
 impl Problem {
@@ -84,7 +106,7 @@ impl Problem {
         let mut p = params.clone();
         p.duration_s = Some((SAMPLES - 1) as f64 * 1e-3);
         let prepared = prepare(&p)?;
-        Ok(Problem { targets, prepared })
+        Ok(Problem { targets, prepared, adjust: None, weights: None })
     }
 
     /// A fresh workspace for [`Problem::curves`].
@@ -98,10 +120,19 @@ impl Problem {
         simulated_curves(&self.prepared, stimulation, data)
     }
 
-    /// eq. 1 at the 60 parameters; a diverging simulation is +∞.
+    /// eq. 1 at the 60 parameters (of the adjusted curves, where the
+    /// problem has an adjustment); a diverging simulation is +∞.
     pub fn evaluate(&self, p: &[f64], data: &mut SystemData) -> Objective {
         match self.curves(&stimulation(p), data) {
-            Ok(c) => objective(&self.targets, &c),
+            Ok(mut c) => {
+                if let Some(a) = &self.adjust {
+                    a(&mut c);
+                }
+                match &self.weights {
+                    Some(w) => weighted_objective(&self.targets, &c, w),
+                    None => objective(&self.targets, &c),
+                }
+            }
             Err(_) => Objective { total: f64::INFINITY, per_variable: [f64::INFINITY; 12] },
         }
     }

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Locating a concealed model difference (the diagnosis issue's first
-# milestone): sidesteps drawn from a calibrated study model (S01) with and
-# without wobbling masses, each diagnosed with the study's base (which has
-# them), and the located windows printed.
+# A concealed model difference located and named (the diagnosis issue's
+# first two milestones): sidesteps drawn from a calibrated study model (S01)
+# with and without wobbling masses; the rigid draws diagnosed with the
+# study's base (which has them), the wobbling draws with the same base made
+# rigid (the effect hidden from the base) and, as the control, with the
+# study's base itself. The located windows and each candidate's verdict are
+# printed.
 #
 #   stages/diagnose/proofs/rigid_vs_wobbling.sh WORK [TRIALS] [EVALUATIONS]
 #
@@ -17,9 +20,11 @@ work="$1"; trials="${2:-12}"; evaluations="${3:-2000}"
 mkdir -p "$work"
 work="$(cd "$work" && pwd)"
 generator="$root/data/calibrated/sidestep/S01_calibrated.toml"
-# diagnose DIR OUT [OPTION...]: stance-diagnose on DIR's trials' tables.
+rigid_base="$work/S01_rigid.toml"
+sed -e 's/^subject = { \(.*\) }$/subject = { \1, wobbling_masses = false }/' "$generator" > "$rigid_base"
+# diagnose DIR OUT BASE [OPTION...]: stance-diagnose on DIR's trials' tables.
 diagnose() {
-  local dir="$1" out="$2"; shift 2
+  local dir="$1" out="$2" base="$3"; shift 3
   local coordinates=() forces=() events=()
   for t in $(seq -f "T%02g" 1 "$trials"); do
     coordinates+=("$dir/out/kinematics/S01_${t}_coordinates.parquet")
@@ -27,7 +32,7 @@ diagnose() {
     events+=("$dir/out/import/S01_${t}/events.parquet")
   done
   "$bin/stance-diagnose" --coordinates "${coordinates[@]}" --forces "${forces[@]}" --events "${events[@]}" \
-      --base "$generator" --scenario sidestep --folds 4 --evaluations "$evaluations" --seed 1 --out "$out" "$@" 2>&1 | grep -v " % of "
+      --base "$base" --scenario sidestep --folds 4 --evaluations "$evaluations" --seed 1 --out "$out" "$@" 2>&1 | grep -v " % of "
 }
 for case in rigid wobbling; do
   dir="$work/$case"
@@ -39,9 +44,11 @@ for case in rigid wobbling; do
       "$root/pipelines/sidestep-study.toml" > "$dir/pipeline.toml"
   PATH="$bin:$PATH" "$bin/stance" --pipeline "$dir/pipeline.toml" run model_coordinates import >/dev/null 2>&1
   echo "== recordings $case, base with wobbling masses"
-  diagnose "$dir" "$dir/diagnosis"
+  diagnose "$dir" "$dir/diagnosis" "$generator"
 done
+echo "== recordings with wobbling masses, base without (rigid)"
+diagnose "$work/wobbling" "$work/wobbling/diagnosis-rigid-base" "$rigid_base"
 # The same rigid case with cluster-mass inference (the same folds, seeds
 # and calibrations, so the same residuals).
 echo "== recordings rigid, base with wobbling masses, cluster-mass inference"
-diagnose "$work/rigid" "$work/rigid/diagnosis-mass" --inference mass
+diagnose "$work/rigid" "$work/rigid/diagnosis-mass" "$generator" --inference mass --candidates none

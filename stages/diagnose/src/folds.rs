@@ -22,7 +22,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 use stance_calibrate::fit::{Budget, calibrate, predicted_curves};
 use stance_calibrate::objective::{Problem, parameters};
-use stance_calibrate::targets::{MIN_TRIALS, SAMPLES, TrialCurves, ensemble};
+use stance_calibrate::targets::{MIN_TRIALS, SAMPLES, Targets, TrialCurves, ensemble};
 use stance_sim::scenario::Params;
 
 use crate::DiagnoseError;
@@ -49,6 +49,10 @@ pub struct FoldFit {
     pub evaluations: usize,
     /// The fold's stimulation (60 parameters, group-major).
     pub stimulation: Vec<f64>,
+    /// The training trials' targets and the base at their initial
+    /// conditions (what a candidate is fitted to).
+    pub targets: Targets,
+    pub params: Params,
 }
 
 /// The cross-validation's folds and held-out predictions (in the trials'
@@ -57,6 +61,10 @@ pub struct FoldFit {
 pub struct CrossValidation {
     pub folds: Vec<FoldFit>,
     pub heldout: Vec<HeldOut>,
+    /// The base calibrated to every trial (fold number K, chains seeded
+    /// `seed + 1000·K`; no held-out trials): the diagnosis's `model.toml`
+    /// and its candidates' estimates. Only when asked for.
+    pub full: Option<FoldFit>,
 }
 
 /// Fold of each of `n` trials (in name order): i mod `k`.
@@ -80,7 +88,7 @@ pub fn check(n: usize, k: usize) -> Result<(), DiagnoseError> {
 }
 
 /// The base's parameters at a set of initial conditions.
-fn at_initial(base: &Params, initial: &stance_sim::initial::InitialConditions) -> Params {
+pub fn at_initial(base: &Params, initial: &stance_sim::initial::InitialConditions) -> Params {
     let mut p = base.clone();
     p.posture = initial.posture.clone();
     p.velocity = initial.velocity.clone();
@@ -88,15 +96,52 @@ fn at_initial(base: &Params, initial: &stance_sim::initial::InitialConditions) -
     p
 }
 
+/// Calibrate the base to `training` (fold `f`: chains seeded `seed + 1000·f`).
+fn calibrate_fold(
+    f: usize,
+    training: &[TrialCurves],
+    held: &[&TrialCurves],
+    base: &Params,
+    budget: &Budget,
+    done: &AtomicUsize,
+) -> Result<FoldFit, DiagnoseError> {
+    let targets = ensemble(training)?;
+    let params = at_initial(base, &targets.initial);
+    let problem = Problem::new(targets.clone(), &params).map_err(|e| DiagnoseError::Input(format!("fold {}: {e}", f + 1)))?;
+    let start = parameters(&problem.prepared.sim.muscles.stimulation);
+    let mut data = problem.workspace();
+    let start_objective = problem.evaluate(&start, &mut data).total;
+    let (stimulation, objective, evaluations) = if budget.evaluations == 0 {
+        (start.clone(), start_objective, 0)
+    } else {
+        let b = Budget { seed: budget.seed.wrapping_add(1000 * f as u64), ..*budget };
+        let c = calibrate(&problem, &start, &b, &[], done, &|_, _| {})?;
+        (c.parameters, c.objective.total, c.evaluations)
+    };
+    Ok(FoldFit {
+        fold: f,
+        training: training.iter().map(|t| t.trial.clone()).collect(),
+        heldout: held.iter().map(|t| t.trial.clone()).collect(),
+        start_objective,
+        objective,
+        evaluations,
+        stimulation,
+        targets,
+        params,
+    })
+}
+
 /// Cross-validate `base` (muscle-driven parameters: subject, model options
 /// and the starting stimulation; its initial conditions are replaced by
 /// each fold's) over `curves` with `k` folds; `done` counts the
-/// evaluations (for a progress display).
+/// evaluations (for a progress display); `with_full` also calibrates the
+/// base to every trial ([`CrossValidation::full`]).
 pub fn cross_validate(
     curves: &[TrialCurves],
     base: &Params,
     k: usize,
     budget: &Budget,
+    with_full: bool,
     done: &AtomicUsize,
 ) -> Result<CrossValidation, DiagnoseError> {
     let mut order: Vec<&TrialCurves> = curves.iter().collect();
@@ -108,23 +153,11 @@ pub fn cross_validate(
     for f in 0..k {
         let training: Vec<TrialCurves> = order.iter().zip(&fold_of).filter(|(_, g)| **g != f).map(|(c, _)| (*c).clone()).collect();
         let held: Vec<&TrialCurves> = order.iter().zip(&fold_of).filter(|(_, g)| **g == f).map(|(c, _)| *c).collect();
-        let targets = ensemble(&training)?;
-        let params = at_initial(base, &targets.initial);
-        let problem = Problem::new(targets, &params).map_err(|e| DiagnoseError::Input(format!("fold {}: {e}", f + 1)))?;
-        let start = parameters(&problem.prepared.sim.muscles.stimulation);
-        let mut data = problem.workspace();
-        let start_objective = problem.evaluate(&start, &mut data).total;
-        let (stimulation, objective, evaluations) = if budget.evaluations == 0 {
-            (start.clone(), start_objective, 0)
-        } else {
-            let b = Budget { seed: budget.seed.wrapping_add(1000 * f as u64), ..*budget };
-            let c = calibrate(&problem, &start, &b, &[], done, &|_, _| {})?;
-            (c.parameters, c.objective.total, c.evaluations)
-        };
+        let fit = calibrate_fold(f, &training, &held, base, budget, done)?;
         let predictions: Vec<Result<HeldOut, DiagnoseError>> = held
             .par_iter()
             .map(|t| {
-                let simulated = predicted_curves(&params, &stimulation, &t.initial, SAMPLES)
+                let simulated = predicted_curves(&fit.params, &fit.stimulation, &t.initial, SAMPLES)
                     .map_err(|e| DiagnoseError::Input(format!("{} {}: {e}", t.subject, t.trial)))?;
                 done.fetch_add(1, Ordering::Relaxed);
                 Ok(HeldOut { trial: t.trial.clone(), fold: f, simulated })
@@ -133,18 +166,16 @@ pub fn cross_validate(
         for p in predictions {
             heldout.push(p?);
         }
-        folds.push(FoldFit {
-            fold: f,
-            training: training.iter().map(|t| t.trial.clone()).collect(),
-            heldout: held.iter().map(|t| t.trial.clone()).collect(),
-            start_objective,
-            objective,
-            evaluations,
-            stimulation,
-        });
+        folds.push(fit);
     }
+    let full = if with_full {
+        let all: Vec<TrialCurves> = order.iter().map(|c| (*c).clone()).collect();
+        Some(calibrate_fold(k, &all, &[], base, budget, done)?)
+    } else {
+        None
+    };
     heldout.sort_by(|a, b| a.trial.cmp(&b.trial));
-    Ok(CrossValidation { folds, heldout })
+    Ok(CrossValidation { folds, heldout, full })
 }
 
 #[cfg(test)]

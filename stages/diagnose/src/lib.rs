@@ -1,7 +1,8 @@
 //! `stance-diagnose`: when a subject's simulation and recordings differ,
 //! where, and (milestones to come) which physics the model left out.
 //!
-//! Built in milestones (the diagnosis issue); this is the first, **locate**:
+//! Built in milestones (the diagnosis issue); here are the first two,
+//! **locate** and **candidates**:
 //!
 //! * [`folds`] — K-fold cross-validation over the subject's trials: the
 //!   base model recalibrated to each fold's training trials (McLean et al.
@@ -13,20 +14,33 @@
 //! * [`locate`] — the residual curves per channel in physical units and in
 //!   floored between-trial SDs, the located windows and their signatures
 //!   (direction, lag, dominant frequency);
+//! * [`candidates`] — the library of candidate physics, each exactly the
+//!   base at its null;
+//! * [`simplex`], [`extend`] — each candidate fitted per fold jointly with
+//!   the stimulation, and on every trial, with its held-out predictions;
+//! * [`accept`], [`explain`] — held-out scores against the base given the
+//!   same refit, the paired test (checked against SciPy), Holm's
+//!   correction, the verdict (accepted, ambiguous, unexplained);
 //! * [`diagnosis`] — `diagnosis.json`;
 //! * [`summary`] — a cohort's diagnoses per channel (`stance-diagnose
 //!   summary`).
 //!
-//! **Not here yet**: the library of candidate physics, their fits,
-//! cross-validated acceptance and the extended `model.toml` (so no window
-//! is explained and `left_out` is always empty); the centre of pressure,
+//! **Not here yet**: the issue's other candidates (heel pad, toe joint,
+//! plate offset, electromechanical delay, end-range stiffness, segment
+//! inertia, tendon compliance, a knee ab/adduction DoF, soft-tissue
+//! artefact), combining accepted candidates; the centre of pressure,
 //! marker and EMG channels; the front door from a manifest of C3D files;
-//! the benchmark on concealed effects. The JSON says so in `library`.
+//! the benchmark on concealed effects.
 
+pub mod accept;
+pub mod candidates;
 pub mod cluster;
 pub mod diagnosis;
+pub mod explain;
+pub mod extend;
 pub mod folds;
 pub mod locate;
+pub mod simplex;
 pub mod summary;
 
 #[derive(Debug, thiserror::Error)]

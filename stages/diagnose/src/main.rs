@@ -81,8 +81,32 @@ struct Cli {
     /// enumerated up to 14).
     #[arg(long, default_value_t = 10_000)]
     permutations: usize,
-    /// The output folder: diagnosis.json, residuals.parquet, curves.parquet,
-    /// windows.parquet.
+    /// The candidate physics to fit: all, none, or names (comma-separated).
+    #[arg(long, default_value = "all")]
+    candidates: String,
+    /// eq. 1 evaluations of each candidate's parameters in each fold (a
+    /// scan and a Nelder–Mead search; the search after the refit has half).
+    #[arg(long, default_value_t = 120)]
+    candidate_evaluations: usize,
+    /// Annealing evaluations of the stimulation refitted with each
+    /// candidate (and with the base, which the candidates are scored
+    /// against) in each fold; 0: the fold's calibrated stimulation held.
+    #[arg(long, default_value_t = 600)]
+    refit_evaluations: usize,
+    /// How far (a share of the base's held-out error on the windows) the
+    /// best candidate must beat the runner-up to be accepted.
+    #[arg(long, default_value_t = 0.10)]
+    margin: f64,
+    /// The least improvement of the held-out error on the located windows
+    /// (a share of the base's) a candidate must make to be accepted.
+    #[arg(long, default_value_t = 0.10)]
+    min_improvement: f64,
+    /// The largest growth of any channel's held-out error an accepted
+    /// candidate may cause (0.05: 5 %).
+    #[arg(long, default_value_t = 0.05)]
+    worse: f64,
+    /// The output folder: diagnosis.json, model.toml, residuals.parquet,
+    /// curves.parquet, windows.parquet, candidates.parquet.
     #[arg(long, required = true)]
     out: Option<PathBuf>,
 }
@@ -165,6 +189,18 @@ fn real_main() -> Result<()> {
         bail!("--alpha {}: expected a probability between 0 and 1", cli.alpha);
     }
     let inference = Inference::parse(&cli.inference).map_err(|e| anyhow::anyhow!("--inference {e}"))?;
+    let candidates = stance_diagnose::candidates::select(&cli.candidates).map_err(anyhow::Error::msg)?;
+    if !(cli.margin >= 0.0 && cli.margin < 1.0) || !(cli.worse >= 0.0 && cli.worse.is_finite()) {
+        bail!("--margin {} and --worse {}: expected a margin in [0, 1) and a non-negative growth", cli.margin, cli.worse);
+    }
+    let accept_settings = stance_diagnose::accept::Settings {
+        alpha: cli.alpha,
+        worse: cli.worse,
+        margin: cli.margin,
+        min_improvement: cli.min_improvement,
+        permutations: cli.permutations,
+        seed: cli.seed,
+    };
     let (base, scenario) = base_params(&cli)?;
     let mass = base.subject.as_ref().map(|s| s.mass_kg).context("the base parameters have no subject")?;
     let (curves, synthetic) =
@@ -172,13 +208,14 @@ fn real_main() -> Result<()> {
     let subject = curves.first().map(|c| c.subject.clone()).context("no trials")?;
     stance_diagnose::folds::check(curves.len(), cli.folds)?;
     let budget = stance_calibrate::fit::Budget::new(cli.evaluations, cli.chains.max(1), cli.seed);
-    let total = cli.evaluations / cli.chains.max(1) * cli.chains.max(1) * cli.folds + curves.len();
+    let with_full = !candidates.is_empty();
+    let total = cli.evaluations / cli.chains.max(1) * cli.chains.max(1) * (cli.folds + usize::from(with_full)) + curves.len();
     eprintln!("stance-diagnose: {subject}: {} trials, {} folds, {} evaluations per fold …", curves.len(), cli.folds, cli.evaluations);
     let began = std::time::Instant::now();
     let (done, finished) = (AtomicUsize::new(0), AtomicBool::new(false));
     let cv = std::thread::scope(|scope| {
         scope.spawn(|| stance_table::progress::watch("stance-diagnose", "evaluations and predictions", &done, &finished, total));
-        let cv = cross_validate(&curves, &base, cli.folds, &budget, &done);
+        let cv = cross_validate(&curves, &base, cli.folds, &budget, with_full, &done);
         finished.store(true, Ordering::Relaxed);
         cv
     })
@@ -217,6 +254,36 @@ fn real_main() -> Result<()> {
             cli.alpha
         );
     }
+    let explained = if candidates.is_empty() {
+        None
+    } else {
+        let tested_curves: Vec<&TrialCurves> = tested.iter().map(|(c, _)| *c).collect();
+        let with_base: Vec<stance_diagnose::candidates::Candidate> =
+            std::iter::once(stance_diagnose::extend::base_candidate()).chain(candidates.iter().cloned()).collect();
+        let refit = cli.refit_evaluations / cli.chains.max(1) * cli.chains.max(1);
+        let total = with_base.len() * (cli.folds + 1) * (cli.candidate_evaluations * 3 / 2 + refit) + with_base.len() * tested.len();
+        let windows: Vec<(usize, usize, usize)> = located.windows.iter().map(|w| (w.channel, w.start, w.end)).collect();
+        let budgets = stance_diagnose::extend::Budgets {
+            weights: stance_diagnose::extend::window_weights(&windows).map(std::sync::Arc::new),
+            search: cli.candidate_evaluations,
+            refit: cli.refit_evaluations,
+            chains: cli.chains,
+            seed: cli.seed,
+            refit_weighted: false,
+        };
+        eprintln!("stance-diagnose: {subject}: fitting {} candidate(s) in {} folds and on every trial …", candidates.len(), cli.folds);
+        let (done, finished) = (AtomicUsize::new(0), AtomicBool::new(false));
+        let modelled = std::thread::scope(|scope| {
+            scope.spawn(|| stance_table::progress::watch("stance-diagnose", "candidate evaluations", &done, &finished, total));
+            let m = stance_diagnose::extend::model_candidates(&with_base, &cv, &tested_curves, &budgets, &done);
+            finished.store(true, Ordering::Relaxed);
+            m
+        })
+        .with_context(|| format!("{subject}: fitting the candidates"))?;
+        let mut modelled = modelled;
+        let base = modelled.remove(0);
+        Some(stance_diagnose::explain::explain(base, modelled, &located, &recorded, &accept_settings))
+    };
     let names: Vec<String> = tested.iter().map(|(c, _)| c.trial.clone()).collect();
     let folds_of: Vec<usize> = names.iter().map(|n| cv.heldout.iter().find(|h| &h.trial == n).map_or(0, |h| h.fold + 1)).collect();
 
@@ -231,6 +298,12 @@ fn real_main() -> Result<()> {
         "threshold": located.test.threshold,
         "permutations": located.test.permutations,
         "plate": cli.plate,
+        "candidates": candidates.iter().map(|c| c.name).collect::<Vec<_>>(),
+        "candidate_evaluations": cli.candidate_evaluations,
+        "refit_evaluations": cli.refit_evaluations,
+        "margin": cli.margin,
+        "min_improvement": cli.min_improvement,
+        "worse": cli.worse,
     });
     let mut prov = Provenance::new("stance-diagnose", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic);
     for p in cli.coordinates.iter().chain(&cli.forces).chain(&cli.events).chain(cli.initial.iter()) {
@@ -240,6 +313,11 @@ fn real_main() -> Result<()> {
         prov = prov.with_input(Path::new(&cli.base))?;
     }
     std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let (model_toml, effects) = match (&cv.full, &explained) {
+        (Some(full), Some(e)) => extended_model(&subject, &cli.base, full, e)?,
+        _ => (None, serde_json::Value::Null),
+    };
+    let model_path = out_dir.join("model.toml");
     let json = stance_diagnose::diagnosis::to_json(&stance_diagnose::diagnosis::Context {
         subject: &subject,
         scenario: &scenario,
@@ -247,6 +325,10 @@ fn real_main() -> Result<()> {
         cv: &cv,
         located: &located,
         tested: &names,
+        explained: explained.as_ref(),
+        effects,
+        model: model_toml.as_ref().map(|_| "model.toml"),
+        settings: &accept_settings,
     });
     let tables = [
         (
@@ -260,6 +342,13 @@ fn real_main() -> Result<()> {
     for (name, schema, batch) in &tables {
         stance_table::write_table(&out_dir.join(name), schema, batch, &prov)?;
     }
+    if let Some(e) = &explained {
+        let batch = candidates_batch(&subject, e, &cv)?;
+        stance_table::write_table(&out_dir.join("candidates.parquet"), &stance_table::schema::DIAGNOSIS_CANDIDATES, &batch, &prov)?;
+    }
+    if let Some(text) = &model_toml {
+        stance_table::atomic::write_atomic(&model_path, text.as_bytes())?;
+    }
     stance_table::atomic::write_atomic(&out_dir.join("diagnosis.json"), format!("{}\n", serde_json::to_string_pretty(&json)?).as_bytes())?;
     eprintln!(
         "stance-diagnose: {subject}: {} window(s) located (P ≤ {}, smallest attainable P {:.4}) in {:.1} s → {}",
@@ -269,10 +358,27 @@ fn real_main() -> Result<()> {
         began.elapsed().as_secs_f64(),
         out_dir.display()
     );
-    for w in &located.windows {
+    if let Some(e) = &explained {
+        for (i, m) in e.modelled.iter().enumerate() {
+            let s = &e.scores[i];
+            eprintln!(
+                "  candidate {}: held-out error on the windows {:.3} → {:.3} SD ({:+.1} %), overall {:+.1} %, P = {:.4} (Holm {:.4}): {}",
+                m.candidate.name,
+                s.rms_base,
+                s.rms_model,
+                -100.0 * s.improvement,
+                -100.0 * s.improvement_overall,
+                s.p,
+                e.verdict.p_holm[i],
+                e.verdict.why[i]
+            );
+        }
+    }
+    for (wi, w) in located.windows.iter().enumerate() {
         let ch = &located.channels[w.channel];
+        let by = explained.as_ref().and_then(|e| e.explained_by[wi].map(|a| e.modelled[a].candidate.name)).unwrap_or("unexplained");
         eprintln!(
-            "  {} {:.0}–{:.0} ms: simulation {} by {:.2} SD ({:.3} {}) at {:.0} ms, P = {:.4}",
+            "  {} {:.0}–{:.0} ms: simulation {} by {:.2} SD ({:.3} {}) at {:.0} ms, P = {:.4}; {by}",
             ch.name,
             w.t_start_s() * 1e3,
             w.t_end_s() * 1e3,
@@ -444,4 +550,112 @@ fn summary(curves: &[PathBuf], windows: &[PathBuf], out: &Path) -> Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// `model.toml` — the base calibrated to every trial with the accepted
+/// physics added at its every-trial estimate — and the effects of that
+/// physics on the outcomes.
+fn extended_model(
+    subject: &str,
+    base: &str,
+    full: &stance_diagnose::folds::FoldFit,
+    e: &stance_diagnose::explain::Explained,
+) -> Result<(Option<String>, serde_json::Value)> {
+    use stance_diagnose::candidates::Side;
+    let accepted = e.verdict.accepted.map(|a| &e.modelled[a]);
+    let values = |m: &stance_diagnose::extend::Modelled| -> Vec<f64> { m.full.as_ref().map_or_else(Vec::new, |f| f.values.clone()) };
+    let describe = |m: &stance_diagnose::extend::Modelled| -> String {
+        m.candidate.parameters.iter().zip(values(m)).map(|(q, v)| format!("{} = {v:.6} {}", q.name, q.unit)).collect::<Vec<_>>().join(", ")
+    };
+    let (params, header) = match accepted {
+        Some(m) if m.candidate.side == Side::Physics => (
+            m.candidate.apply(&full.params, &values(m)),
+            format!(
+                "{subject}: the base ({base}) calibrated to every trial, with {} added ({}), stance-diagnose",
+                m.candidate.name,
+                describe(m)
+            ),
+        ),
+        Some(m) => (
+            full.params.clone(),
+            format!(
+                "{subject}: the base ({base}) calibrated to every trial, stance-diagnose; no physics added: the recordings need a measurement correction, {} ({})",
+                m.candidate.name,
+                describe(m)
+            ),
+        ),
+        None => {
+            (full.params.clone(), format!("{subject}: the base ({base}) calibrated to every trial, stance-diagnose; no candidate accepted"))
+        }
+    };
+    let text = stance_calibrate::fit::calibrated_toml(&params, &full.stimulation, &header)?;
+    let Some(m) = accepted else {
+        return Ok((Some(text), serde_json::Value::Null));
+    };
+    let o = |p: &Params| stance_diagnose::explain::outcomes(p, &full.stimulation).map_err(anyhow::Error::msg);
+    let (b, x) = (o(&full.params)?, o(&params)?);
+    let side = |v: &stance_diagnose::explain::Outcomes| {
+        serde_json::json!({
+            "peak_valgus_moment_nm": v.valgus_nm,
+            "peak_anterior_drawer_n": v.anterior_drawer_n,
+            "peak_vertical_grf_n": v.vertical_grf_n,
+            "peak_knee_flexion_deg": v.knee_flexion_deg,
+        })
+    };
+    let effects = serde_json::json!({
+        "candidate": m.candidate.name,
+        "simulated": "from the every-trial mean initial conditions with the every-trial calibrated stimulation: moments and drawer over 0-100 ms (McLean et al. 2008's), knee flexion over 0-199 ms",
+        "base": side(&b),
+        "model": side(&x),
+        "change": {
+            "peak_valgus_moment_nm": x.valgus_nm - b.valgus_nm,
+            "peak_anterior_drawer_n": x.anterior_drawer_n - b.anterior_drawer_n,
+            "peak_vertical_grf_n": x.vertical_grf_n - b.vertical_grf_n,
+            "peak_knee_flexion_deg": x.knee_flexion_deg - b.knee_flexion_deg,
+        },
+        "not_computed": {
+            "peak_acl_force_n": "not built yet: needs stance-acl's strain-rate law on the simulated knee",
+            "ted_j_per_kg": "not built yet: needs the simulated joint powers",
+        },
+    });
+    Ok((Some(text), effects))
+}
+
+/// `diagnosis_candidates`: one row per fitted candidate and parameter.
+fn candidates_batch(
+    subject: &str,
+    e: &stance_diagnose::explain::Explained,
+    cv: &stance_diagnose::folds::CrossValidation,
+) -> Result<arrow_array::RecordBatch> {
+    let mut rows: Vec<(usize, usize)> = Vec::new();
+    for (i, m) in e.modelled.iter().enumerate() {
+        for j in 0..m.candidate.parameters.len() {
+            rows.push((i, j));
+        }
+    }
+    let n = rows.len();
+    let m = |r: &(usize, usize)| &e.modelled[r.0];
+    let q = |r: &(usize, usize)| m(r).candidate.parameters[r.1];
+    let s = |r: &(usize, usize)| &e.scores[r.0];
+    let fin = |x: f64| x.is_finite().then_some(x);
+    let null_params = &cv.folds[0].params;
+    let mut b = TableBuilder::new(&stance_table::schema::DIAGNOSIS_CANDIDATES, n);
+    b.text("subject", subject)?;
+    b.texts("candidate", &rows.iter().map(|r| m(r).candidate.name).collect::<Vec<_>>())?;
+    b.texts("kind", &rows.iter().map(|r| m(r).candidate.side.name()).collect::<Vec<_>>())?;
+    b.flags("accepted", rows.iter().map(|r| Some(e.verdict.accepted == Some(r.0))))?;
+    b.texts("parameter", &rows.iter().map(|r| q(r).name).collect::<Vec<_>>())?;
+    b.texts("unit", &rows.iter().map(|r| q(r).unit).collect::<Vec<_>>())?;
+    b.floats("value", rows.iter().map(|r| m(r).full.as_ref().map(|f| f.values[r.1])))?;
+    b.floats("null", rows.iter().map(|r| Some(m(r).candidate.null(null_params)[r.1])))?;
+    b.floats("lower", rows.iter().map(|r| Some(q(r).lower)))?.floats("upper", rows.iter().map(|r| Some(q(r).upper)))?;
+    b.floats("ci_low", rows.iter().map(|r| fin(m(r).interval[r.1].0)))?
+        .floats("ci_high", rows.iter().map(|r| fin(m(r).interval[r.1].1)))?;
+    b.floats("heldout_rms_base", rows.iter().map(|r| fin(s(r).rms_base)))?;
+    b.floats("heldout_rms_model", rows.iter().map(|r| if e.diverged[r.0] { None } else { fin(s(r).rms_model) }))?;
+    b.floats("improvement", rows.iter().map(|r| fin(s(r).improvement)))?;
+    b.floats("improvement_overall", rows.iter().map(|r| fin(s(r).improvement_overall)))?;
+    b.floats("p", rows.iter().map(|r| Some(s(r).p)))?.floats("p_holm", rows.iter().map(|r| Some(e.verdict.p_holm[r.0])))?;
+    b.texts("why", &rows.iter().map(|r| e.verdict.why[r.0].as_str()).collect::<Vec<_>>())?;
+    Ok(b.finish()?)
 }

@@ -63,3 +63,23 @@ fn the_cluster_test_matches_mne() {
         assert!(out.clusters.iter().all(|w| w.p <= 0.05));
     }
 }
+
+/// The paired test of a candidate against the base against SciPy 1.14's
+/// `permutation_test` (paired samples, mean difference, one-sided, every
+/// permutation; tests/reference/paired.py → fixtures/paired.json).
+#[test]
+fn the_paired_test_matches_scipy() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/paired.json");
+    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let cases = fixture["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 8);
+    let floats = |v: &serde_json::Value| -> Vec<f64> { v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    for case in cases {
+        let (base, model) = (floats(&case["base"]), floats(&case["model"]));
+        let d: Vec<f64> = base.iter().zip(&model).map(|(b, m)| b - m).collect();
+        let (p, exact) = stance_diagnose::accept::paired_p(&d, 10_000, 1);
+        let want = case["p"].as_f64().unwrap();
+        assert!(exact, "{} pairs enumerated", d.len());
+        assert!((p - want).abs() < 1e-12, "{} ({} pairs): P {p} vs SciPy's {want}", case["kind"], d.len());
+    }
+}

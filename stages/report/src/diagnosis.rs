@@ -3,7 +3,11 @@
 //! in the channel's unit, family-wise P, lag) and a figure of the located
 //! channels — the held-out predictions' mean against the recordings' mean
 //! ± between-trial SD (`diagnosis_curves`), in physical units, the windows
-//! shaded. Nothing is computed here: the test is `stance-diagnose`'s.
+//! shaded; then the candidate physics (`diagnosis_candidates`): each
+//! candidate's estimate with its 95 % interval, its held-out error on the
+//! windows against the base's (before → after), the improvement, P after
+//! Holm and the verdict. Nothing is computed here: the tests are
+//! `stance-diagnose`'s.
 
 use std::collections::BTreeMap;
 
@@ -17,7 +21,7 @@ const MAX_PANELS: usize = 6;
 
 pub(crate) fn parts(g: &Gathered) -> Result<(Vec<Section>, Vec<Figure>)> {
     let (mut sections, mut figures) = (Vec::new(), Vec::new());
-    if g.inputs.diagnosis_windows.is_empty() && g.inputs.diagnosis_curves.is_empty() {
+    if g.inputs.diagnosis_windows.is_empty() && g.inputs.diagnosis_curves.is_empty() && g.inputs.diagnosis_candidates.is_empty() {
         return Ok((sections, figures));
     }
     let windows = read_all(&g.inputs.diagnosis_windows)?;
@@ -66,12 +70,78 @@ pub(crate) fn parts(g: &Gathered) -> Result<(Vec<Section>, Vec<Figure>)> {
                the trial's own initial conditions) differ from the recordings beyond trial-to-trial variation: stance-diagnose's \
                sign-flip permutation test with the family-wise error over every channel and sample. Peak: the mean residual \
                (simulated − recorded) in floored between-trial SDs and in the channel's unit; lag: the simulated mean's delay \
-               behind the recorded one that best aligns them. No candidate physics is fitted yet, so no window is explained."
+               behind the recorded one that best aligns them."
             .into(),
         header: ["subject", "channel", "window", "direction", "peak (SD)", "peak", "P (family-wise)", "lag"].map(String::from).to_vec(),
         rows,
     });
+    if !g.inputs.diagnosis_candidates.is_empty() {
+        sections.push(candidates_section(&read_all(&g.inputs.diagnosis_candidates)?));
+    }
     Ok((sections, figures))
+}
+
+/// The candidates table: one row per subject and candidate, its parameters
+/// joined.
+fn candidates_section(table: &[Row]) -> Section {
+    // (subject, candidate) in the table's order → its parameter rows.
+    let mut order: Vec<(String, String)> = Vec::new();
+    let mut by: BTreeMap<(String, String), Vec<&Row>> = BTreeMap::new();
+    for r in table {
+        let key = (r.keys.get("subject").cloned().unwrap_or_default(), r.keys.get("candidate").cloned().unwrap_or_default());
+        if !by.contains_key(&key) {
+            order.push(key.clone());
+        }
+        by.entry(key).or_default().push(r);
+    }
+    let v = |r: &Row, k: &str| r.values.get(k).map_or_else(|| "—".into(), |x| fmt(*x));
+    let rows = order
+        .iter()
+        .map(|key| {
+            let list = &by[key];
+            let first = list[0];
+            let estimate = list
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{} = {} [{}, {}] {}",
+                        r.keys.get("parameter").cloned().unwrap_or_default(),
+                        v(r, "value"),
+                        v(r, "ci_low"),
+                        v(r, "ci_high"),
+                        r.keys.get("unit").cloned().unwrap_or_default()
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ");
+            let accepted = first.keys.get("accepted").is_some_and(|a| a == "true");
+            vec![
+                key.0.clone(),
+                key.1.clone(),
+                first.keys.get("kind").cloned().unwrap_or_default(),
+                estimate,
+                format!("{} → {}", v(first, "heldout_rms_base"), v(first, "heldout_rms_model")),
+                first.values.get("improvement").map_or_else(|| "—".into(), |x| format!("{:+.1} %", -100.0 * x)),
+                first.values.get("p_holm").map_or_else(|| "—".into(), |x| fmt_p(*x)),
+                if accepted { "accepted".into() } else { first.keys.get("why").cloned().unwrap_or_default() },
+            ]
+        })
+        .collect();
+    Section {
+        title: "Diagnosis: candidate physics".into(),
+        note: "Each candidate is the base with one piece of physics added (or a measurement corrected), exactly the base at its \
+               null, fitted per fold to the training trials with the stimulation refitted (the base given the same refit). \
+               Estimate: fitted on every trial, with the 95 % interval over the folds. Held-out error: the RMS residual on the \
+               located windows in floored SDs, the base's → the candidate's, and its change; P: the paired sign-flip test over \
+               the held-out trials after Holm's correction across the candidates. A candidate is accepted only when that P is \
+               at most alpha, it removes at least a tenth of the error, no channel gets more than 5 % worse and it beats the \
+               runner-up by the margin."
+            .into(),
+        header: ["subject", "candidate", "kind", "estimate [95 % interval]", "held-out error (SD)", "change", "P (Holm)", "verdict"]
+            .map(String::from)
+            .to_vec(),
+        rows,
+    }
 }
 
 /// The located channels of one subject, strongest window first.

@@ -132,6 +132,8 @@ pub struct Inputs {
     /// the located windows per subject and their figures.
     pub diagnosis_curves: Vec<PathBuf>,
     pub diagnosis_windows: Vec<PathBuf>,
+    /// `diagnosis_candidates` tables: the candidate physics per subject.
+    pub diagnosis_candidates: Vec<PathBuf>,
 }
 
 /// A built report: the page and its figures (file stem, SVG).

@@ -95,6 +95,10 @@ struct Args {
     /// `diagnosis_windows` tables (stance-diagnose's windows.parquet).
     #[arg(long, num_args = 1..)]
     diagnosis_windows: Vec<PathBuf>,
+    /// `diagnosis_candidates` tables (stance-diagnose's candidates.parquet):
+    /// each subject's candidate physics, their estimates and verdicts.
+    #[arg(long, num_args = 1..)]
+    diagnosis_candidates: Vec<PathBuf>,
     /// The manifest column that groups subjects.
     #[arg(long, default_value = "group")]
     group: String,
@@ -138,6 +142,7 @@ fn real_main() -> Result<()> {
         mc_friedman: a.mc_friedman,
         diagnosis_curves: a.diagnosis_curves,
         diagnosis_windows: a.diagnosis_windows,
+        diagnosis_candidates: a.diagnosis_candidates,
     };
     let report = stance_report::build(&inputs)?;
     stance_report::write(&report, &a.out, &a.figures)?;

@@ -1447,6 +1447,43 @@ pub static DIAGNOSIS_WINDOWS: TableSchema = TableSchema {
     open: false,
 };
 
+pub static DIAGNOSIS_CANDIDATES: TableSchema = TableSchema {
+    name: "diagnosis_candidates",
+    version: 1,
+    layout: Layout::Summary,
+    description: "The candidate physics a diagnosis fitted (`stance-diagnose`), one row per candidate and parameter: \
+                  the estimate on every trial with its 95 % interval, and the candidate's held-out error against \
+                  the base's with the test that accepts or rejects it.",
+    conventions: "value is the parameter fitted on every trial (the base calibrated to them all); ci_low and ci_high \
+                  the delete-a-group jackknife's 95 % interval over the folds; null the value at which the candidate \
+                  is the base. Held-out errors are RMS residuals (simulated - recorded) in floored between-trial SDs \
+                  on the located windows; improvement is 1 - model / base (positive: the candidate fits the held-out \
+                  trials better). p is the one-sided paired sign-flip test of that improvement over the held-out \
+                  trials, p_holm after Holm's correction across the candidates.",
+    columns: &[
+        SUBJECT,
+        key("candidate", "The candidate's name"),
+        Column { unit: "", ..key("kind", "physics (the model changes) or measurement (the recordings' processing)") },
+        flag("accepted", "Whether the diagnosis accepted the candidate"),
+        key("parameter", "The parameter"),
+        Column { unit: "", ..key("unit", "The parameter's unit") },
+        value("value", "(unit)", "The estimate on every trial"),
+        value("null", "(unit)", "The value at which the candidate is the base"),
+        value("lower", "(unit)", "The fit's lower bound"),
+        value("upper", "(unit)", "The fit's upper bound"),
+        value("ci_low", "(unit)", "95 % interval, lower end (jackknife over the folds)"),
+        value("ci_high", "(unit)", "95 % interval, upper end"),
+        value("heldout_rms_base", "1", "The base's held-out RMS residual on the located windows (SD units)"),
+        value("heldout_rms_model", "1", "The extended model's (null: a prediction diverged)"),
+        value("improvement", "1", "1 - model / base on the located windows"),
+        value("improvement_overall", "1", "1 - model / base over every channel and sample"),
+        value("p", "1", "One-sided paired sign-flip P of the improvement"),
+        value("p_holm", "1", "P after Holm's correction across the candidates"),
+        Column { unit: "", ..key("why", "Why the candidate was or was not accepted") },
+    ],
+    open: false,
+};
+
 pub static DIAGNOSIS_SUMMARY: TableSchema = TableSchema {
     name: "diagnosis_summary",
     version: 1,
@@ -1570,7 +1607,7 @@ pub static MC_SUMMARY: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 41] = [
+    static ALL: [&TableSchema; 42] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1601,6 +1638,7 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &DIAGNOSIS_RESIDUALS,
         &DIAGNOSIS_CURVES,
         &DIAGNOSIS_WINDOWS,
+        &DIAGNOSIS_CANDIDATES,
         &DIAGNOSIS_SUMMARY,
         &MC_SIMULATIONS,
         &MC_SUMMARY,
