@@ -235,8 +235,10 @@ fn check_candidates(p: &Project, d: &serde_json::Value) {
         (t.str("candidate").unwrap(), t.str("parameter").unwrap(), t.f64("value").unwrap(), t.f64("improvement").unwrap());
     for r in 0..t.num_rows() {
         let c = fitted.iter().find(|c| c["name"] == cand.value(r)).unwrap();
-        assert_eq!(value.value(r), c["parameters"][param.value(r)]["value"].as_f64().unwrap());
-        assert_eq!(improvement.value(r), c["improvement"].as_f64().unwrap());
+        // (serde_json reads decimals back within an ulp, not always to the bit.)
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b.abs().max(1e-300);
+        assert!(near(value.value(r), c["parameters"][param.value(r)]["value"].as_f64().unwrap()), "row {r}");
+        assert!(near(improvement.value(r), c["improvement"].as_f64().unwrap()), "row {r}");
     }
     // model.toml: the base calibrated to every trial (with the accepted physics), a model stance-sim runs.
     assert_eq!(d["model"], "model.toml");

@@ -11,7 +11,7 @@
 #
 # TRIALS (default 12) trials, seed 2; the study pipeline's chain to the
 # model's coordinates; stance-diagnose with 4 folds and EVALUATIONS
-# (default 2000) per fold. Binaries from STANCE_BIN (default
+# (default 2000) per fold, the candidates at their defaults. Binaries from STANCE_BIN (default
 # target/release: build with `cargo build --release` first). Minutes.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../../.." && pwd)"

@@ -229,7 +229,7 @@ pub fn decide(scores: &[Score], diverged: &[bool], located: bool, names: &[&str]
         } else if x.improvement < s.min_improvement {
             format!("improves the windows' held-out error by {:.1} %, less than {:.0} %", 100.0 * x.improvement, 100.0 * s.min_improvement)
         } else if x.improvement_overall <= 0.0 {
-            format!("the overall held-out error does not improve ({:+.1} %)", 100.0 * x.improvement_overall)
+            format!("the overall held-out error does not fall ({:+.1} %)", -100.0 * x.improvement_overall)
         } else if worst.1 > 1.0 + s.worse {
             format!(
                 "{} gets worse by {:.1} % (more than {:.0} %)",

@@ -5,9 +5,12 @@
 //!
 //! **Objective.** eq. 1 on the fold's training targets with the located
 //! windows' terms weighted so that they count as much as all the others
-//! together ([`window_weights`]): the fit is asked to explain the mismatch
-//! without giving up the rest. (The windows were located from held-out
-//! residuals; the training trials' own curves are what is fitted.)
+//! together ([`window_weights`]), plus a guard: each variable's unweighted
+//! term beyond 1.05² times the calibrated base's is penalised
+//! ([`GUARD_RATIO`], [`GUARD_WEIGHT`]; the acceptance's "no channel more
+//! than 5 % worse" asked of the training fit). The fit is asked to explain
+//! the mismatch without giving up the rest. (The windows were located from
+//! held-out residuals; the training trials' own curves are what is fitted.)
 //!
 //! **Fit**, in each fold on the training trials' targets, jointly
 //! with the stimulation the candidate interacts with, by alternating:
@@ -21,7 +24,8 @@
 //!    ([`stance_calibrate::fit::calibrate`], seeded `seed + 1000·fold + 1`)
 //!    against eq. 1 as it is (unweighted: weighing the windows here too let
 //!    the stimulation trade the other channels for them — on the
-//!    wobbling-mass proof a pelvis angle 16 % worse held out);
+//!    wobbling-mass proof a pelvis angle 16 % worse held out), kept when it
+//!    lowers the fit's objective;
 //! 3. the candidate's parameters again (half the search budget) from where
 //!    step 1 ended.
 //!
@@ -57,6 +61,12 @@ use crate::folds::{CrossValidation, FoldFit, HeldOut};
 
 /// The initial simplex step in the parameters' unit range.
 pub const STEP: f64 = 0.15;
+/// The guard's allowance: a variable's unweighted eq. 1 term may grow to
+/// 1.05² of the calibrated base's (its RMS by 5 %, the acceptance's limit on
+/// the held-out trials) before it is penalised …
+pub const GUARD_RATIO: f64 = 1.05 * 1.05;
+/// … by this many times the excess.
+pub const GUARD_WEIGHT: f64 = 10.0;
 /// Halton points tried besides the null before the simplex search.
 pub const SCAN: usize = 8;
 /// The base as a candidate with no parameters (refitted like the others).
@@ -171,19 +181,44 @@ pub fn problem_at(c: &Candidate, fit: &FoldFit, values: &[f64], weights: &Option
     Some(problem)
 }
 
-/// eq. 1 of the candidate at `values` with `stimulation` on a fold's
-/// training targets.
+/// The fit's objective of the candidate at `values` with `stimulation` on a
+/// fold's training targets: eq. 1 weighted by `weights`, plus the guard
+/// ([`GUARD_WEIGHT`] × each variable's unweighted eq. 1 term beyond
+/// [`GUARD_RATIO`] times the calibrated base's, `guard`), so that the fit
+/// does not buy the windows with another channel.
 pub fn training_objective(
     c: &Candidate,
     fit: &FoldFit,
     values: &[f64],
     stimulation: &[f64],
     weights: &Option<std::sync::Arc<Vec<[f64; 12]>>>,
+    guard: Option<&[f64; 12]>,
 ) -> f64 {
-    match problem_at(c, fit, values, weights) {
-        Some(problem) => problem.evaluate(stimulation, &mut problem.workspace()).total,
-        None => f64::INFINITY,
+    per_variable(c, fit, values, stimulation, weights).map_or(f64::INFINITY, |(total, plain)| {
+        total + guard.map_or(0.0, |g| GUARD_WEIGHT * plain.iter().zip(g).map(|(j, b)| (j - GUARD_RATIO * b).max(0.0)).sum::<f64>())
+    })
+}
+
+/// The weighted eq. 1 and the unweighted terms per variable (`None`: the
+/// extension is invalid or the simulation diverged).
+fn per_variable(
+    c: &Candidate,
+    fit: &FoldFit,
+    values: &[f64],
+    stimulation: &[f64],
+    weights: &Option<std::sync::Arc<Vec<[f64; 12]>>>,
+) -> Option<(f64, [f64; 12])> {
+    let problem = problem_at(c, fit, values, weights)?;
+    let mut curves = problem.curves(&stance_calibrate::objective::stimulation(stimulation), &mut problem.workspace()).ok()?;
+    if let Some(a) = &problem.adjust {
+        a(&mut curves);
     }
+    let plain = stance_calibrate::objective::objective(&problem.targets, &curves);
+    let total = match weights {
+        Some(w) => stance_calibrate::objective::weighted_objective(&problem.targets, &curves, w).total,
+        None => plain.total,
+    };
+    total.is_finite().then_some((total, plain.per_variable))
 }
 
 /// The candidate's parameters with the stimulation held: the scan (when
@@ -198,6 +233,7 @@ fn search(
     scan: bool,
     also: Option<&[f64]>,
     weights: &Option<std::sync::Arc<Vec<[f64; 12]>>>,
+    guard: Option<&[f64; 12]>,
     done: &AtomicUsize,
 ) -> (Vec<f64>, f64, f64, usize) {
     let start: Vec<f64> = c.parameters.iter().zip(from).map(|(q, v)| q.to_unit(*v)).collect();
@@ -209,7 +245,7 @@ fn search(
     let mut f = |u: &[f64]| {
         done.fetch_add(1, Ordering::Relaxed);
         used.set(used.get() + 1);
-        training_objective(c, fit, &values_of(u), stimulation, weights)
+        training_objective(c, fit, &values_of(u), stimulation, weights, guard)
     };
     let start_value = f(&start);
     let (mut best, mut best_value) = (start.clone(), start_value);
@@ -237,29 +273,36 @@ fn search(
 /// estimate, for the fit on every trial).
 pub fn fit_fold(c: &Candidate, fit: &FoldFit, budgets: &Budgets, also: Option<&[f64]>, done: &AtomicUsize) -> Result<Fit, DiagnoseError> {
     let null = c.null(&fit.params);
-    let mut evaluations = 0;
-    let (mut values, start_objective, mut objective) = if c.parameters.is_empty() {
-        let j = training_objective(c, fit, &null, &fit.stimulation, &budgets.weights);
-        evaluations += 1;
-        (null.clone(), j, j)
-    } else {
-        let (v, s0, j, n) = search(c, fit, &null, &fit.stimulation, budgets.search, true, also, &budgets.weights, done);
+    // The calibrated base's own terms: the guard's reference.
+    let guard = per_variable(c, fit, &null, &fit.stimulation, &None).map(|(_, p)| p);
+    let objective_at =
+        |values: &[f64], stimulation: &[f64]| training_objective(c, fit, values, stimulation, &budgets.weights, guard.as_ref());
+    let mut evaluations = 1;
+    let start_objective = objective_at(&null, &fit.stimulation);
+    let (mut values, mut objective) = (null.clone(), start_objective);
+    if !c.parameters.is_empty() {
+        let (v, _, j, n) = search(c, fit, &null, &fit.stimulation, budgets.search, true, also, &budgets.weights, guard.as_ref(), done);
         evaluations += n;
-        (v, s0, j)
-    };
+        if j < objective {
+            (values, objective) = (v, j);
+        }
+    }
     let mut stimulation = fit.stimulation.clone();
     if budgets.refit > 0
         && let Some(problem) = problem_at(c, fit, &values, &budgets.refit_weights())
     {
         let b = Budget::new(budgets.refit, budgets.chains.max(1), budgets.seed.wrapping_add(1000 * fit.fold as u64 + 1));
         let r = calibrate(&problem, &stimulation, &b, &[], done, &|_, _| {})?;
-        evaluations += r.evaluations;
-        if r.objective.total < objective {
+        evaluations += r.evaluations + 1;
+        // Kept when it lowers the fit's objective (not only eq. 1).
+        let j = objective_at(&values, &r.parameters);
+        if j < objective {
             stimulation = r.parameters;
-            objective = r.objective.total;
+            objective = j;
         }
         if !c.parameters.is_empty() {
-            let (v, _, j, n) = search(c, fit, &values, &stimulation, budgets.search / 2, false, None, &budgets.weights, done);
+            let (v, _, j, n) =
+                search(c, fit, &values, &stimulation, budgets.search / 2, false, None, &budgets.weights, guard.as_ref(), done);
             evaluations += n;
             if j < objective {
                 (values, objective) = (v, j);
