@@ -588,12 +588,18 @@ fn extended_model(
             (full.params.clone(), format!("{subject}: the base ({base}) calibrated to every trial, stance-diagnose; no candidate accepted"))
         }
     };
-    let text = stance_calibrate::fit::calibrated_toml(&params, &full.stimulation, &header)?;
+    // The accepted candidate with the stimulation it was fitted with (its
+    // refit on every trial); else the base as calibrated to every trial.
+    let stimulation = accepted.and_then(|m| m.full.as_ref()).map_or(&full.stimulation, |f| &f.stimulation);
+    let text = stance_calibrate::fit::calibrated_toml(&params, stimulation, &header)?;
     let Some(m) = accepted else {
         return Ok((Some(text), serde_json::Value::Null));
     };
-    let o = |p: &Params| stance_diagnose::explain::outcomes(p, &full.stimulation).map_err(anyhow::Error::msg);
-    let (b, x) = (o(&full.params)?, o(&params)?);
+    // Each model at its own fit: the base given the same refit, the
+    // extended model with its stimulation.
+    let o = |p: &Params, s: &[f64]| stance_diagnose::explain::outcomes(p, s).map_err(anyhow::Error::msg);
+    let base_stimulation = e.base.full.as_ref().map_or(&full.stimulation, |f| &f.stimulation);
+    let (b, x) = (o(&full.params, base_stimulation)?, o(&params, stimulation)?);
     let side = |v: &stance_diagnose::explain::Outcomes| {
         serde_json::json!({
             "peak_valgus_moment_nm": v.valgus_nm,
@@ -604,7 +610,7 @@ fn extended_model(
     };
     let effects = serde_json::json!({
         "candidate": m.candidate.name,
-        "simulated": "from the every-trial mean initial conditions with the every-trial calibrated stimulation: moments and drawer over 0-100 ms (McLean et al. 2008's), knee flexion over 0-199 ms",
+        "simulated": "from the every-trial mean initial conditions, each model with its own every-trial stimulation (the base's refit, the extended model's joint fit): moments and drawer over 0-100 ms (McLean et al. 2008's), knee flexion over 0-199 ms",
         "base": side(&b),
         "model": side(&x),
         "change": {
