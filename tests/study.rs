@@ -104,9 +104,9 @@ fn the_sidestep_study_pipeline_runs_from_recordings_to_calibrated_models() {
         assert_eq!(residuals.num_rows(), 12 * tested * 200, "{s}");
         // Its candidates fitted and judged; nothing is accepted where nothing was located.
         assert!(diagnosis["candidates"].as_array().unwrap().iter().any(|c| c["name"] == "wobbling_masses" && c["testable"] == true), "{s}");
-        if diagnosis["located"].as_array().unwrap().is_empty() {
-            assert_eq!(diagnosis["left_out"], serde_json::json!([]), "{s}");
-        }
+        // Five trials: the smallest attainable P is 1/2^4, above alpha.
+        assert_eq!((diagnosis["test"]["p_min"].as_f64(), diagnosis["located"].as_array().map(Vec::len)), (Some(0.0625), Some(0)), "{s}");
+        assert_eq!(diagnosis["left_out"], serde_json::json!([]), "{s}");
         let model = std::fs::read_to_string(out(&format!("diagnose/{s}/model.toml"))).unwrap();
         stance_sim::scenario::Params::parse(&model, "model.toml").unwrap_or_else(|e| panic!("{s}: {e}"));
     }

@@ -88,9 +88,6 @@ pub struct Problem {
     pub prepared: Prepared,
     /// Applied to every simulation's curves before eq. 1; none by default.
     pub adjust: Option<Adjust>,
-    /// Weights w_ij of eq. 1's terms (sample i, variable j): J = Σ w_ij
-    /// ((V_ij − V̂_ij) / SD_j)²; none: every term 1 (McLean et al. 2008's).
-    pub weights: Option<std::sync::Arc<Vec<[f64; 12]>>>,
 }
 
 impl Problem {
@@ -106,7 +103,7 @@ impl Problem {
         let mut p = params.clone();
         p.duration_s = Some((SAMPLES - 1) as f64 * 1e-3);
         let prepared = prepare(&p)?;
-        Ok(Problem { targets, prepared, adjust: None, weights: None })
+        Ok(Problem { targets, prepared, adjust: None })
     }
 
     /// A fresh workspace for [`Problem::curves`].
@@ -128,10 +125,7 @@ impl Problem {
                 if let Some(a) = &self.adjust {
                     a(&mut c);
                 }
-                match &self.weights {
-                    Some(w) => weighted_objective(&self.targets, &c, w),
-                    None => objective(&self.targets, &c),
-                }
+                objective(&self.targets, &c)
             }
             Err(_) => Objective { total: f64::INFINITY, per_variable: [f64::INFINITY; 12] },
         }

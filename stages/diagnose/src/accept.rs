@@ -88,6 +88,13 @@ pub struct Score {
     pub exact: bool,
 }
 
+impl Score {
+    /// The channel whose error grew most, and its ratio (model / base).
+    pub fn worst_channel(&self) -> (usize, f64) {
+        self.channel_ratio.iter().enumerate().fold((0, 0.0f64), |b, (c, r)| if *r > b.1 { (c, *r) } else { b })
+    }
+}
+
 /// Residuals r[c][k][i] (channel, trial, sample) in SD units, the located
 /// windows as (channel, first, last sample).
 pub fn score(base: &[Vec<Vec<f64>>], model: &[Vec<Vec<f64>>], windows: &[(usize, usize, usize)], settings: &Settings) -> Score {
@@ -219,7 +226,7 @@ pub fn decide(scores: &[Score], diverged: &[bool], located: bool, names: &[&str]
     let mut passes = vec![false; scores.len()];
     let mut why = vec![String::new(); scores.len()];
     for (i, x) in scores.iter().enumerate() {
-        let worst = x.channel_ratio.iter().enumerate().fold((0, 0.0f64), |b, (c, r)| if *r > b.1 { (c, *r) } else { b });
+        let worst = x.worst_channel();
         why[i] = if !located {
             "no window was located: nothing to explain".to_string()
         } else if diverged[i] {

@@ -24,7 +24,7 @@ use crate::folds::CrossValidation;
 use crate::locate::Located;
 
 /// What the JSON says of the candidate library in this build.
-pub const LIBRARY: &str = "candidates fitted one at a time per fold with the fold's calibrated stimulation held (no joint refit of the stimulation yet), accepted by a paired sign-flip test on the held-out trials with Holm's correction; combining several accepted candidates is not built yet";
+pub const LIBRARY: &str = "candidates fitted one at a time per fold jointly with the stimulation (parameters, stimulation refit, parameters again; the base given the same refit), accepted by a paired sign-flip test on the held-out trials with Holm's correction; combining several accepted candidates is not built yet";
 
 /// The JSON of a diagnosis.
 pub struct Context<'a> {
@@ -167,7 +167,7 @@ fn candidates(c: &Context) -> Vec<Value> {
                     }),
                 );
             }
-            let worst = s.channel_ratio.iter().enumerate().fold((0, 0.0f64), |b, (k, r)| if *r > b.1 { (k, *r) } else { b });
+            let worst = s.worst_channel();
             out.push(json!({
                 "name": cand.name,
                 "kind": cand.side.name(),

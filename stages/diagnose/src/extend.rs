@@ -38,15 +38,15 @@
 //! only the held-out trials can tell.
 //!
 //! **Estimate.** The same fit on every trial (the base calibrated to them
-//! all, [`crate::folds::CrossValidation::full`]), its search started from
-//! the null's best scan point and from the folds' mean estimate (whichever
-//! ends lower), is the estimate; its 95 %
+//! all, [`crate::folds::CrossValidation::full`]), with the folds' mean
+//! estimate as one more scan point, is the estimate; its 95 %
 //! interval is the delete-a-group jackknife over the K folds (each fold's
 //! fit leaves one group of trials out): θ ± t₀.₉₇₅,K−1 · √((K−1)/K ·
 //! Σ(θ_f − θ̄)²), clipped to the bounds.
 //!
-//! Every fit is deterministic (a fixed start, no random numbers), so the
-//! results do not depend on the number of threads.
+//! Every fit is deterministic (a fixed start; the refit's annealing chains
+//! seeded as above), so the results do not depend on the number of
+//! threads.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -85,9 +85,10 @@ pub fn base_candidate() -> Candidate {
 /// The fits' budgets and what they weigh.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Budgets {
-    /// eq. 1's weights (sample i, variable j) in every fit: the located
-    /// windows' samples weigh as much as all the others together
-    /// ([`window_weights`]); `None`: eq. 1 as it is.
+    /// eq. 1's weights (sample i, variable j) in the parameters' searches
+    /// (the stimulation refit is unweighted): the located windows' samples
+    /// weigh as much as all the others together ([`window_weights`]);
+    /// `None`: eq. 1 as it is.
     pub weights: Option<std::sync::Arc<Vec<[f64; 12]>>>,
     /// eq. 1 evaluations of the candidate's parameters (the scan and the
     /// first search; the second search has half).
@@ -96,15 +97,6 @@ pub struct Budgets {
     pub refit: usize,
     pub chains: usize,
     pub seed: u64,
-    /// Whether the stimulation refit weighs the windows too (else eq. 1 as
-    /// it is).
-    pub refit_weighted: bool,
-}
-
-impl Budgets {
-    fn refit_weights(&self) -> Option<std::sync::Arc<Vec<[f64; 12]>>> {
-        if self.refit_weighted { self.weights.clone() } else { None }
-    }
 }
 
 /// Weights that make the located windows' samples (channel, first, last)
@@ -171,9 +163,8 @@ pub struct Modelled {
 
 /// The problem of a fold's training targets with the candidate at
 /// `values` (`None`: the extended parameters are invalid).
-pub fn problem_at(c: &Candidate, fit: &FoldFit, values: &[f64], weights: &Option<std::sync::Arc<Vec<[f64; 12]>>>) -> Option<Problem> {
+pub fn problem_at(c: &Candidate, fit: &FoldFit, values: &[f64]) -> Option<Problem> {
     let mut problem = Problem::new(fit.targets.clone(), &c.apply(&fit.params, values)).ok()?;
-    problem.weights = weights.clone();
     if c.side == Side::Measurement {
         let (c, v) = (c.clone(), values.to_vec());
         problem.adjust = Some(std::sync::Arc::new(move |curves: &mut [[f64; 12]]| c.adjust(&v, curves)));
@@ -208,7 +199,7 @@ fn per_variable(
     stimulation: &[f64],
     weights: &Option<std::sync::Arc<Vec<[f64; 12]>>>,
 ) -> Option<(f64, [f64; 12])> {
-    let problem = problem_at(c, fit, values, weights)?;
+    let problem = problem_at(c, fit, values)?;
     let mut curves = problem.curves(&stance_calibrate::objective::stimulation(stimulation), &mut problem.workspace()).ok()?;
     if let Some(a) = &problem.adjust {
         a(&mut curves);
@@ -222,12 +213,14 @@ fn per_variable(
 }
 
 /// The candidate's parameters with the stimulation held: the scan (when
-/// `scan`) and a simplex search from `from` (values).
+/// `scan`) and a simplex search from `from` (values), whose objective the
+/// caller has (`start_value`, counted in `budget`). Returns the best values,
+/// their objective and the evaluations made.
 #[allow(clippy::too_many_arguments)]
 fn search(
     c: &Candidate,
     fit: &FoldFit,
-    from: &[f64],
+    (from, start_value): (&[f64], f64),
     stimulation: &[f64],
     budget: usize,
     scan: bool,
@@ -235,19 +228,19 @@ fn search(
     weights: &Option<std::sync::Arc<Vec<[f64; 12]>>>,
     guard: Option<&[f64; 12]>,
     done: &AtomicUsize,
-) -> (Vec<f64>, f64, f64, usize) {
+) -> (Vec<f64>, f64, usize) {
     let start: Vec<f64> = c.parameters.iter().zip(from).map(|(q, v)| q.to_unit(*v)).collect();
     let values_of = |u: &[f64]| -> Vec<f64> {
         // At the start point exactly the start's values (not their unit-range round trip).
         if u == start.as_slice() { from.to_vec() } else { c.parameters.iter().zip(u).map(|(q, x)| q.from_unit(*x)).collect() }
     };
-    let used = std::cell::Cell::new(0usize);
+    // The start counts against the budget; the caller evaluated it.
+    let used = std::cell::Cell::new(1usize);
     let mut f = |u: &[f64]| {
         done.fetch_add(1, Ordering::Relaxed);
         used.set(used.get() + 1);
         training_objective(c, fit, &values_of(u), stimulation, weights, guard)
     };
-    let start_value = f(&start);
     let (mut best, mut best_value) = (start.clone(), start_value);
     if scan {
         let mut points: Vec<Vec<f64>> = (1..=SCAN).map(|i| halton(i, start.len())).collect();
@@ -264,7 +257,7 @@ fn search(
     let left = budget.saturating_sub(used.get());
     let found = crate::simplex::minimise(&mut f, &best, STEP, left);
     let (u, value) = if found.value < best_value { (found.x, found.value) } else { (best, best_value) };
-    (values_of(&u), start_value, value, used.get())
+    (values_of(&u), value, used.get() - 1)
 }
 
 /// Fit `c` to one fold jointly with the stimulation (the module's three
@@ -273,15 +266,18 @@ fn search(
 /// estimate, for the fit on every trial).
 pub fn fit_fold(c: &Candidate, fit: &FoldFit, budgets: &Budgets, also: Option<&[f64]>, done: &AtomicUsize) -> Result<Fit, DiagnoseError> {
     let null = c.null(&fit.params);
-    // The calibrated base's own terms: the guard's reference.
-    let guard = per_variable(c, fit, &null, &fit.stimulation, &None).map(|(_, p)| p);
+    // The calibrated base: the start, and its own terms the guard's
+    // reference (so the guard adds nothing there).
+    let at_null = per_variable(c, fit, &null, &fit.stimulation, &budgets.weights);
+    let guard = at_null.map(|(_, p)| p);
+    let start_objective = at_null.map_or(f64::INFINITY, |(total, _)| total);
     let objective_at =
         |values: &[f64], stimulation: &[f64]| training_objective(c, fit, values, stimulation, &budgets.weights, guard.as_ref());
     let mut evaluations = 1;
-    let start_objective = objective_at(&null, &fit.stimulation);
     let (mut values, mut objective) = (null.clone(), start_objective);
     if !c.parameters.is_empty() {
-        let (v, _, j, n) = search(c, fit, &null, &fit.stimulation, budgets.search, true, also, &budgets.weights, guard.as_ref(), done);
+        let (v, j, n) =
+            search(c, fit, (&null, start_objective), &fit.stimulation, budgets.search, true, also, &budgets.weights, guard.as_ref(), done);
         evaluations += n;
         if j < objective {
             (values, objective) = (v, j);
@@ -289,7 +285,7 @@ pub fn fit_fold(c: &Candidate, fit: &FoldFit, budgets: &Budgets, also: Option<&[
     }
     let mut stimulation = fit.stimulation.clone();
     if budgets.refit > 0
-        && let Some(problem) = problem_at(c, fit, &values, &budgets.refit_weights())
+        && let Some(problem) = problem_at(c, fit, &values)
     {
         let b = Budget::new(budgets.refit, budgets.chains.max(1), budgets.seed.wrapping_add(1000 * fit.fold as u64 + 1));
         let r = calibrate(&problem, &stimulation, &b, &[], done, &|_, _| {})?;
@@ -301,8 +297,8 @@ pub fn fit_fold(c: &Candidate, fit: &FoldFit, budgets: &Budgets, also: Option<&[
             objective = j;
         }
         if !c.parameters.is_empty() {
-            let (v, _, j, n) =
-                search(c, fit, &values, &stimulation, budgets.search / 2, false, None, &budgets.weights, guard.as_ref(), done);
+            let (v, j, n) =
+                search(c, fit, (&values, objective), &stimulation, budgets.search / 2, false, None, &budgets.weights, guard.as_ref(), done);
             evaluations += n;
             if j < objective {
                 (values, objective) = (v, j);

@@ -78,7 +78,8 @@ struct Cli {
     #[arg(long)]
     threshold: Option<f64>,
     /// Random sign flips when there are more than 14 trials (every flip is
-    /// enumerated up to 14).
+    /// enumerated up to 14; the candidates' paired test enumerates up to
+    /// 16 trials).
     #[arg(long, default_value_t = 10_000)]
     permutations: usize,
     /// The candidate physics to fit: all, none, or names (comma-separated).
@@ -269,7 +270,6 @@ fn real_main() -> Result<()> {
             refit: cli.refit_evaluations,
             chains: cli.chains,
             seed: cli.seed,
-            refit_weighted: false,
         };
         eprintln!("stance-diagnose: {subject}: fitting {} candidate(s) in {} folds and on every trial …", candidates.len(), cli.folds);
         let (done, finished) = (AtomicUsize::new(0), AtomicBool::new(false));
@@ -372,6 +372,21 @@ fn real_main() -> Result<()> {
                 e.verdict.p_holm[i],
                 e.verdict.why[i]
             );
+            // The estimates (every trial; the folds' range) and the worst channel.
+            let estimates: Vec<String> = m
+                .candidate
+                .parameters
+                .iter()
+                .enumerate()
+                .map(|(j, q)| {
+                    let folds = m.folds.iter().map(|f| f.values[j]);
+                    let (lo, hi) = folds.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+                    let all = m.full.as_ref().map_or(f64::NAN, |f| f.values[j]);
+                    format!("{} {all:.3} (folds {lo:.3}–{hi:.3}) {}", q.name, q.unit)
+                })
+                .collect();
+            let (worst, ratio) = s.worst_channel();
+            eprintln!("    {}; worst channel {} {:+.1} %", estimates.join(", "), located.channels[worst].name, 100.0 * (ratio - 1.0));
         }
     }
     for (wi, w) in located.windows.iter().enumerate() {

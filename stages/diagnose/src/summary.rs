@@ -1,8 +1,9 @@
 //! A cohort's diagnoses per channel: in how many of the diagnosed
 //! subjects a window was located on each channel, how many windows, which
-//! way, when and how large (medians over the windows). Until the candidate
-//! library exists this is the cohort's answer to "where does the model
-//! miss, and in how many subjects"; the physics named will join it.
+//! way, when and how large (medians over the windows): the cohort's answer
+//! to "where does the model miss, and in how many subjects". The physics
+//! each subject's diagnosis named is in its `diagnosis_candidates`; a
+//! cohort count of it is not built yet.
 
 use std::collections::{BTreeMap, BTreeSet};
 

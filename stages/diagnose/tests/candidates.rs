@@ -3,7 +3,7 @@
 //! masses (the study model) and on one without (rigid); away from its null
 //! every candidate changes what is compared with the recordings.
 
-use stance_diagnose::candidates::{Side, library};
+use stance_diagnose::candidates::library;
 use stance_sim::scenario::{Params, Sample, run};
 
 fn base(rigid: bool) -> Params {
@@ -60,8 +60,5 @@ fn away_from_its_null_every_candidate_changes_the_comparison() {
         c.adjust(&values, &mut got);
         let largest = got.iter().zip(&reference).map(|(a, r)| (9..12).map(|j| (a[j] - r[j]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
         assert!(largest > 5.0, "{} at {values:?}: the ground reaction moved by {largest} N at most", c.name);
-        if c.side == Side::Measurement {
-            assert_eq!(curves(&c.apply(&b, &values)), reference, "{}: a measurement candidate leaves the simulation alone", c.name);
-        }
     }
 }

@@ -17,9 +17,11 @@
 //!
 //! The Friedman test across series with models as blocks, and the
 //! pairwise Wilcoxon tests with Holm's correction, are `stance-stats
-//! friedman` on the summary tables (one writer per table). Not here yet:
-//! the report's Figs. 3–4, the engine's speed for the full study in
-//! 15 minutes, the step-size convergence study, Slurm array shards.
+//! friedman` on the summary tables (one writer per table); the report
+//! draws Figs. 3–4 (`stance-report --mc-summary --mc-friedman`). Not here
+//! yet: the engine's speed for the full study in 15 minutes, a step that
+//! meets the convergence criterion (`proofs/convergence.sh`), Slurm array
+//! shards.
 
 pub mod experiment;
 pub mod series;
