@@ -8,9 +8,10 @@
 //!   vertical force must be located below the recordings at the impact
 //!   peak (5–25 ms) and above them just after (25–60 ms), by more than
 //!   300 N each;
-//! * **a control**: the same draws with wobbling masses, the same base:
-//!   no vertical-force window of that size (what remains is the heel
-//!   strike's sampling, ~130 N in the first milliseconds);
+//! * **a control**: the same draws with wobbling masses, the same base,
+//!   through the front door (the C3D files, their manifest and the marker
+//!   set): no vertical-force window of that size, and what 8 trials can
+//!   find (the power statement);
 //! * the candidates (small budgets here: the verdicts at full budgets are
 //!   the proofs' and docs/measured.md's): every candidate at its null
 //!   starts from the base's objective exactly, the missing wobbling masses
@@ -27,9 +28,9 @@ use stance_table::io::read_table;
 
 const TRIALS: usize = 8;
 
-/// Draw the trials, run the study pipeline's chain to the model's
-/// coordinates and return the arguments naming each trial's tables.
-fn recordings(p: &Project, wobbling_masses: bool) -> Vec<String> {
+/// Draw the subject's trials (a C3D cohort with its manifest in
+/// studies/sidestep) and the lab's marker set.
+fn draw(p: &Project, wobbling_masses: bool) -> std::path::PathBuf {
     let root = repo_root();
     let generator = root.join("data/calibrated/sidestep/S01_calibrated.toml");
     let text = std::fs::read_to_string(&generator).unwrap();
@@ -41,6 +42,18 @@ fn recordings(p: &Project, wobbling_masses: bool) -> Vec<String> {
     stance_synth::write_cohort(&p.path("studies/sidestep"), &opts).unwrap();
     std::fs::create_dir_all(p.path("data/markersets")).unwrap();
     std::fs::copy(root.join("data/markersets/lasem.toml"), p.path("data/markersets/lasem.toml")).unwrap();
+    generator
+}
+
+/// The budgets of these tests (small: the verdicts at full budgets are the
+/// proofs' and docs/measured.md's).
+const BUDGETS: [&str; 8] = ["--folds", "4", "--evaluations", "300", "--candidate-evaluations", "24", "--refit-evaluations", "100"];
+
+/// Draw the trials, run the study pipeline's chain to the model's
+/// coordinates and return the arguments naming each trial's tables.
+fn recordings(p: &Project, wobbling_masses: bool) -> Vec<String> {
+    let root = repo_root();
+    let generator = draw(p, wobbling_masses);
     let pipeline = std::fs::read_to_string(root.join("pipelines/sidestep-study.toml")).unwrap();
     p.write("pipelines/sidestep-study.toml", &pipeline);
     let run = p.stance(&["--pipeline", "pipelines/sidestep-study.toml", "run", "model_coordinates", "import"]);
@@ -55,7 +68,7 @@ fn recordings(p: &Project, wobbling_masses: bool) -> Vec<String> {
     args.push("--events".into());
     args.extend(each("import/S01_{t}/events.parquet"));
     args.extend(["--base".into(), generator.display().to_string(), "--scenario".into(), "sidestep".into()]);
-    args.extend(["--folds", "4", "--evaluations", "300", "--candidate-evaluations", "24", "--refit-evaluations", "100"].map(String::from));
+    args.extend(BUDGETS.map(String::from));
     args
 }
 
@@ -177,15 +190,35 @@ fn a_rigid_body_under_a_wobbling_mass_base_is_located_at_the_impact() {
     }
 }
 
+/// The control, through the front door: the C3D files, their manifest and
+/// the marker set are all it is given.
 #[test]
 fn the_same_draws_with_the_bases_own_physics_show_no_impact_mismatch_of_that_size() {
     let p = Project::new("diagnose-control");
-    let args = recordings(&p, true);
+    let generator = draw(&p, true);
+    let mut args: Vec<String> =
+        ["--manifest", "studies/sidestep/cohort.csv", "--subject", "S01", "--marker-set", "data/markersets/lasem.toml"]
+            .map(String::from)
+            .to_vec();
+    args.extend(["--scenario".into(), "sidestep".into(), "--base".into(), generator.display().to_string()]);
+    args.extend(BUDGETS.map(String::from));
     let d = diagnose(&p, &args, "diagnosis", "2");
     let z = vertical_windows(&d);
     assert!(z.iter().all(|(_, _, f)| f.abs() < 300.0), "the control's vertical force: {z:?}");
     let left_out: Vec<&str> = d["left_out"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
     assert!(!left_out.contains(&"wobbling_masses"), "the base has the recordings' wobbling masses: {left_out:?}");
+    // The chain ran from the C3D files into diagnosis/chain, every trial's.
+    assert_eq!(d["trials"].as_array().unwrap().len(), TRIALS);
+    assert!(d["chain"].as_str().unwrap().ends_with("diagnosis/chain/pipeline.toml"), "{}", d["chain"]);
+    assert!(p.path("diagnosis/chain/out/kinematics/S01_T08_coordinates.parquet").exists());
+    // What 8 trials can find: 2^7 flips locate at P = 1/128, and a finite
+    // minimum detectable effect.
+    let power = &d["power"];
+    assert_eq!(
+        (power["trials"].as_u64(), power["locate_p_min"].as_f64(), power["locatable"].as_bool()),
+        (Some(8), Some(1.0 / 128.0), Some(true))
+    );
+    assert!(power["detectable_sd"].as_f64().is_some_and(|x| x > 0.5 && x < 10.0), "{power}");
 }
 
 /// The candidates of the rigid case: nesting, the hidden effect's
@@ -266,4 +299,18 @@ fn bad_input_is_one_clear_line() {
     assert!(e.contains("--inference `peaks`: expected height or mass"), "{e}");
     let e = run(&[&tables[..], &["--base", &base]].concat());
     assert!(e.contains("c.parquet") && e.lines().count() == 1, "{e}");
+    // The front door: a subject the manifest does not have, a file it names that is not there.
+    p.write(
+        "m.csv",
+        "subject,trial,file,sex,mass_kg,height_m,age_y,kind,static\nS01,static,s.c3d,F,60,1.7,,static,\nS01,T01,t.c3d,F,60,1.7,,dynamic,static\n",
+    );
+    let door = ["--manifest", "m.csv", "--marker-set", "x.toml", "--scenario", "sidestep", "--out", "d"];
+    let marker_set = repo_root().join("data/markersets/lasem.toml").display().to_string();
+    let e = run(&[&door[..], &["--subject", "S02"]].concat());
+    assert!(e.contains("--marker-set x.toml") && e.lines().count() == 1, "{e}");
+    let door = ["--manifest", "m.csv", "--marker-set", &marker_set, "--scenario", "sidestep", "--out", "d"];
+    let e = run(&[&door[..], &["--subject", "S02"]].concat());
+    assert!(e.contains("m.csv: no rows of subject `S02` (its subjects: S01)") && e.lines().count() == 1, "{e}");
+    let e = run(&[&door[..], &["--subject", "S01"]].concat());
+    assert!(e.contains("trial `static`: column `file`:") && e.contains("s.c3d does not exist") && e.lines().count() == 1, "{e}");
 }

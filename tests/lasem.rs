@@ -190,3 +190,60 @@ fn the_drop_landing_model_calibrates_to_the_real_mirrored_jumps() {
     assert!(!refused.status.success() && stderr.contains("FAILT01 SLDJ0") && stderr.contains("mm RMS from the markers"), "{stderr}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// stance-diagnose's front door on FAILT01's five distinct drop jumps
+/// (tests/pipelines/lasem/diagnosis_cohort.csv: two right-leg jumps as
+/// recorded, three left-leg ones mirrored, the static trial imported both
+/// ways, each trial's landing plate found): the chain runs from the C3D
+/// files, and the diagnosis states what five trials can find — no window
+/// at α = 0.05 (the smallest attainable P is 1/16), no candidate (1/32
+/// each, 2/32 after Holm over two). Small budgets: the verdict is the
+/// trials' number's, not the fit's.
+#[test]
+fn the_front_door_diagnoses_the_five_real_jumps_and_says_what_five_trials_can_find() {
+    if stance_table::testdata::shared_data("c3d/psbiomech_lasem").is_none() {
+        return;
+    }
+    let root = repo_root();
+    let out = std::env::temp_dir().join(format!("stance-lasem-diagnosis-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = std::process::Command::new(stance_e2e::bin_dir().join("stance-diagnose"))
+        .arg("--manifest")
+        .arg(root.join("tests/pipelines/lasem/diagnosis_cohort.csv"))
+        .args(["--subject", "FAILT01", "--marker-set"])
+        .arg(root.join("data/markersets/lasem.toml"))
+        .args(["--scenario", "drop-landing", "--max-marker-error-m", "0.045", "--folds", "5", "--evaluations", "40"])
+        .args(["--candidates", "foot_friction,sync_offset", "--candidate-evaluations", "8", "--refit-evaluations", "0", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("diagnosis.json")).unwrap()).unwrap();
+    let trials: Vec<&str> = d["trials"].as_array().unwrap().iter().map(|t| t.as_str().unwrap()).collect();
+    assert_eq!(trials, ["SLDJ01", "SLDJ02", "SLDJ03", "SLDJ04", "SLDJ06b"]);
+    // The left-leg jumps were mirrored, the right-leg ones not; the static trial both ways.
+    let chain = out.join("chain/out");
+    let warnings = |t: &str| {
+        stance_table::read_table(&chain.join(format!("import/FAILT01_{t}/trial.parquet")))
+            .unwrap()
+            .str("warnings")
+            .unwrap()
+            .value(0)
+            .to_string()
+    };
+    assert!(warnings("SLDJ03").contains("mirrored") && !warnings("SLDJ01").contains("mirrored"));
+    assert!(
+        chain.join("subjects/FAILT01_static02_left_model.parquet").exists()
+            && chain.join("subjects/FAILT01_static02_model.parquet").exists()
+    );
+    // What five trials can find.
+    let power = &d["power"];
+    assert_eq!(power["trials"], 5);
+    assert_eq!((power["locate_p_min"].as_f64(), power["locatable"].as_bool()), (Some(1.0 / 16.0), Some(false)));
+    assert_eq!((power["accept_p_min"].as_f64(), power["accept_p_min_holm"].as_f64()), (Some(1.0 / 32.0), Some(2.0 / 32.0)));
+    assert_eq!((power["acceptable"].as_bool(), power["detectable_sd"].is_null()), (Some(false), true));
+    assert!(d["located"].as_array().unwrap().is_empty() && d["left_out"].as_array().unwrap().is_empty());
+    assert!(stderr.contains("no mismatch of any size can be located"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -45,8 +45,9 @@ enum Cmd {
         /// `events` tables of the same trials (stance-import's: Force On on the unfiltered force).
         #[arg(long, required = true, num_args = 1..)]
         events: Vec<PathBuf>,
-        /// The landing plate (numbered from 1).
-        #[arg(long, default_value_t = 1)]
+        /// The landing plate: `auto` (each trial's: the plate with a Force
+        /// On whose vertical force peaks highest) or its number (from 1).
+        #[arg(long, default_value = "auto", value_parser = stance_calibrate::targets::parse_plate)]
         plate: i64,
         /// The largest RMS marker error (m) of a trial's inverse kinematics
         /// within the 200 ms: above it the trial is refused (a wrong
@@ -131,8 +132,9 @@ enum Cmd {
         /// The same trials' `events` tables.
         #[arg(long, num_args = 1..)]
         events: Vec<PathBuf>,
-        /// The landing plate (numbered from 1).
-        #[arg(long, default_value_t = 1)]
+        /// The landing plate: `auto` (each trial's: the plate with a Force
+        /// On whose vertical force peaks highest) or its number (from 1).
+        #[arg(long, default_value = "auto", value_parser = stance_calibrate::targets::parse_plate)]
         plate: i64,
         /// The targets' largest RMS marker error of a predicted trial's
         /// inverse kinematics (m; as `targets --max-marker-error-m`).
@@ -214,7 +216,7 @@ fn targets(
     let mut params = serde_json::json!({
         "trials": t.trials,
         "heel_strike_s": curves.iter().map(|c| (c.trial.clone(), c.heel_strike_s)).collect::<std::collections::BTreeMap<_, _>>(),
-        "plate": plate,
+        "plate": stance_calibrate::targets::plate_json(plate),
         "samples": SAMPLES,
         "step_s": STEP_S,
     });

@@ -181,7 +181,51 @@ fn linear(times: &[f64], values: &[f64], t: f64) -> Option<f64> {
 /// millimetres off a rigid model; centimetres mean a wrong solution.
 pub const MAX_MARKER_ERROR_M: f64 = 0.02;
 
-/// One trial's curves and initial conditions, heel strike on plate `plate`;
+/// `--plate`'s value meaning "the landing plate of each trial": the plate
+/// with a `Force On` event whose vertical force peaks highest (a single-leg
+/// landing or a sidestep lands on one plate).
+pub const AUTO_PLATE: i64 = 0;
+
+/// `--plate`: `auto` ([`AUTO_PLATE`]) or a plate's number (from 1).
+pub fn parse_plate(text: &str) -> Result<i64, String> {
+    match text.trim() {
+        "auto" => Ok(AUTO_PLATE),
+        t => t.parse::<i64>().ok().filter(|&n| n >= 1).ok_or_else(|| format!("`{t}`: expected `auto` or a plate's number (1, 2, …)")),
+    }
+}
+
+/// A plate as provenance and JSON give it: `"auto"` or its number.
+pub fn plate_json(plate: i64) -> serde_json::Value {
+    if plate == AUTO_PLATE { serde_json::json!("auto") } else { serde_json::json!(plate) }
+}
+
+/// The plate a trial lands on ([`AUTO_PLATE`]): of the plates with a
+/// `Force On` event, the one whose vertical force peaks highest.
+pub fn landing_plate(forces: &Table, events: &Table) -> Result<i64, TargetError> {
+    let (plates, fz) = (forces.i64("plate")?, series(forces, "fz_n")?);
+    let mut peaks: std::collections::BTreeMap<i64, f64> = std::collections::BTreeMap::new();
+    for r in 0..forces.num_rows() {
+        if fz[r].is_finite() {
+            let peak = peaks.entry(plates.value(r)).or_insert(0.0);
+            *peak = peak.max(fz[r].abs());
+        }
+    }
+    let mut best: Option<(i64, f64)> = None;
+    for (p, f) in peaks {
+        if best.is_none_or(|(_, b)| f > b) && stance_dynamics::landing::force_on(events, p)?.is_some() {
+            best = Some((p, f));
+        }
+    }
+    best.map(|(p, _)| p).ok_or_else(|| {
+        err(format!(
+            "{}: no plate has a `Force On` event: the trial never lands on a plate (stance-import detects contacts on the unfiltered vertical force)",
+            events.path.display()
+        ))
+    })
+}
+
+/// One trial's curves and initial conditions, heel strike on plate `plate`
+/// ([`AUTO_PLATE`]: the plate it lands on, [`landing_plate`]);
 /// a frame of the window whose inverse kinematics is more than
 /// `max_marker_error_m` RMS from its markers refuses the trial
 /// ([`MAX_MARKER_ERROR_M`] by default).
@@ -197,6 +241,7 @@ pub fn trial_curves(tables: &TrialTables, plate: i64, max_marker_error_m: f64) -
             return Err(err(format!("{}: is {s}'s `{tr}`, but {} is {subject}'s `{trial}`", t.path.display(), coordinates.path.display())));
         }
     }
+    let plate = if plate == AUTO_PLATE { landing_plate(forces, events)? } else { plate };
     let heel_strike_s = stance_dynamics::landing::force_on(events, plate)?.ok_or_else(|| {
         err(format!(
             "{}: {subject} {trial} has no heel strike: no `Force On` event of Plate {plate} (stance-import detects them on the unfiltered force)",
@@ -344,6 +389,7 @@ fn reduce(
             tilt_deg: m(&|i| i.pelvis.tilt_deg),
             twist_deg: m(&|i| i.pelvis.twist_deg),
             angular_velocity_deg_s: m3(&|i| i.pelvis.angular_velocity_deg_s),
+            clearance_mm: m(&|i| i.pelvis.clearance_mm),
         },
     )
 }
@@ -372,7 +418,9 @@ fn sd3(values: &[Option<[f64; 3]>]) -> Option<[f64; 3]> {
 /// heel strike, where every trial has it: what Monte Carlo perturbs the
 /// calibrated model with (McLean et al. 2008 §2.5).
 pub fn initial_variability(ics: &[InitialConditions]) -> stance_sim::scenario::Variability {
-    let (posture_sd, velocity_sd, pelvis_sd) = reduce(ics, sd_of, sd3);
+    let (posture_sd, velocity_sd, mut pelvis_sd) = reduce(ics, sd_of, sd3);
+    // The start's clearance is a setting, not a perturbed quantity.
+    pelvis_sd.clearance_mm = None;
     stance_sim::scenario::Variability { trials: Some(ics.len()), posture_sd, velocity_sd, pelvis_sd }
 }
 

@@ -9,9 +9,10 @@
 #
 #   stages/diagnose/proofs/rigid_vs_wobbling.sh WORK [TRIALS] [EVALUATIONS]
 #
-# TRIALS (default 12) trials, seed 2; the study pipeline's chain to the
-# model's coordinates; stance-diagnose with 4 folds and EVALUATIONS
-# (default 2000) per fold, the candidates at their defaults. Binaries from STANCE_BIN (default
+# TRIALS (default 12) trials, seed 2; stance-diagnose's front door (the C3D
+# files, their manifest and the marker set: the measured chain into
+# DIAGNOSIS/chain) with 4 folds and EVALUATIONS (default 2000) per fold, the
+# candidates at their defaults. Binaries from STANCE_BIN (default
 # target/release: build with `cargo build --release` first). Minutes.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../../.." && pwd)"
@@ -22,17 +23,12 @@ work="$(cd "$work" && pwd)"
 generator="$root/data/calibrated/sidestep/S01_calibrated.toml"
 rigid_base="$work/S01_rigid.toml"
 sed -e 's/^subject = { \(.*\) }$/subject = { \1, wobbling_masses = false }/' "$generator" > "$rigid_base"
-# diagnose DIR OUT BASE [OPTION...]: stance-diagnose on DIR's trials' tables.
+# diagnose DIR OUT BASE [OPTION...]: stance-diagnose on DIR's recordings.
 diagnose() {
   local dir="$1" out="$2" base="$3"; shift 3
-  local coordinates=() forces=() events=()
-  for t in $(seq -f "T%02g" 1 "$trials"); do
-    coordinates+=("$dir/out/kinematics/S01_${t}_coordinates.parquet")
-    forces+=("$dir/out/import/S01_${t}/forces.parquet")
-    events+=("$dir/out/import/S01_${t}/events.parquet")
-  done
-  "$bin/stance-diagnose" --coordinates "${coordinates[@]}" --forces "${forces[@]}" --events "${events[@]}" \
-      --base "$base" --scenario sidestep --folds 4 --evaluations "$evaluations" --seed 1 --out "$out" "$@" 2>&1 | grep -v " % of "
+  "$bin/stance-diagnose" --manifest "$dir/data/cohort.csv" --subject S01 --marker-set "$root/data/markersets/lasem.toml" \
+      --base "$base" --scenario sidestep --folds 4 --evaluations "$evaluations" --seed 1 --out "$out" "$@" 2>&1 \
+      | grep -v -e " % of " -e "^\[[0-9]*/[0-9]*\]" -e "up to date"
 }
 for case in rigid wobbling; do
   dir="$work/$case"
@@ -40,9 +36,6 @@ for case in rigid wobbling; do
   flag=()
   [ "$case" = rigid ] && flag=(--no-wobbling-masses)
   "$bin/stance-sim" synth --scenario sidestep --generator "$generator" --trials "$trials" --seed 2 --no-truth "${flag[@]}" --out "$dir/data" >/dev/null 2>&1
-  sed -e "s#\.\./studies/sidestep/out#out#; s#\.\./studies/sidestep/#data/#; s#\.\./data/markersets/#$root/data/markersets/#" \
-      "$root/pipelines/sidestep-study.toml" > "$dir/pipeline.toml"
-  PATH="$bin:$PATH" "$bin/stance" --pipeline "$dir/pipeline.toml" run model_coordinates import >/dev/null 2>&1
   echo "== recordings $case, base with wobbling masses"
   diagnose "$dir" "$dir/diagnosis" "$generator"
 done

@@ -34,12 +34,14 @@
 
 pub mod accept;
 pub mod candidates;
+pub mod chain;
 pub mod cluster;
 pub mod diagnosis;
 pub mod explain;
 pub mod extend;
 pub mod folds;
 pub mod locate;
+pub mod power;
 pub mod simplex;
 pub mod summary;
 

@@ -23,14 +23,32 @@ use stance_table::{Provenance, TableBuilder};
 struct Cli {
     #[command(subcommand)]
     command: Option<Cmd>,
+    /// The front door: a cohort manifest (subject, trial, file, sex,
+    /// mass_kg, height_m, age_y, kind = static|dynamic, static, optionally
+    /// leg = right|left; files relative to it). The subject's recordings
+    /// go through the measured chain (import, marker filter, subject
+    /// model, the model's coordinates, initial conditions) into
+    /// OUT/chain/, then the diagnosis; a rerun reuses what is up to date.
+    #[arg(long, requires_all = ["subject", "marker_set", "scenario"], conflicts_with_all = ["coordinates", "forces", "events"])]
+    manifest: Option<PathBuf>,
+    /// The manifest's subject to diagnose.
+    #[arg(long)]
+    subject: Option<String>,
+    /// The marker set (TOML) of the recordings (e.g. data/markersets/).
+    #[arg(long)]
+    marker_set: Option<PathBuf>,
+    /// The markers' low-pass cut-off in the front door's chain (Hz; zero
+    /// lag, as the study pipelines').
+    #[arg(long, default_value_t = 20.0)]
+    cutoff_hz: f64,
     /// `model_coordinates` tables of the subject's trials (stance-sim ik).
-    #[arg(long, required = true, num_args = 1..)]
+    #[arg(long, required_unless_present = "manifest", num_args = 1..)]
     coordinates: Vec<PathBuf>,
     /// `forces` tables of the same trials (stance-import's, unfiltered).
-    #[arg(long, required = true, num_args = 1..)]
+    #[arg(long, required_unless_present = "manifest", num_args = 1..)]
     forces: Vec<PathBuf>,
     /// `events` tables of the same trials (stance-import's).
-    #[arg(long, required = true, num_args = 1..)]
+    #[arg(long, required_unless_present = "manifest", num_args = 1..)]
     events: Vec<PathBuf>,
     /// The model the user believes: `default` (the initial parameters as
     /// they are: the study model with its wobbling masses), `rigid` (the
@@ -41,14 +59,15 @@ struct Cli {
     #[arg(long, default_value = "default")]
     base: String,
     /// The starting parameters (stance-calibrate targets' --out-initial);
-    /// needed for `--base default` and `rigid`.
+    /// needed for `--base default` and `rigid` (the front door makes them).
     #[arg(long)]
     initial: Option<PathBuf>,
     /// sidestep or drop-landing (checked against the parameters).
     #[arg(long)]
     scenario: Option<String>,
-    /// The landing plate (numbered from 1).
-    #[arg(long, default_value_t = 1)]
+    /// The landing plate: `auto` (each trial's: the plate with a Force On
+    /// whose vertical force peaks highest) or its number (from 1).
+    #[arg(long, default_value = "auto", value_parser = stance_calibrate::targets::parse_plate)]
     plate: i64,
     /// The largest RMS marker error of a trial's inverse kinematics (m;
     /// as stance-calibrate's).
@@ -180,12 +199,39 @@ fn base_params(cli: &Cli) -> Result<(Params, String)> {
     Ok((p, scenario.to_string()))
 }
 
+/// `--manifest`: the measured chain of the subject's recordings into
+/// `OUT/chain/`, its tables and initial conditions then read as if named.
+fn front_door(cli: &mut Cli, manifest: &Path, out_dir: &Path) -> Result<PathBuf> {
+    let subject = cli.subject.clone().context("--manifest needs --subject")?;
+    let options = stance_diagnose::chain::ChainOptions {
+        marker_set: cli.marker_set.clone().context("--manifest needs --marker-set")?,
+        scenario: cli.scenario.clone().context("--manifest needs --scenario")?,
+        plate: stance_calibrate::targets::plate_json(cli.plate).to_string().trim_matches('"').to_string(),
+        cutoff_hz: cli.cutoff_hz,
+        max_marker_error_m: cli.max_marker_error_m,
+        jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let chain = stance_diagnose::chain::run_chain(manifest, &subject, &options, &out_dir.join("chain"))?;
+    eprintln!("stance-diagnose: {subject}: {} dynamic trials ({})", chain.trials.len(), chain.trials.join(", "));
+    cli.coordinates = chain.coordinates;
+    cli.forces = chain.forces;
+    cli.events = chain.events;
+    if cli.initial.is_none() {
+        cli.initial = Some(chain.initial);
+    }
+    Ok(chain.pipeline)
+}
+
 fn real_main() -> Result<()> {
-    let cli = Cli::parse();
+    let mut cli = Cli::parse();
     if let Some(Cmd::Summary { curves, windows, out }) = &cli.command {
         return summary(curves, windows, out);
     }
     let out_dir = cli.out.clone().context("--out is required")?;
+    let chain = match cli.manifest.clone() {
+        Some(manifest) => Some(front_door(&mut cli, &manifest, &out_dir)?),
+        None => None,
+    };
     if !(cli.alpha > 0.0 && cli.alpha < 1.0) {
         bail!("--alpha {}: expected a probability between 0 and 1", cli.alpha);
     }
@@ -247,13 +293,13 @@ fn real_main() -> Result<()> {
         ..Settings::default()
     };
     let located = locate(&recorded, &simulated, channels(mass), &settings).map_err(anyhow::Error::msg)?;
-    if located.test.p_min > cli.alpha {
-        eprintln!(
-            "stance-diagnose: {subject}: with {} trials the smallest attainable P is {:.4}, above alpha {}: no window can be located (more trials, or a larger --alpha)",
-            tested.len(),
-            located.test.p_min,
-            cli.alpha
-        );
+    // What this many trials can find (a cluster-mass test's critical value
+    // is at least its cluster-forming threshold: a bound).
+    let critical = if located.test.p_min > cli.alpha { f64::INFINITY } else { located.test.threshold };
+    let power =
+        stance_diagnose::power::Power::new(tested.len(), cli.alpha, (located.test.p_min, critical), candidates.len(), cli.permutations);
+    if !power.locatable() || (!candidates.is_empty() && !power.acceptable()) {
+        eprintln!("stance-diagnose: {subject}: {}", power.statement());
     }
     let explained = if candidates.is_empty() {
         None
@@ -297,7 +343,7 @@ fn real_main() -> Result<()> {
         "inference": inference.name(),
         "threshold": located.test.threshold,
         "permutations": located.test.permutations,
-        "plate": cli.plate,
+        "plate": stance_calibrate::targets::plate_json(cli.plate),
         "candidates": candidates.iter().map(|c| c.name).collect::<Vec<_>>(),
         "candidate_evaluations": cli.candidate_evaluations,
         "refit_evaluations": cli.refit_evaluations,
@@ -318,7 +364,7 @@ fn real_main() -> Result<()> {
         _ => (None, serde_json::Value::Null),
     };
     let model_path = out_dir.join("model.toml");
-    let json = stance_diagnose::diagnosis::to_json(&stance_diagnose::diagnosis::Context {
+    let mut json = stance_diagnose::diagnosis::to_json(&stance_diagnose::diagnosis::Context {
         subject: &subject,
         scenario: &scenario,
         base: &cli.base,
@@ -330,6 +376,10 @@ fn real_main() -> Result<()> {
         model: model_toml.as_ref().map(|_| "model.toml"),
         settings: &accept_settings,
     });
+    json["power"] = power.to_json();
+    if let Some(pipeline) = &chain {
+        json["chain"] = serde_json::json!(pipeline.display().to_string());
+    }
     let tables = [
         (
             "residuals.parquet",

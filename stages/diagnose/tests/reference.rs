@@ -83,3 +83,34 @@ fn the_paired_test_matches_scipy() {
         assert!((p - want).abs() < 1e-12, "{} ({} pairs): P {p} vs SciPy's {want}", case["kind"], d.len());
     }
 }
+
+/// The power statement's noncentral t tail against SciPy's `nct`, and the
+/// minimum detectable effect against SciPy's root of the same equation
+/// (tests/reference/power.py → fixtures/power.json); the smallest P
+/// values of five trials (the real drop jumps' count).
+#[test]
+fn the_power_statement_matches_scipy() {
+    use stance_diagnose::power::{Power, detectable_effect, least_trials, nct_two_sided};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/power.json");
+    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let tails = fixture["tails"].as_array().unwrap();
+    assert_eq!(tails.len(), 100);
+    for t in tails {
+        let (c, df, nc, p) = (t["c"].as_f64().unwrap(), t["df"].as_f64().unwrap(), t["nc"].as_f64().unwrap(), t["p"].as_f64().unwrap());
+        let ours = nct_two_sided(c, df, nc);
+        assert!((ours - p).abs() < 1e-7, "P(|T'| > {c}) df {df} nc {nc}: {ours} vs SciPy's {p}");
+    }
+    for e in fixture["effects"].as_array().unwrap() {
+        let (n, c, delta) = (e["n"].as_u64().unwrap() as usize, e["c"].as_f64().unwrap(), e["delta"].as_f64().unwrap());
+        let ours = detectable_effect(n, c, 0.8).unwrap();
+        assert!((ours - delta).abs() < 1e-6, "n {n}, critical {c}: {ours} vs SciPy's {delta}");
+    }
+    assert_eq!(detectable_effect(5, f64::INFINITY, 0.8), None);
+    // Five trials: 2^4 distinct flips for the location, 2^5 for the paired
+    // test; Holm over 5 candidates puts the best one's smallest P at 5/32.
+    let five = Power::new(5, 0.05, (1.0 / 16.0, f64::INFINITY), 5, 10_000);
+    assert!(!five.locatable() && !five.acceptable());
+    assert_eq!((five.accept_p_min, five.accept_p_min_holm), (1.0 / 32.0, 5.0 / 32.0));
+    assert!(five.statement().contains("no mismatch of any size can be located"), "{}", five.statement());
+    assert_eq!(least_trials(0.05), 6);
+}

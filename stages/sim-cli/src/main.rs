@@ -511,7 +511,9 @@ fn initial(
                 let names: Vec<&str> = pelvis_markers.iter().map(String::as_str).collect();
                 velocity.pelvis_m_s = Some(pelvis_velocity(c, &names, t)?);
             }
-            (InitialConditions { time_s: t, posture, velocity, pelvis: Default::default() }, angles)
+            // At the event: the contact starts at time 0.
+            let pelvis = stance_sim::scenario::PelvisSpec { clearance_mm: Some(0.0), ..Default::default() };
+            (InitialConditions { time_s: t, posture, velocity, pelvis }, angles)
         }
     };
     let text = to_toml(&ic, scenario, &stance_sim::scenario::SubjectSpec::basic(sex, mass, height), &from.display().to_string());

@@ -180,6 +180,8 @@ pub fn from_coordinates(coordinates: &Table, source: &str, t: f64) -> Result<(Po
         tilt_deg: Some(tilt.0),
         twist_deg: Some(twist.0),
         angular_velocity_deg_s: Some([wx.0, wy.0, wz.0]),
+        // The conditions are at heel strike: the contact starts at time 0.
+        clearance_mm: Some(0.0),
     };
     Ok((posture, velocity, pelvis))
 }
@@ -261,7 +263,7 @@ pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: &crate::scenario
         f(v.subtalar_inversion_deg_s)
     );
     let pl = &ic.pelvis;
-    if [pl.somersault_deg, pl.tilt_deg, pl.twist_deg].iter().any(Option::is_some) || pl.angular_velocity_deg_s.is_some() {
+    if [pl.somersault_deg, pl.tilt_deg, pl.twist_deg, pl.clearance_mm].iter().any(Option::is_some) || pl.angular_velocity_deg_s.is_some() {
         let mut fields = Vec::new();
         for (name, v) in [("somersault_deg", pl.somersault_deg), ("tilt_deg", pl.tilt_deg), ("twist_deg", pl.twist_deg)] {
             if let Some(v) = v {
@@ -270,6 +272,9 @@ pub fn to_toml(ic: &InitialConditions, scenario: &str, subject: &crate::scenario
         }
         if let Some(w) = pl.angular_velocity_deg_s {
             fields.push(format!("angular_velocity_deg_s = [{:.4}, {:.4}, {:.4}]", w[0], w[1], w[2]));
+        }
+        if let Some(c) = pl.clearance_mm {
+            fields.push(format!("clearance_mm = {c}"));
         }
         let _ = writeln!(s, "pelvis = {{ {} }}", fields.join(", "));
     }

@@ -159,6 +159,9 @@ pub struct Posture {
     /// lowest contact element has no forward velocity, as a runner's
     /// retracting leg touches down; otherwise the leg moves with the pelvis.
     pub foot_still: bool,
+    /// The lowest contact element's height above the ground at time 0 (m;
+    /// [`DEFAULT_CLEARANCE_M`] by default, 0: contact at time 0).
+    pub clearance_m: f64,
     /// Rates of the six leg coordinates at contact (rad/s, model signs:
     /// hip ×3, knee, ankle, subtalar), e.g. from a recording; `None` keeps
     /// the coordinate's rate (zero, or the hip's foot-still swing).
@@ -176,10 +179,15 @@ impl Default for Posture {
             pelvis_angles: None,
             pelvis_angular_velocity: V3::zeros(),
             foot_still: false,
+            clearance_m: DEFAULT_CLEARANCE_M,
             joint_rates: [None; 6],
         }
     }
 }
+
+/// The lowest contact element's height above the ground at time 0 unless
+/// the posture says otherwise (m).
+pub const DEFAULT_CLEARANCE_M: f64 = 0.001;
 
 pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: Stimulation) -> Result<LegSimulation, ModelError> {
     let (model, contacts, wobbles) = model_with_soft_tissue(spec)?;
@@ -187,8 +195,8 @@ pub fn stance_simulation(spec: &WobbleSpec, posture: &Posture, stimulation: Stim
 }
 
 /// The generalised positions and velocities of a leg at a posture: the
-/// pelvis oriented, the joints set, the pelvis lifted so that the lowest
-/// contact element is 1 mm above the ground, the velocities set (and, for
+/// pelvis oriented, the joints set, the pelvis placed so that the lowest
+/// contact element is `posture.clearance_m` above the ground, the velocities set (and, for
 /// a foot kept still, the hip's swing solved) — the state
 /// [`stance_from`] starts from, for a model already built (a Monte Carlo
 /// sample of a prepared model).
@@ -212,11 +220,11 @@ pub fn stance_state(model: &Model, contacts: &[ContactPoint], posture: &Posture)
     set(&mut q, j.knee, posture.knee);
     set(&mut q, j.ankle, posture.ankle);
     set(&mut q, j.subtalar, posture.subtalar);
-    // Lift the pelvis so the lowest contact element is 1 mm above ground.
+    // Place the pelvis so the lowest contact element is at the clearance.
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, &q, &vec![0.0; model.nv], &vec![0.0; model.nv]);
     let lowest = contacts.iter().map(|c| point_kinematics(&data, c.body, &c.point).0.z).fold(f64::MAX, f64::min);
-    q[pq + 2] -= lowest - 0.001;
+    q[pq + 2] -= lowest - posture.clearance_m;
     let mut v = vec![0.0; model.nv];
     // The free joint's velocity is in the pelvis frame.
     let r = data.o_m_i[j.pelvis].rot;
@@ -256,7 +264,7 @@ pub fn stance_state(model: &Model, contacts: &[ContactPoint], posture: &Posture)
 
 /// A stance simulation of a leg from its parts (e.g. a subject's scaled
 /// leg, [`crate::subject::subject_stance`]): the initial state at the
-/// posture, the lowest contact element 1 mm above the ground.
+/// posture, the lowest contact element at the posture's clearance.
 pub fn stance_from(
     model: Model,
     contacts: Vec<ContactPoint>,

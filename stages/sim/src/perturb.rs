@@ -156,6 +156,9 @@ pub fn check(v: &Variability) -> Result<(), String> {
             return Err(format!("variability.pelvis_sd.{name} = {}: an SD is a finite number ≥ 0", x.unwrap()));
         }
     }
+    if let Some(c) = pl.clearance_mm {
+        return Err(format!("variability.pelvis_sd.clearance_mm = {c}: the start's clearance is a setting, not a perturbed quantity"));
+    }
     Ok(())
 }
 

@@ -39,7 +39,8 @@
 //! 200 ms). Steps of 0.5 ms (the benchmark's accurate setting).
 //!
 //! The pelvis starts upright and still unless `pelvis` says otherwise; the
-//! heel (or forefoot) 1 mm above the ground.
+//! heel (or forefoot) 1 mm above the ground (`pelvis.clearance_mm`; 0 in
+//! initial conditions from a recording's heel strike).
 //! Without `control` the leg moves on open-loop stimulation alone and
 //! collapses or kicks over within a few hundred milliseconds; with it the
 //! six leg coordinates track a smooth reference (see [`crate::control`]).
@@ -121,6 +122,14 @@ pub struct PelvisSpec {
     pub twist_deg: Option<f64>,
     /// World frame: forward, left, up (deg/s).
     pub angular_velocity_deg_s: Option<[f64; 3]>,
+    /// The lowest contact element's height above the ground at time 0
+    /// (mm): the pelvis is placed so. 1 mm when absent (a short flight
+    /// before contact); initial conditions taken at a recording's heel
+    /// strike say 0, so that the simulated contact starts at time 0 as the
+    /// recording's does (a clearance delays it by clearance / landing speed
+    /// — 2.3 ms for 1 mm at 0.43 m/s — which a diagnosis would fit as a
+    /// force plate's clock offset).
+    pub clearance_mm: Option<f64>,
 }
 
 /// The landing controller ([`crate::control`]): the six leg coordinates
@@ -522,6 +531,11 @@ fn posture_and_stimulation(params: &Params) -> Result<(Posture, Stimulation), Sc
                 }
             }
             angles.iter().any(Option::is_some).then(|| angles.map(|a| a.unwrap_or(0.0).to_radians()))
+        },
+        clearance_m: match params.pelvis.clearance_mm {
+            None => crate::leg::DEFAULT_CLEARANCE_M,
+            Some(c) if c.is_finite() && (0.0..=50.0).contains(&c) => c * 1e-3,
+            Some(c) => return Err(err(format!("pelvis.clearance_mm = {c}: expected millimetres from 0 to 50"))),
         },
         pelvis_angular_velocity: match params.pelvis.angular_velocity_deg_s {
             None => V3::zeros(),
