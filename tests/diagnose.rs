@@ -31,6 +31,10 @@ const TRIALS: usize = 8;
 /// Draw the subject's trials (a C3D cohort with its manifest in
 /// studies/sidestep) and the lab's marker set.
 fn draw(p: &Project, wobbling_masses: bool) -> std::path::PathBuf {
+    draw_into(p, wobbling_masses, "studies/sidestep")
+}
+
+fn draw_into(p: &Project, wobbling_masses: bool, folder: &str) -> std::path::PathBuf {
     let root = repo_root();
     let generator = root.join("data/calibrated/sidestep/S01_calibrated.toml");
     let text = std::fs::read_to_string(&generator).unwrap();
@@ -39,7 +43,7 @@ fn draw(p: &Project, wobbling_masses: bool) -> std::path::PathBuf {
     opts.truth = false;
     opts.wobbling_masses = wobbling_masses;
     opts.generators = vec![(generator.display().to_string(), params)];
-    stance_synth::write_cohort(&p.path("studies/sidestep"), &opts).unwrap();
+    stance_synth::write_cohort(&p.path(folder), &opts).unwrap();
     std::fs::create_dir_all(p.path("data/markersets")).unwrap();
     std::fs::copy(root.join("data/markersets/lasem.toml"), p.path("data/markersets/lasem.toml")).unwrap();
     generator
@@ -219,6 +223,46 @@ fn the_same_draws_with_the_bases_own_physics_show_no_impact_mismatch_of_that_siz
         (Some(8), Some(1.0 / 128.0), Some(true))
     );
     assert!(power["detectable_sd"].as_f64().is_some_and(|x| x > 0.5 && x < 10.0), "{power}");
+    // The benchmark's scorer on this one control case: nothing accepted is correct.
+    std::fs::create_dir_all(p.path("work/ctl/diagnosis")).unwrap();
+    std::fs::copy(p.path("diagnosis/diagnosis.json"), p.path("work/ctl/diagnosis/diagnosis.json")).unwrap();
+    p.write("cases.csv", "# one control\ncase,set,kind,expected,law,physics\nctl,dev,control,none,,\nlater,dev,control,none,,\n");
+    let o = Command::new(bin_dir().join("stance-diagnose"))
+        .args(["score", "--cases", "cases.csv", "--work", "work", "--out", "score.json"])
+        .current_dir(&p.dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let score: serde_json::Value = serde_json::from_str(&p.read("score.json")).unwrap();
+    let correct = if left_out.is_empty() { 1 } else { 0 };
+    assert_eq!((score["cases"].as_u64(), score["rates"][0]["correct"].as_u64()), (Some(1), Some(correct)), "{score}");
+    assert_eq!(score["not_run"], serde_json::json!(["later"]));
+}
+
+/// A hidden effect's size: the same draws with and without wobbling masses
+/// (`stance-diagnose size`, both through the front door's chain).
+#[test]
+fn the_missing_wobbling_masses_have_a_paired_size() {
+    let p = Project::new("diagnose-size");
+    draw_into(&p, false, "rigid");
+    draw_into(&p, true, "wobbling");
+    let o = Command::new(bin_dir().join("stance-diagnose"))
+        .args(["size", "--manifest", "rigid/cohort.csv", "--versus", "wobbling/cohort.csv", "--subject", "S01"])
+        .args(["--marker-set", "data/markersets/lasem.toml", "--scenario", "sidestep", "--out", "size"])
+        .current_dir(&p.dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let s: serde_json::Value = serde_json::from_str(&p.read("size/size.json")).unwrap();
+    // The impact's vertical force: hundreds of newtons against a between-trial SD of tens.
+    assert_eq!(s["trials"], TRIALS);
+    assert!(s["s"].as_f64().unwrap() > 2.0 && s["channel"].as_str().unwrap().starts_with("grf_"), "{s}");
+    let metrics: Vec<&str> = s["metrics"].as_array().unwrap().iter().map(|m| m["metric"].as_str().unwrap()).collect();
+    assert_eq!(metrics, ["peak_vertical_force", "peak_knee_flexion", "average_loading_rate"]);
+    let concealed = s["metrics"].as_array().unwrap().iter().all(|m| m["difference_sd"].as_f64().unwrap().abs() < 1.0);
+    assert_eq!(s["concealed"], concealed);
+    assert!(stderr.contains("stance-diagnose size: S01: S = "), "{stderr}");
 }
 
 /// The candidates of the rigid case: nesting, the hidden effect's
@@ -227,9 +271,21 @@ fn check_candidates(p: &Project, d: &serde_json::Value) {
     let candidates = d["candidates"].as_array().unwrap();
     let fitted: Vec<&serde_json::Value> = candidates.iter().filter(|c| c["testable"] == true).collect();
     let names: Vec<&str> = fitted.iter().map(|c| c["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["wobbling_masses", "foot_friction", "sole_compliance", "joint_damping", "sync_offset"]);
+    assert_eq!(
+        names,
+        [
+            "wobbling_masses",
+            "foot_friction",
+            "sole_compliance",
+            "heel_pad",
+            "joint_damping",
+            "segment_inertia",
+            "end_range_stiffness",
+            "sync_offset"
+        ]
+    );
     assert!(
-        candidates.iter().any(|c| c["name"] == "heel_pad" && c["testable"] == false && c["why"].as_str().unwrap().contains("not built"))
+        candidates.iter().any(|c| c["name"] == "mtp_joint" && c["testable"] == false && c["why"].as_str().unwrap().contains("not built"))
     );
     // At its null every candidate is the base: the same objective, bit for bit, in every fit.
     let base = d["base_refit"]["training"].as_array().unwrap();

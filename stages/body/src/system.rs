@@ -71,6 +71,11 @@ pub struct SystemModel {
     pub model: Model,
     pub contacts: Vec<ContactPoint>,
     pub contact: ContactParameters,
+    /// Elements with contact laws of their own (a heel pad under the
+    /// heel's elements): element `i` uses `element_contact[i]` where it is
+    /// `Some`, [`SystemModel::contact`] otherwise (and where the vector is
+    /// shorter, as it is empty by default).
+    pub element_contact: Vec<Option<ContactParameters>>,
     pub wobbles: Vec<Wobble>,
     /// Viscous damping on every revolute joint (N m s/rad), 0 by default;
     /// taken implicitly by [`System::step_linearly_implicit`], like the
@@ -83,7 +88,19 @@ impl SystemModel {
     /// The multibody model alone: no contacts, no wobbling masses, default
     /// contact parameters, no joint damping.
     pub fn new(model: Model) -> SystemModel {
-        SystemModel { model, contacts: vec![], contact: ContactParameters::default(), wobbles: vec![], joint_damping: 0.0 }
+        SystemModel {
+            model,
+            contacts: vec![],
+            contact: ContactParameters::default(),
+            element_contact: vec![],
+            wobbles: vec![],
+            joint_damping: 0.0,
+        }
+    }
+
+    /// The contact law of element `i`.
+    pub fn contact_of(&self, i: usize) -> &ContactParameters {
+        self.element_contact.get(i).and_then(Option::as_ref).unwrap_or(&self.contact)
     }
 
     pub fn nq(&self) -> usize {
@@ -222,22 +239,23 @@ impl<'a> System<'a> {
             }
         }
         let (mut total, mut moment_z, mut moment) = (V3::zeros(), V3::zeros(), V3::zeros());
-        for c in &m.contacts {
+        for (i, c) in m.contacts.iter().enumerate() {
             let (p, vel) = point_velocity(&d.multibody, c.body, &c.point);
             if p.z >= 0.0 {
                 continue;
             }
+            let law = m.contact_of(i);
             let f = if d.linearise {
                 // A point at r from the body origin moves with G·twist,
                 // G = [I, −[r]×], so the body's blocks gain Gᵀ·∂F·G.
-                let (f, dp, dvel) = ground_force_jacobians(&m.contact, &p, &vel);
+                let (f, dp, dvel) = ground_force_jacobians(law, &p, &vel);
                 let r = p - d.multibody.o_m_i[c.body].pos;
                 add_point_block(&mut d.k6[c.body], &dp, &r);
                 add_point_block(&mut d.d6[c.body], &dvel, &r);
                 d.active[c.body] = true;
                 f
             } else {
-                ground_force(&m.contact, &p, &vel)
+                ground_force(law, &p, &vel)
             };
             if f == V3::zeros() {
                 continue;
@@ -299,10 +317,10 @@ impl<'a> System<'a> {
         self.kinematics(&y[..nq], &y[nq..nq + nv]);
         let (m, d) = (self.model, &*self.data);
         let mut total = V3::zeros();
-        for c in &m.contacts {
+        for (i, c) in m.contacts.iter().enumerate() {
             let (p, vel) = point_velocity(&d.multibody, c.body, &c.point);
             if p.z < 0.0 {
-                total += ground_force(&m.contact, &p, &vel);
+                total += ground_force(m.contact_of(i), &p, &vel);
             }
         }
         total

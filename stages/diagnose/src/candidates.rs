@@ -12,7 +12,10 @@
 //! | `wobbling_masses` | physics | share of the pelvis's and thigh's mass 0–0.95, natural frequency 5–40 Hz, damping rate 5–120 s⁻¹ | the base's (0.9, 15 Hz, 30 s⁻¹ — McLean et al. 2008's; share 0 for a rigid base) |
 //! | `foot_friction` | physics | Coulomb coefficient μ 0.1–2 | the base's (0.8) |
 //! | `sole_compliance` | physics | contact stiffness 10⁴–10⁶ N/m^1.5 (log scale), Hunt–Crossley damping 0.1–5 s/m | the base's (10⁵, 1) |
+//! | `heel_pad` | physics | the heel's elements' (the sole's back 6 cm) own stiffness 10³–10⁶ N/m^1.5 (log scale) and damping 0.1–5 s/m | the sole's (10⁵, 1) |
 //! | `joint_damping` | physics | viscous damping at the leg's six hinges 0–10 N m s/rad | 0 |
+//! | `segment_inertia` | physics | the thigh's, shank's and foot's masses and inertias × 0.8–1.2 (the rest of the body keeps the total), the thigh's and shank's centres of mass moved −0.04…+0.04 of their length distally | 1, 0 (de Leva's) |
+//! | `end_range_stiffness` | physics | the joint-range limits' stiffness 1–100 N m/deg (log scale) | the base's (10) |
 //! | `sync_offset` | measurement | the force plate's clock behind the markers' −10…+10 ms | 0 |
 //!
 //! `sync_offset` δ: the recorded force at t is the force the body felt at
@@ -86,13 +89,10 @@ pub struct Candidate {
 }
 
 /// The candidates of the diagnosis issue not built yet, with the reason.
-pub const NOT_BUILT: [(&str, &str); 9] = [
-    ("heel_pad", "needs contact elements of their own under the heel (per-element contact laws); not built yet"),
+pub const NOT_BUILT: [(&str, &str); 6] = [
     ("mtp_joint", "needs a toe segment and joint in the model; not built yet"),
     ("plate_offset", "needs the centre of pressure as a channel; not built yet"),
     ("electromechanical_delay", "testable only where EMG is recorded; EMG channels are not built yet"),
-    ("end_range_stiffness", "not built yet"),
-    ("segment_inertia", "not built yet"),
     ("tendon_compliance", "not built yet"),
     ("knee_frontal_dof", "needs a knee ab/adduction degree of freedom in the model; not built yet"),
     ("soft_tissue_artefact", "needs marker channels; not built yet"),
@@ -131,10 +131,31 @@ pub fn library() -> Vec<Candidate> {
             ],
         },
         Candidate {
+            name: "heel_pad",
+            side: Side::Physics,
+            about: "a compliant layer under the heel: the heel's contact elements with a stiffness and damping of their own",
+            parameters: vec![
+                p("heel_pad_stiffness_n_per_m15", "N/m^1.5", 1e3, 1e6, true),
+                p("heel_pad_damping_s_per_m", "s/m", 0.1, 5.0, false),
+            ],
+        },
+        Candidate {
             name: "joint_damping",
             side: Side::Physics,
             about: "viscous damping at the hip, knee, ankle and subtalar joints",
             parameters: vec![p("joint_damping_nms_per_rad", "N m s/rad", 0.0, 10.0, false)],
+        },
+        Candidate {
+            name: "segment_inertia",
+            side: Side::Physics,
+            about: "the leg's segment masses, inertias and centres of mass within their anthropometric uncertainty",
+            parameters: vec![p("leg_mass_scale", "1", 0.8, 1.2, false), p("leg_com_shift", "1", -0.04, 0.04, false)],
+        },
+        Candidate {
+            name: "end_range_stiffness",
+            side: Side::Physics,
+            about: "the stiffness that stops each joint at the end of its range of motion (ligaments and capsule)",
+            parameters: vec![p("end_range_stiffness_nm_per_deg", "N m/deg", 1.0, 100.0, true)],
         },
         Candidate {
             name: "sync_offset",
@@ -194,6 +215,13 @@ impl Candidate {
                 "contact_stiffness_n_per_m15" => ph.contact_stiffness_n_per_m15.unwrap_or(c.stiffness),
                 "contact_damping_s_per_m" => ph.contact_damping_s_per_m.unwrap_or(c.damping),
                 "joint_damping_nms_per_rad" => ph.joint_damping_nms_per_rad.unwrap_or(0.0),
+                "heel_pad_stiffness_n_per_m15" => {
+                    ph.heel_pad_stiffness_n_per_m15.unwrap_or(ph.contact_stiffness_n_per_m15.unwrap_or(c.stiffness))
+                }
+                "heel_pad_damping_s_per_m" => ph.heel_pad_damping_s_per_m.unwrap_or(ph.contact_damping_s_per_m.unwrap_or(c.damping)),
+                "leg_mass_scale" => ph.leg_mass_scale.unwrap_or(1.0),
+                "leg_com_shift" => ph.leg_com_shift.unwrap_or(0.0),
+                "end_range_stiffness_nm_per_deg" => ph.end_range_stiffness_nm_per_deg.unwrap_or(stance_sim::limits::STIFFNESS_NM_PER_DEG),
                 "sync_offset_ms" => 0.0,
                 other => unreachable!("parameter {other} has no null"),
             }
@@ -218,6 +246,11 @@ impl Candidate {
                 "contact_stiffness_n_per_m15" => &mut ph.contact_stiffness_n_per_m15,
                 "contact_damping_s_per_m" => &mut ph.contact_damping_s_per_m,
                 "joint_damping_nms_per_rad" => &mut ph.joint_damping_nms_per_rad,
+                "end_range_stiffness_nm_per_deg" => &mut ph.end_range_stiffness_nm_per_deg,
+                "heel_pad_stiffness_n_per_m15" => &mut ph.heel_pad_stiffness_n_per_m15,
+                "leg_mass_scale" => &mut ph.leg_mass_scale,
+                "leg_com_shift" => &mut ph.leg_com_shift,
+                "heel_pad_damping_s_per_m" => &mut ph.heel_pad_damping_s_per_m,
                 other => unreachable!("physics parameter {other}"),
             };
             *slot = Some(v);
@@ -297,7 +330,7 @@ mod tests {
             select("sync_offset, foot_friction").unwrap().iter().map(|c| c.name).collect::<Vec<_>>(),
             ["sync_offset", "foot_friction"]
         );
-        assert!(select("heel_pad").unwrap_err().contains("not built yet"));
+        assert!(select("mtp_joint").unwrap_err().contains("not built yet"));
         assert!(select("gravity").unwrap_err().contains("no candidate `gravity`"));
     }
 }

@@ -33,6 +33,7 @@
 //! the benchmark on concealed effects.
 
 pub mod accept;
+pub mod benchmark;
 pub mod candidates;
 pub mod chain;
 pub mod cluster;
@@ -43,6 +44,7 @@ pub mod folds;
 pub mod locate;
 pub mod power;
 pub mod simplex;
+pub mod size;
 pub mod summary;
 
 #[derive(Debug, thiserror::Error)]

@@ -147,6 +147,54 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// How large a hidden effect is (the benchmark on concealed effects):
+    /// the same trial draws recorded with the effect (--manifest) and
+    /// without it (--versus), each through the front door's chain; the
+    /// paired size S (the largest shift of a channel's mean curve over the
+    /// floored between-trial SD) and whether the summary metrics conceal
+    /// it (each within 1 SD).
+    Size {
+        /// The manifest of the recordings with the effect.
+        #[arg(long)]
+        manifest: PathBuf,
+        /// The manifest of the same draws without it.
+        #[arg(long)]
+        versus: PathBuf,
+        #[arg(long)]
+        subject: String,
+        #[arg(long)]
+        marker_set: PathBuf,
+        #[arg(long)]
+        scenario: String,
+        #[arg(long, default_value = "auto", value_parser = stance_calibrate::targets::parse_plate)]
+        plate: i64,
+        #[arg(long, default_value_t = 20.0)]
+        cutoff_hz: f64,
+        #[arg(long, default_value_t = stance_calibrate::targets::MAX_MARKER_ERROR_M)]
+        max_marker_error_m: f64,
+        /// The body mass the force floor is taken of (kg; default the
+        /// manifest's).
+        #[arg(long)]
+        mass_kg: Option<f64>,
+        /// The output folder: size.json, and the two chains (on/, off/).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Score the benchmark on concealed effects: each case of --cases whose
+    /// WORK/CASE/diagnosis/diagnosis.json exists (and size/size.json),
+    /// the rates per set and kind with Wilson's 95 % intervals, the
+    /// confusion matrix, the error removed and the parameters recovered.
+    Score {
+        /// The cases (stages/diagnose/benchmark/cases.csv).
+        #[arg(long)]
+        cases: PathBuf,
+        /// The benchmark's work folder (one folder per case).
+        #[arg(long)]
+        work: PathBuf,
+        /// The score (JSON).
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -224,8 +272,21 @@ fn front_door(cli: &mut Cli, manifest: &Path, out_dir: &Path) -> Result<PathBuf>
 
 fn real_main() -> Result<()> {
     let mut cli = Cli::parse();
-    if let Some(Cmd::Summary { curves, windows, out }) = &cli.command {
-        return summary(curves, windows, out);
+    match &cli.command {
+        Some(Cmd::Summary { curves, windows, out }) => return summary(curves, windows, out),
+        Some(Cmd::Size { manifest, versus, subject, marker_set, scenario, plate, cutoff_hz, max_marker_error_m, mass_kg, out }) => {
+            let options = stance_diagnose::chain::ChainOptions {
+                marker_set: marker_set.clone(),
+                scenario: scenario.clone(),
+                plate: stance_calibrate::targets::plate_json(*plate).to_string().trim_matches('"').to_string(),
+                cutoff_hz: *cutoff_hz,
+                max_marker_error_m: *max_marker_error_m,
+                jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            };
+            return size(manifest, versus, subject, &options, *mass_kg, out);
+        }
+        Some(Cmd::Score { cases, work, out }) => return score(cases, work, out),
+        None => {}
     }
     let out_dir = cli.out.clone().context("--out is required")?;
     let chain = match cli.manifest.clone() {
@@ -547,6 +608,96 @@ fn windows_batch(subject: &str, l: &Located) -> Result<arrow_array::RecordBatch>
 }
 
 /// The cohort summary from the subjects' curves and windows tables.
+/// `size`: both chains, the paired size and the concealment.
+fn size(
+    on: &Path,
+    off: &Path,
+    subject: &str,
+    options: &stance_diagnose::chain::ChainOptions,
+    mass_kg: Option<f64>,
+    out: &Path,
+) -> Result<()> {
+    let plate = stance_calibrate::targets::parse_plate(&options.plate).map_err(anyhow::Error::msg)?;
+    let curves = |manifest: &Path, dir: &str| -> Result<(Vec<TrialCurves>, PathBuf)> {
+        let chain = stance_diagnose::chain::run_chain(manifest, subject, options, &out.join(dir))?;
+        let (curves, _) =
+            stance_calibrate::targets::read_trials(&chain.coordinates, &chain.forces, &chain.events, (plate, options.max_marker_error_m))?;
+        Ok((curves, chain.initial))
+    };
+    let (with, initial) = curves(on, "on")?;
+    let (without, _) = curves(off, "off")?;
+    let mass = match mass_kg {
+        Some(m) => m,
+        None => read_params(&initial)?.subject.map(|s| s.mass_kg).context("the initial conditions have no subject")?,
+    };
+    let s = stance_diagnose::size::effect_size(&with, &without, mass).map_err(|e| anyhow::anyhow!("{subject}: {e}"))?;
+    let mut json = s.to_json();
+    json["subject"] = serde_json::json!(subject);
+    json["with"] = serde_json::json!(on.display().to_string());
+    json["without"] = serde_json::json!(off.display().to_string());
+    stance_table::atomic::write_atomic(&out.join("size.json"), format!("{}\n", serde_json::to_string_pretty(&json)?).as_bytes())?;
+    eprintln!(
+        "stance-diagnose size: {subject}: S = {:.2} ({} at {} ms) over {} trials; concealed: {} ({})",
+        s.s,
+        s.channel,
+        s.sample,
+        s.trials,
+        s.concealed(),
+        s.metrics.iter().map(|m| format!("{} {:+.2} SD", m.name, m.difference_sd)).collect::<Vec<_>>().join(", ")
+    );
+    Ok(())
+}
+
+/// `score`: the benchmark's figures over the cases done.
+fn score(cases: &Path, work: &Path, out: &Path) -> Result<()> {
+    use stance_diagnose::benchmark::{read_cases, score, summarise};
+    let text = std::fs::read_to_string(cases).with_context(|| format!("reading {}", cases.display()))?;
+    let cases = read_cases(&text, &cases.display().to_string()).map_err(anyhow::Error::msg)?;
+    let read = |p: PathBuf| -> Result<Option<serde_json::Value>> {
+        match std::fs::read_to_string(&p) {
+            Ok(t) => Ok(Some(serde_json::from_str(&t).with_context(|| format!("{}: not JSON", p.display()))?)),
+            Err(_) => Ok(None),
+        }
+    };
+    let mut outcomes = Vec::new();
+    for c in &cases {
+        let dir = work.join(&c.id);
+        let Some(d) = read(dir.join("diagnosis/diagnosis.json"))? else { continue };
+        let size = read(dir.join("size/size.json"))?;
+        let o = score(c, &d, size.as_ref());
+        println!(
+            "{:<18} {:<5} {:<13} expected {:<16} S {:>5} concealed {:<5} left_out [{}] windows {} unexplained {}: {}",
+            c.id,
+            c.set,
+            c.kind,
+            c.expected,
+            o.s.map_or("—".into(), |s| format!("{s:.2}")),
+            o.concealed.map_or("—".into(), |b| b.to_string()),
+            o.left_out.join(", "),
+            o.located,
+            o.unexplained,
+            if o.correct { "correct" } else { "WRONG" }
+        );
+        outcomes.push(o);
+    }
+    let mut json = summarise(&outcomes);
+    json["not_run"] =
+        serde_json::json!(cases.iter().filter(|c| !outcomes.iter().any(|o| o.case.id == c.id)).map(|c| c.id.clone()).collect::<Vec<_>>());
+    for r in json["rates"].as_array().into_iter().flatten() {
+        println!(
+            "{:<28} {}/{} correct ({:.0} %, 95 % CI {:.0}–{:.0} %)",
+            r["group"].as_str().unwrap_or(""),
+            r["correct"],
+            r["cases"],
+            100.0 * r["rate"].as_f64().unwrap_or(0.0),
+            100.0 * r["ci_low"].as_f64().unwrap_or(0.0),
+            100.0 * r["ci_high"].as_f64().unwrap_or(1.0)
+        );
+    }
+    stance_table::atomic::write_atomic(out, format!("{}\n", serde_json::to_string_pretty(&json)?).as_bytes())?;
+    Ok(())
+}
+
 fn summary(curves: &[PathBuf], windows: &[PathBuf], out: &Path) -> Result<()> {
     use arrow_array::Array as _;
     let read = |p: &PathBuf, name: &str| -> Result<stance_table::Table> {

@@ -42,9 +42,15 @@ fn every_candidate_at_its_null_is_the_base_bit_for_bit() {
 
 #[test]
 fn away_from_its_null_every_candidate_changes_the_comparison() {
-    let b = base(true);
-    let reference = curves(&b);
     for c in library() {
+        let mut b = base(true);
+        if c.name == "end_range_stiffness" {
+            // It acts only past the end of a joint's range (S01's first
+            // 60 ms reach none): the ankle started 4° beyond its 20° of
+            // dorsiflexion.
+            b.posture.ankle_dorsiflexion_deg = Some(24.0);
+        }
+        let reference = curves(&b);
         let null = c.null(&b);
         // A quarter of the way from the null towards the far bound.
         let values: Vec<f64> = c
@@ -58,7 +64,14 @@ fn away_from_its_null_every_candidate_changes_the_comparison() {
             .collect();
         let mut got = curves(&c.apply(&b, &values));
         c.adjust(&values, &mut got);
-        let largest = got.iter().zip(&reference).map(|(a, r)| (9..12).map(|j| (a[j] - r[j]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
-        assert!(largest > 5.0, "{} at {values:?}: the ground reaction moved by {largest} N at most", c.name);
+        let moved = |js: std::ops::Range<usize>| {
+            got.iter().zip(&reference).map(|(a, r)| js.clone().map(|j| (a[j] - r[j]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max)
+        };
+        let (force, angle) = (moved(9..12), moved(0..9));
+        assert!(
+            force > 5.0 || angle > 0.5,
+            "{} at {values:?}: the ground reaction moved by {force} N, the angles {angle}° at most",
+            c.name
+        );
     }
 }

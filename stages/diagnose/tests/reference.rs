@@ -114,3 +114,20 @@ fn the_power_statement_matches_scipy() {
     assert!(five.statement().contains("no mismatch of any size can be located"), "{}", five.statement());
     assert_eq!(least_trials(0.05), 6);
 }
+
+/// The benchmark's intervals against SciPy's Wilson interval
+/// (`binomtest(k, n).proportion_ci(method="wilson")`,
+/// tests/reference/wilson.py → fixtures/wilson.json).
+#[test]
+fn the_benchmarks_intervals_match_scipys_wilson() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/wilson.json");
+    let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    for c in fixture["cases"].as_array().unwrap() {
+        let (k, n) = (c["k"].as_u64().unwrap() as usize, c["n"].as_u64().unwrap() as usize);
+        let (lo, hi) = stance_diagnose::benchmark::wilson(k, n);
+        assert!(
+            (lo - c["low"].as_f64().unwrap()).abs() < 1e-12 && (hi - c["high"].as_f64().unwrap()).abs() < 1e-12,
+            "{k}/{n}: {lo}–{hi} vs {c}"
+        );
+    }
+}

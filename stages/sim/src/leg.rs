@@ -29,6 +29,19 @@ pub fn contact_points() -> Vec<V3> {
         .collect()
 }
 
+/// How far forward of the sole's back edge the heel pad reaches (m, in
+/// the calcaneus frame, before scaling): the grid's first four rows.
+pub const HEEL_PAD_LENGTH_M: f64 = 0.06;
+
+/// The contact elements under the heel pad (indices into
+/// [`contact_points`]): those less than [`HEEL_PAD_LENGTH_M`] forward of
+/// the back edge.
+pub fn heel_elements() -> Vec<usize> {
+    let points = contact_points();
+    let back = points.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+    (0..points.len()).filter(|&i| points[i].x < back + HEEL_PAD_LENGTH_M).collect()
+}
+
 /// Indices of the named joints in the rigid model.
 pub struct LegJoints {
     pub pelvis: usize,

@@ -52,6 +52,9 @@ pub struct JointLimits {
     /// flexion.
     lower: [f64; 6],
     upper: [f64; 6],
+    /// Stiffness beyond the transition (N m/deg; [`STIFFNESS_NM_PER_DEG`]
+    /// unless a parameter file's `physics` says otherwise).
+    pub stiffness_nm_per_deg: f64,
     /// Moments of the last evaluation (N m, on the coordinate).
     pub torques: [f64; 6],
     /// (velocity index, ∂τ/∂q, ∂τ/∂q̇) of the last evaluation.
@@ -75,6 +78,7 @@ impl JointLimits {
             v_index,
             lower,
             upper,
+            stiffness_nm_per_deg: STIFFNESS_NM_PER_DEG,
             torques: [0.0; 6],
             impedance: v_index.iter().map(|&i| (i, 0.0, 0.0)).collect(),
         }
@@ -82,7 +86,7 @@ impl JointLimits {
 
     /// Add the limits' moments at (q, v) to `tau` and refresh the impedance.
     pub fn apply(&mut self, q: &[f64], v: &[f64], tau: &mut [f64]) {
-        let k = STIFFNESS_NM_PER_DEG.to_degrees();
+        let k = self.stiffness_nm_per_deg.to_degrees();
         let d = DAMPING_NMS_PER_DEG.to_degrees();
         let t = TRANSITION_DEG.to_radians();
         for c in 0..6 {

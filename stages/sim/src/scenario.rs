@@ -244,6 +244,23 @@ pub struct Physics {
     /// Viscous damping at every joint of the leg (the hip's three, knee,
     /// ankle, subtalar), 0–50 N m s/rad (0).
     pub joint_damping_nms_per_rad: Option<f64>,
+    /// The joint-range limits' stiffness beyond their transition
+    /// ([`crate::limits`]), 0.5–500 N m/deg (10); acts with
+    /// `joint_limits = true`.
+    pub end_range_stiffness_nm_per_deg: Option<f64>,
+    /// A heel pad: the contact elements under the heel
+    /// ([`crate::leg::heel_elements`], the sole's back 6 cm) with a
+    /// stiffness of their own, 10³–10⁸ N/m^1.5 (the sole's) …
+    pub heel_pad_stiffness_n_per_m15: Option<f64>,
+    /// … and Hunt–Crossley damping, 0–20 s/m (the sole's).
+    pub heel_pad_damping_s_per_m: Option<f64>,
+    /// The thigh's, shank's and foot's masses and moments of inertia ×
+    /// this, 0.5–1.5 (1; the rest of the body keeps the total mass) …
+    pub leg_mass_scale: Option<f64>,
+    /// … and the thigh's and shank's centres of mass moved this share of
+    /// the joint-to-joint length distally, −0.1…+0.1 (0; de Leva's
+    /// fractions otherwise).
+    pub leg_com_shift: Option<f64>,
 }
 
 impl Physics {
@@ -257,6 +274,11 @@ impl Physics {
             ("contact_stiffness_n_per_m15", self.contact_stiffness_n_per_m15),
             ("contact_damping_s_per_m", self.contact_damping_s_per_m),
             ("joint_damping_nms_per_rad", self.joint_damping_nms_per_rad),
+            ("end_range_stiffness_nm_per_deg", self.end_range_stiffness_nm_per_deg),
+            ("heel_pad_stiffness_n_per_m15", self.heel_pad_stiffness_n_per_m15),
+            ("heel_pad_damping_s_per_m", self.heel_pad_damping_s_per_m),
+            ("leg_mass_scale", self.leg_mass_scale),
+            ("leg_com_shift", self.leg_com_shift),
         ]
         .into_iter()
         .filter_map(|(n, v)| v.map(|v| (n, v)))
@@ -284,6 +306,11 @@ impl Physics {
             ("contact_stiffness_n_per_m15", 1e3, 1e8),
             ("contact_damping_s_per_m", 0.0, 20.0),
             ("joint_damping_nms_per_rad", 0.0, 50.0),
+            ("end_range_stiffness_nm_per_deg", 0.5, 500.0),
+            ("heel_pad_stiffness_n_per_m15", 1e3, 1e8),
+            ("heel_pad_damping_s_per_m", 0.0, 20.0),
+            ("leg_mass_scale", 0.5, 1.5),
+            ("leg_com_shift", -0.1, 0.1),
         ];
         for (name, v) in self.given() {
             let (_, lo, hi) = ranges.iter().find(|r| r.0 == name).expect("every field has a range");
@@ -598,7 +625,7 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         natural_frequency_hz: physics.wobble_frequency_hz.unwrap_or(crate::subject::WOBBLE_FREQUENCY_HZ),
         damping_rate: physics.wobble_damping_per_s.unwrap_or(crate::subject::WOBBLE_DAMPING_PER_S),
     };
-    let subject = crate::subject::subject_leg_soft(
+    let subject = crate::subject::subject_leg_adjusted(
         &Anthropometrics {
             sex,
             mass_kg: spec.mass_kg,
@@ -608,6 +635,10 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
             foot_m: spec.foot_m,
         },
         &tissue,
+        &crate::subject::SegmentAdjustment {
+            mass_scale: physics.leg_mass_scale.unwrap_or(1.0),
+            com_shift: physics.leg_com_shift.unwrap_or(0.0),
+        },
     )?;
     let (posture, stim) = posture_and_stimulation(params)?;
     let drop = params.scenario == Kind::DropLanding;
@@ -625,6 +656,16 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     contact.friction = physics.foot_friction.unwrap_or(contact.friction);
     contact.stiffness = physics.contact_stiffness_n_per_m15.unwrap_or(contact.stiffness);
     contact.damping = physics.contact_damping_s_per_m.unwrap_or(contact.damping);
+    if physics.heel_pad_stiffness_n_per_m15.is_some() || physics.heel_pad_damping_s_per_m.is_some() {
+        let mut pad = *contact;
+        pad.stiffness = physics.heel_pad_stiffness_n_per_m15.unwrap_or(pad.stiffness);
+        pad.damping = physics.heel_pad_damping_s_per_m.unwrap_or(pad.damping);
+        let mut laws = vec![None; sim.system.contacts.len()];
+        for i in crate::leg::heel_elements() {
+            laws[i] = Some(pad);
+        }
+        sim.system.element_contact = laws;
+    }
     sim.system.joint_damping = physics.joint_damping_nms_per_rad.unwrap_or(sim.system.joint_damping);
     let tracking = match &params.control {
         None => None,
@@ -668,7 +709,11 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
             Some(tracking)
         }
     };
-    let limits = params.joint_limits.unwrap_or(false).then(|| crate::limits::JointLimits::new(&sim.system.model));
+    let limits = params.joint_limits.unwrap_or(false).then(|| {
+        let mut limits = crate::limits::JointLimits::new(&sim.system.model);
+        limits.stiffness_nm_per_deg = physics.end_range_stiffness_nm_per_deg.unwrap_or(limits.stiffness_nm_per_deg);
+        limits
+    });
     Ok(Prepared { params: params.clone(), sim, tracking, limits, duration_s: duration, step_s: step })
 }
 

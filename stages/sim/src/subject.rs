@@ -118,8 +118,32 @@ pub fn subject_leg_with(a: &Anthropometrics, wobbling: bool) -> Result<SubjectLe
     subject_leg_soft(a, &SoftTissue { share, natural_frequency_hz: WOBBLE_FREQUENCY_HZ, damping_rate: WOBBLE_DAMPING_PER_S })
 }
 
+/// The leg's segment parameters moved within their anthropometric
+/// uncertainty (a diagnosis's `segment_inertia`): the thigh's, shank's and
+/// foot's masses and moments of inertia × `mass_scale` (the rest of the
+/// body keeps the total), the thigh's and shank's centres of mass moved
+/// `com_shift` of the joint-to-joint length distally. The default (1, 0)
+/// is de Leva's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentAdjustment {
+    pub mass_scale: f64,
+    pub com_shift: f64,
+}
+
+impl Default for SegmentAdjustment {
+    fn default() -> Self {
+        SegmentAdjustment { mass_scale: 1.0, com_shift: 0.0 }
+    }
+}
+
 /// Build the subject's leg with these wobbling masses (share 0: none).
 pub fn subject_leg_soft(a: &Anthropometrics, tissue: &SoftTissue) -> Result<SubjectLeg, ModelError> {
+    subject_leg_adjusted(a, tissue, &SegmentAdjustment::default())
+}
+
+/// Build the subject's leg with these wobbling masses and segment
+/// parameters.
+pub fn subject_leg_adjusted(a: &Anthropometrics, tissue: &SoftTissue, adjust: &SegmentAdjustment) -> Result<SubjectLeg, ModelError> {
     check(a)?;
     let by_height = a.height_m / GAIT2392_STATURE_M;
     let scales = Scales {
@@ -154,7 +178,7 @@ pub fn subject_leg_soft(a: &Anthropometrics, tissue: &SoftTissue) -> Result<Subj
     let talus_mass = 0.1 * a.mass_kg / 75.0;
     for (body, segment, length) in lengths {
         let p = de_leva(a.sex, segment);
-        let mut m = p.mass_fraction * a.mass_kg;
+        let mut m = p.mass_fraction * a.mass_kg * adjust.mass_scale;
         leg_mass += m;
         if segment == Segment::Foot {
             m -= talus_mass;
@@ -173,7 +197,7 @@ pub fn subject_leg_soft(a: &Anthropometrics, tissue: &SoftTissue) -> Result<Subj
             None
         };
         if let Some(d) = distal {
-            rigid.inertias[body].com = p.com_fraction * rigid.joints[d].placement.pos;
+            rigid.inertias[body].com = (p.com_fraction + adjust.com_shift) * rigid.joints[d].placement.pos;
         }
         rigid.inertias[body].rot_inertia = M3::from_diagonal(&principal_moments(p, segment, m, length));
     }

@@ -31,7 +31,7 @@ fn bits(s: &[Sample]) -> Vec<u64> {
 #[test]
 fn the_models_own_values_are_the_model_exactly() {
     let base = bits(&samples(&params("")));
-    let defaults = "physics = { wobble_share = 0.9, wobble_frequency_hz = 15.0, wobble_damping_per_s = 30.0, foot_friction = 0.8, contact_stiffness_n_per_m15 = 100000.0, contact_damping_s_per_m = 1.0, joint_damping_nms_per_rad = 0.0 }\n";
+    let defaults = "physics = { wobble_share = 0.9, wobble_frequency_hz = 15.0, wobble_damping_per_s = 30.0, foot_friction = 0.8, contact_stiffness_n_per_m15 = 100000.0, contact_damping_s_per_m = 1.0, joint_damping_nms_per_rad = 0.0, end_range_stiffness_nm_per_deg = 10.0, heel_pad_stiffness_n_per_m15 = 100000.0, heel_pad_damping_s_per_m = 1.0, leg_mass_scale = 1.0, leg_com_shift = 0.0 }\n";
     assert_eq!(bits(&samples(&params(defaults))), base, "the defaults given changed the simulation");
     assert_eq!(bits(&samples(&params("physics = {}\n"))), base);
     // Wobbling masses of no mass: the rigid model.
@@ -52,6 +52,10 @@ fn every_field_changes_the_simulation() {
         "contact_stiffness_n_per_m15 = 30000.0",
         "contact_damping_s_per_m = 3.0",
         "joint_damping_nms_per_rad = 2.0",
+        "heel_pad_stiffness_n_per_m15 = 20000.0",
+        "heel_pad_damping_s_per_m = 4.0",
+        "leg_mass_scale = 1.3",
+        "leg_com_shift = 0.08",
     ] {
         let s = samples(&params(&format!("physics = {{ {field} }}\n")));
         let d = s.iter().zip(&base).map(|(a, b)| (a.grf - b.grf).norm()).fold(0.0, f64::max);
@@ -61,6 +65,15 @@ fn every_field_changes_the_simulation() {
     let damped = samples(&params("physics = { joint_damping_nms_per_rad = 5.0 }\n"));
     let rate = |s: &[Sample]| s[40].angles_deg[6] - s[10].angles_deg[6];
     assert!(rate(&damped).abs() < rate(&base).abs(), "knee flexion over 10–40 ms: damped {} vs {}", rate(&damped), rate(&base));
+    // The end-range stiffness acts past a joint's range: an ankle started
+    // 5° beyond its 20° of dorsiflexion is pushed back harder when stiffer.
+    let beyond = |extra: &str| {
+        let text = format!("{}{extra}", SIDESTEP.replace("ankle_dorsiflexion_deg = 10.0", "ankle_dorsiflexion_deg = 25.0"));
+        samples(&Params::parse(&text, "beyond.toml").unwrap())
+    };
+    let (soft, stiff) = (beyond(""), beyond("physics = { end_range_stiffness_nm_per_deg = 100.0 }\n"));
+    let ankle = |s: &[Sample]| s[10].angles_deg[7];
+    assert!(ankle(&stiff) < ankle(&soft) - 0.5, "ankle dorsiflexion at 10 ms: stiff {} vs {}", ankle(&stiff), ankle(&soft));
 }
 
 #[test]
