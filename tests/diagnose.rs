@@ -294,6 +294,8 @@ fn check_candidates(p: &Project, d: &serde_json::Value) {
         for (f, b) in c["training"].as_array().unwrap().iter().zip(base) {
             assert_eq!(f["base_objective"], b["start_objective"], "{}: fold {}", c["name"], f["fold"]);
             assert!(f["objective"].as_f64().unwrap() <= f["base_objective"].as_f64().unwrap(), "{}: {f}", c["name"]);
+            // Never worse than the refitted base, which it contains at its null.
+            assert!(f["objective"].as_f64().unwrap() <= b["objective"].as_f64().unwrap(), "{}: {f} vs the refitted base {b}", c["name"]);
         }
     }
     // The missing physics: the wobbling masses' share fitted below the base's 0.9, the windows' held-out error down.

@@ -16,7 +16,7 @@ import scipy
 from scipy import optimize, stats
 
 tails = []
-for df in [2, 4, 7, 11, 29]:
+for df in [1, 2, 4, 7, 11, 29]:
     for c in [1.5, 2.776, 4.0, 6.5]:
         for nc in [0.0, 0.7, 2.0, 4.5, 9.0]:
             p = stats.nct.sf(c, df, nc) + stats.nct.cdf(-c, df, nc)

@@ -183,13 +183,15 @@ pub const MAX_MARKER_ERROR_M: f64 = 0.02;
 
 /// `--plate`'s value meaning "the landing plate of each trial": the plate
 /// with a `Force On` event whose vertical force peaks highest (a single-leg
-/// landing or a sidestep lands on one plate).
+/// landing or a sidestep lands on one plate; a trial where a second plate
+/// peaks above half as high, both feet or a hop onto another plate, is
+/// refused: give the plate).
 pub const AUTO_PLATE: i64 = 0;
 
 /// `--plate`: `auto` ([`AUTO_PLATE`]) or a plate's number (from 1).
 pub fn parse_plate(text: &str) -> Result<i64, String> {
     match text.trim() {
-        "auto" => Ok(AUTO_PLATE),
+        t if t.eq_ignore_ascii_case("auto") => Ok(AUTO_PLATE),
         t => t.parse::<i64>().ok().filter(|&n| n >= 1).ok_or_else(|| format!("`{t}`: expected `auto` or a plate's number (1, 2, …)")),
     }
 }
@@ -210,13 +212,22 @@ pub fn landing_plate(forces: &Table, events: &Table) -> Result<i64, TargetError>
             *peak = peak.max(fz[r].abs());
         }
     }
-    let mut best: Option<(i64, f64)> = None;
+    let mut loaded: Vec<(i64, f64)> = Vec::new();
     for (p, f) in peaks {
-        if best.is_none_or(|(_, b)| f > b) && stance_dynamics::landing::force_on(events, p)?.is_some() {
-            best = Some((p, f));
+        if stance_dynamics::landing::force_on(events, p)?.is_some() {
+            loaded.push((p, f));
         }
     }
-    best.map(|(p, _)| p).ok_or_else(|| {
+    loaded.sort_by(|a, b| b.1.total_cmp(&a.1));
+    if let [(p1, f1), (p2, f2), ..] = loaded[..]
+        && f2 > 0.5 * f1
+    {
+        return Err(err(format!(
+            "{}: --plate auto: two plates are loaded (Plate {p1} peaks at {f1:.0} N, Plate {p2} at {f2:.0} N): give the landing plate with --plate",
+            forces.path.display()
+        )));
+    }
+    loaded.first().map(|(p, _)| *p).ok_or_else(|| {
         err(format!(
             "{}: no plate has a `Force On` event: the trial never lands on a plate (stance-import detects contacts on the unfiltered vertical force)",
             events.path.display()

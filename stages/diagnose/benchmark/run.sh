@@ -22,6 +22,9 @@ work="$1"; budget="${2:-3000}"; evaluations="${3:-2000}"
 mkdir -p "$work"
 work="$(cd "$work" && pwd)"
 base="$root/data/calibrated/sidestep/S01_calibrated.toml"
+if grep -q -e '^physics' -e '^step_s' "$base"; then
+  echo "$base has a physics or step_s line: the cases add their own" >&2; exit 1
+fi
 markers="$root/data/markersets/lasem.toml"
 start=$SECONDS
 while IFS=, read -r case set kind expected law physics generator step candidates seed trials; do
@@ -40,15 +43,17 @@ while IFS=, read -r case set kind expected law physics generator step candidates
   opts=()
   [ -n "$generator" ] && read -r -a opts <<< "$generator"
   "$bin/stance-sim" synth --scenario sidestep --generator "$dir/generator_on.toml" --trials "$trials" --seed "$seed" --no-truth \
-      "${opts[@]}" --out "$dir/on" >/dev/null 2>&1
+      ${opts[@]+"${opts[@]}"} --out "$dir/on" > "$dir/synth_on.log" 2>&1 || { echo "   synth failed: $dir/synth_on.log"; continue; }
   if [ "$kind" != control ]; then
-    "$bin/stance-sim" synth --scenario sidestep --generator "$base" --trials "$trials" --seed "$seed" --no-truth --out "$dir/off" >/dev/null 2>&1
+    "$bin/stance-sim" synth --scenario sidestep --generator "$base" --trials "$trials" --seed "$seed" --no-truth --out "$dir/off" \
+        > "$dir/synth_off.log" 2>&1 || { echo "   synth failed: $dir/synth_off.log"; continue; }
     "$bin/stance-diagnose" size --manifest "$dir/on/cohort.csv" --versus "$dir/off/cohort.csv" --subject S01 --marker-set "$markers" \
-        --scenario sidestep --out "$dir/size" 2>&1 | grep "^stance-diagnose size"
+        --scenario sidestep --out "$dir/size" > "$dir/size.log" 2>&1 || true
+    grep "^stance-diagnose size\|error" "$dir/size.log" || true
   fi
   "$bin/stance-diagnose" --manifest "$dir/on/cohort.csv" --subject S01 --marker-set "$markers" --base "$base" --scenario sidestep \
-      --folds 4 --evaluations "$evaluations" --candidates "${candidates//;/,}" --seed 1 --out "$dir/diagnosis" 2>&1 \
-      | grep -e "window(s) located" -e "candidate .*: held-out" || true
+      --folds 4 --evaluations "$evaluations" --candidates "${candidates//;/,}" --seed 1 --out "$dir/diagnosis" > "$dir/diagnosis.log" 2>&1 || true
+  grep -e "window(s) located" -e "candidate .*: held-out" -e "error" "$dir/diagnosis.log" || true
   [ -f "$dir/diagnosis/diagnosis.json" ] && touch "$dir/done"
 done < "$here/cases.csv"
 "$bin/stance-diagnose" score --cases "$here/cases.csv" --work "$work" --out "$work/score.json"

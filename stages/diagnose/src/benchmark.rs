@@ -13,7 +13,7 @@
 //! and kind, the share correct with Wilson's 95 % interval; effect cases
 //! also by their paired size S (bins 0.5: S < 0.75, 1: 0.75 ≤ S < 1.5, 2: S
 //! ≥ 1.5); the confusion matrix (hidden effect × the first accepted
-//! candidate); for accepted effects at S ≥ 1 the share of the base's
+//! candidate); for accepted effects in bins 1 and 2 (S ≥ 0.75) the share of the base's
 //! held-out error on the windows removed (target ≥ 50 %) and the hidden
 //! parameter's recovery (target within ±20 %).
 
@@ -151,7 +151,7 @@ pub fn summarise(outcomes: &[Outcome]) -> serde_json::Value {
         {
             keys.push(format!("{} effect S≈{}", c.set, size_bin(s)));
             if s >= 0.75 {
-                keys.push(format!("{} effect S≥1", c.set));
+                keys.push(format!("{} effect S≈1 or 2", c.set));
                 removed.extend(o.removed);
                 for (name, truth, estimate) in &o.recovered {
                     recovered.push(serde_json::json!({"case": c.id, "parameter": name, "truth": truth, "estimate": estimate,

@@ -12,7 +12,7 @@
 //! | `wobbling_masses` | physics | share of the pelvis's and thigh's mass 0–0.95, natural frequency 5–40 Hz, damping rate 5–120 s⁻¹ | the base's (0.9, 15 Hz, 30 s⁻¹ — McLean et al. 2008's; share 0 for a rigid base) |
 //! | `foot_friction` | physics | Coulomb coefficient μ 0.1–2 | the base's (0.8) |
 //! | `sole_compliance` | physics | contact stiffness 10⁴–10⁶ N/m^1.5 (log scale), Hunt–Crossley damping 0.1–5 s/m | the base's (10⁵, 1) |
-//! | `heel_pad` | physics | the heel's elements' (the sole's back 6 cm) own stiffness 10³–10⁶ N/m^1.5 (log scale) and damping 0.1–5 s/m | the sole's (10⁵, 1) |
+//! | `heel_pad` | physics | the heel's 21 elements' (within 6 cm of the sole's back edge) own stiffness 10³–10⁶ N/m^1.5 (log scale) and damping 0.1–5 s/m | the sole's (10⁵, 1) |
 //! | `joint_damping` | physics | viscous damping at the leg's six hinges 0–10 N m s/rad | 0 |
 //! | `segment_inertia` | physics | the thigh's, shank's and foot's masses and inertias × 0.8–1.2 (the rest of the body keeps the total), the thigh's and shank's centres of mass moved −0.04…+0.04 of their length distally | 1, 0 (de Leva's) |
 //! | `end_range_stiffness` | physics | the joint-range limits' stiffness 1–100 N m/deg (log scale) | the base's (10) |

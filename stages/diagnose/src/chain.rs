@@ -23,8 +23,11 @@
 //! The manifest is a cohort manifest (`subject, trial, file, sex, mass_kg,
 //! height_m, age_y`, with `kind` = `static` or `dynamic`, a dynamic trial's
 //! `static`, and optionally `leg`); `file` is relative to the manifest's
-//! folder. Rows of other kinds (MVC) are not used: the diagnosis has no EMG
-//! channels yet.
+//! folder. Rows of other kinds (MVC), and static trials no dynamic trial
+//! names, are not used (nor checked): the diagnosis has no EMG channels
+//! yet. The chain lives in the diagnosis's output folder, so a rerun into
+//! the same folder reuses it; a diagnosis into another folder runs it
+//! again (seconds).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -96,11 +99,6 @@ fn subject_rows(cohort: &Cohort, manifest: &Path, subject: &str) -> Result<(Stri
     if dynamic.is_empty() {
         bail!("{}: subject `{subject}` has no trial of kind `dynamic` (column `kind`: static or dynamic)", manifest.display());
     }
-    for c in ["sex", "mass_kg", "height_m"] {
-        if let Some(r) = rows.iter().find(|r| get(r, c).is_empty()) {
-            bail!("{}: subject `{subject}` trial `{}`: column `{c}` is empty; the subject model needs it", manifest.display(), r.trial());
-        }
-    }
     // The legs each static trial serves.
     let mut legs: BTreeMap<String, Vec<&'static str>> = BTreeMap::new();
     for r in &dynamic {
@@ -118,10 +116,26 @@ fn subject_rows(cohort: &Cohort, manifest: &Path, subject: &str) -> Result<(Stri
             e.push(l);
         }
     }
+    // The rows used: the dynamic trials and the static trials they name.
+    let used: Vec<_> = rows.iter().filter(|r| get(r, "kind") == "dynamic" || legs.contains_key(r.trial())).collect();
+    for c in ["sex", "mass_kg", "height_m"] {
+        if let Some(r) = used.iter().find(|r| get(r, c).is_empty()) {
+            bail!("{}: subject `{subject}` trial `{}`: column `{c}` is empty; the subject model needs it", manifest.display(), r.trial());
+        }
+    }
+    for (s, l) in &legs {
+        let mirrored = format!("{s}_left");
+        if l.len() == 2 && rows.iter().any(|r| r.trial() == mirrored) {
+            bail!(
+                "{}: subject `{subject}`: static trial `{s}` serves both legs, and its mirrored import would be `{mirrored}`, which is already a trial: rename it",
+                manifest.display()
+            );
+        }
+    }
     let mut out = csv::Writer::from_writer(Vec::new());
     out.write_record(["subject", "trial", "file", "sex", "mass_kg", "height_m", "age_y", "kind", "static", "leg"])?;
     let mut trials = Vec::new();
-    for r in &rows {
+    for r in &used {
         let file = folder.join(get(r, "file"));
         if !file.is_file() {
             bail!("{}: subject `{subject}` trial `{}`: column `file`: {} does not exist", manifest.display(), r.trial(), file.display());
@@ -205,7 +219,12 @@ pub fn run_chain(manifest: &Path, subject: &str, options: &ChainOptions, dir: &P
     let summary = stance::exec::run(&graph, &state, &mut cache, &run, Arc::new(AtomicBool::new(false)))?;
     cache.save(&state.dir)?;
     if summary.failed > 0 || summary.not_run > 0 {
-        bail!("the measured chain of {subject} failed ({}): its logs are in {}", summary.line(), state.dir.display());
+        bail!(
+            "the measured chain of {subject} failed ({}; {} not run): its logs are in {}",
+            summary.line(),
+            summary.not_run,
+            state.dir.join("logs").display()
+        );
     }
     let out = dir.join("out");
     let each = |f: &dyn Fn(&str) -> PathBuf| trials.iter().map(|t| f(t)).collect::<Vec<_>>();

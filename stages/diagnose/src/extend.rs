@@ -25,17 +25,24 @@
 //!    against eq. 1 as it is (unweighted: weighing the windows here too let
 //!    the stimulation trade the other channels for them — on the
 //!    wobbling-mass proof a pelvis angle 16 % worse held out), kept when it
-//!    lowers the fit's objective;
+//!    lowers the fit's objective; then the refitted base's stimulation at
+//!    the candidate's null (the refitted base itself, below) where that is
+//!    lower still;
 //! 3. the candidate's parameters again (half the search budget) from where
-//!    step 1 ended.
+//!    step 2 ended.
 //!
 //! **The base gets the same.** So that an extended model is not better
 //! merely for its extra annealing, the base is given the same restart (the
 //! same budget and seed, at its null): the candidates are scored against
-//! that refitted base ([`BASE`], a candidate with no parameters). Every
+//! that refitted base ([`BASE`], a candidate with no parameters), which is
+//! fitted first and offered to every candidate at its null (step 2). Every
 //! step keeps its start when nothing beats it, so on its training trials an
-//! extended model is never worse than the base at the same stimulation:
-//! only the held-out trials can tell.
+//! extended model is never worse than the refitted base: only the held-out
+//! trials can tell. (Before the base was offered, a candidate whose own
+//! refit found a worse stimulation could end above the refitted base on
+//! its training trials, and be scored against a base it never was: on a
+//! benchmark case with the foot's friction hidden, `foot_friction` came out
+//! 6 % worse held out.)
 //!
 //! **Estimate.** The same fit on every trial (the base calibrated to them
 //! all, [`crate::folds::CrossValidation::full`]), with the folds' mean
@@ -263,8 +270,18 @@ fn search(
 /// Fit `c` to one fold jointly with the stimulation (the module's three
 /// steps; for [`BASE`], the refit alone).
 /// `also`: another start point (values) for the search (the folds' mean
-/// estimate, for the fit on every trial).
-pub fn fit_fold(c: &Candidate, fit: &FoldFit, budgets: &Budgets, also: Option<&[f64]>, done: &AtomicUsize) -> Result<Fit, DiagnoseError> {
+/// estimate, for the fit on every trial). `base`: the refitted base's
+/// stimulation, whose objective at the candidate's null (the refitted base
+/// exactly) the fit is never left worse than: so a candidate is scored
+/// against a base it could have been.
+pub fn fit_fold(
+    c: &Candidate,
+    fit: &FoldFit,
+    budgets: &Budgets,
+    also: Option<&[f64]>,
+    base: Option<&[f64]>,
+    done: &AtomicUsize,
+) -> Result<Fit, DiagnoseError> {
     let null = c.null(&fit.params);
     // The calibrated base: the start, and its own terms the guard's
     // reference (so the guard adds nothing there).
@@ -296,6 +313,14 @@ pub fn fit_fold(c: &Candidate, fit: &FoldFit, budgets: &Budgets, also: Option<&[
             stimulation = r.parameters;
             objective = j;
         }
+        // The refitted base, as this candidate at its null.
+        if let Some(b) = base {
+            evaluations += 1;
+            let j = objective_at(&null, b);
+            if j < objective {
+                (values, stimulation, objective) = (null.clone(), b.to_vec(), j);
+            }
+        }
         if !c.parameters.is_empty() {
             let (v, j, n) =
                 search(c, fit, (&values, objective), &stimulation, budgets.search / 2, false, None, &budgets.weights, guard.as_ref(), done);
@@ -318,21 +343,39 @@ pub fn model_candidates(
     done: &AtomicUsize,
 ) -> Result<Vec<Modelled>, DiagnoseError> {
     let k = cv.folds.len();
-    // Every (candidate, fold) pair in parallel; collected in order.
-    let jobs: Vec<(usize, usize)> = (0..candidates.len()).flat_map(|c| (0..k).map(move |f| (c, f))).collect();
-    let fold_fits: Vec<Fit> =
-        jobs.par_iter().map(|&(c, f)| fit_fold(&candidates[c], &cv.folds[f], budgets, None, done)).collect::<Result<Vec<_>, _>>()?;
-    // Then every candidate on every trial, also from its folds' mean.
-    let full_fits: Vec<Option<Fit>> = (0..candidates.len())
-        .into_par_iter()
-        .map(|c| {
-            let Some(full) = &cv.full else { return Ok(None) };
-            let mine = &fold_fits[c * k..(c + 1) * k];
-            let mean: Vec<f64> =
-                (0..candidates[c].parameters.len()).map(|j| mine.iter().map(|f| f.values[j]).sum::<f64>() / k as f64).collect();
-            fit_fold(&candidates[c], full, budgets, Some(&mean), done).map(Some)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    // The refitted base first (where the list starts with it), so that
+    // every candidate's fit also considers it at the candidate's null.
+    let with_base = candidates.first().is_some_and(|c| c.name == BASE);
+    let base_folds: Vec<Fit> = if with_base {
+        (0..k).into_par_iter().map(|f| fit_fold(&candidates[0], &cv.folds[f], budgets, None, None, done)).collect::<Result<Vec<_>, _>>()?
+    } else {
+        Vec::new()
+    };
+    let base_of = |f: usize| base_folds.get(f).map(|b| b.stimulation.as_slice());
+    // Every other (candidate, fold) pair in parallel; collected in order.
+    let first = usize::from(with_base);
+    let jobs: Vec<(usize, usize)> = (first..candidates.len()).flat_map(|c| (0..k).map(move |f| (c, f))).collect();
+    let mut fold_fits = base_folds.clone();
+    fold_fits.extend(
+        jobs.par_iter()
+            .map(|&(c, f)| fit_fold(&candidates[c], &cv.folds[f], budgets, None, base_of(f), done))
+            .collect::<Result<Vec<_>, _>>()?,
+    );
+    // Then every candidate on every trial, also from its folds' mean (the
+    // base first, as above).
+    let full_fit = |c: usize, base: Option<&[f64]>| -> Result<Option<Fit>, DiagnoseError> {
+        let Some(full) = &cv.full else { return Ok(None) };
+        let mine = &fold_fits[c * k..(c + 1) * k];
+        let mean: Vec<f64> =
+            (0..candidates[c].parameters.len()).map(|j| mine.iter().map(|f| f.values[j]).sum::<f64>() / k as f64).collect();
+        fit_fold(&candidates[c], full, budgets, Some(&mean), base, done).map(Some)
+    };
+    let base_full = if with_base { full_fit(0, None)? } else { None };
+    let mut full_fits: Vec<Option<Fit>> = if with_base { vec![base_full.clone()] } else { Vec::new() };
+    let base_stimulation = base_full.as_ref().map(|b| b.stimulation.clone());
+    full_fits.extend(
+        (first..candidates.len()).into_par_iter().map(|c| full_fit(c, base_stimulation.as_deref())).collect::<Result<Vec<_>, _>>()?,
+    );
     let mut out = Vec::with_capacity(candidates.len());
     for (ci, c) in candidates.iter().enumerate() {
         let folds: Vec<Fit> = fold_fits[ci * k..(ci + 1) * k].to_vec();

@@ -355,8 +355,8 @@ fn real_main() -> Result<()> {
     };
     let located = locate(&recorded, &simulated, channels(mass), &settings).map_err(anyhow::Error::msg)?;
     // What this many trials can find (a cluster-mass test's critical value
-    // is at least its cluster-forming threshold: a bound).
-    let critical = if located.test.p_min > cli.alpha { f64::INFINITY } else { located.test.threshold };
+    // is a mass, not a |T|: no detectable effect is stated for it).
+    let critical = if located.test.p_min > cli.alpha || inference != Inference::Height { f64::INFINITY } else { located.test.threshold };
     let power =
         stance_diagnose::power::Power::new(tested.len(), cli.alpha, (located.test.p_min, critical), candidates.len(), cli.permutations);
     if !power.locatable() || (!candidates.is_empty() && !power.acceptable()) {

@@ -10,13 +10,16 @@
 //! (1/16 = 0.0625), whatever the mismatch's size.
 //!
 //! The **minimum detectable effect** is the mean held-out residual, in
-//! between-trial SD units of the residual, that one channel's sample must
-//! have for |T| to pass the test's critical value (the max-T null's, which
-//! corrects across every channel and sample) with 80 % probability, T
-//! being Student's statistic of n normal residuals: noncentral t with
-//! n − 1 degrees of freedom and noncentrality δ√n. It is a bound, not the
-//! permutation test's exact power (whose null the normal model
-//! approximates). The noncentral t's tail is integrated here, since statrs
+//! units of the floored between-trial SD √(SD² + floor²) that the
+//! location's T divides by, that one channel's sample must have for |T| to
+//! pass the test's critical value (the max-T null's, which corrects across
+//! every channel and sample) with 80 % probability, T taken as Student's
+//! statistic of n normal residuals: noncentral t with n − 1 degrees of
+//! freedom and noncentrality δ√n. It approximates the permutation test's
+//! power by the normal model's (where the floor dominates the SD, T is
+//! smaller than Student's and the effect needed larger); under cluster-mass
+//! inference it is not given (the critical value is a cluster's mass, not a
+//! |T|). The noncentral t's tail is integrated here, since statrs
 //! has no noncentral t: P(T' > c) = E[Φ̄(c·√(V/ν) − δ√n)], V ~ χ²(ν),
 //! checked against SciPy's `nct` (tests/reference/power.py).
 
@@ -36,7 +39,16 @@ fn normal_sf(x: f64) -> f64 {
 pub fn nct_two_sided(c: f64, df: f64, nc: f64) -> f64 {
     // V = u², u's density 2u·f_χ²(u²) = u^(ν−1) e^(−u²/2) / (2^(ν/2−1) Γ(ν/2)).
     let log_norm = (df / 2.0 - 1.0) * std::f64::consts::LN_2 + ln_gamma(df / 2.0);
-    let density = |u: f64| if u <= 0.0 { 0.0 } else { ((df - 1.0) * u.ln() - u * u / 2.0 - log_norm).exp() };
+    let density = |u: f64| {
+        if u > 0.0 {
+            ((df - 1.0) * u.ln() - u * u / 2.0 - log_norm).exp()
+        } else if df == 1.0 {
+            // u⁰ at u = 0: √(2/π).
+            (-log_norm).exp()
+        } else {
+            0.0
+        }
+    };
     let upper = (df + 40.0 * (2.0 * df).sqrt() + 80.0).sqrt();
     let steps = 4000usize;
     let h = upper / steps as f64;
@@ -139,7 +151,7 @@ impl Power {
         }
         let mut s = match self.detectable_sd {
             Some(d) => format!(
-                "{n} held-out trials: a window is located with {:.0} % probability where the mean residual is at least {d:.2} between-trial SD (critical |T| {:.2})",
+                "{n} held-out trials: a window is located with about {:.0} % probability where the mean residual is at least {d:.2} floored between-trial SD (critical |T| {:.2}; the normal model's approximation)",
                 100.0 * POWER,
                 self.critical_t
             ),

@@ -5,7 +5,7 @@
 //! **Paired size S**: the largest difference the effect makes to any
 //! channel's mean curve (the 12 calibration variables over the 200 ms
 //! after heel strike), divided by the between-trial SD of the draws without
-//! it, floored as the location floors it (0.5° for angles, 0.02 body
+//! it, with the location's floors under the SD (0.5° for angles, 0.02 body
 //! weights for forces): S = max over channels and samples of
 //! |mean_on − mean_off| / max(SD_off, floor).
 //!
@@ -13,8 +13,9 @@
 //! force, peak knee flexion and the average loading rate (the vertical
 //! force's rise from heel strike to its largest value in the first 100 ms,
 //! over that time) — each trial's with the effect on minus off, the mean of
-//! those differences in SDs of the metric over the trials without it. An
-//! effect is concealed when every |difference| is below 1 SD. (The total
+//! those differences in SDs of the metric over the trials without it (not
+//! floored). An effect is concealed when every |difference| is below 1 SD
+//! (a metric that cannot be computed, NaN, counts as not concealed). (The total
 //! energy dissipated needs inverse dynamics' joint powers, which the
 //! diagnosis's chain does not run: not computed here.)
 
@@ -84,9 +85,10 @@ fn sd(v: &[f64]) -> f64 {
 fn summary(c: &TrialCurves) -> [f64; 3] {
     let fz: Vec<f64> = c.values.iter().map(|r| r[11]).collect();
     let knee = c.values.iter().map(|r| r[6]).fold(f64::NEG_INFINITY, f64::max);
-    let early = &fz[..fz.len().min(101)];
+    let step = stance_calibrate::targets::STEP_S;
+    let early = &fz[..fz.len().min((0.1 / step).round() as usize + 1)];
     let (k, peak) = early.iter().enumerate().fold((0, f64::NEG_INFINITY), |(bk, b), (i, &f)| if f > b { (i, f) } else { (bk, b) });
-    let rate = if k > 0 { (peak - fz[0]) / (k as f64 * 1e-3) } else { f64::NAN };
+    let rate = if k > 0 { (peak - fz[0]) / (k as f64 * step) } else { f64::NAN };
     [fz.iter().copied().fold(f64::NEG_INFINITY, f64::max), knee, rate]
 }
 

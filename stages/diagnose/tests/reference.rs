@@ -94,7 +94,7 @@ fn the_power_statement_matches_scipy() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/fixtures/power.json");
     let fixture: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let tails = fixture["tails"].as_array().unwrap();
-    assert_eq!(tails.len(), 100);
+    assert_eq!(tails.len(), 120);
     for t in tails {
         let (c, df, nc, p) = (t["c"].as_f64().unwrap(), t["df"].as_f64().unwrap(), t["nc"].as_f64().unwrap(), t["p"].as_f64().unwrap());
         let ours = nct_two_sided(c, df, nc);

@@ -52,7 +52,7 @@ struct Args {
     /// sides and event contexts Left/Right swapped; moments as
     /// pseudovectors), so that a left-leg movement is analysed with a
     /// right-leg model. Z-up labs only.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "leg")]
     mirror: bool,
     /// The leg the trial is analysed on, for a manifest's per-trial column:
     /// `right` (or `R`, or empty) as recorded, `left` (or `L`) mirrored as

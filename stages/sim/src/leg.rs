@@ -30,7 +30,8 @@ pub fn contact_points() -> Vec<V3> {
 }
 
 /// How far forward of the sole's back edge the heel pad reaches (m, in
-/// the calcaneus frame, before scaling): the grid's first four rows.
+/// the calcaneus frame, before scaling): the grid's first three rows, 21
+/// of the 91 elements.
 pub const HEEL_PAD_LENGTH_M: f64 = 0.06;
 
 /// The contact elements under the heel pad (indices into

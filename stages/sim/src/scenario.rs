@@ -249,7 +249,8 @@ pub struct Physics {
     /// `joint_limits = true`.
     pub end_range_stiffness_nm_per_deg: Option<f64>,
     /// A heel pad: the contact elements under the heel
-    /// ([`crate::leg::heel_elements`], the sole's back 6 cm) with a
+    /// ([`crate::leg::heel_elements`]: the 21 within 6 cm of the sole's
+    /// back edge) with a
     /// stiffness of their own, 10³–10⁸ N/m^1.5 (the sole's) …
     pub heel_pad_stiffness_n_per_m15: Option<f64>,
     /// … and Hunt–Crossley damping, 0–20 s/m (the sole's).
