@@ -289,10 +289,6 @@ fn real_main() -> Result<()> {
         None => {}
     }
     let out_dir = cli.out.clone().context("--out is required")?;
-    let chain = match cli.manifest.clone() {
-        Some(manifest) => Some(front_door(&mut cli, &manifest, &out_dir)?),
-        None => None,
-    };
     if !(cli.alpha > 0.0 && cli.alpha < 1.0) {
         bail!("--alpha {}: expected a probability between 0 and 1", cli.alpha);
     }
@@ -308,6 +304,11 @@ fn real_main() -> Result<()> {
         min_improvement: cli.min_improvement,
         permutations: cli.permutations,
         seed: cli.seed,
+    };
+    // The front door's chain (seconds to minutes) once the options are known good.
+    let chain = match cli.manifest.clone() {
+        Some(manifest) => Some(front_door(&mut cli, &manifest, &out_dir)?),
+        None => None,
     };
     let (base, scenario) = base_params(&cli)?;
     let mass = base.subject.as_ref().map(|s| s.mass_kg).context("the base parameters have no subject")?;
