@@ -201,6 +201,11 @@ pub fn plate_json(plate: i64) -> serde_json::Value {
     if plate == AUTO_PLATE { serde_json::json!("auto") } else { serde_json::json!(plate) }
 }
 
+/// A plate as `--plate` takes it: `auto` or its number.
+pub fn plate_arg(plate: i64) -> String {
+    if plate == AUTO_PLATE { "auto".into() } else { plate.to_string() }
+}
+
 /// The plate a trial lands on ([`AUTO_PLATE`]): of the plates with a
 /// `Force On` event, the one whose vertical force peaks highest.
 pub fn landing_plate(forces: &Table, events: &Table) -> Result<i64, TargetError> {

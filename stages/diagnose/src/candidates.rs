@@ -238,21 +238,7 @@ impl Candidate {
         }
         let mut ph: Physics = p.physics.take().unwrap_or_default();
         for (q, &v) in self.parameters.iter().zip(values) {
-            let slot = match q.name {
-                "wobble_share" => &mut ph.wobble_share,
-                "wobble_frequency_hz" => &mut ph.wobble_frequency_hz,
-                "wobble_damping_per_s" => &mut ph.wobble_damping_per_s,
-                "foot_friction" => &mut ph.foot_friction,
-                "contact_stiffness_n_per_m15" => &mut ph.contact_stiffness_n_per_m15,
-                "contact_damping_s_per_m" => &mut ph.contact_damping_s_per_m,
-                "joint_damping_nms_per_rad" => &mut ph.joint_damping_nms_per_rad,
-                "end_range_stiffness_nm_per_deg" => &mut ph.end_range_stiffness_nm_per_deg,
-                "heel_pad_stiffness_n_per_m15" => &mut ph.heel_pad_stiffness_n_per_m15,
-                "leg_mass_scale" => &mut ph.leg_mass_scale,
-                "leg_com_shift" => &mut ph.leg_com_shift,
-                "heel_pad_damping_s_per_m" => &mut ph.heel_pad_damping_s_per_m,
-                other => unreachable!("physics parameter {other}"),
-            };
+            let slot = ph.slot_mut(q.name).unwrap_or_else(|| unreachable!("physics parameter {}", q.name));
             *slot = Some(v);
         }
         if self.name == "wobbling_masses"

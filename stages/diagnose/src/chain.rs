@@ -47,14 +47,23 @@ pub struct ChainOptions {
     pub marker_set: PathBuf,
     /// `drop-landing` or `sidestep`.
     pub scenario: String,
-    /// `auto` or a plate's number.
-    pub plate: String,
+    /// The landing plate (`stance_calibrate::targets::AUTO_PLATE`: each
+    /// trial's).
+    pub plate: i64,
     /// The markers' low-pass cut-off (Hz).
     pub cutoff_hz: f64,
     /// The largest RMS marker error of a trial's inverse kinematics (m).
     pub max_marker_error_m: f64,
     /// Stage tasks run at once.
     pub jobs: usize,
+}
+
+impl ChainOptions {
+    /// The options, with as many stage tasks at once as there are cores.
+    pub fn new(marker_set: PathBuf, scenario: String, plate: i64, cutoff_hz: f64, max_marker_error_m: f64) -> ChainOptions {
+        let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+        ChainOptions { marker_set, scenario, plate, cutoff_hz, max_marker_error_m, jobs }
+    }
 }
 
 /// What the chain made: each dynamic trial's tables, in the manifest's
@@ -72,10 +81,9 @@ pub struct ChainOutputs {
 /// A trial's leg from the manifest's `leg` column: `right` (empty too) or
 /// `left`.
 fn leg(value: Option<&str>, manifest: &Path, trial: &str) -> Result<&'static str> {
-    match value.map(str::trim).unwrap_or("") {
-        "" | "right" | "Right" | "R" | "r" => Ok("right"),
-        "left" | "Left" | "L" | "l" => Ok("left"),
-        other => bail!("{}: trial `{trial}`: column `leg`: `{other}`; expected right or left (R or L)", manifest.display()),
+    match stance_import::leg_is_left(value.unwrap_or("")) {
+        Ok(left) => Ok(if left { "left" } else { "right" }),
+        Err(e) => bail!("{}: trial `{trial}`: column `leg`: {e}", manifest.display()),
     }
 }
 
@@ -178,7 +186,7 @@ fn pipeline_text(options: &ChainOptions, marker_set: &Path) -> String {
     template
         .replace("@MARKER_SET@", &quoted(&marker_set.display().to_string()))
         .replace("@SCENARIO@", &quoted(&options.scenario))
-        .replace("@PLATE@", &quoted(&options.plate))
+        .replace("@PLATE@", &quoted(&stance_calibrate::targets::plate_arg(options.plate)))
         .replace("@CUTOFF_HZ@", &format!("{:?}", options.cutoff_hz))
         .replace("@MAX_MARKER_ERROR_M@", &format!("{:?}", options.max_marker_error_m))
 }

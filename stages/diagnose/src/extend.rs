@@ -355,12 +355,10 @@ pub fn model_candidates(
     // Every other (candidate, fold) pair in parallel; collected in order.
     let first = usize::from(with_base);
     let jobs: Vec<(usize, usize)> = (first..candidates.len()).flat_map(|c| (0..k).map(move |f| (c, f))).collect();
-    let mut fold_fits = base_folds.clone();
-    fold_fits.extend(
-        jobs.par_iter()
-            .map(|&(c, f)| fit_fold(&candidates[c], &cv.folds[f], budgets, None, base_of(f), done))
-            .collect::<Result<Vec<_>, _>>()?,
-    );
+    let others: Vec<Fit> =
+        jobs.par_iter().map(|&(c, f)| fit_fold(&candidates[c], &cv.folds[f], budgets, None, base_of(f), done)).collect::<Result<_, _>>()?;
+    let mut fold_fits = base_folds;
+    fold_fits.extend(others);
     // Then every candidate on every trial, also from its folds' mean (the
     // base first, as above).
     let full_fit = |c: usize, base: Option<&[f64]>| -> Result<Option<Fit>, DiagnoseError> {
@@ -370,12 +368,11 @@ pub fn model_candidates(
             (0..candidates[c].parameters.len()).map(|j| mine.iter().map(|f| f.values[j]).sum::<f64>() / k as f64).collect();
         fit_fold(&candidates[c], full, budgets, Some(&mean), base, done).map(Some)
     };
-    let base_full = if with_base { full_fit(0, None)? } else { None };
-    let mut full_fits: Vec<Option<Fit>> = if with_base { vec![base_full.clone()] } else { Vec::new() };
-    let base_stimulation = base_full.as_ref().map(|b| b.stimulation.clone());
-    full_fits.extend(
-        (first..candidates.len()).into_par_iter().map(|c| full_fit(c, base_stimulation.as_deref())).collect::<Result<Vec<_>, _>>()?,
-    );
+    let mut full_fits: Vec<Option<Fit>> = if with_base { vec![full_fit(0, None)?] } else { Vec::new() };
+    let base_stimulation = full_fits.first().and_then(Option::as_ref).map(|b| b.stimulation.clone());
+    let others: Vec<Option<Fit>> =
+        (first..candidates.len()).into_par_iter().map(|c| full_fit(c, base_stimulation.as_deref())).collect::<Result<_, _>>()?;
+    full_fits.extend(others);
     let mut out = Vec::with_capacity(candidates.len());
     for (ci, c) in candidates.iter().enumerate() {
         let folds: Vec<Fit> = fold_fits[ci * k..(ci + 1) * k].to_vec();

@@ -251,14 +251,13 @@ fn base_params(cli: &Cli) -> Result<(Params, String)> {
 /// `OUT/chain/`, its tables and initial conditions then read as if named.
 fn front_door(cli: &mut Cli, manifest: &Path, out_dir: &Path) -> Result<PathBuf> {
     let subject = cli.subject.clone().context("--manifest needs --subject")?;
-    let options = stance_diagnose::chain::ChainOptions {
-        marker_set: cli.marker_set.clone().context("--manifest needs --marker-set")?,
-        scenario: cli.scenario.clone().context("--manifest needs --scenario")?,
-        plate: stance_calibrate::targets::plate_json(cli.plate).to_string().trim_matches('"').to_string(),
-        cutoff_hz: cli.cutoff_hz,
-        max_marker_error_m: cli.max_marker_error_m,
-        jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let options = stance_diagnose::chain::ChainOptions::new(
+        cli.marker_set.clone().context("--manifest needs --marker-set")?,
+        cli.scenario.clone().context("--manifest needs --scenario")?,
+        cli.plate,
+        cli.cutoff_hz,
+        cli.max_marker_error_m,
+    );
     let chain = stance_diagnose::chain::run_chain(manifest, &subject, &options, &out_dir.join("chain"))?;
     eprintln!("stance-diagnose: {subject}: {} dynamic trials ({})", chain.trials.len(), chain.trials.join(", "));
     cli.coordinates = chain.coordinates;
@@ -275,14 +274,8 @@ fn real_main() -> Result<()> {
     match &cli.command {
         Some(Cmd::Summary { curves, windows, out }) => return summary(curves, windows, out),
         Some(Cmd::Size { manifest, versus, subject, marker_set, scenario, plate, cutoff_hz, max_marker_error_m, mass_kg, out }) => {
-            let options = stance_diagnose::chain::ChainOptions {
-                marker_set: marker_set.clone(),
-                scenario: scenario.clone(),
-                plate: stance_calibrate::targets::plate_json(*plate).to_string().trim_matches('"').to_string(),
-                cutoff_hz: *cutoff_hz,
-                max_marker_error_m: *max_marker_error_m,
-                jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            };
+            let options =
+                stance_diagnose::chain::ChainOptions::new(marker_set.clone(), scenario.clone(), *plate, *cutoff_hz, *max_marker_error_m);
             return size(manifest, versus, subject, &options, *mass_kg, out);
         }
         Some(Cmd::Score { cases, work, out }) => return score(cases, work, out),
@@ -618,11 +611,14 @@ fn size(
     mass_kg: Option<f64>,
     out: &Path,
 ) -> Result<()> {
-    let plate = stance_calibrate::targets::parse_plate(&options.plate).map_err(anyhow::Error::msg)?;
     let curves = |manifest: &Path, dir: &str| -> Result<(Vec<TrialCurves>, PathBuf)> {
         let chain = stance_diagnose::chain::run_chain(manifest, subject, options, &out.join(dir))?;
-        let (curves, _) =
-            stance_calibrate::targets::read_trials(&chain.coordinates, &chain.forces, &chain.events, (plate, options.max_marker_error_m))?;
+        let (curves, _) = stance_calibrate::targets::read_trials(
+            &chain.coordinates,
+            &chain.forces,
+            &chain.events,
+            (options.plate, options.max_marker_error_m),
+        )?;
         Ok((curves, chain.initial))
     };
     let (with, initial) = curves(on, "on")?;

@@ -75,10 +75,7 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-fn sd(v: &[f64]) -> f64 {
-    let m = mean(v);
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)).sqrt()
-}
+use stance_stats::inference::sd;
 
 /// Peak vertical force (N), peak knee flexion (deg), average loading rate
 /// (N/s) of one trial's curves.

@@ -173,6 +173,17 @@ pub fn markers_table(path: &Path, options: &ImportOptions) -> Result<stance_tabl
 /// swapped by this rule and event contexts `Left` ↔ `Right`. Analog channels
 /// are kept as recorded. For Z-up labs only (the reflection must be in a
 /// vertical plane).
+/// Whether a trial's leg (a manifest's `leg`: `right`, `R` or empty as
+/// recorded, `left` or `L`) is the left one, which a right-leg model needs
+/// mirrored.
+pub fn leg_is_left(leg: &str) -> Result<bool, String> {
+    match leg.trim() {
+        "" | "right" | "Right" | "R" | "r" => Ok(false),
+        "left" | "Left" | "L" | "l" => Ok(true),
+        other => Err(format!("`{other}`: expected right or left (R or L)")),
+    }
+}
+
 pub fn mirror_label(label: &str, present: &std::collections::BTreeSet<&str>) -> Option<String> {
     let (prefix, name) = label.rsplit_once(':').map_or(("", label), |(p, n)| (p, n));
     let swapped = match name.chars().next()? {

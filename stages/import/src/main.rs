@@ -65,16 +65,6 @@ fn main() -> std::process::ExitCode {
     stance_table::cli::exit("stance-import", run(Args::parse()))
 }
 
-/// `--leg`: whether the trial's leg is the left (mirrored onto the model's
-/// right leg).
-fn leg_is_left(leg: Option<&str>) -> Result<bool> {
-    match leg.map(str::trim) {
-        None | Some("" | "right" | "Right" | "R" | "r") => Ok(false),
-        Some("left" | "Left" | "L" | "l") => Ok(true),
-        Some(other) => anyhow::bail!("--leg `{other}`: expected right or left (R or L)"),
-    }
-}
-
 fn run(args: Args) -> Result<()> {
     let subject = args
         .subject
@@ -91,7 +81,7 @@ fn run(args: Args) -> Result<()> {
         trial,
         wrench: WrenchOptions { cop_threshold_n: args.cop_threshold, zero_baseline: !args.no_zero_baseline },
         contact: ContactOptions { threshold_n: args.contact_threshold, min_duration_s: args.contact_min_duration },
-        mirror: args.mirror || leg_is_left(args.leg.as_deref())?,
+        mirror: args.mirror || stance_import::leg_is_left(args.leg.as_deref().unwrap_or("")).map_err(|e| anyhow::anyhow!("--leg {e}"))?,
     };
     let imported = import(&args.file, &options)?;
     let mut params = serde_json::json!({

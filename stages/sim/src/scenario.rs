@@ -286,6 +286,25 @@ impl Physics {
         .collect()
     }
 
+    /// The field named `name` ([`Physics::given`]'s names), to set.
+    pub fn slot_mut(&mut self, name: &str) -> Option<&mut Option<f64>> {
+        Some(match name {
+            "wobble_share" => &mut self.wobble_share,
+            "wobble_frequency_hz" => &mut self.wobble_frequency_hz,
+            "wobble_damping_per_s" => &mut self.wobble_damping_per_s,
+            "foot_friction" => &mut self.foot_friction,
+            "contact_stiffness_n_per_m15" => &mut self.contact_stiffness_n_per_m15,
+            "contact_damping_s_per_m" => &mut self.contact_damping_s_per_m,
+            "joint_damping_nms_per_rad" => &mut self.joint_damping_nms_per_rad,
+            "end_range_stiffness_nm_per_deg" => &mut self.end_range_stiffness_nm_per_deg,
+            "heel_pad_stiffness_n_per_m15" => &mut self.heel_pad_stiffness_n_per_m15,
+            "heel_pad_damping_s_per_m" => &mut self.heel_pad_damping_s_per_m,
+            "leg_mass_scale" => &mut self.leg_mass_scale,
+            "leg_com_shift" => &mut self.leg_com_shift,
+            _ => return None,
+        })
+    }
+
     /// A `physics = { … }` line that [`Params::parse`] reads back to the
     /// same values (shortest round-trip decimals); empty when nothing is
     /// given.
