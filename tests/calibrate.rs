@@ -156,14 +156,21 @@ fn targets_and_objective_from_the_measured_chain() {
     let (ok, out, err) = calibrate(&p, &["objective", "--targets", "targets.parquet", "--params", "targets.toml"]);
     assert!(ok, "{err}");
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Sample 0 of the curves is the simulation's own Force On: its first
+    // sample (within 8 ms) whose vertical force passes 10 N, the rule
+    // `stance-import` applies to a plate (the calibration's documented
+    // alignment).
+    let force_on = |o: &stance_sim::scenario::Outcome| o.samples.iter().take(9).position(|s| s.grf[2] > 10.0).unwrap_or(0);
     let outcome = stance_sim::scenario::run(&params).unwrap();
-    assert!(outcome.samples.len() >= 200);
+    let on = force_on(&outcome);
+    eprintln!("the initial conditions' simulation passes 10 N at {on} ms");
+    assert!(outcome.samples.len() >= 200 + on, "{} samples", outcome.samples.len());
     let mut want = 0.0;
     for (k, name) in variables.iter().enumerate() {
         let rows: Vec<usize> = (0..targets.num_rows()).filter(|&r| variable.value(r) == *name).collect();
         let mut part = 0.0;
         for (i, &r) in rows.iter().enumerate() {
-            let s = &outcome.samples[i];
+            let s = &outcome.samples[i + on];
             let sim = if k < 9 { s.angles_deg[k] } else { s.grf[k - 9] };
             part += ((mean[r] - sim) / sd_mean[r]).powi(2);
         }
@@ -235,12 +242,14 @@ fn targets_and_objective_from_the_measured_chain() {
     let (c_var, c_sim, c_mean, c_sd) =
         (curves.str("variable").unwrap(), column(&curves, "simulated"), column(&curves, "mean"), column(&curves, "sd"));
     let (t_sd, outcome) = (column(&targets, "sd"), stance_sim::scenario::run(&calibrated).unwrap());
+    let on = force_on(&outcome);
+    assert!(outcome.samples.len() >= 200 + on, "{} samples", outcome.samples.len());
     for (k, name) in variables.iter().enumerate() {
         let rows: Vec<usize> = (0..curves.num_rows()).filter(|&r| c_var.value(r) == *name).collect();
         let t_rows: Vec<usize> = (0..targets.num_rows()).filter(|&r| variable.value(r) == *name).collect();
         assert_eq!(rows.len(), 200, "{name}");
         for (i, (&r, &tr)) in rows.iter().zip(&t_rows).enumerate() {
-            let s = &outcome.samples[i];
+            let s = &outcome.samples[i + on];
             let sim = if k < 9 { s.angles_deg[k] } else { s.grf[k - 9] };
             assert!((c_sim[r] - sim).abs() <= 1e-9 * sim.abs().max(1.0), "{name} at {i} ms: {} vs stance-sim run's {sim}", c_sim[r]);
             assert_eq!((c_mean[r], c_sd[r]), (mean[tr], t_sd[tr]), "{name} at {i} ms");

@@ -331,7 +331,8 @@ fn check_candidates(p: &Project, d: &serde_json::Value) {
     let text = p.read("diagnosis/model.toml");
     let model = stance_sim::scenario::Params::parse(&text, "model.toml").unwrap_or_else(|e| panic!("{e}"));
     let run = stance_sim::scenario::run(&model).unwrap_or_else(|e| panic!("{e}\n{text}"));
-    assert_eq!(run.samples.len(), 200);
+    // 200 samples from its own Force On, and up to 8 ms before it.
+    assert_eq!(run.samples.len(), 208);
     if let Some(a) = left_out.first().filter(|a| **a != "sync_offset") {
         assert!(text.contains(&format!("with {a} added")) && model.physics.is_some(), "{text}");
         assert!(d["effects"]["change"]["peak_valgus_moment_nm"].is_number(), "{}", d["effects"]);

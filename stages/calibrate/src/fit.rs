@@ -237,24 +237,26 @@ pub fn fit_table(problem: &Problem, simulated: &[[f64; 12]], mass_kg: f64) -> Ve
 }
 
 /// A model's simulation from a trial's own initial conditions: `params`
-/// (subject, scenario, model options) at `initial`, driven by the
-/// stimulation `parameters`, over `samples` samples at 1 ms. The outer
+/// (subject, scenario, model options) at the trial's initial conditions,
+/// driven by the stimulation `parameters`, over `samples` samples at 1 ms
+/// from its own Force On, low-passed as the trial's curves were. The outer
 /// error is a parameter file that does not prepare; the inner one a
 /// simulation that diverged (why, and when).
 pub fn predicted_curves(
     params: &Params,
     parameters: &[f64],
-    initial: &stance_sim::initial::InitialConditions,
+    trial: &TrialCurves,
     samples: usize,
 ) -> Result<Result<Vec<[f64; 12]>, String>, ScenarioError> {
+    let initial = &trial.initial;
     let mut p = params.clone();
     p.posture = initial.posture.clone();
     p.velocity = initial.velocity.clone();
     p.pelvis = initial.pelvis.clone();
-    p.duration_s = Some((samples - 1) as f64 * STEP_S);
+    p.duration_s = Some(crate::objective::duration_for(samples));
     let prepared = prepare(&p)?;
     let mut data = prepared.sim.data.clone();
-    Ok(simulated_curves(&prepared, &stimulation(parameters), &mut data).map_err(|e| e.to_string()))
+    Ok(simulated_curves(&prepared, &stimulation(parameters), &mut data, trial.lowpass_hz).map_err(|e| e.to_string()))
 }
 
 /// One trial's prediction: the calibrated model (`params`, the parameters
@@ -270,7 +272,7 @@ pub fn prediction(
     trial: &TrialCurves,
     mass_kg: f64,
 ) -> Result<(Vec<VariableFit>, Option<String>), ScenarioError> {
-    let (simulated, diverged) = match predicted_curves(params, parameters, &trial.initial, PREDICTION_SAMPLES)? {
+    let (simulated, diverged) = match predicted_curves(params, parameters, trial, PREDICTION_SAMPLES)? {
         Ok(c) => (c, None),
         Err(e) => (Vec::new(), Some(e)),
     };
@@ -309,7 +311,8 @@ pub fn calibrated_toml(p: &Params, stimulation: &[f64], header: &str) -> Result<
     if let Some(s) = p.step_s {
         let _ = writeln!(text, "step_s = {s}");
     }
-    let _ = writeln!(text, "duration_s = {:.3}", (SAMPLES - 1) as f64 * STEP_S);
+    // Long enough for the curves from the simulation's own Force On.
+    let _ = writeln!(text, "duration_s = {:.3}", crate::objective::duration_for(SAMPLES));
     let _ = writeln!(text, "joint_limits = true");
     if let Some(v) = &p.variability {
         text.push_str(&stance_sim::perturb::to_toml(v));

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use arrow_array::{ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use clap::{Parser, Subcommand};
 use stance_calibrate::objective::{Problem, parameters};
-use stance_calibrate::targets::{SAMPLES, STEP_S, Targets, VARIABLES, ensemble};
+use stance_calibrate::targets::{Reading, SAMPLES, STEP_S, Targets, TrialPaths, VARIABLES, ensemble};
 use stance_table::{Provenance, read_table};
 
 #[derive(Parser)]
@@ -55,6 +55,20 @@ enum Cmd {
         /// not to follow the markers (say why in the pipeline).
         #[arg(long, default_value_t = stance_calibrate::targets::MAX_MARKER_ERROR_M)]
         max_marker_error_m: f64,
+        /// Low-pass the nine rotations from heel strike on only (Hz; zero
+        /// lag, second order, the ends reflected), for coordinates from the
+        /// unfiltered markers' inverse kinematics: a filter across heel
+        /// strike mixes the flight with the impact. Recorded in the targets,
+        /// so that `run` filters the simulation's the same way.
+        #[arg(long)]
+        stance_lowpass: Option<f64>,
+        /// The initial conditions' values and rates at heel strike:
+        /// `flight` (a least-squares quadratic through the 100 ms before it
+        /// and at it, evaluated at it: the flight's state, which the impact
+        /// does not reach), `flight:MS` (another window) or `centred` (a
+        /// line through the five frames around it).
+        #[arg(long, default_value = "flight", value_parser = stance_sim::initial::RateEstimate::parse)]
+        rates: stance_sim::initial::RateEstimate,
         /// sidestep or drop-landing.
         #[arg(long)]
         scenario: String,
@@ -140,6 +154,13 @@ enum Cmd {
         /// inverse kinematics (m; as `targets --max-marker-error-m`).
         #[arg(long, default_value_t = stance_calibrate::targets::MAX_MARKER_ERROR_M)]
         max_marker_error_m: f64,
+        /// The initial conditions' values and rates at heel strike:
+        /// `flight` (a least-squares quadratic through the 100 ms before it
+        /// and at it, evaluated at it: the flight's state, which the impact
+        /// does not reach), `flight:MS` (another window) or `centred` (a
+        /// line through the five frames around it).
+        #[arg(long, default_value = "flight", value_parser = stance_sim::initial::RateEstimate::parse)]
+        rates: stance_sim::initial::RateEstimate,
     },
     /// eq. 1 of a parameter file's simulation (muscle-driven, 0–199 ms)
     /// against a targets table; prints JSON.
@@ -159,8 +180,22 @@ fn main() -> std::process::ExitCode {
 
 fn real_main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Targets { coordinates, forces, events, plate, max_marker_error_m, scenario, subject, out, out_initial } => {
-            targets(&coordinates, &forces, &events, (plate, max_marker_error_m), &scenario, &subject, &out, &out_initial)
+        Cmd::Targets {
+            coordinates,
+            forces,
+            events,
+            plate,
+            max_marker_error_m,
+            stance_lowpass,
+            rates,
+            scenario,
+            subject,
+            out,
+            out_initial,
+        } => {
+            let paths = TrialPaths { coordinates: &coordinates, forces: &forces, events: &events };
+            let reading = Reading { plate, max_marker_error_m, rates, lowpass_hz: stance_lowpass };
+            targets(&paths, &reading, &scenario, &subject, &out, &out_initial)
         }
         Cmd::Objective { targets, params } => objective(&targets, &params),
         Cmd::Run {
@@ -181,13 +216,17 @@ fn real_main() -> Result<()> {
             events,
             plate,
             max_marker_error_m,
+            rates,
         } => {
+            let paths = TrialPaths { coordinates: &coordinates, forces: &forces, events: &events };
             let predict = if coordinates.is_empty() {
                 Vec::new()
             } else {
-                stance_calibrate::targets::read_trials(&coordinates, &forces, &events, (plate, max_marker_error_m))?.0
+                // The trials read as the targets were (their stance low-pass).
+                let lowpass_hz = read_targets(&targets)?.lowpass_hz;
+                stance_calibrate::targets::read_trials(&paths, &Reading { plate, max_marker_error_m, rates, lowpass_hz })?.0
             };
-            let inputs: Vec<PathBuf> = coordinates.into_iter().chain(forces).chain(events).collect();
+            let inputs: Vec<PathBuf> = paths.all().cloned().collect();
             let budget = stance_calibrate::fit::Budget { evaluations, chains, seed, cycles, adjustments };
             let outputs = Outputs { params: &out, fit: &out_fit, curves: out_curves.as_deref(), moments: out_moments.as_deref() };
             run(&targets, &initial, &budget, checkpoint.as_deref(), &outputs, (&predict, &inputs))
@@ -197,10 +236,8 @@ fn real_main() -> Result<()> {
 
 #[allow(clippy::too_many_arguments)]
 fn targets(
-    coordinates: &[PathBuf],
-    forces: &[PathBuf],
-    events: &[PathBuf],
-    (plate, max_marker_error_m): (i64, f64),
+    paths: &TrialPaths,
+    reading: &Reading,
     scenario: &str,
     subject: &str,
     out: &Path,
@@ -211,7 +248,8 @@ fn targets(
     }
     let spec = stance_sim::scenario::SubjectSpec::from_cli(subject)?;
     let (sex, mass, height) = (spec.sex, spec.mass_kg, spec.height_m);
-    let (curves, synthetic) = stance_calibrate::targets::read_trials(coordinates, forces, events, (plate, max_marker_error_m))?;
+    let (curves, synthetic) = stance_calibrate::targets::read_trials(paths, reading)?;
+    let Reading { plate, max_marker_error_m, rates, lowpass_hz } = *reading;
     let t = ensemble(&curves)?;
     let mut params = serde_json::json!({
         "trials": t.trials,
@@ -224,15 +262,20 @@ fn targets(
         // Only when raised, so that default targets keep their provenance.
         params["max_marker_error_m"] = serde_json::json!(max_marker_error_m);
     }
+    params["initial_rates"] = serde_json::json!(rates.label());
+    if let Some(f) = lowpass_hz {
+        params["stance_lowpass_hz"] = serde_json::json!(f);
+    }
     let mut prov = Provenance::new("stance-calibrate targets", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic);
-    for p in coordinates.iter().chain(forces).chain(events) {
+    for p in paths.all() {
         prov = prov.with_input(p)?;
     }
     // The initial conditions: what `stance-sim run` reads back, and accepts.
     let source = format!("the mean over {} ({})", t.trials.join(", "), t.subject);
     let mut text =
         stance_sim::initial::to_toml(&t.initial, scenario, &stance_sim::scenario::SubjectSpec::basic(&sex, mass, height), &source);
-    text.push_str(&format!("duration_s = {:.3}\n", (SAMPLES - 1) as f64 * STEP_S));
+    // Long enough for the curves from the simulation's own Force On.
+    text.push_str(&format!("duration_s = {:.3}\n", stance_calibrate::objective::duration_for(SAMPLES)));
     // A calibrated model stops at the ends of its joints' ranges.
     text.push_str("joint_limits = true\n");
     let ics: Vec<_> = curves.iter().map(|c| c.initial.clone()).collect();
@@ -305,6 +348,7 @@ fn read_targets(path: &Path) -> Result<Targets> {
             velocity: Default::default(),
             pelvis: Default::default(),
         },
+        lowpass_hz: t.provenance.as_ref().and_then(|p| p.params.get("stance_lowpass_hz")).and_then(|v| v.as_f64()),
     };
     for r in 0..t.num_rows() {
         let j = VARIABLES

@@ -20,12 +20,37 @@
 //! prepared state with its own initial activations (its first node, as a
 //! parameter file of it would), so that the calibrated file reproduces the
 //! calibration's J exactly.
+//!
+//! **One heel strike for both** ([`simulated_curves`]). A recording's time
+//! zero is its plate's Force On: the first sample above 10 N, which comes
+//! 1–2 ms after the foot touches. A simulation starts with the foot at the
+//! plate, its force rising from zero. Its curves are taken from its own
+//! Force On by the same rule ([`FORCE_ON_N`] on its vertical ground
+//! reaction at 1 ms), so that sample 0 of both is the same event: without
+//! it every simulated force lagged the recordings' by that rise (on the
+//! benchmark's controls the vertical force 53 N below at 0 ms, the
+//! antero-posterior 263 N below at 3 ms, and a `sync_offset` of −2 to −3 ms
+//! found where there was none). The simulation runs [`ALIGN_SAMPLES`] ms
+//! longer for it; one whose force never reaches the threshold within them
+//! is taken from its start.
 
 use stance_body::muscles::{GROUPS, Stimulation};
 use stance_body::system::SystemData;
 use stance_sim::scenario::{Params, Prepared, ScenarioError, prepare};
 
 use crate::targets::{SAMPLES, Targets, VARIABLES};
+
+/// The Force On rule on the simulated vertical ground reaction (N), as
+/// `stance-import`'s on a recording's.
+pub const FORCE_ON_N: f64 = 10.0;
+/// How many samples (ms) after its start a simulation's Force On may come.
+pub const ALIGN_SAMPLES: usize = 8;
+
+/// The duration to simulate for `samples` curve samples from the
+/// simulation's own Force On.
+pub fn duration_for(samples: usize) -> f64 {
+    (samples.saturating_sub(1) + ALIGN_SAMPLES) as f64 * 1e-3
+}
 
 /// Stimulation parameters: 12 groups × 5 nodes.
 pub const PARAMETERS: usize = 60;
@@ -101,7 +126,7 @@ impl Problem {
             ));
         }
         let mut p = params.clone();
-        p.duration_s = Some((SAMPLES - 1) as f64 * 1e-3);
+        p.duration_s = Some(duration_for(SAMPLES));
         let prepared = prepare(&p)?;
         Ok(Problem { targets, prepared, adjust: None })
     }
@@ -114,7 +139,7 @@ impl Problem {
     /// The simulated curves of a stimulation (sample i, variable j). A
     /// simulation that diverges is an error.
     pub fn curves(&self, stimulation: &Stimulation, data: &mut SystemData) -> Result<Vec<[f64; 12]>, ScenarioError> {
-        simulated_curves(&self.prepared, stimulation, data)
+        simulated_curves(&self.prepared, stimulation, data, self.targets.lowpass_hz)
     }
 
     /// eq. 1 at the 60 parameters (of the adjusted curves, where the
@@ -133,10 +158,19 @@ impl Problem {
 }
 
 /// The 12 variables of a prepared model's simulation with `stimulation`,
-/// one row per step of its duration (sample i, variable j), from its
-/// prepared state with the stimulation's own initial activations. A
-/// simulation that diverges is an error.
-pub fn simulated_curves(prepared: &Prepared, stimulation: &Stimulation, data: &mut SystemData) -> Result<Vec<[f64; 12]>, ScenarioError> {
+/// one row per ms (sample i, variable j) from its own Force On (see the
+/// module doc), as many as its duration holds less [`ALIGN_SAMPLES`]
+/// ([`duration_for`] gives the duration), from its prepared state with the
+/// stimulation's own initial activations, its rotations low-passed from
+/// there as the recordings' were (`lowpass_hz`:
+/// [`crate::targets::stance_lowpass`]). A simulation that diverges is an
+/// error.
+pub fn simulated_curves(
+    prepared: &Prepared,
+    stimulation: &Stimulation,
+    data: &mut SystemData,
+    lowpass_hz: Option<f64>,
+) -> Result<Vec<[f64; 12]>, ScenarioError> {
     let model = &prepared.sim.system.model;
     let j = stance_sim::leg::joints(model);
     let q = |y: &[f64], joint: usize| y[model.joints[joint].idx_q].to_degrees();
@@ -163,6 +197,13 @@ pub fn simulated_curves(prepared: &Prepared, stimulation: &Stimulation, data: &m
             grf.z,
         ]);
     })?;
+    let samples = out.len().saturating_sub(ALIGN_SAMPLES);
+    let on = out.iter().take(ALIGN_SAMPLES + 1).position(|r| r[11] > FORCE_ON_N).unwrap_or(0);
+    out.drain(..on);
+    out.truncate(samples);
+    if let Some(f) = lowpass_hz {
+        crate::targets::stance_lowpass(&mut out, f).map_err(ScenarioError::Params)?;
+    }
     Ok(out)
 }
 

@@ -26,13 +26,29 @@
 //! (n − 1); eq. 1's SD_j is the SD averaged over the 200 samples. At least
 //! three trials ([`MIN_TRIALS`]).
 //!
+//! **Stance low-pass** ([`stance_lowpass`], `--stance-lowpass HZ`, what
+//! the diagnosis's chain uses): the coordinates then come from the
+//! inverse kinematics of the *unfiltered* markers, and the nine rotations
+//! are low-passed over the 200 ms from heel strike on only (zero lag, the
+//! ends reflected), never across it. A low-pass across heel strike mixes
+//! the flight with the impact: on 8 synthetic sidesteps (200 Hz markers, 1
+//! mm noise) the 20 Hz-filtered markers' ankle was +1.8° off the simulated
+//! state at 20 ms, the subtalar +1.6° at 5 ms, the knee +1.1° at 15 ms —
+//! shifts no model can fit. The simulation's rotations are filtered by the
+//! same filter from its own heel strike before eq. 1 or a residual
+//! compares them (`objective::simulated_curves`): like with like, so the
+//! filter smooths noise and transients alike in both and biases neither.
+//! Without it (the study pipelines' tables of filtered markers) the curves
+//! are taken as they are.
+//!
 //! **Initial conditions**: each trial's coordinates and rates at heel strike
 //! ([`stance_sim::initial::from_coordinates`]: the pelvis's orientation,
 //! velocity and angular velocity, the six leg coordinates and their
-//! rates), averaged over the trials.
+//! rates, by default from a quadratic through the 100 ms of flight before
+//! it: [`stance_sim::initial::RateEstimate`]), averaged over the trials.
 
 use arrow_array::Array;
-use stance_sim::initial::{InitialConditions, from_coordinates};
+use stance_sim::initial::{InitialConditions, RateEstimate, from_coordinates};
 use stance_sim::scenario::{PelvisSpec, PostureSpec, VelocitySpec};
 use stance_table::Table;
 
@@ -84,6 +100,48 @@ pub struct TrialTables<'a> {
     pub events: &'a Table,
 }
 
+/// How the trials are read: the landing plate ([`AUTO_PLATE`]: each
+/// trial's own), the largest RMS marker error of a frame's inverse
+/// kinematics, how the initial conditions' values and rates at heel strike
+/// are estimated, and the stance low-pass of the rotations (Hz; see the
+/// module doc), if any.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    pub plate: i64,
+    pub max_marker_error_m: f64,
+    pub rates: RateEstimate,
+    pub lowpass_hz: Option<f64>,
+}
+
+impl Default for Reading {
+    fn default() -> Self {
+        Reading { plate: AUTO_PLATE, max_marker_error_m: MAX_MARKER_ERROR_M, rates: RateEstimate::default(), lowpass_hz: None }
+    }
+}
+
+/// The order of the stance low-pass: a second-order Butterworth run
+/// forwards and backwards (zero lag), as the pipelines' marker filter.
+pub const LOWPASS_ORDER: usize = 2;
+
+/// The stance low-pass: the nine rotations of `curves` (sample i at heel
+/// strike + i ms) filtered from heel strike on, zero lag, at `cutoff_hz`,
+/// the series' ends extended by odd reflection (SciPy's `sosfiltfilt`
+/// padding), so that no sample before heel strike enters. The recordings'
+/// curves and a simulation's get the same filter (eq. 1 compares like with
+/// like); the forces are not filtered.
+pub fn stance_lowpass(curves: &mut [[f64; 12]], cutoff_hz: f64) -> Result<(), String> {
+    let sos = stance_filter::design(LOWPASS_ORDER, stance_filter::Band::Lowpass(cutoff_hz), 1.0 / STEP_S)
+        .map_err(|e| format!("the stance low-pass at {cutoff_hz} Hz: {e}"))?;
+    for j in 0..9 {
+        let x: Vec<f64> = curves.iter().map(|r| r[j]).collect();
+        let y = sos.filtfilt(&x).map_err(|e| format!("the stance low-pass of {}: {e}", VARIABLES[j].0))?;
+        for (r, v) in curves.iter_mut().zip(y) {
+            r[j] = v;
+        }
+    }
+    Ok(())
+}
+
 /// One trial's 12 curves from heel strike.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialCurves {
@@ -93,6 +151,9 @@ pub struct TrialCurves {
     /// values[i][j]: sample i, variable j.
     pub values: Vec<[f64; 12]>,
     pub initial: InitialConditions,
+    /// The stance low-pass the rotations had (Hz), if any: a simulation
+    /// compared with them gets the same ([`stance_lowpass`]).
+    pub lowpass_hz: Option<f64>,
 }
 
 /// The targets of one subject.
@@ -107,6 +168,9 @@ pub struct Targets {
     pub sd_mean: [f64; 12],
     /// The initial conditions averaged over the trials (time: 0, heel strike).
     pub initial: InitialConditions,
+    /// The stance low-pass of the rotations (Hz), if any: a simulation's
+    /// get the same before eq. 1 compares them.
+    pub lowpass_hz: Option<f64>,
 }
 
 fn first_str(t: &Table, column: &str) -> Result<String, TargetError> {
@@ -245,8 +309,9 @@ pub fn landing_plate(forces: &Table, events: &Table) -> Result<i64, TargetError>
 /// a frame of the window whose inverse kinematics is more than
 /// `max_marker_error_m` RMS from its markers refuses the trial
 /// ([`MAX_MARKER_ERROR_M`] by default).
-pub fn trial_curves(tables: &TrialTables, plate: i64, max_marker_error_m: f64) -> Result<TrialCurves, TargetError> {
+pub fn trial_curves(tables: &TrialTables, reading: &Reading) -> Result<TrialCurves, TargetError> {
     let TrialTables { coordinates, forces, events } = tables;
+    let Reading { plate, max_marker_error_m, rates, lowpass_hz } = *reading;
     expect_table(coordinates, "model_coordinates", "stance-sim ik")?;
     expect_table(forces, "forces", "stance-import or stance-filter")?;
     expect_table(events, "events", "stance-import")?;
@@ -313,13 +378,17 @@ pub fn trial_curves(tables: &TrialTables, plate: i64, max_marker_error_m: f64) -
             })?;
         }
     }
-    let (posture, velocity, pelvis) = from_coordinates(coordinates, &coordinates.path.display().to_string(), heel_strike_s)?;
+    if let Some(f) = lowpass_hz {
+        stance_lowpass(&mut values, f).map_err(|e| err(format!("{}: {subject} {trial}: {e}", coordinates.path.display())))?;
+    }
+    let (posture, velocity, pelvis) = from_coordinates(coordinates, &coordinates.path.display().to_string(), heel_strike_s, rates)?;
     Ok(TrialCurves {
         subject,
         trial,
         heel_strike_s,
         values,
         initial: InitialConditions { time_s: heel_strike_s, posture, velocity, pelvis },
+        lowpass_hz,
     })
 }
 
@@ -328,15 +397,32 @@ fn keys(t: &Table) -> Result<(String, String), TargetError> {
     Ok((first_str(t, "subject")?, first_str(t, "trial")?))
 }
 
-/// Each trial's curves and initial conditions from its tables, heel strike
-/// on plate `plate` (the tables matched by their subject and trial keys,
-/// not by their order), and whether any is synthetic.
-pub fn read_trials(
-    coordinates: &[std::path::PathBuf],
-    forces: &[std::path::PathBuf],
-    events: &[std::path::PathBuf],
-    (plate, max_marker_error_m): (i64, f64),
-) -> Result<(Vec<TrialCurves>, bool), TargetError> {
+/// The tables of a subject's trials: `coordinates`, `forces` and `events`.
+#[derive(Debug, Clone, Copy)]
+pub struct TrialPaths<'a> {
+    pub coordinates: &'a [std::path::PathBuf],
+    pub forces: &'a [std::path::PathBuf],
+    pub events: &'a [std::path::PathBuf],
+}
+
+impl TrialPaths<'_> {
+    /// Every input table, for provenance.
+    pub fn all(&self) -> impl Iterator<Item = &std::path::PathBuf> {
+        self.coordinates.iter().chain(self.forces).chain(self.events)
+    }
+}
+
+/// Each trial's curves and initial conditions from its tables, read as
+/// `reading` says (the tables matched by their subject and trial keys, not
+/// by their order), and whether any is synthetic.
+pub fn read_trials(paths: &TrialPaths, reading: &Reading) -> Result<(Vec<TrialCurves>, bool), TargetError> {
+    let TrialPaths { coordinates, forces, events } = *paths;
+    let max_marker_error_m = reading.max_marker_error_m;
+    if let Some(f) = reading.lowpass_hz
+        && !(f.is_finite() && f > 0.0 && f < 0.5 / STEP_S)
+    {
+        return Err(err(format!("--stance-lowpass {f}: expected a cut-off in Hz between 0 and {} (the curves' Nyquist)", 0.5 / STEP_S)));
+    }
     if !(max_marker_error_m > 0.0 && max_marker_error_m <= 0.2) {
         return Err(err(format!("--max-marker-error-m {max_marker_error_m}: expected metres, more than 0 and at most 0.2")));
     }
@@ -357,7 +443,7 @@ pub fn read_trials(
             found.ok_or_else(|| err(format!("{}: no {what} table of {} {} among --{what}", c.path.display(), key.0, key.1)))
         };
         let (f, e) = (find(&ft, "forces")?, find(&et, "events")?);
-        curves.push(trial_curves(&TrialTables { coordinates: c, forces: &ft[f], events: &et[e] }, plate, max_marker_error_m)?);
+        curves.push(trial_curves(&TrialTables { coordinates: c, forces: &ft[f], events: &et[e] }, reading)?);
     }
     let synthetic = ct.iter().any(|c| c.provenance.as_ref().is_some_and(|p| p.synthetic));
     Ok((curves, synthetic))
@@ -479,7 +565,14 @@ pub fn ensemble(curves: &[TrialCurves]) -> Result<Targets, TargetError> {
         )));
     }
     let initial = mean_initial(&curves.iter().map(|c| c.initial.clone()).collect::<Vec<_>>());
-    Ok(Targets { subject, trials, mean, sd, sd_mean, initial })
+    let lowpass_hz = curves[0].lowpass_hz;
+    if let Some(other) = curves.iter().find(|c| c.lowpass_hz != lowpass_hz) {
+        return Err(err(format!(
+            "{subject}: trial {} was low-passed at {:?} Hz, {} at {:?} Hz: one stance low-pass per ensemble",
+            other.trial, other.lowpass_hz, curves[0].trial, lowpass_hz
+        )));
+    }
+    Ok(Targets { subject, trials, mean, sd, sd_mean, initial, lowpass_hz })
 }
 
 #[cfg(test)]
@@ -516,7 +609,48 @@ mod tests {
                 velocity: VelocitySpec { pelvis_m_s: Some([offset, 0.0, -1.0]), ..Default::default() },
                 pelvis: PelvisSpec::default(),
             },
+            lowpass_hz: None,
         }
+    }
+
+    #[test]
+    fn the_stance_low_pass_filters_the_rotations_from_heel_strike_on() {
+        // Away from the ends a ramp passes unchanged (zero lag); at heel
+        // strike the padding's transient is the filter's, the same for a
+        // recording and a simulation: the filter is linear, so the
+        // residual of two filtered curves is the filtered residual.
+        let ramp: Vec<[f64; 12]> = (0..SAMPLES).map(|i| std::array::from_fn(|j| 3.0 + (j as f64 + 1.0) * i as f64 * 0.1)).collect();
+        let wave: Vec<[f64; 12]> = (0..SAMPLES).map(|i| std::array::from_fn(|j| (i as f64 * 0.05 * (j as f64 + 1.0)).sin())).collect();
+        let (mut fr, mut fw) = (ramp.clone(), wave.clone());
+        let mut diff: Vec<[f64; 12]> = ramp.iter().zip(&wave).map(|(a, b)| std::array::from_fn(|j| a[j] - b[j])).collect();
+        for c in [&mut fr, &mut fw, &mut diff] {
+            stance_lowpass(c, 20.0).unwrap();
+        }
+        let end = (0..9).map(|j| (fr[0][j] - ramp[0][j]).abs() / ((j as f64 + 1.0) * 0.1)).fold(0.0, f64::max);
+        eprintln!("the stance low-pass of a ramp at heel strike: {end:.3} samples' rise off");
+        for i in 0..SAMPLES {
+            for j in 0..12 {
+                // Within 0.05 samples' rise of the ramp by 50 ms from the ends.
+                let inside = (50..SAMPLES - 50).contains(&i);
+                let rise = (j as f64 + 1.0) * 0.1;
+                assert!(!inside || (fr[i][j] - ramp[i][j]).abs() < 0.05 * rise, "{i} {j}: {} vs {}", fr[i][j], ramp[i][j]);
+                assert!((fr[i][j] - fw[i][j] - diff[i][j]).abs() < 1e-9, "not linear at {i} {j}");
+            }
+        }
+        // A step at 100 ms is smoothed in the rotations, not in the forces.
+        let mut step: Vec<[f64; 12]> = (0..SAMPLES).map(|i| [if i < 100 { 0.0 } else { 1.0 }; 12]).collect();
+        stance_lowpass(&mut step, 20.0).unwrap();
+        assert!(step[99][0] > 0.2 && step[99][0] < 0.8 && step[99][9] == 0.0 && step[100][11] == 1.0, "{:?}", step[99]);
+        assert!(stance_lowpass(&mut step, 600.0).unwrap_err().contains("600 Hz"));
+        // One low-pass per ensemble.
+        let mut mixed = vec![curves("T01", 0.0), curves("T02", 1.0), curves("T03", 2.0)];
+        mixed[1].lowpass_hz = Some(20.0);
+        let e = ensemble(&mixed).unwrap_err().to_string();
+        assert!(e.contains("one stance low-pass per ensemble"), "{e}");
+        for c in &mut mixed {
+            c.lowpass_hz = Some(20.0);
+        }
+        assert_eq!(ensemble(&mixed).unwrap().lowpass_hz, Some(20.0));
     }
 
     #[test]

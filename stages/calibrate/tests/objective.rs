@@ -30,6 +30,7 @@ fn targets(mean: Vec<[f64; 12]>) -> Targets {
         mean,
         sd_mean: [1.0; 12],
         initial: InitialConditions { time_s: 0.0, posture: Default::default(), velocity: Default::default(), pelvis: Default::default() },
+        lowpass_hz: None,
     }
 }
 
@@ -87,7 +88,7 @@ fn a_trial_is_predicted_from_its_own_initial_conditions() {
     let curves = own.curves(&stimulation(&p0), &mut data).unwrap();
     let ic =
         |p: &Params| InitialConditions { time_s: 0.0, posture: p.posture.clone(), velocity: p.velocity.clone(), pelvis: p.pelvis.clone() };
-    let trial = TrialCurves { subject: "S01".into(), trial: "T02".into(), heel_strike_s: 0.3, values: curves.clone(), initial: ic(&other) };
+    let trial = TrialCurves { subject: "S01".into(), trial: "T02".into(), heel_strike_s: 0.3, values: curves.clone(), initial: ic(&other), lowpass_hz: None };
     let problem = Problem::new(targets(vec![[0.0; 12]; SAMPLES]), &calibrated).unwrap();
     let (rows, diverged) = prediction(&problem, &calibrated, &p0, &trial, 80.0).unwrap();
     assert!(diverged.is_none());

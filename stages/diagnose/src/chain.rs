@@ -12,13 +12,19 @@
 //!    `left` is mirrored onto the model's right leg; contacts (`Force On`)
 //!    detected on the unfiltered vertical force, so recordings with no
 //!    events in the C3D work;
-//! 2. `stance-filter`: markers low-passed at `cutoff_hz` (zero lag; gaps up
-//!    to 10 samples filled; runs between gaps too short to filter dropped);
+//! 2. `stance-filter`: the static trial's markers low-passed at `cutoff_hz`
+//!    (zero lag; gaps up to 10 samples filled; runs between gaps too short
+//!    to filter dropped);
 //! 3. `stance-kinematics calibrate`: the subject model from the static
 //!    trial with the given marker set;
-//! 4. `stance-sim ik`: the simulation model's own coordinates;
+//! 4. `stance-sim ik`: the simulation model's own coordinates from each
+//!    dynamic trial's *unfiltered* markers: a low-pass across heel strike
+//!    would mix the flight with the impact (`stance_calibrate::targets`);
+//!    the diagnosis low-passes the rotations at `cutoff_hz` from heel
+//!    strike on instead, recordings and simulations alike;
 //! 5. `stance-calibrate targets`: the initial conditions (the base's start)
-//!    on each trial's landing plate.
+//!    on each trial's landing plate, each from a quadratic through the
+//!    100 ms of flight before heel strike (`--rates flight`).
 //!
 //! The manifest is a cohort manifest (`subject, trial, file, sex, mass_kg,
 //! height_m, age_y`, with `kind` = `static` or `dynamic`, a dynamic trial's

@@ -383,7 +383,7 @@ pub fn model_candidates(
                 let h = cv.heldout.iter().find(|h| h.trial == t.trial).expect("a tested trial is held out in a fold");
                 let fold = &cv.folds[h.fold];
                 let (values, stimulation) = (&folds[h.fold].values, &folds[h.fold].stimulation);
-                let simulated = predicted_curves(&c.apply(&fold.params, values), stimulation, &t.initial, SAMPLES)
+                let simulated = predicted_curves(&c.apply(&fold.params, values), stimulation, t, SAMPLES)
                     .map_err(|e| DiagnoseError::Input(format!("{} {} with {}: {e}", t.subject, t.trial, c.name)))?
                     .map(|mut s| {
                         c.adjust(values, &mut s);

@@ -157,7 +157,7 @@ pub fn cross_validate(
         let predictions: Vec<Result<HeldOut, DiagnoseError>> = held
             .par_iter()
             .map(|t| {
-                let simulated = predicted_curves(&fit.params, &fit.stimulation, &t.initial, SAMPLES)
+                let simulated = predicted_curves(&fit.params, &fit.stimulation, t, SAMPLES)
                     .map_err(|e| DiagnoseError::Input(format!("{} {}: {e}", t.subject, t.trial)))?;
                 done.fetch_add(1, Ordering::Relaxed);
                 Ok(HeldOut { trial: t.trial.clone(), fold: f, simulated })

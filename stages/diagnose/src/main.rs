@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use clap::Parser;
-use stance_calibrate::targets::{STEP_S, TrialCurves};
+use stance_calibrate::targets::{Reading, STEP_S, TrialCurves, TrialPaths};
 use stance_diagnose::cluster::{Inference, Settings};
 use stance_diagnose::folds::cross_validate;
 use stance_diagnose::locate::{Located, channels, locate};
@@ -50,6 +50,18 @@ struct Cli {
     /// `events` tables of the same trials (stance-import's).
     #[arg(long, required_unless_present = "manifest", num_args = 1..)]
     events: Vec<PathBuf>,
+    /// Low-pass the rotations from heel strike on only (Hz), recordings and
+    /// simulations alike, for --coordinates from unfiltered markers (as
+    /// stance-calibrate targets' --stance-lowpass). The front door's chain
+    /// solves the unfiltered markers and filters so at --cutoff-hz.
+    #[arg(long, conflicts_with = "manifest")]
+    stance_lowpass: Option<f64>,
+    /// Each trial's initial values and rates at heel strike: `flight` (a
+    /// least-squares quadratic through the 100 ms before it and at it),
+    /// `flight:MS` or `centred` (a line through the five frames around it),
+    /// as stance-calibrate targets'.
+    #[arg(long, default_value = "flight", value_parser = stance_sim::initial::RateEstimate::parse)]
+    rates: stance_sim::initial::RateEstimate,
     /// The model the user believes: `default` (the initial parameters as
     /// they are: the study model with its wobbling masses), `rigid` (the
     /// same without wobbling masses: the model inverse dynamics assumes),
@@ -261,6 +273,7 @@ fn front_door(cli: &mut Cli, manifest: &Path, out_dir: &Path) -> Result<PathBuf>
     let chain = stance_diagnose::chain::run_chain(manifest, &subject, &options, &out_dir.join("chain"))?;
     eprintln!("stance-diagnose: {subject}: {} dynamic trials ({})", chain.trials.len(), chain.trials.join(", "));
     cli.coordinates = chain.coordinates;
+    cli.stance_lowpass = Some(options.cutoff_hz);
     cli.forces = chain.forces;
     cli.events = chain.events;
     if cli.initial.is_none() {
@@ -305,8 +318,10 @@ fn real_main() -> Result<()> {
     };
     let (base, scenario) = base_params(&cli)?;
     let mass = base.subject.as_ref().map(|s| s.mass_kg).context("the base parameters have no subject")?;
-    let (curves, synthetic) =
-        stance_calibrate::targets::read_trials(&cli.coordinates, &cli.forces, &cli.events, (cli.plate, cli.max_marker_error_m))?;
+    let paths = TrialPaths { coordinates: &cli.coordinates, forces: &cli.forces, events: &cli.events };
+    let reading =
+        Reading { plate: cli.plate, max_marker_error_m: cli.max_marker_error_m, rates: cli.rates, lowpass_hz: cli.stance_lowpass };
+    let (curves, synthetic) = stance_calibrate::targets::read_trials(&paths, &reading)?;
     let subject = curves.first().map(|c| c.subject.clone()).context("no trials")?;
     stance_diagnose::folds::check(curves.len(), cli.folds)?;
     let budget = stance_calibrate::fit::Budget::new(cli.evaluations, cli.chains.max(1), cli.seed);
@@ -399,6 +414,8 @@ fn real_main() -> Result<()> {
         "threshold": located.test.threshold,
         "permutations": located.test.permutations,
         "plate": stance_calibrate::targets::plate_json(cli.plate),
+        "initial_rates": cli.rates.label(),
+        "stance_lowpass_hz": cli.stance_lowpass,
         "candidates": candidates.iter().map(|c| c.name).collect::<Vec<_>>(),
         "candidate_evaluations": cli.candidate_evaluations,
         "refit_evaluations": cli.refit_evaluations,
@@ -407,7 +424,8 @@ fn real_main() -> Result<()> {
         "worse": cli.worse,
     });
     let mut prov = Provenance::new("stance-diagnose", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic);
-    for p in cli.coordinates.iter().chain(&cli.forces).chain(&cli.events).chain(cli.initial.iter()) {
+    let paths = TrialPaths { coordinates: &cli.coordinates, forces: &cli.forces, events: &cli.events };
+    for p in paths.all().chain(cli.initial.iter()) {
         prov = prov.with_input(p)?;
     }
     if !matches!(cli.base.as_str(), "default" | "rigid") {
@@ -613,12 +631,14 @@ fn size(
 ) -> Result<()> {
     let curves = |manifest: &Path, dir: &str| -> Result<(Vec<TrialCurves>, PathBuf)> {
         let chain = stance_diagnose::chain::run_chain(manifest, subject, options, &out.join(dir))?;
-        let (curves, _) = stance_calibrate::targets::read_trials(
-            &chain.coordinates,
-            &chain.forces,
-            &chain.events,
-            (options.plate, options.max_marker_error_m),
-        )?;
+        let paths = TrialPaths { coordinates: &chain.coordinates, forces: &chain.forces, events: &chain.events };
+        let reading = Reading {
+            plate: options.plate,
+            max_marker_error_m: options.max_marker_error_m,
+            rates: Default::default(),
+            lowpass_hz: Some(options.cutoff_hz),
+        };
+        let (curves, _) = stance_calibrate::targets::read_trials(&paths, &reading)?;
         Ok((curves, chain.initial))
     };
     let (with, initial) = curves(on, "on")?;

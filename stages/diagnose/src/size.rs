@@ -151,6 +151,7 @@ mod tests {
                 velocity: Default::default(),
                 pelvis: Default::default(),
             },
+            lowpass_hz: None,
         }
     }
 

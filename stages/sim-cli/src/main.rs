@@ -142,6 +142,13 @@ enum Cmd {
         c3d: Option<PathBuf>,
         #[arg(long, value_delimiter = ',', default_value = "RASI,LASI,SACR")]
         pelvis_markers: Vec<String>,
+        /// The values and rates at the event: `flight` (a least-squares
+        /// quadratic through the 100 ms before it and at it, evaluated at
+        /// it: for a contact, the flight's state, which the impact does not
+        /// reach), `flight:MS` (another window) or `centred` (a line through
+        /// the five frames around it: for an event within smooth motion).
+        #[arg(long, default_value = "flight", value_parser = stance_sim::initial::RateEstimate::parse)]
+        rates: stance_sim::initial::RateEstimate,
         /// sidestep or drop-landing.
         #[arg(long)]
         scenario: String,
@@ -261,13 +268,13 @@ fn real_main() -> Result<()> {
         Cmd::TuneSidestep { subject, speed_m_s, start, evaluations, seed, temperature, out } => {
             tune_sidestep(&subject, speed_m_s, start.as_deref(), evaluations, seed, temperature, &out)
         }
-        Cmd::Initial { coordinates, angles, events, event, side, c3d, pelvis_markers, scenario, subject, out } => {
+        Cmd::Initial { coordinates, angles, events, event, side, c3d, pelvis_markers, rates, scenario, subject, out } => {
             let source = match (coordinates, angles) {
                 (Some(c), _) => Source::Coordinates(c),
                 (None, Some(a)) => Source::Angles { angles: a, c3d, pelvis_markers },
                 (None, None) => bail!("give --coordinates (stance-sim ik) or --angles (stance-kinematics)"),
             };
-            initial(&source, &events, &event, &side, &scenario, &subject, &out)
+            initial(&source, rates, &events, (&event, &side), &scenario, &subject, &out)
         }
         Cmd::Ik { markers, static_markers, subject_model, segments, subject, out, out_errors } => {
             ik(&markers, &static_markers, &subject_model, &segments, &subject, &out, out_errors.as_deref())
@@ -468,9 +475,9 @@ enum Source {
 
 fn initial(
     source: &Source,
+    rates: stance_sim::initial::RateEstimate,
     events: &std::path::Path,
-    event: &str,
-    side: &str,
+    (event, side): (&str, &str),
     scenario: &str,
     subject: &str,
     out: &std::path::Path,
@@ -501,15 +508,15 @@ fn initial(
                 bail!("--side {side}: the model's coordinates are of the right leg (the simulation model's)");
             }
             let table = stance_table::read_table(path).with_context(|| format!("reading {}", path.display()))?;
-            let (posture, velocity, pelvis) = from_coordinates(&table, &path.display().to_string(), t)?;
+            let (posture, velocity, pelvis) = from_coordinates(&table, &path.display().to_string(), t, rates)?;
             (InitialConditions { time_s: t, posture, velocity, pelvis }, path)
         }
         Source::Angles { angles, c3d, pelvis_markers } => {
             let table = stance_table::read_table(angles).with_context(|| format!("reading {}", angles.display()))?;
-            let (posture, mut velocity) = from_angles(&table, &angles.display().to_string(), side, t)?;
+            let (posture, mut velocity) = from_angles(&table, &angles.display().to_string(), side, t, rates)?;
             if let Some(c) = c3d {
                 let names: Vec<&str> = pelvis_markers.iter().map(String::as_str).collect();
-                velocity.pelvis_m_s = Some(pelvis_velocity(c, &names, t)?);
+                velocity.pelvis_m_s = Some(pelvis_velocity(c, &names, t, rates)?);
             }
             // At the event: the contact starts at time 0.
             let pelvis = stance_sim::scenario::PelvisSpec { clearance_mm: Some(0.0), ..Default::default() };

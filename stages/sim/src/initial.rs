@@ -7,10 +7,10 @@
 //!
 //! * **From the model's coordinates** ([`from_coordinates`], a
 //!   `model_coordinates` table from `stance-sim ik`): the posture is the
-//!   model's own six leg coordinates at the event, interpolated linearly;
-//!   the pelvis's orientation (somersault, tilt, twist) likewise, its
-//!   angular velocity the table's (interpolated), its linear velocity and
-//!   the joint rates the five-frame slope below. This is what McLean et
+//!   model's own six leg coordinates at the event, the pelvis's
+//!   orientation (somersault, tilt, twist) and angular velocity (the
+//!   table's), its linear velocity and the joint rates, each by the same
+//!   [`RateEstimate`] (below). This is what McLean et
 //!   al. 2008 start from: "body segment positions and velocities quantified
 //!   experimentally at heel strike".
 //! * **From joint angles** ([`from_angles`]): the joint coordinate system angles at the event time,
@@ -20,8 +20,25 @@
 //!   model's coordinates: the hip and knee match them closely, while the
 //!   model's oblique talocrural and subtalar axes make its ankle angles
 //!   differ by a few degrees (see the test's figures).
-//! * **Rates**: the slope of a least-squares line through the five frames
-//!   around the event (±2 frames), in °/s.
+//! * **Rates** ([`RateEstimate`]): by default (`Flight`) a least-squares
+//!   quadratic through the frames of the 100 ms before the event and at it,
+//!   its value and slope at the event — the state at contact from the
+//!   flight before it, which the impact after it does not reach (values
+//!   too are taken from the fit). `Centred` is the slope of a least-squares
+//!   line through the five frames around the event (±2 frames), the value
+//!   interpolated linearly: for an event within smooth motion.
+//!
+//!   Why not centred at a contact: the impact bends every curve at the
+//!   event, and a centred slope averages the flight's rate with the
+//!   landing's. On 8 synthetic sidesteps (the benchmark's generator, 200 Hz
+//!   markers with 1 mm noise, 20 Hz-filtered) the centred slope was off the
+//!   simulated state's rates by up to 256 °/s on average (subtalar
+//!   inversion; ankle −80, knee +58, hip flexion +51 °/s), the flight fit
+//!   by at most 15 °/s, and by at most 6 °/s on unfiltered markers' inverse
+//!   kinematics (where the low-pass does not spread the impact into the
+//!   flight). The synthetic flight accelerates the joints uniformly, which
+//!   a quadratic follows exactly: on recordings it is an approximation over
+//!   the window.
 //! * **Pelvis velocity**: the same slope of the mean of the pelvis markers
 //!   in the lab, m/s. The lab's axes are taken as the scenario's (x
 //!   forward, y left, z up), as in the synthetic recordings.
@@ -32,7 +49,9 @@
 //! Rates at an impact need care: a zero-lag low-pass spreads the impact's
 //! rotation back before contact. On the bundled S01_T01, whose leg falls
 //! rigidly, the 10 Hz-filtered angles give the ankle 280 °/s at contact;
-//! take rates from lightly filtered angles (or override them in the TOML).
+//! take rates from lightly filtered or unfiltered coordinates (the flight
+//! fit on the inverse kinematics of the raw markers), or override them in
+//! the TOML.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -90,6 +109,115 @@ fn value_and_slope(times: &[f64], values: &[f64], t: f64) -> Option<(f64, f64)> 
     Some((value, sxy / sxx))
 }
 
+/// How a coordinate's value and rate at an event are estimated from its
+/// sampled series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RateEstimate {
+    /// A least-squares line through the five frames around the event (±2
+    /// frames) for the rate, linear interpolation for the value.
+    Centred,
+    /// A least-squares polynomial of `degree` through the solved frames
+    /// within `window_s` before the event and at it, evaluated at the event.
+    Flight { window_s: f64, degree: usize },
+}
+
+impl Default for RateEstimate {
+    fn default() -> Self {
+        RateEstimate::Flight { window_s: FLIGHT_WINDOW_S, degree: 2 }
+    }
+}
+
+/// The default flight window: 100 ms (a sidestep's running flight lasts
+/// 120–150 ms, a 40 cm drop 286 ms).
+pub const FLIGHT_WINDOW_S: f64 = 0.1;
+
+impl RateEstimate {
+    /// `centred`, `flight` (the default window) or `flight:MS` (a window of
+    /// MS milliseconds), as the command lines take it.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let bad = || format!("`{text}`: expected centred, flight or flight:MS (a window in ms, e.g. flight:100)");
+        match text.trim() {
+            "centred" | "centered" => Ok(RateEstimate::Centred),
+            "flight" => Ok(RateEstimate::default()),
+            other => {
+                let ms: f64 = other.strip_prefix("flight:").ok_or_else(bad)?.trim().parse().map_err(|_| bad())?;
+                if !(ms.is_finite() && (10.0..=1000.0).contains(&ms)) {
+                    return Err(format!("`{text}`: the flight window must be 10–1000 ms"));
+                }
+                Ok(RateEstimate::Flight { window_s: ms / 1000.0, degree: 2 })
+            }
+        }
+    }
+
+    /// As [`RateEstimate::parse`] reads it back (for provenance).
+    pub fn label(&self) -> String {
+        match self {
+            RateEstimate::Centred => "centred".into(),
+            RateEstimate::Flight { window_s, .. } => format!("flight:{}", window_s * 1000.0),
+        }
+    }
+
+    /// What it needs, for messages.
+    fn needs(&self) -> String {
+        match self {
+            RateEstimate::Centred => "needs ±2 frames".into(),
+            RateEstimate::Flight { window_s, degree } => {
+                format!("needs {} solved frames over the {:.0} ms before it, the last within two frames", degree + 3, window_s * 1000.0)
+            }
+        }
+    }
+
+    /// The value and rate (per second) at `t`, `None` without the frames it
+    /// needs.
+    pub fn at(&self, times: &[f64], values: &[f64], t: f64) -> Option<(f64, f64)> {
+        match *self {
+            RateEstimate::Centred => value_and_slope(times, values, t),
+            RateEstimate::Flight { window_s, degree } => flight_fit(times, values, t, window_s, degree),
+        }
+    }
+}
+
+/// Value and slope at `t` of a least-squares polynomial of `degree` through
+/// the finite samples in [t − window_s, t]: at least degree + 3 of them,
+/// covering at least half the window, the last within two sampling
+/// intervals of `t` (the series' median interval). Times are scaled to the
+/// window for the normal equations' conditioning.
+fn flight_fit(times: &[f64], values: &[f64], t: f64, window_s: f64, degree: usize) -> Option<(f64, f64)> {
+    if times.len() < 2 || !(window_s > 0.0) {
+        return None;
+    }
+    let mut gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    gaps.sort_by(f64::total_cmp);
+    let dt = gaps[gaps.len() / 2];
+    let tol = 1e-9 * dt.max(1e-12);
+    let pts: Vec<(f64, f64)> = times
+        .iter()
+        .zip(values)
+        .filter(|(x, v)| **x >= t - window_s - tol && **x <= t + tol && v.is_finite())
+        .map(|(x, v)| ((x - t) / window_s, *v))
+        .collect();
+    let m = degree + 1;
+    let (first, last) = (pts.first()?.0, pts.last()?.0);
+    if pts.len() < degree + 3 || last - first < 0.5 - 1e-9 || -last * window_s > 2.0 * dt + tol {
+        return None;
+    }
+    // Normal equations A c = b for c_0 + c_1 u + … + c_d u^d.
+    let mut a = nalgebra::DMatrix::<f64>::zeros(m, m);
+    let mut b = nalgebra::DVector::<f64>::zeros(m);
+    for &(u, v) in &pts {
+        let powers: Vec<f64> = (0..2 * m).map(|k| u.powi(k as i32)).collect();
+        for i in 0..m {
+            b[i] += powers[i] * v;
+            for j in 0..m {
+                a[(i, j)] += powers[i + j];
+            }
+        }
+    }
+    let c = a.cholesky()?.solve(&b);
+    // At u = 0: the value is c_0, the slope c_1 per window.
+    Some((c[0], if m > 1 { c[1] / window_s } else { 0.0 }))
+}
+
 /// The posture and joint rates of the six leg coordinates' (value, rate)
 /// pairs, in the order hip flexion, adduction, rotation, knee flexion, ankle
 /// dorsiflexion, subtalar inversion.
@@ -116,8 +244,14 @@ fn leg_spec(c: [(f64, f64); 6], pelvis_m_s: Option<[f64; 3]>) -> (PostureSpec, V
 }
 
 /// The joint angles' posture and rates at `t` from a `joint_angles` table
-/// (rows of `side` where the table has a side column).
-pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(PostureSpec, VelocitySpec), InitialError> {
+/// (rows of `side` where the table has a side column), by `estimate`.
+pub fn from_angles(
+    angles: &Table,
+    source: &str,
+    side: &str,
+    t: f64,
+    estimate: RateEstimate,
+) -> Result<(PostureSpec, VelocitySpec), InitialError> {
     let time = angles.f64("time_s")?;
     let keep: Vec<usize> = match angles.str("side") {
         Ok(s) => (0..angles.num_rows()).filter(|&r| s.value(r) == side).collect(),
@@ -130,8 +264,7 @@ pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(
     let at = |column: &str| -> Result<(f64, f64), InitialError> {
         let c = angles.f64(column)?;
         let v: Vec<f64> = keep.iter().map(|&r| if c.is_valid(r) { c.value(r) } else { f64::NAN }).collect();
-        value_and_slope(&times, &v, t)
-            .ok_or_else(|| err(format!("{source}: {column} has no valid samples around {t:.3} s (needs ±2 frames)")))
+        estimate.at(&times, &v, t).ok_or_else(|| err(format!("{source}: {column} has no valid samples at {t:.3} s ({})", estimate.needs())))
     };
     let c = [
         at("hip_flexion_deg")?,
@@ -145,8 +278,14 @@ pub fn from_angles(angles: &Table, source: &str, side: &str, t: f64) -> Result<(
 }
 
 /// The posture, velocities and pelvis at `t` from a `model_coordinates`
-/// table (`stance-sim ik`), named `source` in messages.
-pub fn from_coordinates(coordinates: &Table, source: &str, t: f64) -> Result<(PostureSpec, VelocitySpec, PelvisSpec), InitialError> {
+/// table (`stance-sim ik`), named `source` in messages, each coordinate's
+/// value and rate by `estimate`.
+pub fn from_coordinates(
+    coordinates: &Table,
+    source: &str,
+    t: f64,
+    estimate: RateEstimate,
+) -> Result<(PostureSpec, VelocitySpec, PelvisSpec), InitialError> {
     if coordinates.table_name.as_deref() != Some(stance_table::schema::MODEL_COORDINATES.name) {
         return Err(err(format!(
             "{source}: is a `{}` table, expected `model_coordinates` (stance-sim ik)",
@@ -160,8 +299,9 @@ pub fn from_coordinates(coordinates: &Table, source: &str, t: f64) -> Result<(Po
         Ok((0..c.len()).map(|r| if c.is_valid(r) { c.value(r) } else { f64::NAN }).collect())
     };
     let at = |column: &str| -> Result<(f64, f64), InitialError> {
-        value_and_slope(&times, &series(column)?, t)
-            .ok_or_else(|| err(format!("{source}: {column} has no solved frames around {t:.3} s (needs ±2 frames)")))
+        estimate
+            .at(&times, &series(column)?, t)
+            .ok_or_else(|| err(format!("{source}: {column} has no solved frames at {t:.3} s ({})", estimate.needs())))
     };
     let c = [
         at("hip_flexion_deg")?,
@@ -173,7 +313,22 @@ pub fn from_coordinates(coordinates: &Table, source: &str, t: f64) -> Result<(Po
     ];
     let (som, tilt, twist) = (at("pelvis_somersault_deg")?, at("pelvis_tilt_deg")?, at("pelvis_twist_deg")?);
     let (vx, vy, vz) = (at("pelvis_x_m")?, at("pelvis_y_m")?, at("pelvis_z_m")?);
-    let (wx, wy, wz) = (at("pelvis_wx_deg_s")?, at("pelvis_wy_deg_s")?, at("pelvis_wz_deg_s")?);
+    // The table's angular velocity is a central difference: a frame's
+    // reaches one frame on, so in the flight fit the last frame before the
+    // event (whose difference reaches past it) is left out.
+    let omega = |column: &str| -> Result<(f64, f64), InitialError> {
+        let mut v = series(column)?;
+        if let RateEstimate::Flight { .. } = estimate {
+            let dt = times.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+            for (x, t_k) in v.iter_mut().zip(&times) {
+                if *t_k > t - dt * (1.0 - 1e-6) {
+                    *x = f64::NAN;
+                }
+            }
+        }
+        estimate.at(&times, &v, t).ok_or_else(|| err(format!("{source}: {column} has no solved frames at {t:.3} s ({})", estimate.needs())))
+    };
+    let (wx, wy, wz) = (omega("pelvis_wx_deg_s")?, omega("pelvis_wy_deg_s")?, omega("pelvis_wz_deg_s")?);
     let (posture, velocity) = leg_spec(c, Some([vx.1, vy.1, vz.1]));
     let pelvis = PelvisSpec {
         somersault_deg: Some(som.0),
@@ -186,8 +341,9 @@ pub fn from_coordinates(coordinates: &Table, source: &str, t: f64) -> Result<(Po
     Ok((posture, velocity, pelvis))
 }
 
-/// The velocity (m/s, lab axes) at `t` of the mean of `markers` in a C3D.
-pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64) -> Result<[f64; 3], InitialError> {
+/// The velocity (m/s, lab axes) at `t` of the mean of `markers` in a C3D,
+/// by `estimate`.
+pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64, estimate: RateEstimate) -> Result<[f64; 3], InitialError> {
     let c = stance_c3d::read_file(c3d)?;
     let p = &c.points;
     let to_m = stance_c3d::length_to_m(&p.units)
@@ -210,12 +366,14 @@ pub fn pelvis_velocity(c3d: &Path, markers: &[&str], t: f64) -> Result<[f64; 3],
                 if valid { idx.iter().map(|&i| p.xyz[k * p.count + i][a] as f64 * to_m).sum::<f64>() / idx.len() as f64 } else { f64::NAN }
             })
             .collect();
-        *o = value_and_slope(&times, &v, t)
+        *o = estimate
+            .at(&times, &v, t)
             .ok_or_else(|| {
                 err(format!(
-                    "{}: the pelvis markers {} are not all visible around {t:.3} s (needs ±2 frames)",
+                    "{}: the pelvis markers {} are not all visible at {t:.3} s ({})",
                     c3d.display(),
-                    markers.join(", ")
+                    markers.join(", "),
+                    estimate.needs()
                 ))
             })?
             .1;

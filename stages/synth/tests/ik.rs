@@ -90,7 +90,7 @@ fn recovers_the_simulated_coordinates_from_noisy_markers() {
 /// starts from that configuration.
 #[test]
 fn initial_conditions_from_the_model_coordinates_are_the_simulation_s() {
-    use stance_sim::initial::{InitialConditions, from_coordinates, to_toml};
+    use stance_sim::initial::{InitialConditions, RateEstimate, from_coordinates, to_toml};
     let dir = std::env::temp_dir().join(format!("stance-ik-initial-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let opts = SynthOptions { marker_noise_m: 0.0, ..SynthOptions::new(Kind::DropLanding, 1, 1, 11) };
@@ -109,7 +109,7 @@ fn initial_conditions_from_the_model_coordinates_are_the_simulation_s() {
     let batch = stance_sim::ik::coordinates_table("S01", "T01", &times, &solved, &mm).unwrap();
     let table = stance_table::Table { path: "coordinates".into(), batch, table_name: Some("model_coordinates".into()), provenance: None };
     let t = sim.rec.contact_s;
-    let (posture, velocity, pelvis) = from_coordinates(&table, "coordinates", t).unwrap();
+    let (posture, velocity, pelvis) = from_coordinates(&table, "coordinates", t, RateEstimate::default()).unwrap();
     let want = &sim.params.posture;
     let pairs = [
         ("hip flexion", posture.hip_flexion_deg, want.hip_flexion_deg),
@@ -126,17 +126,18 @@ fn initial_conditions_from_the_model_coordinates_are_the_simulation_s() {
         assert!((got - want).abs() < 0.05, "{name}: {got}° from the coordinates, {want}° simulated");
     }
     eprintln!("initial posture from the model's coordinates:{line}");
-    // The pelvis fell upright and without turning. At contact the rates'
-    // differences reach 5–10 ms into the impact, which pitches the pelvis
-    // at once; 20 ms before it, in the fall, they are the ballistic ones.
+    // The pelvis fell upright and without turning. The flight fit takes
+    // the state at contact from the 100 ms of fall before it, which the
+    // impact (that pitches the pelvis at once) does not reach: at contact
+    // and 20 ms before it the rates are the ballistic ones.
     for a in [pelvis.somersault_deg, pelvis.tilt_deg, pelvis.twist_deg] {
         assert!(a.unwrap().abs() < 0.05, "{pelvis:?}");
     }
     let drop = (2.0 * 9.81 * sim.params.drop_height_m.unwrap()).sqrt();
     let (w, v) = (pelvis.angular_velocity_deg_s.unwrap(), velocity.pelvis_m_s.unwrap());
     eprintln!("pelvis at contact: angular velocity {w:?} °/s, velocity {v:?} m/s (the drop's {drop:.3} m/s down)");
-    assert!(w.iter().all(|x| x.abs() < 30.0) && (v[2] + drop).abs() < 0.1, "{w:?} {v:?}");
-    let (_, fall_v, fall_pelvis) = from_coordinates(&table, "coordinates", t - 0.02).unwrap();
+    assert!(w.iter().all(|x| x.abs() < 0.5) && v[0].abs() < 0.005 && v[1].abs() < 0.005 && (v[2] + drop).abs() < 0.005, "{w:?} {v:?}");
+    let (_, fall_v, fall_pelvis) = from_coordinates(&table, "coordinates", t - 0.02, RateEstimate::default()).unwrap();
     let (w, v) = (fall_pelvis.angular_velocity_deg_s.unwrap(), fall_v.pelvis_m_s.unwrap());
     let ballistic = -drop + 9.81 * 0.02;
     eprintln!("pelvis 20 ms before contact: angular velocity {w:?} °/s, velocity {v:?} m/s (ballistic {ballistic:.3} m/s)");
@@ -264,4 +265,113 @@ fn matches_opensim_inverse_kinematics() {
     );
     assert!(joint <= 1e-4 && orientation <= 1e-4 && position <= 1e-6, "{joint}° {orientation}° {position} m");
     assert!(rms_gap <= 1e-6, "our fit's RMS marker error is {rms_gap} m above OpenSim's");
+}
+
+/// A sidestep's state at heel strike from its recording: 8 muscle-driven
+/// sidesteps drawn from the calibrated S01 model (1 mm marker noise, 200
+/// Hz), against the state each simulation started from — the truth
+/// columns and the trial's own parameters, nothing of the code under test.
+/// Two things the diagnosis's chain was built on: (1) the joint rates at
+/// contact from a quadratic through the 100 ms of flight before it
+/// (`RateEstimate::Flight`) on the unfiltered markers' inverse kinematics
+/// are the simulated ones, where the five-frame centred slope on 20 Hz
+/// low-passed markers (the study pipelines' tables) is tens of °/s off;
+/// (2) a low-pass across heel strike shifts the early-stance angles, which
+/// the unfiltered markers' inverse kinematics does not.
+#[test]
+fn a_sidestep_s_contact_state_comes_from_the_flight_before_it() {
+    use stance_sim::initial::{RateEstimate, from_coordinates};
+    const TRIALS: usize = 8;
+    let base = std::env::temp_dir().join(format!("stance-ik-flight-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let source = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/calibrated/sidestep/S01_calibrated.toml");
+    let generator = stance_sim::scenario::Params::parse(&std::fs::read_to_string(&source).unwrap(), "S01_calibrated.toml").unwrap();
+    let mut opts = SynthOptions::new(Kind::Sidestep, 1, TRIALS, 5);
+    opts.generators = vec![("S01_calibrated.toml".into(), generator)];
+    write_cohort(&base, &opts).unwrap();
+    let subject = &stance_synth::generator_subjects(&opts).unwrap()[0];
+    let id = &subject.id;
+    let standing = trajectories(&base.join(format!("trials/{id}_static.c3d")));
+    let sex = if subject.sex == "F" { stance_kinematics::inertia::Sex::Female } else { stance_kinematics::inertia::Sex::Male };
+    let model = calibrate_with(&standing, "static", &lasem(), &[Side::Right], &Measurements::new()).unwrap();
+    let legs = vec![(Side::Right, leg_segments(&model, Side::Right, sex).unwrap())];
+    let calibrated = Subject { subject: id.clone(), static_trial: "static".into(), model, legs };
+    let mm = stance_sim::ik::subject_marker_model(&calibrated, subject.mass_kg, subject.height_m, &standing, "static").unwrap();
+    let names = stance_table::schema::MODEL_COORDINATES.columns[5..17].iter().map(|c| c.name).collect::<Vec<_>>();
+    // The six leg coordinates: columns 6–11 of the twelve.
+    let leg = ["hip flexion", "hip adduction", "hip rotation", "knee flexion", "ankle dorsiflexion", "subtalar inversion"];
+    let lowpass = stance_filter::design(2, stance_filter::Band::Lowpass(20.0), 200.0).unwrap();
+    // Per method: the rate errors (°/s) summed over the trials; per marker
+    // filter: the angle errors (°) of each frame of the first 30 ms.
+    let mut rate_sum = [[0.0f64; 6]; 3];
+    let mut early_sum = [vec![[0.0f64; 6]; 7], vec![[0.0f64; 6]; 7]];
+    for k in 0..TRIALS {
+        let sim = stance_synth::simulate_trial(&opts, subject, k).unwrap();
+        let v = &sim.params.velocity;
+        let want = [v.hip_flexion_deg_s, v.hip_adduction_deg_s, v.hip_rotation_deg_s, v.knee_flexion_deg_s, v.ankle_dorsiflexion_deg_s, v.subtalar_inversion_deg_s]
+            .map(|r| r.unwrap_or(0.0));
+        let raw = trajectories(&base.join(format!("trials/{id}_T{:02}.c3d", k + 1)));
+        let mut filtered = raw.clone();
+        for samples in filtered.markers.values_mut() {
+            for axis in 0..3 {
+                let x: Vec<f64> = samples.iter().map(|p| p.unwrap()[axis]).collect();
+                for (p, y) in samples.iter_mut().zip(lowpass.filtfilt(&x).unwrap()) {
+                    p.as_mut().unwrap()[axis] = y;
+                }
+            }
+        }
+        let truth = stance_table::read_table(&base.join(format!("truth/{id}_T{:02}.parquet", k + 1))).unwrap();
+        let every = (1000.0 / raw.rate_hz).round() as usize;
+        let contact = (sim.rec.contact_s * raw.rate_hz).round() as usize;
+        for (f, markers) in [&raw, &filtered].into_iter().enumerate() {
+            let solved = mm.solve(markers);
+            let times: Vec<f64> = (0..markers.frames).map(|i| i as f64 / markers.rate_hz).collect();
+            let batch = stance_sim::ik::coordinates_table(id, &format!("T{:02}", k + 1), &times, &solved, &mm).unwrap();
+            let table = stance_table::Table { path: "coordinates".into(), batch, table_name: Some("model_coordinates".into()), provenance: None };
+            let estimates: &[(usize, RateEstimate)] =
+                if f == 0 { &[(0, RateEstimate::default())] } else { &[(1, RateEstimate::Centred), (2, RateEstimate::default())] };
+            for &(m, estimate) in estimates {
+                let (_, velocity, _) = from_coordinates(&table, "coordinates", sim.rec.contact_s, estimate).unwrap();
+                let got = [
+                    velocity.hip_flexion_deg_s,
+                    velocity.hip_adduction_deg_s,
+                    velocity.hip_rotation_deg_s,
+                    velocity.knee_flexion_deg_s,
+                    velocity.ankle_dorsiflexion_deg_s,
+                    velocity.subtalar_inversion_deg_s,
+                ]
+                .map(Option::unwrap);
+                for c in 0..6 {
+                    rate_sum[m][c] += got[c] - want[c];
+                }
+            }
+            for (i, sum) in early_sum[f].iter_mut().enumerate() {
+                let frame = contact + i;
+                let q = mm.coordinates(&solved[frame].as_ref().unwrap().q).table_values();
+                for c in 0..6 {
+                    sum[c] += q[6 + c] - truth.f64(&format!("q_{}", names[6 + c])).unwrap().value(frame * every);
+                }
+            }
+        }
+    }
+    let n = TRIALS as f64;
+    let worst = |m: usize| (0..6).map(|c| (rate_sum[m][c] / n).abs()).fold(0.0, f64::max);
+    let label = ["flight fit, unfiltered markers", "centred slope, 20 Hz markers", "flight fit, 20 Hz markers"];
+    for m in 0..3 {
+        let line: Vec<String> = (0..6).map(|c| format!("{} {:+.1}", leg[c], rate_sum[m][c] / n)).collect();
+        eprintln!("mean contact-rate error (°/s), {}: {}", label[m], line.join(", "));
+    }
+    assert!(worst(0) < 10.0, "the flight fit on unfiltered markers: {:?}", rate_sum[0]);
+    assert!(worst(2) < 25.0, "the flight fit on 20 Hz markers: {:?}", rate_sum[2]);
+    assert!(worst(1) > 50.0, "the centred slope across the impact: {:?}", rate_sum[1]);
+    // The mean angle error over the first 30 ms after contact (200 Hz
+    // frames 0–6), its largest per coordinate.
+    let early: Vec<[f64; 6]> = (0..2).map(|f| std::array::from_fn(|c| early_sum[f].iter().map(|s| (s[c] / n).abs()).fold(0.0, f64::max))).collect();
+    for (f, name) in ["unfiltered", "20 Hz low-passed"].iter().enumerate() {
+        let line: Vec<String> = (0..6).map(|c| format!("{} {:.2}", leg[c], early[f][c])).collect();
+        eprintln!("largest mean angle error (°) over 0–30 ms after contact, {name} markers: {}", line.join(", "));
+    }
+    assert!(early[0].iter().all(|e| *e < 0.5), "unfiltered: {:?}", early[0]);
+    assert!(early[1].iter().fold(0.0f64, |m, e| m.max(*e)) > 1.0, "20 Hz: {:?}", early[1]);
+    std::fs::remove_dir_all(&base).unwrap();
 }

@@ -3,7 +3,7 @@
 //! contact is the posture the simulation started from, and the pelvis
 //! velocity read from its markers is the drop's.
 
-use stance_sim::initial::{InitialConditions, from_angles, pelvis_velocity, to_toml};
+use stance_sim::initial::{InitialConditions, RateEstimate, from_angles, pelvis_velocity, to_toml};
 use stance_sim::scenario::{Kind, Params, prepare};
 use stance_synth::{SynthOptions, draw_subjects, simulate_trial, write_cohort};
 
@@ -17,7 +17,7 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
     let truth = stance_table::read_table(&dir.join("truth/S01_T01.parquet")).unwrap();
     // The JCS angles at contact against the model coordinates the
     // simulation started from.
-    let (posture, velocity) = from_angles(&truth, "truth", "R", sim.rec.contact_s).unwrap();
+    let (posture, velocity) = from_angles(&truth, "truth", "R", sim.rec.contact_s, RateEstimate::default()).unwrap();
     let p = &sim.params.posture;
     let pairs = [
         ("hip flexion", posture.hip_flexion_deg, p.hip_flexion_deg),
@@ -35,15 +35,16 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
         assert!((got - want).abs() < tol, "{name}: {got:.2}° from the angles, {want:.2}° in the model");
     }
     eprintln!("initial posture:{line}");
-    // The leg falls rigidly: joint rates at contact are small (the ±2 ms
-    // slope window reaches 2 ms into the impact).
+    // The leg falls rigidly: joint rates at contact are small (the flight
+    // fit takes them from the 100 ms of fall before it).
     assert!(velocity.knee_flexion_deg_s.unwrap().abs() < 60.0 && velocity.hip_flexion_deg_s.unwrap().abs() < 60.0, "{velocity:?}");
-    // The pelvis velocity from the markers at 200 Hz (±10 ms: the impact's
-    // first 10 ms slow it): close to the drop's √(2gh) downwards.
-    let v = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "LASI", "SACR"], sim.rec.contact_s).unwrap();
+    // The pelvis velocity from the markers at 200 Hz (the flight fit over
+    // the 100 ms of fall, which the impact does not slow): the drop's
+    // √(2gh) downwards.
+    let v = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "LASI", "SACR"], sim.rec.contact_s, RateEstimate::default()).unwrap();
     let drop = (2.0 * 9.81 * sim.params.drop_height_m.unwrap()).sqrt();
     eprintln!("pelvis velocity at contact {v:?} m/s (the drop's {:.3} m/s down)", drop);
-    assert!(v[0].abs() < 0.2 && v[1].abs() < 0.2 && (v[2] + drop).abs() < 0.35, "{v:?}");
+    assert!(v[0].abs() < 0.05 && v[1].abs() < 0.1 && (v[2] + drop).abs() < 0.05, "{v:?}");
     // The parameters read back and prepare a scenario.
     let ic = InitialConditions {
         time_s: sim.rec.contact_s,
@@ -57,7 +58,7 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
     assert!((0..3).all(|k| (back[k] - v[k]).abs() < 1e-4), "{back:?} vs {v:?}");
     prepare(&params).unwrap();
     // Missing markers are named.
-    let e = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "XYZ"], sim.rec.contact_s).unwrap_err().to_string();
+    let e = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "XYZ"], sim.rec.contact_s, RateEstimate::default()).unwrap_err().to_string();
     assert!(e.contains("no marker `XYZ`"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

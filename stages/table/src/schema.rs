@@ -1218,7 +1218,13 @@ pub static CALIBRATION_TARGETS: TableSchema = TableSchema {
                   on the foot, N). Coordinates are interpolated between frames by cubic Hermite \
                   curves, forces linearly. `sd` is the sample SD (n − 1) over trials at that \
                   sample; `sd_mean` is eq. 1's SD_j, `sd` averaged over the 200 samples. The \
-                  trials are in the provenance.",
+                  trials are in the provenance, and how the initial conditions' rates at heel strike \
+                  were estimated (`initial_rates`: `flight:100`, a quadratic through the 100 ms before \
+                  it, or `centred`). Where the provenance has `stance_lowpass_hz` (the diagnosis's \
+                  chain), the coordinates are the unfiltered markers' and the nine rotations are \
+                  low-passed over the 200 ms from heel strike on only (second-order Butterworth, zero \
+                  lag, ends reflected); a simulation compared with them gets the same filter, its \
+                  curves taken from its own Force On (simulated vertical force above 10 N).",
     columns: &[
         SUBJECT,
         key("variable", "`model_coordinates` column or GRF component (grf_x_n, grf_y_n, grf_z_n)"),
@@ -1246,7 +1252,9 @@ pub static CALIBRATION_FIT: TableSchema = TableSchema {
                   the simulation from the trial's own initial conditions with the calibrated \
                   stimulation against that trial over 0–100 ms. `rms_sd` divides by the targets' SD_j \
                   (eq. 1's), `rms` is in the variable's unit (deg or N), `rms_bw` in body weights (GRF \
-                  only). McLean et al. 2008 accept fits within 1 SD for kinematics and 2 SD for forces.",
+                  only). A simulation's curves start at its own Force On (vertical force above 10 N), \
+                  as a recording's do. McLean et al. 2008 accept fits within 1 SD for kinematics and 2 \
+                  SD for forces.",
     columns: &[
         SUBJECT,
         key("trial", "`mean` for the fit to the targets, else the predicted trial"),
