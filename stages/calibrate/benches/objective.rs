@@ -1,5 +1,5 @@
 //! Calibration objective evaluations per second: one evaluation is one
-//! muscle-driven simulation of 0–199 ms (0.5 ms linearly implicit steps)
+//! muscle-driven simulation of 0–207 ms (0.5 ms linearly implicit steps)
 //! of a subject's leg plus eq. 1, as the annealer will call it. A batch of
 //! `--evaluations` (default 40) distinct stimulations from one prepared
 //! problem, on 1 thread and on every core (rayon, one workspace per
@@ -43,6 +43,7 @@ posture = { hip_flexion_deg = 20.0, knee_flexion_deg = 15.0, ankle_dorsiflexion_
         sd: vec![[1.0; 12]; SAMPLES],
         sd_mean: [1.0; 12],
         initial: InitialConditions { time_s: 0.0, posture: Default::default(), velocity: Default::default(), pelvis: Default::default() },
+        lowpass_hz: None,
     };
     let problem = Problem::new(targets, &params).unwrap();
     // Distinct stimulations near 0.2 (all simulate the full 200 ms).

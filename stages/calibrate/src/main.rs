@@ -235,14 +235,7 @@ fn real_main() -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn targets(
-    paths: &TrialPaths,
-    reading: &Reading,
-    scenario: &str,
-    subject: &str,
-    out: &Path,
-    out_initial: &Path,
-) -> Result<()> {
+fn targets(paths: &TrialPaths, reading: &Reading, scenario: &str, subject: &str, out: &Path, out_initial: &Path) -> Result<()> {
     if scenario != "sidestep" && scenario != "drop-landing" {
         bail!("--scenario `{scenario}`: expected sidestep or drop-landing");
     }

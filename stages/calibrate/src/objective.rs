@@ -13,7 +13,7 @@
 //! **The problem** ([`Problem`]): the subject's model prepared once at the
 //! targets' initial conditions, muscle-driven (no tracking controller: the
 //! study's model is driven by its muscles alone), integrated over
-//! 0–199 ms; each evaluation runs it with a candidate's stimulation — 12
+//! 0–207 ms (the 200 ms from its own Force On and up to 8 before it); each evaluation runs it with a candidate's stimulation — 12
 //! groups × 5 nodes at 0, 50, …, 200 ms ([`PARAMETERS`], each in [0, 1])
 //! — in a workspace of the caller's, so that evaluations can run on many
 //! threads from one prepared model. Each candidate starts from the

@@ -88,7 +88,14 @@ fn a_trial_is_predicted_from_its_own_initial_conditions() {
     let curves = own.curves(&stimulation(&p0), &mut data).unwrap();
     let ic =
         |p: &Params| InitialConditions { time_s: 0.0, posture: p.posture.clone(), velocity: p.velocity.clone(), pelvis: p.pelvis.clone() };
-    let trial = TrialCurves { subject: "S01".into(), trial: "T02".into(), heel_strike_s: 0.3, values: curves.clone(), initial: ic(&other), lowpass_hz: None };
+    let trial = TrialCurves {
+        subject: "S01".into(),
+        trial: "T02".into(),
+        heel_strike_s: 0.3,
+        values: curves.clone(),
+        initial: ic(&other),
+        lowpass_hz: None,
+    };
     let problem = Problem::new(targets(vec![[0.0; 12]; SAMPLES]), &calibrated).unwrap();
     let (rows, diverged) = prediction(&problem, &calibrated, &p0, &trial, 80.0).unwrap();
     assert!(diverged.is_none());

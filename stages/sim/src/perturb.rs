@@ -107,17 +107,6 @@ fn sd6(p: &crate::scenario::PostureSpec) -> [f64; 6] {
         .map(|v| v.unwrap_or(0.0))
 }
 
-fn rates6(v: &crate::scenario::VelocitySpec) -> [Option<f64>; 6] {
-    [
-        v.hip_flexion_deg_s,
-        v.hip_adduction_deg_s,
-        v.hip_rotation_deg_s,
-        v.knee_flexion_deg_s,
-        v.ankle_dorsiflexion_deg_s,
-        v.subtalar_inversion_deg_s,
-    ]
-}
-
 /// An SD that is not a finite non-negative number is an error naming it.
 pub fn check(v: &Variability) -> Result<(), String> {
     let p = &v.posture_sd;
@@ -135,7 +124,7 @@ pub fn check(v: &Variability) -> Result<(), String> {
             return Err(format!("variability.posture_sd.{name} = {}: an SD is a finite number ≥ 0", x.unwrap()));
         }
     }
-    let r = rates6(&v.velocity_sd);
+    let r = v.velocity_sd.leg_deg_s();
     for (k, name) in
         ["hip_flexion", "hip_adduction", "hip_rotation", "knee_flexion", "ankle_dorsiflexion", "subtalar_inversion"].iter().enumerate()
     {
@@ -229,7 +218,7 @@ pub fn to_toml(v: &Variability) -> String {
 pub fn draw(v: &Variability, scheme: Multipliers, rng: &mut SplitMix64) -> Perturbation {
     let mut normal = |sd: f64| rng.normal() * sd;
     let posture = sd6(&v.posture_sd);
-    let rates = rates6(&v.velocity_sd).map(|x| x.unwrap_or(0.0));
+    let rates = v.velocity_sd.leg_deg_s().map(|x| x.unwrap_or(0.0));
     let pv = v.velocity_sd.pelvis_m_s.unwrap_or([0.0; 3]);
     let pl = &v.pelvis_sd;
     let pa = [pl.somersault_deg, pl.tilt_deg, pl.twist_deg].map(|x| x.unwrap_or(0.0));

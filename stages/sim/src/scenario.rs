@@ -108,6 +108,22 @@ pub struct VelocitySpec {
     pub subtalar_inversion_deg_s: Option<f64>,
 }
 
+impl VelocitySpec {
+    /// The six leg rates (deg/s) in the model's order: hip flexion,
+    /// adduction, rotation, knee flexion, ankle dorsiflexion, subtalar
+    /// inversion.
+    pub fn leg_deg_s(&self) -> [Option<f64>; 6] {
+        [
+            self.hip_flexion_deg_s,
+            self.hip_adduction_deg_s,
+            self.hip_rotation_deg_s,
+            self.knee_flexion_deg_s,
+            self.ankle_dorsiflexion_deg_s,
+            self.subtalar_inversion_deg_s,
+        ]
+    }
+}
+
 /// The pelvis at contact (e.g. from `model_coordinates` at initial
 /// contact): its orientation against upright and its angular velocity.
 /// Absent angles keep it upright, an absent angular velocity is zero.
@@ -593,15 +609,7 @@ fn posture_and_stimulation(params: &Params) -> Result<(Posture, Stimulation), Sc
         },
         foot_still: !drop,
         joint_rates: {
-            let w = &params.velocity;
-            let rates = [
-                w.hip_flexion_deg_s,
-                w.hip_adduction_deg_s,
-                w.hip_rotation_deg_s,
-                w.knee_flexion_deg_s,
-                w.ankle_dorsiflexion_deg_s,
-                w.subtalar_inversion_deg_s,
-            ];
+            let rates = params.velocity.leg_deg_s();
             let sign = [1.0, 1.0, 1.0, -1.0, 1.0, 1.0];
             std::array::from_fn(|k| rates[k].map(|r| sign[k] * r.to_radians()))
         },

@@ -307,9 +307,7 @@ fn a_sidestep_s_contact_state_comes_from_the_flight_before_it() {
     let mut early_sum = [vec![[0.0f64; 6]; 7], vec![[0.0f64; 6]; 7]];
     for k in 0..TRIALS {
         let sim = stance_synth::simulate_trial(&opts, subject, k).unwrap();
-        let v = &sim.params.velocity;
-        let want = [v.hip_flexion_deg_s, v.hip_adduction_deg_s, v.hip_rotation_deg_s, v.knee_flexion_deg_s, v.ankle_dorsiflexion_deg_s, v.subtalar_inversion_deg_s]
-            .map(|r| r.unwrap_or(0.0));
+        let want = sim.params.velocity.leg_deg_s().map(|r| r.unwrap_or(0.0));
         let raw = trajectories(&base.join(format!("trials/{id}_T{:02}.c3d", k + 1)));
         let mut filtered = raw.clone();
         for samples in filtered.markers.values_mut() {
@@ -327,20 +325,13 @@ fn a_sidestep_s_contact_state_comes_from_the_flight_before_it() {
             let solved = mm.solve(markers);
             let times: Vec<f64> = (0..markers.frames).map(|i| i as f64 / markers.rate_hz).collect();
             let batch = stance_sim::ik::coordinates_table(id, &format!("T{:02}", k + 1), &times, &solved, &mm).unwrap();
-            let table = stance_table::Table { path: "coordinates".into(), batch, table_name: Some("model_coordinates".into()), provenance: None };
+            let table =
+                stance_table::Table { path: "coordinates".into(), batch, table_name: Some("model_coordinates".into()), provenance: None };
             let estimates: &[(usize, RateEstimate)] =
                 if f == 0 { &[(0, RateEstimate::default())] } else { &[(1, RateEstimate::Centred), (2, RateEstimate::default())] };
             for &(m, estimate) in estimates {
                 let (_, velocity, _) = from_coordinates(&table, "coordinates", sim.rec.contact_s, estimate).unwrap();
-                let got = [
-                    velocity.hip_flexion_deg_s,
-                    velocity.hip_adduction_deg_s,
-                    velocity.hip_rotation_deg_s,
-                    velocity.knee_flexion_deg_s,
-                    velocity.ankle_dorsiflexion_deg_s,
-                    velocity.subtalar_inversion_deg_s,
-                ]
-                .map(Option::unwrap);
+                let got = velocity.leg_deg_s().map(Option::unwrap);
                 for c in 0..6 {
                     rate_sum[m][c] += got[c] - want[c];
                 }
@@ -366,7 +357,8 @@ fn a_sidestep_s_contact_state_comes_from_the_flight_before_it() {
     assert!(worst(1) > 50.0, "the centred slope across the impact: {:?}", rate_sum[1]);
     // The mean angle error over the first 30 ms after contact (200 Hz
     // frames 0–6), its largest per coordinate.
-    let early: Vec<[f64; 6]> = (0..2).map(|f| std::array::from_fn(|c| early_sum[f].iter().map(|s| (s[c] / n).abs()).fold(0.0, f64::max))).collect();
+    let early: Vec<[f64; 6]> =
+        (0..2).map(|f| std::array::from_fn(|c| early_sum[f].iter().map(|s| (s[c] / n).abs()).fold(0.0, f64::max))).collect();
     for (f, name) in ["unfiltered", "20 Hz low-passed"].iter().enumerate() {
         let line: Vec<String> = (0..6).map(|c| format!("{} {:.2}", leg[c], early[f][c])).collect();
         eprintln!("largest mean angle error (°) over 0–30 ms after contact, {name} markers: {}", line.join(", "));

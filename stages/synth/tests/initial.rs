@@ -41,7 +41,8 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
     // The pelvis velocity from the markers at 200 Hz (the flight fit over
     // the 100 ms of fall, which the impact does not slow): the drop's
     // √(2gh) downwards.
-    let v = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "LASI", "SACR"], sim.rec.contact_s, RateEstimate::default()).unwrap();
+    let v =
+        pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "LASI", "SACR"], sim.rec.contact_s, RateEstimate::default()).unwrap();
     let drop = (2.0 * 9.81 * sim.params.drop_height_m.unwrap()).sqrt();
     eprintln!("pelvis velocity at contact {v:?} m/s (the drop's {:.3} m/s down)", drop);
     assert!(v[0].abs() < 0.05 && v[1].abs() < 0.1 && (v[2] + drop).abs() < 0.05, "{v:?}");
@@ -58,7 +59,9 @@ fn a_landing_s_initial_conditions_are_recovered_from_its_recording() {
     assert!((0..3).all(|k| (back[k] - v[k]).abs() < 1e-4), "{back:?} vs {v:?}");
     prepare(&params).unwrap();
     // Missing markers are named.
-    let e = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "XYZ"], sim.rec.contact_s, RateEstimate::default()).unwrap_err().to_string();
+    let e = pelvis_velocity(&dir.join("trials/S01_T01.c3d"), &["RASI", "XYZ"], sim.rec.contact_s, RateEstimate::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no marker `XYZ`"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
