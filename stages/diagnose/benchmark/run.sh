@@ -27,14 +27,14 @@ if grep -q -e '^physics' -e '^step_s' "$base"; then
 fi
 markers="$root/data/markersets/lasem.toml"
 start=$SECONDS
-while IFS=, read -r case set kind expected law physics generator step candidates seed trials; do
+while IFS=, read -r case set kind expected law physics measurement generator step candidates seed trials; do
   case "$case" in ''|'#'*|case) continue ;; esac
   dir="$work/$case"
   if [ -f "$dir/done" ]; then continue; fi
   if (( SECONDS - start > budget )); then
     echo "== budget of ${budget} s spent: the other cases wait for the next run"; break
   fi
-  echo "== $case ($set, $kind, expected $expected): ${physics:-no physics}${generator:+ $generator}${step:+ step $step s}"
+  echo "== $case ($set, $kind, expected $expected): ${physics:-no physics}${measurement:+, $measurement}${generator:+ $generator}${step:+ step $step s}"
   rm -rf "$dir"; mkdir -p "$dir"
   # The generator with the hidden effect.
   cp "$base" "$dir/generator_on.toml"
@@ -42,6 +42,14 @@ while IFS=, read -r case set kind expected law physics generator step candidates
   [ -n "$step" ] && echo "step_s = $step" >> "$dir/generator_on.toml"
   opts=()
   [ -n "$generator" ] && read -r -a opts <<< "$generator"
+  # The measurement errors the synthetic recordings can carry.
+  if [ -n "$measurement" ]; then
+    if [[ "$measurement" =~ ^sync_offset_ms\ *=\ *(-?[0-9.]+)$ ]]; then
+      opts+=(--plate-delay-ms "${BASH_REMATCH[1]}")
+    else
+      echo "   measurement \`$measurement\`: expected sync_offset_ms = MS"; continue
+    fi
+  fi
   "$bin/stance-sim" synth --scenario sidestep --generator "$dir/generator_on.toml" --trials "$trials" --seed "$seed" --no-truth \
       ${opts[@]+"${opts[@]}"} --out "$dir/on" > "$dir/synth_on.log" 2>&1 || { echo "   synth failed: $dir/synth_on.log"; continue; }
   if [ "$kind" != control ]; then

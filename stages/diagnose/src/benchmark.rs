@@ -26,18 +26,21 @@ pub struct Case {
     pub set: String,
     pub kind: String,
     pub expected: String,
-    /// The hidden physics (parameter, value).
+    /// The hidden effect's parameters (name, value): its physics, and its
+    /// measurement error (the `measurement` column, where there is one).
     pub physics: Vec<(String, f64)>,
 }
 
 /// The cases of a `cases.csv` text (`#` comments; the header names the
-/// columns used: case, set, kind, expected, physics).
+/// columns used: case, set, kind, expected, physics and, optionally,
+/// measurement).
 pub fn read_cases(text: &str, source: &str) -> Result<Vec<Case>, String> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, header) = lines.next().ok_or_else(|| format!("{source}: no header"))?;
     let columns: Vec<&str> = header.split(',').map(str::trim).collect();
     let at = |name: &str| columns.iter().position(|c| *c == name).ok_or_else(|| format!("{source}: no column `{name}`"));
     let (ci, si, ki, ei, pi) = (at("case")?, at("set")?, at("kind")?, at("expected")?, at("physics")?);
+    let mi = at("measurement").ok();
     let mut out = Vec::new();
     for (n, line) in lines {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
@@ -47,11 +50,14 @@ pub fn read_cases(text: &str, source: &str) -> Result<Vec<Case>, String> {
             return Err(format!("{source}: line {}: kind `{kind}`: expected effect, control, numerical or unexplainable", n + 1));
         }
         let mut physics = Vec::new();
-        for part in get(pi).split(';').filter(|p| !p.trim().is_empty()) {
-            let (name, value) =
-                part.split_once('=').ok_or_else(|| format!("{source}: line {}: physics `{part}`: expected NAME = VALUE", n + 1))?;
-            let value: f64 = value.trim().parse().map_err(|_| format!("{source}: line {}: physics `{part}`: not a number", n + 1))?;
-            physics.push((name.trim().to_string(), value));
+        for (column, i) in [("physics", Some(pi)), ("measurement", mi)] {
+            let Some(i) = i else { continue };
+            for part in get(i).split(';').filter(|p| !p.trim().is_empty()) {
+                let (name, value) =
+                    part.split_once('=').ok_or_else(|| format!("{source}: line {}: {column} `{part}`: expected NAME = VALUE", n + 1))?;
+                let value: f64 = value.trim().parse().map_err(|_| format!("{source}: line {}: {column} `{part}`: not a number", n + 1))?;
+                physics.push((name.trim().to_string(), value));
+            }
         }
         out.push(Case { id: get(ci).into(), set: get(si).into(), kind: kind.into(), expected: get(ei).into(), physics });
     }
@@ -206,5 +212,10 @@ mod tests {
         assert_eq!(summary["confusion"]["foot_friction"]["foot_friction"], 1);
         assert_eq!(summary["recovered_at_s_ge_1"][0]["within_20_percent"], true);
         assert!(read_cases("case,set,kind,expected,physics\nx,dev,guess,none,\n", "c").unwrap_err().contains("kind `guess`"));
+        // A measurement error's parameter is recovered like a physics one.
+        let text = "case,set,kind,expected,physics,measurement\ns,dev,effect,sync_offset,,sync_offset_ms = 4\n";
+        assert_eq!(read_cases(text, "c").unwrap()[0].physics, vec![("sync_offset_ms".to_string(), 4.0)]);
+        let e = read_cases("case,set,kind,expected,physics,measurement\ns,dev,effect,sync_offset,,sync_offset_ms\n", "c").unwrap_err();
+        assert!(e.contains("measurement `sync_offset_ms`: expected NAME = VALUE"), "{e}");
     }
 }

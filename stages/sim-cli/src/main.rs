@@ -106,6 +106,11 @@ enum Cmd {
         /// 6×6 calibration matrix).
         #[arg(long, default_value_t = 2)]
         plate_type: u8,
+        /// The plate's clock behind the markers' (ms, −50 to +50): its
+        /// sample at t records the force at t − delay (a synchronisation
+        /// error, the diagnosis's `sync_offset`).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        plate_delay_ms: f64,
         /// Marker rate (Hz): a divisor of the 1 kHz analog rate (100, 125,
         /// 200, 250, 500, 1000).
         #[arg(long, default_value_t = 200.0)]
@@ -291,6 +296,7 @@ fn real_main() -> Result<()> {
             no_truth,
             no_wobbling_masses,
             plate_type,
+            plate_delay_ms,
             marker_rate_hz,
             out,
         } => {
@@ -328,6 +334,10 @@ fn real_main() -> Result<()> {
                 bail!("--soft-tissue-mm {soft_tissue_mm}: expected 0–50 mm");
             }
             opts.soft_tissue_m = soft_tissue_mm * 1e-3;
+            if !(-50.0..=50.0).contains(&plate_delay_ms) {
+                bail!("--plate-delay-ms {plate_delay_ms}: expected −50 to +50 ms");
+            }
+            opts.plate_delay_ms = plate_delay_ms;
             stance_synth::write_cohort(&out, &opts)?;
             eprintln!("stance-sim synth: {subjects} subjects × {trials} trials in {}", out.display());
             Ok(())

@@ -217,6 +217,12 @@ pub struct SynthOptions {
     pub generators: Vec<(String, Params)>,
     /// The stimulation multipliers of the muscle-driven mode.
     pub multipliers: stance_sim::perturb::Multipliers,
+    /// The force plate's clock behind the markers' (ms; 0 = in step, the
+    /// default): the plate's sample at t records the force the body felt at
+    /// t − delay (linearly interpolated between the simulation's 1 ms
+    /// samples, held at the recording's ends), the markers and events
+    /// untouched. The hidden effect of the diagnosis's `sync_offset`.
+    pub plate_delay_ms: f64,
 }
 
 impl SynthOptions {
@@ -242,6 +248,7 @@ impl SynthOptions {
             marker_rate_hz: VIDEO_HZ,
             generators: Vec::new(),
             multipliers: Default::default(),
+            plate_delay_ms: 0.0,
         }
     }
 }
@@ -1301,7 +1308,7 @@ fn write_subject(dir: &Path, opts: &SynthOptions, subject: &Subject) -> Result<S
         let mut values = Vec::with_capacity(samples * (6 + EMG.len()));
         let plate = plate_for(opts);
         for i in 0..samples {
-            let (f, m_o) = (rec.grf[i], rec.ground_moment[i]);
+            let (f, m_o) = delayed(&rec.grf, &rec.ground_moment, i, opts.plate_delay_ms * 1e-3 * ANALOG_HZ);
             // The lab shift moves the moment: M' = M + d × F.
             let m_lab = m_o + offset.cross(&f);
             let ch = plate.channels([f.x, f.y, f.z], [m_lab.x, m_lab.y, m_lab.z]);
@@ -1364,7 +1371,20 @@ fn write_truth(path: &Path, subject: &str, trial: &str, rec: &Recorded, tr: &Tru
     Ok(())
 }
 
-/// Write `DIR/cohort.csv`, `DIR/trials/*.c3d` and `DIR/truth/*.parquet`.
+/// The plate's force and moment at analog sample `i` when its clock is
+/// `delay` samples behind: the simulation's at `i − delay`, linearly
+/// interpolated, held at the first and last samples.
+fn delayed(grf: &[V3], moment: &[V3], i: usize, delay: f64) -> (V3, V3) {
+    if delay == 0.0 {
+        return (grf[i], moment[i]);
+    }
+    let last = (grf.len().min(moment.len()) - 1) as f64;
+    let x = (i as f64 - delay).clamp(0.0, last);
+    let (k, w) = (x.floor() as usize, x - x.floor());
+    let next = (k + 1).min(last as usize);
+    (grf[k] * (1.0 - w) + grf[next] * w, moment[k] * (1.0 - w) + moment[next] * w)
+}
+
 /// The `synth` flags that reproduce `opts` beyond scenario, counts and seed.
 fn options_differing_from_defaults(opts: &SynthOptions) -> String {
     let d = SynthOptions::new(opts.scenario, opts.subjects, opts.trials, opts.seed);
@@ -1396,6 +1416,9 @@ fn options_differing_from_defaults(opts: &SynthOptions) -> String {
     if opts.multipliers != d.multipliers {
         s += &format!(" --multipliers {}", opts.multipliers.name());
     }
+    if opts.plate_delay_ms != 0.0 {
+        s += &format!(" --plate-delay-ms {}", opts.plate_delay_ms);
+    }
     if opts.plate_noise_n != d.plate_noise_n {
         s += &format!(" (plate noise {} N: library option)", opts.plate_noise_n);
     }
@@ -1416,6 +1439,9 @@ pub fn check_options(opts: &SynthOptions) -> Result<()> {
     }
     if opts.plate_type != 2 && opts.plate_type != 4 {
         anyhow::bail!("plate type {}: expected 2 or 4", opts.plate_type);
+    }
+    if !(opts.plate_delay_ms.is_finite() && opts.plate_delay_ms.abs() <= 50.0) {
+        anyhow::bail!("plate delay {} ms: expected −50 to +50 ms", opts.plate_delay_ms);
     }
     if !(0.0..=0.02).contains(&opts.marker_noise_m)
         || !(0.0..=0.05).contains(&opts.soft_tissue_m)
