@@ -235,6 +235,11 @@ pub struct Variability {
     pub pelvis_sd: PelvisSpec,
 }
 
+/// The depth at which a heel pad of another exponent
+/// (`physics.heel_pad_exponent`) gives the force of its stiffness's
+/// Hertzian law (m): a shoe sole's compression under standing.
+pub const HEEL_PAD_REFERENCE_DEPTH_M: f64 = 0.003;
+
 /// Physics beyond the study model's defaults (what a diagnosis's
 /// candidates change; [`Physics::to_toml`] writes it back). Every absent
 /// field keeps the model's own value, so an empty table — or one giving the
@@ -251,8 +256,13 @@ pub struct Physics {
     /// Their damping rate σ (the free oscillation decays as e^(−σt)),
     /// 0–300 s⁻¹ (30).
     pub wobble_damping_per_s: Option<f64>,
-    /// The foot–ground Coulomb friction coefficient μ, 0.05–3 (0.8).
+    /// The foot–ground Coulomb friction coefficient μ, 0.05–3 (0.8) …
     pub foot_friction: Option<f64>,
+    /// … and its regularisation velocity v_ε, 0.02–1 m/s (0.1: full
+    /// Coulomb friction once sliding is well past it; see
+    /// `stance_body::contact`). No diagnosis candidate fits it: it draws
+    /// friction by a law other than the `foot_friction` candidate's.
+    pub foot_slip_velocity_m_s: Option<f64>,
     /// Each of the 91 contact elements' stiffness k, 10³–10⁸ N/m^1.5 (10⁵).
     pub contact_stiffness_n_per_m15: Option<f64>,
     /// Their Hunt–Crossley damping c, 0–20 s/m (1).
@@ -269,8 +279,14 @@ pub struct Physics {
     /// back edge) with a
     /// stiffness of their own, 10³–10⁸ N/m^1.5 (the sole's) …
     pub heel_pad_stiffness_n_per_m15: Option<f64>,
-    /// … and Hunt–Crossley damping, 0–20 s/m (the sole's).
+    /// … and Hunt–Crossley damping, 0–20 s/m (the sole's) …
     pub heel_pad_damping_s_per_m: Option<f64>,
+    /// … and the exponent n of its force law, 1–3 (the sole's Hertzian
+    /// 1.5): F = k·δ_r^1.5·(δ/δ_r)ⁿ·(1 + c·δ̇) with δ_r =
+    /// [`HEEL_PAD_REFERENCE_DEPTH_M`], so that k keeps its unit and is the
+    /// same force at 3 mm whatever n. No diagnosis candidate fits it: it
+    /// draws a heel pad by a law other than the `heel_pad` candidate's.
+    pub heel_pad_exponent: Option<f64>,
     /// The thigh's, shank's and foot's masses and moments of inertia ×
     /// this, 0.5–1.5 (1; the rest of the body keeps the total mass) …
     pub leg_mass_scale: Option<f64>,
@@ -288,12 +304,14 @@ impl Physics {
             ("wobble_frequency_hz", self.wobble_frequency_hz),
             ("wobble_damping_per_s", self.wobble_damping_per_s),
             ("foot_friction", self.foot_friction),
+            ("foot_slip_velocity_m_s", self.foot_slip_velocity_m_s),
             ("contact_stiffness_n_per_m15", self.contact_stiffness_n_per_m15),
             ("contact_damping_s_per_m", self.contact_damping_s_per_m),
             ("joint_damping_nms_per_rad", self.joint_damping_nms_per_rad),
             ("end_range_stiffness_nm_per_deg", self.end_range_stiffness_nm_per_deg),
             ("heel_pad_stiffness_n_per_m15", self.heel_pad_stiffness_n_per_m15),
             ("heel_pad_damping_s_per_m", self.heel_pad_damping_s_per_m),
+            ("heel_pad_exponent", self.heel_pad_exponent),
             ("leg_mass_scale", self.leg_mass_scale),
             ("leg_com_shift", self.leg_com_shift),
         ]
@@ -309,12 +327,14 @@ impl Physics {
             "wobble_frequency_hz" => &mut self.wobble_frequency_hz,
             "wobble_damping_per_s" => &mut self.wobble_damping_per_s,
             "foot_friction" => &mut self.foot_friction,
+            "foot_slip_velocity_m_s" => &mut self.foot_slip_velocity_m_s,
             "contact_stiffness_n_per_m15" => &mut self.contact_stiffness_n_per_m15,
             "contact_damping_s_per_m" => &mut self.contact_damping_s_per_m,
             "joint_damping_nms_per_rad" => &mut self.joint_damping_nms_per_rad,
             "end_range_stiffness_nm_per_deg" => &mut self.end_range_stiffness_nm_per_deg,
             "heel_pad_stiffness_n_per_m15" => &mut self.heel_pad_stiffness_n_per_m15,
             "heel_pad_damping_s_per_m" => &mut self.heel_pad_damping_s_per_m,
+            "heel_pad_exponent" => &mut self.heel_pad_exponent,
             "leg_mass_scale" => &mut self.leg_mass_scale,
             "leg_com_shift" => &mut self.leg_com_shift,
             _ => return None,
@@ -339,12 +359,14 @@ impl Physics {
             ("wobble_frequency_hz", 2.0, 60.0),
             ("wobble_damping_per_s", 0.0, 300.0),
             ("foot_friction", 0.05, 3.0),
+            ("foot_slip_velocity_m_s", 0.02, 1.0),
             ("contact_stiffness_n_per_m15", 1e3, 1e8),
             ("contact_damping_s_per_m", 0.0, 20.0),
             ("joint_damping_nms_per_rad", 0.0, 50.0),
             ("end_range_stiffness_nm_per_deg", 0.5, 500.0),
             ("heel_pad_stiffness_n_per_m15", 1e3, 1e8),
             ("heel_pad_damping_s_per_m", 0.0, 20.0),
+            ("heel_pad_exponent", 1.0, 3.0),
             ("leg_mass_scale", 0.5, 1.5),
             ("leg_com_shift", -0.1, 0.1),
         ];
@@ -682,12 +704,18 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     let mut sim = subject_stance(subject, &posture, stim);
     let contact = &mut sim.system.contact;
     contact.friction = physics.foot_friction.unwrap_or(contact.friction);
+    contact.slip_velocity = physics.foot_slip_velocity_m_s.unwrap_or(contact.slip_velocity);
     contact.stiffness = physics.contact_stiffness_n_per_m15.unwrap_or(contact.stiffness);
     contact.damping = physics.contact_damping_s_per_m.unwrap_or(contact.damping);
-    if physics.heel_pad_stiffness_n_per_m15.is_some() || physics.heel_pad_damping_s_per_m.is_some() {
+    if physics.heel_pad_stiffness_n_per_m15.is_some() || physics.heel_pad_damping_s_per_m.is_some() || physics.heel_pad_exponent.is_some() {
         let mut pad = *contact;
         pad.stiffness = physics.heel_pad_stiffness_n_per_m15.unwrap_or(pad.stiffness);
         pad.damping = physics.heel_pad_damping_s_per_m.unwrap_or(pad.damping);
+        if let Some(n) = physics.heel_pad_exponent.filter(|n| *n != pad.exponent) {
+            // k·δ_r^1.5·(δ/δ_r)ⁿ = (k·δ_r^(1.5−n))·δⁿ.
+            pad.stiffness *= HEEL_PAD_REFERENCE_DEPTH_M.powf(pad.exponent - n);
+            pad.exponent = n;
+        }
         let mut laws = vec![None; sim.system.contacts.len()];
         for i in crate::leg::heel_elements() {
             laws[i] = Some(pad);

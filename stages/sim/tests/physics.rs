@@ -31,7 +31,7 @@ fn bits(s: &[Sample]) -> Vec<u64> {
 #[test]
 fn the_models_own_values_are_the_model_exactly() {
     let base = bits(&samples(&params("")));
-    let defaults = "physics = { wobble_share = 0.9, wobble_frequency_hz = 15.0, wobble_damping_per_s = 30.0, foot_friction = 0.8, contact_stiffness_n_per_m15 = 100000.0, contact_damping_s_per_m = 1.0, joint_damping_nms_per_rad = 0.0, end_range_stiffness_nm_per_deg = 10.0, heel_pad_stiffness_n_per_m15 = 100000.0, heel_pad_damping_s_per_m = 1.0, leg_mass_scale = 1.0, leg_com_shift = 0.0 }\n";
+    let defaults = "physics = { wobble_share = 0.9, wobble_frequency_hz = 15.0, wobble_damping_per_s = 30.0, foot_friction = 0.8, contact_stiffness_n_per_m15 = 100000.0, contact_damping_s_per_m = 1.0, joint_damping_nms_per_rad = 0.0, end_range_stiffness_nm_per_deg = 10.0, heel_pad_stiffness_n_per_m15 = 100000.0, heel_pad_damping_s_per_m = 1.0, heel_pad_exponent = 1.5, foot_slip_velocity_m_s = 0.1, leg_mass_scale = 1.0, leg_com_shift = 0.0 }\n";
     assert_eq!(bits(&samples(&params(defaults))), base, "the defaults given changed the simulation");
     assert_eq!(bits(&samples(&params("physics = {}\n"))), base);
     // Wobbling masses of no mass: the rigid model.
@@ -54,6 +54,8 @@ fn every_field_changes_the_simulation() {
         "joint_damping_nms_per_rad = 2.0",
         "heel_pad_stiffness_n_per_m15 = 20000.0",
         "heel_pad_damping_s_per_m = 4.0",
+        "heel_pad_exponent = 2.2",
+        "foot_slip_velocity_m_s = 0.4",
         "leg_mass_scale = 1.3",
         "leg_com_shift = 0.08",
     ] {
@@ -74,6 +76,39 @@ fn every_field_changes_the_simulation() {
     let (soft, stiff) = (beyond(""), beyond("physics = { end_range_stiffness_nm_per_deg = 100.0 }\n"));
     let ankle = |s: &[Sample]| s[10].angles_deg[7];
     assert!(ankle(&stiff) < ankle(&soft) - 0.5, "ankle dorsiflexion at 10 ms: stiff {} vs {}", ankle(&stiff), ankle(&soft));
+}
+
+/// A heel pad of another exponent n: its elements' force at rest is
+/// k·δ_r^1.5·(δ/δ_r)ⁿ (δ_r = 3 mm, the law's documented form), the rest of
+/// the sole Hertzian as before.
+#[test]
+fn a_heel_pad_of_another_exponent_keeps_its_force_at_3_mm() {
+    use stance_body::contact::ground_force;
+    use stance_body::spatial::V3;
+    let (k, n) = (40000.0, 2.2);
+    let p = params(&format!("physics = {{ heel_pad_stiffness_n_per_m15 = {k}, heel_pad_exponent = {n} }}\n"));
+    let prepared = stance_sim::scenario::prepare(&p).unwrap();
+    let system = &prepared.sim.system;
+    let heel = stance_sim::leg::heel_elements();
+    let force = |c: &stance_body::contact::ContactParameters, depth: f64| ground_force(c, &V3::new(0.0, 0.0, -depth), &V3::zeros()).z;
+    for i in 0..system.element_contact.len() {
+        match &system.element_contact[i] {
+            Some(pad) => {
+                assert!(heel.contains(&i), "element {i} is not under the heel");
+                for (depth, want) in [
+                    (0.003, k * 0.003f64.powf(1.5)),
+                    (0.006, k * 0.003f64.powf(1.5) * 2f64.powf(n)),
+                    (0.0015, k * 0.003f64.powf(1.5) * 0.5f64.powf(n)),
+                ] {
+                    let got = force(pad, depth);
+                    assert!((got - want).abs() <= 1e-9 * want, "element {i} at {depth} m: {got} N, the law says {want}");
+                }
+            }
+            None => assert!(!heel.contains(&i), "heel element {i} has no pad"),
+        }
+    }
+    let (sole, want) = (force(&system.contact, 0.003), 1e5 * 0.003f64.powf(1.5));
+    assert!((sole - want).abs() <= 1e-12 * want, "the rest of the sole: {sole} N, Hertz's law {want}");
 }
 
 #[test]
