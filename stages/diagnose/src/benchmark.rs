@@ -218,4 +218,18 @@ mod tests {
         let e = read_cases("case,set,kind,expected,physics,measurement\ns,dev,effect,sync_offset,,sync_offset_ms\n", "c").unwrap_err();
         assert!(e.contains("measurement `sync_offset_ms`: expected NAME = VALUE"), "{e}");
     }
+
+    #[test]
+    fn the_committed_cases_read() {
+        let cases = read_cases(include_str!("../benchmark/cases.csv"), "cases.csv").unwrap();
+        assert!(cases.len() >= 10, "{} cases", cases.len());
+        let mut ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), cases.len(), "case names repeat");
+        for c in &cases {
+            // An effect case hides something the score can recover; the others hide no parameter.
+            assert_eq!(c.kind == "effect", !c.physics.is_empty(), "{}: kind {} with {:?}", c.id, c.kind, c.physics);
+        }
+    }
 }
