@@ -38,7 +38,8 @@ while IFS=, read -r case set kind expected law physics measurement generator ste
   rm -rf "$dir"; mkdir -p "$dir"
   # The generator with the hidden effect.
   cp "$base" "$dir/generator_on.toml"
-  [ -n "$physics" ] && echo "physics = { $physics }" >> "$dir/generator_on.toml"
+  # (`;` separates a case's fields in the CSV, `,` in the TOML table.)
+  [ -n "$physics" ] && echo "physics = { ${physics//;/,} }" >> "$dir/generator_on.toml"
   [ -n "$step" ] && echo "step_s = $step" >> "$dir/generator_on.toml"
   opts=()
   [ -n "$generator" ] && read -r -a opts <<< "$generator"
