@@ -31,12 +31,13 @@
 //!   Why not centred at a contact: the impact bends every curve at the
 //!   event, and a centred slope averages the flight's rate with the
 //!   landing's. On 8 synthetic sidesteps (the benchmark's generator, 200 Hz
-//!   markers with 1 mm noise, 20 Hz-filtered) the centred slope was off the
-//!   simulated state's rates by up to 256 °/s on average (subtalar
-//!   inversion; ankle −80, knee +58, hip flexion +51 °/s), the flight fit
-//!   by at most 15 °/s, and by at most 6 °/s on unfiltered markers' inverse
-//!   kinematics (where the low-pass does not spread the impact into the
-//!   flight). The synthetic flight accelerates the joints uniformly, which
+//!   markers with 1 mm noise; `stages/synth/tests/ik.rs`, whose bounds
+//!   these are) the centred slope on 20 Hz-filtered markers is more than
+//!   50 °/s off the simulated state's mean rate on some coordinate
+//!   (subtalar inversion +255 °/s in the last run), the flight fit within
+//!   25 °/s on the same markers and within 10 °/s on the unfiltered
+//!   markers' inverse kinematics (where no low-pass spreads the impact into
+//!   the flight). The synthetic flight accelerates the joints uniformly, which
 //!   a quadratic follows exactly: on recordings it is an approximation over
 //!   the window.
 //! * **Pelvis velocity**: the same slope of the mean of the pelvis markers
