@@ -113,12 +113,6 @@ pub struct Reading {
     pub lowpass_hz: Option<f64>,
 }
 
-impl Default for Reading {
-    fn default() -> Self {
-        Reading { plate: AUTO_PLATE, max_marker_error_m: MAX_MARKER_ERROR_M, rates: RateEstimate::default(), lowpass_hz: None }
-    }
-}
-
 /// The order of the stance low-pass: a second-order Butterworth run
 /// forwards and backwards (zero lag), as the pipelines' marker filter.
 pub const LOWPASS_ORDER: usize = 2;
