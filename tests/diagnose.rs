@@ -308,7 +308,10 @@ fn check_candidates(p: &Project, d: &serde_json::Value) {
     assert_eq!(left_out, accepted);
     for c in fitted.iter().filter(|c| c["accepted"] == true) {
         assert!(c["p_holm"].as_f64().unwrap() <= 0.05 && c["improvement"].as_f64().unwrap() >= 0.1, "{c}");
-        assert!(c["worst_channel"]["change"].as_f64().unwrap() <= 0.05, "{c}");
+        // No channel more than 5 % worse, or not significantly so (the paired rule).
+        for ch in c["channels"].as_array().unwrap() {
+            assert!(ch["change"].as_f64().unwrap() <= 0.05 || ch["worse_p_holm"].as_f64().unwrap() > 0.05, "{c}");
+        }
     }
     let located = d["located"].as_array().unwrap();
     assert!(located.iter().all(|w| w["explained_by"].is_null() || left_out.contains(&w["explained_by"].as_str().unwrap())));

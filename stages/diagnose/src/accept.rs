@@ -24,9 +24,18 @@
 //!   fitted candidates is ≤ α, it improves the windows' error by at least
 //!   [`Settings::min_improvement`] (0.10: a tenth of the base's — a
 //!   consistent but negligible gain is not an explanation), it improves
-//!   the overall error too, no
-//!   channel's error grows by more than [`Settings::worse`] (5 %), and no
-//!   held-out prediction of it diverged;
+//!   the overall error too, no channel gets worse by more than
+//!   [`Settings::worse`] (5 %), and no held-out prediction of it diverged.
+//!   A channel **gets worse** ([`WorseRule::Paired`], the default) when its
+//!   error (RMS over the trials and samples) grows by more than 5 % *and*
+//!   the trials show it: the one-sided paired sign-flip test that its
+//!   per-trial errors exceed 1.05 times the base's ([`worse_p`]) is ≤ α
+//!   after Holm's correction across the channels. (On the benchmark's dev
+//!   cases the point estimate alone rejected the true candidate in every
+//!   case where it led — friction, heel pad, wobbling masses — on a channel
+//!   whose growth came from a few of the 12 trials, P up to 1.0; a growth
+//!   that the trials do not show is reported in `why`, not held against the
+//!   candidate.) [`WorseRule::Point`] is the point estimate alone;
 //! * of the significant candidates, the one with the largest improvement
 //!   on the windows is **accepted** if it passes and beats the runner-up's
 //!   by [`Settings::margin`] (0.10: ten points of the base's error); within
@@ -45,12 +54,43 @@
 /// explain it.
 pub const EXPLAINED: f64 = 0.5;
 
+/// How "no channel gets worse by more than [`Settings::worse`]" is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WorseRule {
+    /// The channel's held-out error (RMS over the trials and samples)
+    /// grows by more than `worse`: a point estimate.
+    Point,
+    /// It grows by more than `worse` and the growth beyond `worse` is
+    /// significant: [`worse_p`] ≤ alpha after Holm's correction across the
+    /// channels.
+    Paired,
+}
+
+impl WorseRule {
+    pub fn name(self) -> &'static str {
+        match self {
+            WorseRule::Point => "point",
+            WorseRule::Paired => "paired",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "point" => Some(WorseRule::Point),
+            "paired" => Some(WorseRule::Paired),
+            _ => None,
+        }
+    }
+}
+
 /// The verdict's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     pub alpha: f64,
     /// The largest growth of a channel's error allowed (0.05: 5 %).
     pub worse: f64,
+    /// How that growth is judged.
+    pub worse_rule: WorseRule,
     /// How far (in improvement, a share of the base's error) the best must
     /// beat the runner-up.
     pub margin: f64,
@@ -62,7 +102,15 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { alpha: 0.05, worse: 0.05, margin: 0.10, min_improvement: 0.10, permutations: 10_000, seed: 1 }
+        Settings {
+            alpha: 0.05,
+            worse: 0.05,
+            worse_rule: WorseRule::Paired,
+            margin: 0.10,
+            min_improvement: 0.10,
+            permutations: 10_000,
+            seed: 1,
+        }
     }
 }
 
@@ -80,6 +128,18 @@ pub struct Score {
     pub improvement_overall: f64,
     /// Per channel: the model's error over the base's (1 = unchanged).
     pub channel_ratio: Vec<f64>,
+    /// Per channel: the RMS over the samples of the mean residual over the
+    /// trials (the systematic error), the model's over the base's.
+    pub channel_bias_ratio: Vec<f64>,
+    /// Per channel: the one-sided paired P that the model's error exceeds
+    /// (1 + [`Settings::worse`]) times the base's, over the tested trials
+    /// ([`worse_p`]), and after Holm's correction across the channels.
+    pub channel_worse_p: Vec<f64>,
+    pub channel_worse_p_holm: Vec<f64>,
+    /// Per channel and tested trial: the RMS residual over the samples, of
+    /// the base and of the model.
+    pub channel_trial_base: Vec<Vec<f64>>,
+    pub channel_trial_model: Vec<Vec<f64>>,
     /// Per located window: the share of its mean residual removed.
     pub window_removed: Vec<f64>,
     /// Over all the windows together.
@@ -92,6 +152,20 @@ impl Score {
     /// The channel whose error grew most, and its ratio (model / base).
     pub fn worst_channel(&self) -> (usize, f64) {
         self.channel_ratio.iter().enumerate().fold((0, 0.0f64), |b, (c, r)| if *r > b.1 { (c, *r) } else { b })
+    }
+
+    /// The channel that gets worse by more than `s.worse` under `s`'s rule
+    /// (the largest growth of those), and its ratio.
+    pub fn worse_channel(&self, s: &Settings) -> Option<(usize, f64)> {
+        let counts = |c: usize| match s.worse_rule {
+            WorseRule::Point => true,
+            WorseRule::Paired => self.channel_worse_p_holm.get(c).is_some_and(|p| *p <= s.alpha),
+        };
+        self.channel_ratio
+            .iter()
+            .enumerate()
+            .filter(|&(c, r)| *r > 1.0 + s.worse && counts(c))
+            .fold(None, |b: Option<(usize, f64)>, (c, r)| if b.is_none_or(|b| *r > b.1) { Some((c, *r)) } else { b })
     }
 }
 
@@ -137,6 +211,9 @@ pub fn score(base: &[Vec<Vec<f64>>], model: &[Vec<Vec<f64>>], windows: &[(usize,
             ratio(ss(m).sqrt(), ss(b).sqrt())
         })
         .collect();
+    let per_channel_trial = |r: &[Vec<Vec<f64>>]| -> Vec<Vec<f64>> {
+        r.iter().map(|ch| ch.iter().map(|t| (t.iter().map(|x| x * x).sum::<f64>() / t.len().max(1) as f64).sqrt()).collect()).collect()
+    };
     let mean_at = |r: &[Vec<Vec<f64>>], c: usize, i: usize| r[c].iter().map(|t| t[i]).sum::<f64>() / trials.max(1) as f64;
     let removed_over = |ws: &[(usize, usize, usize)]| -> f64 {
         let (mut sb, mut sm) = (0.0, 0.0);
@@ -148,7 +225,21 @@ pub fn score(base: &[Vec<Vec<f64>>], model: &[Vec<Vec<f64>>], windows: &[(usize,
         }
         if sb > 0.0 { 1.0 - (sm / sb).sqrt() } else { 0.0 }
     };
+    let channel_bias_ratio = (0..base.len())
+        .map(|c| {
+            let n = base[c].first().map_or(0, Vec::len);
+            let ss = |r: &[Vec<Vec<f64>>]| (0..n).map(|i| mean_at(r, c, i).powi(2)).sum::<f64>();
+            ratio(ss(model).sqrt(), ss(base).sqrt())
+        })
+        .collect();
     let window_removed = windows.iter().map(|w| removed_over(std::slice::from_ref(w))).collect();
+    let (channel_trial_base, channel_trial_model) = (per_channel_trial(base), per_channel_trial(model));
+    let channel_worse_p: Vec<f64> = channel_trial_base
+        .iter()
+        .zip(&channel_trial_model)
+        .map(|(b, m)| worse_p(b, m, settings.worse, settings.permutations, settings.seed))
+        .collect();
+    let channel_worse_p_holm = if channel_worse_p.is_empty() { Vec::new() } else { stance_stats::inference::holm(&channel_worse_p) };
     let d: Vec<f64> = trial_base.iter().zip(&trial_model).map(|(b, m)| b - m).collect();
     let (p, exact) = if windows.is_empty() || d.iter().any(|x| !x.is_finite()) {
         (1.0, true)
@@ -167,11 +258,28 @@ pub fn score(base: &[Vec<Vec<f64>>], model: &[Vec<Vec<f64>>], windows: &[(usize,
         improvement: improvement_of(rb, rm),
         improvement_overall: improvement_of(ob, om),
         channel_ratio,
+        channel_bias_ratio,
+        channel_worse_p,
+        channel_worse_p_holm,
+        channel_trial_base,
+        channel_trial_model,
         window_removed,
         removed: removed_over(windows),
         p,
         exact,
     }
+}
+
+/// One channel's test of getting worse: the one-sided paired sign-flip P
+/// ([`paired_p`]) of mean(m_k − (1 + worse)·b_k) > 0 over the trials' RMS
+/// errors b_k (base) and m_k (model). 1 when a value is not finite (a
+/// diverged prediction is judged elsewhere) or there are no trials.
+pub fn worse_p(base: &[f64], model: &[f64], worse: f64, permutations: usize, seed: u64) -> f64 {
+    let d: Vec<f64> = base.iter().zip(model).map(|(b, m)| m - (1.0 + worse) * b).collect();
+    if d.is_empty() || d.iter().any(|x| !x.is_finite()) {
+        return 1.0;
+    }
+    paired_p(&d, permutations, seed).0
 }
 
 /// One-sided P of mean(d) > 0 under random sign flips: exact over all 2ⁿ
@@ -226,7 +334,8 @@ pub fn decide(scores: &[Score], diverged: &[bool], located: bool, names: &[&str]
     let mut passes = vec![false; scores.len()];
     let mut why = vec![String::new(); scores.len()];
     for (i, x) in scores.iter().enumerate() {
-        let worst = x.worst_channel();
+        let worse = x.worse_channel(s);
+        let channel = |c: usize| channels.get(c).copied().unwrap_or("?");
         why[i] = if !located {
             "no window was located: nothing to explain".to_string()
         } else if diverged[i] {
@@ -237,16 +346,33 @@ pub fn decide(scores: &[Score], diverged: &[bool], located: bool, names: &[&str]
             format!("improves the windows' held-out error by {:.1} %, less than {:.0} %", 100.0 * x.improvement, 100.0 * s.min_improvement)
         } else if x.improvement_overall <= 0.0 {
             format!("the overall held-out error does not fall ({:+.1} %)", -100.0 * x.improvement_overall)
-        } else if worst.1 > 1.0 + s.worse {
-            format!(
-                "{} gets worse by {:.1} % (more than {:.0} %)",
-                channels.get(worst.0).unwrap_or(&"?"),
-                100.0 * (worst.1 - 1.0),
-                100.0 * s.worse
-            )
+        } else if let Some((c, r)) = worse {
+            match s.worse_rule {
+                WorseRule::Point => {
+                    format!("{} gets worse by {:.1} % (more than {:.0} %)", channel(c), 100.0 * (r - 1.0), 100.0 * s.worse)
+                }
+                WorseRule::Paired => format!(
+                    "{} gets worse by {:.1} % (more than {:.0} %, P = {:.4} after Holm's correction across the channels)",
+                    channel(c),
+                    100.0 * (r - 1.0),
+                    100.0 * s.worse,
+                    x.channel_worse_p_holm[c]
+                ),
+            }
         } else {
             passes[i] = true;
-            "passes".to_string()
+            let (c, r) = x.worst_channel();
+            if r > 1.0 + s.worse {
+                format!(
+                    "passes ({} {:.1} % worse held out, not significantly beyond {:.0} %: P = {:.4} after Holm's correction across the channels)",
+                    channel(c),
+                    100.0 * (r - 1.0),
+                    100.0 * s.worse,
+                    x.channel_worse_p_holm.get(c).copied().unwrap_or(1.0)
+                )
+            } else {
+                "passes".to_string()
+            }
         };
     }
     // The significant candidates, largest improvement first (the
@@ -283,7 +409,11 @@ pub fn decide(scores: &[Score], diverged: &[bool], located: bool, names: &[&str]
         }
     }
     if let Some(a) = accepted {
-        why[a] = "accepted".to_string();
+        // (With the note of a channel worse but not significantly so.)
+        why[a] = match why[a].strip_prefix("passes") {
+            Some(note) if note.starts_with(" (") => format!("accepted{note}"),
+            _ => "accepted".to_string(),
+        };
     }
     Verdict { p_holm, passes, why, accepted, ambiguous }
 }
@@ -303,6 +433,11 @@ mod tests {
             improvement,
             improvement_overall: 0.1,
             channel_ratio: vec![1.0, 0.9],
+            channel_bias_ratio: vec![1.0, 0.9],
+            channel_worse_p: vec![1.0, 1.0],
+            channel_worse_p_holm: vec![1.0, 1.0],
+            channel_trial_base: vec![],
+            channel_trial_model: vec![],
             window_removed: vec![],
             removed: 0.5,
             p,
@@ -323,14 +458,40 @@ mod tests {
         assert_eq!(v.accepted, None);
         let mut worse = sc(0.001, 0.6);
         worse.channel_ratio[1] = 1.2;
+        // 20 % worse, but not significantly beyond 5 %: it passes, and says so.
         let v = decide(&[worse.clone(), sc(0.001, 0.4)], &[false; 2], true, &["x", "y"], &ch, &s);
-        assert!(v.accepted.is_none() && v.why[0].contains("b gets worse by 20.0 %"), "{:?}", v.why);
+        assert_eq!(v.accepted, Some(0));
+        assert!(v.why[0].starts_with("accepted (b 20.0 % worse held out, not significantly"), "{:?}", v.why);
+        // The point rule rejects it.
+        let point = Settings { worse_rule: WorseRule::Point, ..s };
+        let v = decide(&[worse.clone(), sc(0.001, 0.4)], &[false; 2], true, &["x", "y"], &ch, &point);
+        assert!(v.accepted.is_none() && v.why[0] == "b gets worse by 20.0 % (more than 5 %)", "{:?}", v.why);
+        // Significantly worse: rejected under either rule.
+        worse.channel_worse_p_holm[1] = 0.01;
+        let v = decide(&[worse.clone(), sc(0.001, 0.4)], &[false; 2], true, &["x", "y"], &ch, &s);
+        assert!(v.accepted.is_none() && v.why[0].contains("b gets worse by 20.0 % (more than 5 %, P = 0.0100"), "{:?}", v.why);
         // The weaker candidate is not promoted over the better one the checks rejected.
         assert!(v.why[1].contains("x explains more"), "{:?}", v.why);
         let v = decide(&[sc(0.001, 0.05)], &[false], true, &["x"], &ch, &s);
         assert!(v.accepted.is_none() && v.why[0].contains("less than 10 %"), "{:?}", v.why);
         let v = decide(&[sc(0.001, 0.6)], &[true], true, &["x"], &ch, &s);
         assert!(v.accepted.is_none() && v.why[0].contains("diverged"));
+    }
+
+    #[test]
+    fn a_channel_is_worse_when_it_grows_beyond_the_allowance_in_the_trials() {
+        let base = [1.0, 0.8, 1.2, 0.9, 1.1, 1.0, 0.7, 1.3];
+        // 30 % worse in every trial: the smallest P of 8 trials, 1/256.
+        let model: Vec<f64> = base.iter().map(|b| 1.3 * b).collect();
+        assert_eq!(worse_p(&base, &model, 0.05, 1000, 1), 1.0 / 256.0);
+        // 4 % worse everywhere: within the 5 % allowance, never significant.
+        let model: Vec<f64> = base.iter().map(|b| 1.04 * b).collect();
+        assert_eq!(worse_p(&base, &model, 0.05, 1000, 1), 1.0);
+        // One trial far worse, the others better: the mean grows, but not consistently.
+        let mut model: Vec<f64> = base.iter().map(|b| 0.9 * b).collect();
+        model[0] = 4.0;
+        assert!(worse_p(&base, &model, 0.05, 1000, 1) > 0.1);
+        assert_eq!(worse_p(&base, &[f64::NAN; 8], 0.05, 1000, 1), 1.0);
     }
 
     #[test]

@@ -137,8 +137,13 @@ struct Cli {
     /// candidate may cause (0.05: 5 %).
     #[arg(long, default_value_t = 0.05)]
     worse: f64,
+    /// How a channel's growth is judged: `paired` (more than --worse and
+    /// significantly so over the trials, Holm across the channels) or
+    /// `point` (more than --worse, a point estimate).
+    #[arg(long, default_value = "paired")]
+    worse_rule: String,
     /// The output folder: diagnosis.json, model.toml, residuals.parquet,
-    /// curves.parquet, windows.parquet, candidates.parquet.
+    /// curves.parquet, windows.parquet, candidates.parquet, heldout.parquet.
     #[arg(long, required = true)]
     out: Option<PathBuf>,
 }
@@ -303,9 +308,12 @@ fn real_main() -> Result<()> {
     if !(cli.margin >= 0.0 && cli.margin < 1.0) || !(cli.worse >= 0.0 && cli.worse.is_finite()) {
         bail!("--margin {} and --worse {}: expected a margin in [0, 1) and a non-negative growth", cli.margin, cli.worse);
     }
+    let worse_rule = stance_diagnose::accept::WorseRule::parse(&cli.worse_rule)
+        .with_context(|| format!("--worse-rule `{}`: expected paired or point", cli.worse_rule))?;
     let accept_settings = stance_diagnose::accept::Settings {
         alpha: cli.alpha,
         worse: cli.worse,
+        worse_rule,
         margin: cli.margin,
         min_improvement: cli.min_improvement,
         permutations: cli.permutations,
@@ -422,6 +430,7 @@ fn real_main() -> Result<()> {
         "margin": cli.margin,
         "min_improvement": cli.min_improvement,
         "worse": cli.worse,
+        "worse_rule": worse_rule.name(),
     });
     let mut prov = Provenance::new("stance-diagnose", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic);
     let paths = TrialPaths { coordinates: &cli.coordinates, forces: &cli.forces, events: &cli.events };
@@ -468,6 +477,8 @@ fn real_main() -> Result<()> {
     if let Some(e) = &explained {
         let batch = candidates_batch(&subject, e, &cv)?;
         stance_table::write_table(&out_dir.join("candidates.parquet"), &stance_table::schema::DIAGNOSIS_CANDIDATES, &batch, &prov)?;
+        let batch = heldout_batch(&subject, e, &names, &folds_of, &located)?;
+        stance_table::write_table(&out_dir.join("heldout.parquet"), &stance_table::schema::DIAGNOSIS_HELDOUT, &batch, &prov)?;
     }
     if let Some(text) = &model_toml {
         stance_table::atomic::write_atomic(&model_path, text.as_bytes())?;
@@ -861,6 +872,32 @@ fn extended_model(
 }
 
 /// `diagnosis_candidates`: one row per fitted candidate and parameter.
+fn heldout_batch(
+    subject: &str,
+    e: &stance_diagnose::explain::Explained,
+    names: &[String],
+    folds: &[usize],
+    l: &Located,
+) -> Result<arrow_array::RecordBatch> {
+    let (mut candidate, mut trial, mut fold, mut channel, mut base, mut model) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+    for ((m, s), &diverged) in e.modelled.iter().zip(&e.scores).zip(&e.diverged) {
+        for (c, ch) in l.channels.iter().enumerate() {
+            for (k, name) in names.iter().enumerate() {
+                candidate.push(m.candidate.name);
+                trial.push(name.as_str());
+                fold.push(folds[k] as i64);
+                channel.push(ch.name);
+                base.push(s.channel_trial_base.get(c).and_then(|t| t.get(k)).copied());
+                model.push(if diverged { None } else { s.channel_trial_model.get(c).and_then(|t| t.get(k)).copied() });
+            }
+        }
+    }
+    let mut b = TableBuilder::new(&stance_table::schema::DIAGNOSIS_HELDOUT, candidate.len());
+    b.text("subject", subject)?.texts("candidate", &candidate)?.texts("trial", &trial)?.ints("fold", fold)?;
+    b.texts("channel", &channel)?.floats("rms_base", base)?.floats("rms_model", model)?;
+    Ok(b.finish()?)
+}
+
 fn candidates_batch(
     subject: &str,
     e: &stance_diagnose::explain::Explained,

@@ -1492,6 +1492,29 @@ pub static DIAGNOSIS_CANDIDATES: TableSchema = TableSchema {
     open: false,
 };
 
+pub static DIAGNOSIS_HELDOUT: TableSchema = TableSchema {
+    name: "diagnosis_heldout",
+    version: 1,
+    layout: Layout::Long,
+    description: "Each candidate's held-out error per trial and channel beside the base's (`stance-diagnose`): \
+                  the before and after on trials no fit has seen, from which the candidates' scores follow.",
+    conventions: "One row per candidate, tested trial and channel. rms_base and rms_model are the RMS over the \
+                  channel's 200 samples of the residual (simulated - recorded) in floored between-trial SDs, of \
+                  the base refitted as the candidates were and of the candidate's extended model, each trial \
+                  predicted from its own initial conditions by the fold it was held out in. A candidate whose \
+                  prediction diverged has null rms_model.",
+    columns: &[
+        SUBJECT,
+        key("candidate", "The candidate's name"),
+        TRIAL,
+        count("fold", "The cross-validation fold the trial was held out in (from 1)"),
+        key("channel", "The channel (a calibration variable)"),
+        value("rms_base", "1", "The base's RMS residual over the channel's samples (SD units)"),
+        value("rms_model", "1", "The extended model's (SD units; null: a prediction diverged)"),
+    ],
+    open: false,
+};
+
 pub static DIAGNOSIS_SUMMARY: TableSchema = TableSchema {
     name: "diagnosis_summary",
     version: 1,
@@ -1615,7 +1638,7 @@ pub static MC_SUMMARY: TableSchema = TableSchema {
 
 /// Every schema stance writes.
 pub fn registry() -> &'static [&'static TableSchema] {
-    static ALL: [&TableSchema; 42] = [
+    static ALL: [&TableSchema; 43] = [
         &TRIAL_INFO,
         &MARKERS,
         &ANALOGS,
@@ -1647,6 +1670,7 @@ pub fn registry() -> &'static [&'static TableSchema] {
         &DIAGNOSIS_CURVES,
         &DIAGNOSIS_WINDOWS,
         &DIAGNOSIS_CANDIDATES,
+        &DIAGNOSIS_HELDOUT,
         &DIAGNOSIS_SUMMARY,
         &MC_SIMULATIONS,
         &MC_SUMMARY,
