@@ -329,6 +329,22 @@ fn check_candidates(p: &Project, d: &serde_json::Value) {
         assert!(near(value.value(r), c["parameters"][param.value(r)]["value"].as_f64().unwrap()), "row {r}");
         assert!(near(improvement.value(r), c["improvement"].as_f64().unwrap()), "row {r}");
     }
+    // The held-out before and after: per candidate, tested trial and channel; each channel's change in the JSON is
+    // the ratio of its RMS over the trials.
+    let h = read_table(&p.path("diagnosis/heldout.parquet")).unwrap();
+    let tested = d["trials"].as_array().map_or(0, Vec::len);
+    assert_eq!((h.table_name.as_deref(), h.num_rows()), (Some("diagnosis_heldout"), fitted.len() * tested * 12), "{}", d["trials"]);
+    let (cand, channel, base, model) =
+        (h.str("candidate").unwrap(), h.str("channel").unwrap(), h.f64("rms_base").unwrap(), h.f64("rms_model").unwrap());
+    for c in fitted.iter().filter(|c| c["diverged"] == false) {
+        for ch in c["channels"].as_array().unwrap() {
+            let rows: Vec<usize> = (0..h.num_rows()).filter(|&r| cand.value(r) == c["name"] && channel.value(r) == ch["channel"]).collect();
+            assert_eq!(rows.len(), tested);
+            let ss = |a: &arrow_array::Float64Array| rows.iter().map(|&r| a.value(r).powi(2)).sum::<f64>();
+            let change = (ss(model) / ss(base)).sqrt() - 1.0;
+            assert!((change - ch["change"].as_f64().unwrap()).abs() < 1e-9, "{} {}: {change} vs {ch}", c["name"], ch["channel"]);
+        }
+    }
     // model.toml: the base calibrated to every trial (with the accepted physics), a model stance-sim runs.
     assert_eq!(d["model"], "model.toml");
     let text = p.read("diagnosis/model.toml");
