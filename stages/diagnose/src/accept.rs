@@ -31,11 +31,14 @@
 //!   the trials show it: the one-sided paired sign-flip test that its
 //!   per-trial errors exceed 1.05 times the base's ([`worse_p`]) is ≤ α
 //!   after Holm's correction across the channels. (On the benchmark's dev
-//!   cases the point estimate alone rejected the true candidate in every
-//!   case where it led — friction, heel pad, wobbling masses — on a channel
-//!   whose growth came from a few of the 12 trials, P up to 1.0; a growth
-//!   that the trials do not show is reported in `why`, not held against the
-//!   candidate.) [`WorseRule::Point`] is the point estimate alone;
+//!   cases the point estimate alone rejected the right candidate wherever
+//!   it led on the windows — `foot_friction`, `heel_pad`,
+//!   `wobbling_masses` — for one channel 11–22 % worse whose growth beyond
+//!   5 % the test over the 12 trials does not confirm, Holm's P 0.15–1.0;
+//!   in a control it still stops `segment_inertia`, pelvis twist 22 %
+//!   worse, P 0.035. A growth the trials do not show is written in `why`,
+//!   not held against the candidate.) [`WorseRule::Point`] is the point
+//!   estimate alone;
 //! * of the significant candidates, the one with the largest improvement
 //!   on the windows is **accepted** if it passes and beats the runner-up's
 //!   by [`Settings::margin`] (0.10: ten points of the base's error); within
