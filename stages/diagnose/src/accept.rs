@@ -34,9 +34,8 @@
 //!   cases the point estimate alone rejected the right candidate wherever
 //!   it led on the windows — `foot_friction`, `heel_pad`,
 //!   `wobbling_masses` — for one channel 11–22 % worse whose growth beyond
-//!   5 % the test over the 12 trials does not confirm, Holm's P 0.15–1.0;
-//!   in a control it still stops `segment_inertia`, pelvis twist 22 %
-//!   worse, P 0.035. A growth the trials do not show is written in `why`,
+//!   5 % the test over the 12 trials does not confirm, Holm's P 0.15–1.0.
+//!   A growth the trials do not show is written in `why`,
 //!   not held against the candidate.) [`WorseRule::Point`] is the point
 //!   estimate alone;
 //! * of the significant candidates, the one with the largest improvement
