@@ -135,8 +135,7 @@ pub struct Score {
     pub channel_bias_ratio: Vec<f64>,
     /// Per channel: the one-sided paired P that the model's error exceeds
     /// (1 + [`Settings::worse`]) times the base's, over the tested trials
-    /// ([`worse_p`]), and after Holm's correction across the channels.
-    pub channel_worse_p: Vec<f64>,
+    /// ([`worse_p`]), after Holm's correction across the channels.
     pub channel_worse_p_holm: Vec<f64>,
     /// Per channel and tested trial: the RMS residual over the samples, of
     /// the base and of the model.
@@ -261,7 +260,6 @@ pub fn score(base: &[Vec<Vec<f64>>], model: &[Vec<Vec<f64>>], windows: &[(usize,
         improvement_overall: improvement_of(ob, om),
         channel_ratio,
         channel_bias_ratio,
-        channel_worse_p,
         channel_worse_p_holm,
         channel_trial_base,
         channel_trial_model,
@@ -436,7 +434,6 @@ mod tests {
             improvement_overall: 0.1,
             channel_ratio: vec![1.0, 0.9],
             channel_bias_ratio: vec![1.0, 0.9],
-            channel_worse_p: vec![1.0, 1.0],
             channel_worse_p_holm: vec![1.0, 1.0],
             channel_trial_base: vec![],
             channel_trial_model: vec![],

@@ -871,7 +871,8 @@ fn extended_model(
     Ok((Some(text), effects))
 }
 
-/// `diagnosis_candidates`: one row per fitted candidate and parameter.
+/// `diagnosis_heldout`: one row per fitted candidate, tested trial and
+/// channel.
 fn heldout_batch(
     subject: &str,
     e: &stance_diagnose::explain::Explained,
@@ -898,6 +899,7 @@ fn heldout_batch(
     Ok(b.finish()?)
 }
 
+/// `diagnosis_candidates`: one row per fitted candidate and parameter.
 fn candidates_batch(
     subject: &str,
     e: &stance_diagnose::explain::Explained,
