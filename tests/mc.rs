@@ -165,7 +165,7 @@ fn bad_input_is_one_clear_line() {
         .map(|l| format!("{l}\n"))
         .collect();
     p.write("zero_sd.toml", &zero);
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["run", "--params", "no_variability.toml", "--id", "S01", "--out", "x.parquet"], "no `variability`"),
         (&["run", "--params", "zero_sd.toml", "--id", "S01", "--out", "x.parquet"], "every SD zero"),
         (
@@ -175,6 +175,11 @@ fn bad_input_is_one_clear_line() {
         (&["run", "--params", &m, "--id", "S01", "--shard", "4/3", "--out", "x.parquet"], "--shard `4/3`"),
         (&["run", "--params", "missing.toml", "--id", "S01", "--out", "x.parquet"], "missing.toml"),
         (&["run", "--params", &m, "--id", "S01", "--step-s", "0.0003", "--out", "x.parquet"], "must divide 1 ms"),
+        (
+            &["run", "--params", &m, "--id", "S01", "--integrator", "euler", "--tolerance", "0.01", "--out", "x.parquet"],
+            "adaptive steps need integrator = \"ros2\"",
+        ),
+        (&["run", "--params", &m, "--id", "S01", "--tolerance=-1", "--out", "x.parquet"], "tolerance = -1: expected a positive number"),
     ];
     for (args, expected) in cases {
         let _ = std::fs::remove_file(p.path("x.parquet"));

@@ -25,7 +25,8 @@
 //!   [`system::System`], a simulation in progress; a step is a short list
 //!   of named passes (kinematics, contact, passive forces, actuation,
 //!   momentum rate, mass matrix, implicit assembly, solve, impulse,
-//!   advance); [`integrate`] —
+//!   advance), and the second-order ROS2 step on the same passes;
+//!   [`integrate`] —
 //!   Dormand–Prince 5(4) with event location, and symplectic Euler.
 //!
 //! **Integrator choice** (`cargo bench -p stance-sim --bench leg`: the full
@@ -42,6 +43,16 @@
 //! 0.5 ms). A step is ≈ 171 k instructions (callgrind): the muscles ≈ 29 %
 //! (path polynomials 13 %, contraction 8 %), the 18×18 solve 11 %, CRBA
 //! 10 %, RNEA 8 %, contact evaluation and linearisation most of the rest.
+//! The second-order step ([`system::System::step_rosenbrock2`], ROS2, a
+//! Rosenbrock W-method on the same linearisation) costs about 1.5–1.7
+//! Euler steps and is second order: in one run of the bench, ROS2 at
+//! 0.25 / 0.5 / 1 / 2 ms took 49 / 22 / 10 / 5.3 ms (end-state error 3.5e-4,
+//! 6.9e-4, 1.7e-3, 9.4e-3) where Euler took 24 / 13 / 7.3 / 3.5 ms (2.7e-3,
+//! 5.0e-3, 8.5e-3, 1.4e-2); on the Monte Carlo's peak knee loads it meets
+//! the step-size criterion at 0.25 ms where Euler meets it at no affordable
+//! step (docs/measured.md), so the Monte Carlo uses it; calibration and
+//! the synthetic cohorts keep Euler at 0.5 ms. Adaptive ROS2 steps
+//! ([`system::System::advance_adaptive`]) are there for reference runs.
 //! Friction's regularisation velocity (10 cm/s, see
 //! [`contact::ContactParameters`]) is set by the step: with 1 cm/s the
 //! stick–slip linearisation chattered at 0.5 ms steps.

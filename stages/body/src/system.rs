@@ -28,6 +28,37 @@ use crate::model::{JointKind, Model, configuration_rate, integrate, normalize};
 use crate::spatial::{Force, M3, V3, skew};
 use crate::wobbling::Wobble;
 
+mod rosenbrock;
+pub use rosenbrock::{Adaptive, GAMMA as ROS2_GAMMA};
+
+/// The fixed-step integrator of a simulation: [`System::step`] dispatches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// [`System::step_linearly_implicit`]: first order, one evaluation
+    /// per step.
+    #[default]
+    Euler,
+    /// [`System::step_rosenbrock2`]: second order (ROS2), two evaluations
+    /// and one linearisation per step.
+    Ros2,
+}
+
+impl Integrator {
+    /// The name a parameter file and the command line use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Euler => "euler",
+            Integrator::Ros2 => "ros2",
+        }
+    }
+
+    /// The integrator of a name ([`Integrator::name`]).
+    pub fn parse(name: &str) -> Option<Integrator> {
+        [Integrator::Euler, Integrator::Ros2].into_iter().find(|i| i.name() == name)
+    }
+}
+
 /// A contact element: a point fixed to a body (local coordinates).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactPoint {
@@ -147,6 +178,8 @@ pub struct SystemData {
     k6: Vec<nalgebra::Matrix6<f64>>,
     d6: Vec<nalgebra::Matrix6<f64>>,
     active: Vec<bool>,
+    /// [`System::step_rosenbrock2`]'s second-stage scratch.
+    rosenbrock: rosenbrock::Rosenbrock2Workspace,
 }
 
 impl SystemData {
@@ -169,6 +202,7 @@ impl SystemData {
             k6: vec![nalgebra::Matrix6::zeros(); n],
             d6: vec![nalgebra::Matrix6::zeros(); n],
             active: vec![false; n],
+            rosenbrock: Default::default(),
         }
     }
 
@@ -354,6 +388,14 @@ impl Ode for System<'_> {
 }
 
 impl System<'_> {
+    /// One step of `integrator`.
+    pub fn step(&mut self, integrator: Integrator, t: f64, y: &mut [f64], h: f64) {
+        match integrator {
+            Integrator::Euler => self.step_linearly_implicit(t, y, h),
+            Integrator::Ros2 => self.step_rosenbrock2(t, y, h),
+        }
+    }
+
     /// One linearly implicit Euler step of length h: the contact forces are
     /// linearised in the positions and velocities of their points (stiffness
     /// K = Σ Jᵀ·∂F/∂p·J, damping D = Σ Jᵀ·∂F/∂v·J, J the points' linear
@@ -369,6 +411,19 @@ impl System<'_> {
     /// allocation. (A θ-method variant, θ = ½…¾, was tried and was no more
     /// accurate: the error comes from the explicit parts.)
     pub fn step_linearly_implicit(&mut self, t: f64, y: &mut [f64], h: f64) {
+        let dy = self.linearised_stage(t, y, h);
+        self.solve_implicit(y, &dy, h);
+        self.accumulate_impulse(h);
+        self.advance(y, &dy, h);
+        self.data.dy = dy;
+    }
+
+    /// The passes up to the solve, shared by the Euler and ROS2 steps: the
+    /// applied forces with the contacts linearised, the momentum rate, the
+    /// mass matrix and the implicit assembly (M − h·D − h²·K and its right
+    /// side) at (t, y). Returns the state's rate (its velocity part M·a),
+    /// the workspace's scratch, to be handed back to `data.dy`.
+    fn linearised_stage(&mut self, t: f64, y: &[f64], h: f64) -> Vec<f64> {
         let n = self.dim();
         let mut dy = std::mem::take(&mut self.data.dy);
         dy.resize(n, 0.0);
@@ -379,10 +434,7 @@ impl System<'_> {
         let nq = self.nq();
         crba(&self.model.model, &mut self.data.multibody, &y[..nq]);
         self.assemble_implicit(y, &dy, h);
-        self.solve_implicit(y, &dy, h);
-        self.accumulate_impulse(h);
-        self.advance(y, &dy, h);
-        self.data.dy = dy;
+        dy
     }
 
     /// Momentum-rate pass: M·a = τ − b(q, v, f_ext) into the velocity part

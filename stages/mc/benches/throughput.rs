@@ -4,7 +4,8 @@
 //! does (the series' model prepared once, each sample restarted from its
 //! own state), beside each sample prepared and run afresh
 //! (`stance_sim::scenario::run`, what the first version did), at linearly
-//! implicit steps of 1, 0.5 (the scenario's default) and 0.25 ms. The
+//! implicit Euler steps of 1, 0.5 (the calibration's) and 0.25 ms and ROS2
+//! steps of 0.5 and 0.25 ms (the Monte Carlo's default). The
 //! median of `--repeats` (default 3) batches of `--samples` (default 40) on
 //! 1 thread; the study's budget is 2.5 ms per simulation per core.
 //!
@@ -36,9 +37,17 @@ fn main() {
     let base = stance_sim::scenario::Params::parse(&text, path).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     println!("stance-mc throughput, one core, {samples} baseline samples of S02 × {repeats} batches (median)");
-    for step in [1e-3, 5e-4, 2.5e-4] {
+    use stance_body::system::Integrator;
+    for (integrator, step) in [
+        (Integrator::Euler, 1e-3),
+        (Integrator::Euler, 5e-4),
+        (Integrator::Euler, 2.5e-4),
+        (Integrator::Ros2, 5e-4),
+        (Integrator::Ros2, 2.5e-4),
+    ] {
         let mut model = base.clone();
         model.step_s = Some(step);
+        model.integrator = Some(integrator);
         let e = Experiment::new("S02", model, Multipliers::Two, 1, WINDOW_S, Thresholds::default()).unwrap();
         let series = e.series_model(&ALL[0]).unwrap();
         let times: Vec<f64> = (0..repeats)
@@ -60,7 +69,8 @@ fn main() {
             .collect();
         let (t, a) = (median(times), median(afresh));
         println!(
-            "step {:.2} ms: {:.2} ms per simulation ({:.0} per second per core); prepared and run afresh {:.2} ms ({:.2}x)",
+            "{} step {:.2} ms: {:.2} ms per simulation ({:.0} per second per core); prepared and run afresh {:.2} ms ({:.2}x)",
+            integrator.name(),
             step * 1e3,
             t * 1e3,
             1.0 / t,

@@ -55,11 +55,24 @@ enum Cmd {
         /// The window after heel strike the peaks are taken over (s).
         #[arg(long, default_value_t = WINDOW_S)]
         window_s: f64,
-        /// The integration step (s; must divide 1 ms), replacing the model's
-        /// (the scenario's default is 0.5 ms; docs/measured.md has the
-        /// convergence study).
+        /// The integration step (s; must divide 1 ms), replacing the model's.
+        /// The default is the step-size study's choice (docs/measured.md):
+        /// ROS2 at 0.25 ms keeps the injury classification of 99.8 % of
+        /// the samples and the peak loads within 2 % RMS of a 0.125 ms
+        /// reference; the calibration's own integration is `--integrator
+        /// euler --step-s 0.0005`.
+        #[arg(long, default_value_t = STEP_S)]
+        step_s: f64,
+        /// The integrator, replacing the model's: `ros2` (second order,
+        /// the default) or `euler` (linearly implicit, first order; the
+        /// calibration's).
+        #[arg(long, value_parser = parse_integrator, default_value = "ros2")]
+        integrator: stance_body::system::Integrator,
+        /// Adaptive steps (with `--integrator ros2`): each step's error
+        /// estimate at most this (rad, m; relative for velocities), steps
+        /// from 1 ms down to `--step-s`.
         #[arg(long)]
-        step_s: Option<f64>,
+        tolerance: Option<f64>,
         /// Anterior-drawer injury threshold (N).
         #[arg(long, default_value_t = stance_sim::peaks::ACL_DRAWER_LIMIT_N)]
         drawer_threshold_n: f64,
@@ -104,6 +117,8 @@ fn real_main() -> Result<()> {
             multipliers,
             window_s,
             step_s,
+            integrator,
+            tolerance,
             drawer_threshold_n,
             valgus_threshold_nm,
             shard,
@@ -118,8 +133,10 @@ fn real_main() -> Result<()> {
             }
             let text = std::fs::read_to_string(&params).with_context(|| format!("reading {}", params.display()))?;
             let mut base = stance_sim::scenario::Params::parse(&text, &params.display().to_string())?;
-            if let Some(step) = step_s {
-                base.step_s = Some(step);
+            base.step_s = Some(step_s);
+            base.integrator = Some(integrator);
+            if let Some(t) = tolerance {
+                base.tolerance = Some(t);
             }
             let thresholds = Thresholds { anterior_drawer_n: drawer_threshold_n, valgus_nm: valgus_threshold_nm };
             let e =
@@ -134,8 +151,10 @@ fn real_main() -> Result<()> {
                 "valgus_threshold_nm": valgus_threshold_nm,
                 "model_key": stance_mc::experiment::model_key(&id).to_string(),
             });
-            if let Some(step) = step_s {
-                json["step_s"] = serde_json::json!(step);
+            json["step_s"] = serde_json::json!(step_s);
+            json["integrator"] = serde_json::json!(integrator.name());
+            if let Some(t) = tolerance {
+                json["tolerance"] = serde_json::json!(t);
             }
             if let Some((i, n)) = shard {
                 json["shard"] = serde_json::json!(format!("{i}/{n}"));
@@ -305,4 +324,13 @@ fn merge(shards: &[PathBuf], out: &Path, out_summary: &Path) -> Result<()> {
     stance_table::write_table(out_summary, &stance_table::schema::MC_SUMMARY, &batch, &prov)?;
     eprintln!("stance-mc merge: {subject}: {} shards, {written} simulations → {}", tables.len(), out.display());
     Ok(())
+}
+
+/// The Monte Carlo's default step (s), with ROS2: the step-size study's
+/// choice (`stages/mc/proofs/convergence.sh`).
+const STEP_S: f64 = 2.5e-4;
+
+/// `--integrator NAME`.
+fn parse_integrator(name: &str) -> Result<stance_body::system::Integrator, String> {
+    stance_body::system::Integrator::parse(name).ok_or_else(|| format!("{name:?}: expected euler or ros2"))
 }

@@ -585,6 +585,8 @@ fn run_scenario(
             default_stimulation: None,
             duration_s: None,
             step_s: None,
+            integrator: None,
+            tolerance: None,
             joint_limits: None,
             variability: None,
             physics: None,
@@ -652,7 +654,11 @@ fn run_scenario(
         "drop_height_m": params.drop_height_m, "speed_m_s": params.speed_m_s,
         "posture": format!("{:?}", params.posture), "stimulation": params.stimulation, "default_stimulation": params.default_stimulation,
         "duration_s": params.duration_s, "step_s": params.step_s,
-        "integrator": "linearly implicit Euler (stance_body::system::System::step_linearly_implicit)",
+        "integrator": match params.integrator.unwrap_or_default() {
+            stance_body::system::Integrator::Euler => "linearly implicit Euler (stance_body::system::System::step_linearly_implicit)",
+            stance_body::system::Integrator::Ros2 => "ROS2, second-order Rosenbrock (stance_body::system::System::step_rosenbrock2)",
+        },
+        "tolerance": params.tolerance,
         "model": if spec.wobbling_masses.unwrap_or(true) { "Gait2392 right leg scaled (stance_sim::subject), 31 muscles, 91 contacts, 2 wobbling masses" } else { "Gait2392 right leg scaled (stance_sim::subject), 31 muscles, 91 contacts, rigid segments (no wobbling masses)" },
     });
     let mut prov = Provenance::new("stance-sim run", env!("CARGO_PKG_VERSION"), prov_params).synthetic(true);

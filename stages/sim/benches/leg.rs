@@ -1,7 +1,8 @@
 //! Time per 200 ms of simulated stance of the full right-leg model: 12 DoF,
 //! 31 Hill muscles (compliant tendons, 62 states), 2 wobbling masses (6 DoF)
 //! and 91 contact elements; single thread. Two integrators: Dormand–Prince
-//! 5(4) adaptive (rtol 1e-4, atol 1e-6) and fixed-step symplectic Euler.
+//! 5(4) adaptive (rtol 1e-4, atol 1e-6), fixed-step symplectic Euler, and
+//! the linearly implicit steps: Euler (first order) and ROS2 (second).
 //!
 //!     cargo bench -p stance-sim --bench leg
 
@@ -89,7 +90,20 @@ fn main() {
             if ok { "stable" } else { "BLEW UP" }
         ));
     }
-    for (h, rigid) in [(2.5e-4f64, false), (5e-4, false), (1e-3, false), (2e-3, false), (1e-3, true), (2e-3, true)] {
+    use stance_body::system::Integrator;
+    for (h, rigid, integrator) in [
+        (2.5e-4f64, false, Integrator::Euler),
+        (5e-4, false, Integrator::Euler),
+        (1e-3, false, Integrator::Euler),
+        (2e-3, false, Integrator::Euler),
+        (1e-3, true, Integrator::Euler),
+        (2e-3, true, Integrator::Euler),
+        (2.5e-4, false, Integrator::Ros2),
+        (5e-4, false, Integrator::Ros2),
+        (1e-3, false, Integrator::Ros2),
+        (2e-3, false, Integrator::Ros2),
+        (2e-3, true, Integrator::Ros2),
+    ] {
         let mut times = Vec::new();
         let mut last_error = f64::NAN;
         let mut ok = true;
@@ -101,7 +115,7 @@ fn main() {
             let steps = (0.2 / h).round() as usize;
             let start = Instant::now();
             for k in 0..steps {
-                sys.step_linearly_implicit(k as f64 * h, &mut y, h);
+                sys.step(integrator, k as f64 * h, &mut y, h);
             }
             times.push(start.elapsed().as_secs_f64());
             ok &= y.iter().all(|v| v.is_finite());
@@ -109,7 +123,11 @@ fn main() {
         }
         times.sort_by(f64::total_cmp);
         results.push(format!(
-            "linearly implicit Euler h = {:.2} ms{}: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})",
+            "{} h = {:.2} ms{}: {:.1} ms per 200 ms simulated ({} steps; {}; end-state error {last_error:.1e})",
+            match integrator {
+                Integrator::Euler => "linearly implicit Euler",
+                Integrator::Ros2 => "ROS2",
+            },
             h * 1e3,
             if rigid { ", rigid tendons" } else { "" },
             times[2] * 1e3,

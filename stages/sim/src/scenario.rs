@@ -19,6 +19,7 @@
 //! default_stimulation = 0.2        # groups not listed, all five nodes
 //! duration_s = 0.5
 //! step_s = 0.0005
+//! # integrator = "ros2"             # second order (default "euler")
 //! # optional joint-range limits (crate::limits): passive moments at the ends of the normal ranges
 //! # joint_limits = true
 //! # optional physics beyond the study model's defaults (Physics; a diagnosis's candidates write it)
@@ -404,6 +405,18 @@ pub struct Params {
     pub default_stimulation: Option<f64>,
     pub duration_s: Option<f64>,
     pub step_s: Option<f64>,
+    /// The fixed-step integrator: `euler` (linearly implicit Euler, first
+    /// order, the default) or `ros2` (the second-order Rosenbrock
+    /// W-method, about 1.5 times the cost of a step; docs/measured.md has
+    /// the convergence study).
+    #[serde(default)]
+    pub integrator: Option<stance_body::system::Integrator>,
+    /// With `ros2`: choose each step by its error estimate instead
+    /// (`stance_body::system::System::advance_adaptive`), steps from 1 ms
+    /// down to `step_s` halved (1 ms/16 when `step_s` is not given), each
+    /// step's estimate at most this (rad, m; relative for velocities).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
     /// Tracking control; none by default (open-loop stimulation only).
     #[serde(default)]
     pub control: Option<ControlSpec>,
@@ -552,6 +565,9 @@ pub struct Prepared {
     pub limits: Option<crate::limits::JointLimits>,
     pub duration_s: f64,
     pub step_s: f64,
+    pub integrator: stance_body::system::Integrator,
+    /// The step-size control when steps adapt (`tolerance` given).
+    pub adaptive: Option<stance_body::system::Adaptive>,
 }
 
 /// The posture at contact and the stimulation of a scenario's parameters
@@ -701,6 +717,15 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
     if !(per_ms >= 1.0 && ((1e-3 / step) - per_ms).abs() < 1e-9) {
         return Err(err(format!("step_s = {step}: must divide 1 ms (e.g. 0.001, 0.0005, 0.00025)")));
     }
+    let integrator = params.integrator.unwrap_or_default();
+    let adaptive = match params.tolerance {
+        None => None,
+        Some(t) if !(t > 0.0 && t.is_finite()) => return Err(err(format!("tolerance = {t}: expected a positive number"))),
+        Some(_) if integrator != stance_body::system::Integrator::Ros2 => {
+            return Err(err("tolerance: adaptive steps need integrator = \"ros2\"".to_string()));
+        }
+        Some(t) => Some(stance_body::system::Adaptive { tolerance: t, max_step_s: 1e-3, min_step_s: params.step_s.unwrap_or(1e-3 / 16.0) }),
+    };
     let mut sim = subject_stance(subject, &posture, stim);
     let contact = &mut sim.system.contact;
     contact.friction = physics.foot_friction.unwrap_or(contact.friction);
@@ -770,7 +795,7 @@ pub fn prepare(params: &Params) -> Result<Prepared, ScenarioError> {
         limits.stiffness_nm_per_deg = physics.end_range_stiffness_nm_per_deg.unwrap_or(limits.stiffness_nm_per_deg);
         limits
     });
-    Ok(Prepared { params: params.clone(), sim, tracking, limits, duration_s: duration, step_s: step })
+    Ok(Prepared { params: params.clone(), sim, tracking, limits, duration_s: duration, step_s: step, integrator, adaptive })
 }
 
 impl Prepared {
@@ -786,7 +811,7 @@ impl Prepared {
             self.limits.as_mut(),
             &sim.initial_state,
             self.duration_s,
-            self.step_s,
+            Stepping { step: self.step_s, integrator: self.integrator, adaptive: self.adaptive },
             observe,
         )
     }
@@ -845,13 +870,22 @@ impl Prepared {
             limits.as_mut(),
             initial_state,
             self.duration_s,
-            self.step_s,
+            Stepping { step: self.step_s, integrator: self.integrator, adaptive: self.adaptive },
             observe,
         )
     }
 }
 
-/// The scenario's integration: linearly implicit steps of `step` from the
+/// How a scenario steps: fixed steps of `step` by `integrator`, or
+/// adaptive ROS2 steps.
+#[derive(Debug, Clone, Copy)]
+struct Stepping {
+    step: f64,
+    integrator: stance_body::system::Integrator,
+    adaptive: Option<stance_body::system::Adaptive>,
+}
+
+/// The scenario's integration: steps of `step` by `integrator` from the
 /// initial state, `observe` at every millisecond.
 #[allow(clippy::too_many_arguments)]
 fn integrate_scenario(
@@ -862,10 +896,12 @@ fn integrate_scenario(
     limits: Option<&mut crate::limits::JointLimits>,
     initial_state: &[f64],
     duration_s: f64,
-    step: f64,
+    stepping: Stepping,
     mut observe: impl FnMut(Observation),
 ) -> Result<(), ScenarioError> {
+    let Stepping { step, integrator, adaptive } = stepping;
     let per_ms = (1e-3 / step).round() as usize;
+    let mut next_step = adaptive.map_or(step, |a| a.min_step_s);
     let mut y = initial_state.to_vec();
     let ms = (duration_s * 1e3).round() as usize;
     let mut act = Controlled { muscles, tracking, limits, impedance: Vec::new() };
@@ -876,8 +912,15 @@ fn integrate_scenario(
         if k == ms {
             break;
         }
-        for s in 0..per_ms {
-            sys.step_linearly_implicit(t + s as f64 * step, &mut y, step);
+        match adaptive.as_ref() {
+            Some(control) => {
+                sys.advance_adaptive(t, t + 1e-3, &mut y, &mut next_step, control);
+            }
+            None => {
+                for s in 0..per_ms {
+                    sys.step(integrator, t + s as f64 * step, &mut y, step);
+                }
+            }
         }
         if y.iter().any(|v| !v.is_finite()) {
             return Err(err(format!("the simulation diverged at {:.3} s: check the posture, stimulation and step", t)));

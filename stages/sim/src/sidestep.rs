@@ -405,6 +405,8 @@ impl Strategy {
             default_stimulation: Some(0.15),
             duration_s: Some(0.2),
             step_s: Some(5e-4),
+            integrator: None,
+            tolerance: None,
             joint_limits: None,
             variability: None,
             physics: None,

@@ -93,6 +93,8 @@ fn friction_does_not_chatter_at_half_millisecond_steps() {
         default_stimulation: Some(0.2),
         duration_s: Some(0.08),
         step_s: Some(step),
+        integrator: None,
+        tolerance: None,
         joint_limits: None,
         variability: None,
         physics: None,

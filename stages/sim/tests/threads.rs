@@ -46,6 +46,8 @@ fn prepared() -> Prepared {
         default_stimulation: Some(0.2),
         duration_s: Some(0.1),
         step_s: Some(1e-3),
+        integrator: None,
+        tolerance: None,
         joint_limits: None,
         variability: None,
         physics: None,
