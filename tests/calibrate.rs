@@ -151,6 +151,23 @@ fn targets_and_objective_from_the_measured_chain() {
         eprintln!("between-trial SD of {name} at heel strike: {:.2}° (simulated {want:.2}°)", got.unwrap());
         assert!((got.unwrap() - want).abs() < 1.0, "{name}: SD {:.2}° in the initial conditions, {want:.2}° simulated", got.unwrap());
     }
+    // `--initial-at onset`: each trial's initial conditions at the contact's
+    // onset, before Force On, against the simulation's own first contact.
+    let mut a = args(3, "onset.parquet");
+    a.extend(["--initial-at", "onset"].map(String::from));
+    let (ok, _, err) = call(a);
+    assert!(ok, "{err}");
+    let onset = read_table(&p.path("onset.parquet")).unwrap();
+    let prov = &onset.provenance.as_ref().unwrap().params;
+    assert_eq!(prov["initial_at"], "onset");
+    for (trial, t) in trials.iter().zip(&truth) {
+        let (hs, at) = (heel_strikes[*trial].as_f64().unwrap(), prov["initial_s"][*trial].as_f64().unwrap());
+        let (time, contact) = (column(t, "time_s"), t.bool("contact").unwrap());
+        let first = (0..contact.len()).find(|&k| contact.value(k)).map(|k| time[k]).unwrap();
+        eprintln!("{trial}: contact {first:.4} s, onset estimate {at:.4} s, Force On {hs:.4} s");
+        assert!(at <= hs && at >= first - 1.5e-3 && at <= first + 0.5e-3, "{trial}: onset {at} for contact {first} (Force On {hs})");
+    }
+    assert!(read_table(&p.path("targets.parquet")).unwrap().provenance.unwrap().params.get("initial_at").is_none());
     // eq. 1 of the initial conditions' simulation, against the sum over
     // `stance-sim run`'s samples of the same parameters.
     let (ok, out, err) = calibrate(&p, &["objective", "--targets", "targets.parquet", "--params", "targets.toml"]);

@@ -29,8 +29,9 @@ enum Cmd {
     /// between-trial SD of McLean et al. 2008's 12 variables (the model's
     /// nine rotations from `stance-sim ik`, the landing plate's three GRF
     /// components) at 1 ms over the 200 ms after heel strike (the landing
-    /// plate's Force On), and the initial conditions at heel strike
-    /// averaged over the trials, as parameters `stance-sim run` accepts.
+    /// plate's Force On), and the initial conditions at heel strike (or at
+    /// the contact's onset, `--initial-at onset`) averaged over the trials,
+    /// as parameters `stance-sim run` accepts.
     /// Tables are matched to trials by their subject and trial keys, not
     /// by their order.
     Targets {
@@ -69,6 +70,11 @@ enum Cmd {
         /// line through the five frames around it).
         #[arg(long, default_value = "flight", value_parser = stance_sim::initial::RateEstimate::parse)]
         rates: stance_sim::initial::RateEstimate,
+        /// Where each trial's initial conditions are taken: `force-on` (heel
+        /// strike, the default) or `onset` (the contact's onset before it,
+        /// the plate's rise extrapolated back into the flight).
+        #[arg(long, default_value = "force-on", value_parser = stance_calibrate::targets::InitialAt::parse)]
+        initial_at: stance_calibrate::targets::InitialAt,
         /// sidestep or drop-landing.
         #[arg(long)]
         scenario: String,
@@ -188,13 +194,14 @@ fn real_main() -> Result<()> {
             max_marker_error_m,
             stance_lowpass,
             rates,
+            initial_at,
             scenario,
             subject,
             out,
             out_initial,
         } => {
             let paths = TrialPaths { coordinates: &coordinates, forces: &forces, events: &events };
-            let reading = Reading { plate, max_marker_error_m, rates, lowpass_hz: stance_lowpass };
+            let reading = Reading { plate, max_marker_error_m, rates, lowpass_hz: stance_lowpass, initial_at };
             targets(&paths, &reading, &scenario, &subject, &out, &out_initial)
         }
         Cmd::Objective { targets, params } => objective(&targets, &params),
@@ -222,9 +229,11 @@ fn real_main() -> Result<()> {
             let predict = if coordinates.is_empty() {
                 Vec::new()
             } else {
-                // The trials read as the targets were (their stance low-pass).
+                // The trials read as the targets were (their stance low-pass,
+                // where their initial conditions were taken).
                 let lowpass_hz = read_targets(&targets)?.lowpass_hz;
-                stance_calibrate::targets::read_trials(&paths, &Reading { plate, max_marker_error_m, rates, lowpass_hz })?.0
+                let initial_at = targets_initial_at(&targets)?;
+                stance_calibrate::targets::read_trials(&paths, &Reading { plate, max_marker_error_m, rates, lowpass_hz, initial_at })?.0
             };
             let inputs: Vec<PathBuf> = paths.all().cloned().collect();
             let budget = stance_calibrate::fit::Budget { evaluations, chains, seed, cycles, adjustments };
@@ -242,7 +251,7 @@ fn targets(paths: &TrialPaths, reading: &Reading, scenario: &str, subject: &str,
     let spec = stance_sim::scenario::SubjectSpec::from_cli(subject)?;
     let (sex, mass, height) = (spec.sex, spec.mass_kg, spec.height_m);
     let (curves, synthetic) = stance_calibrate::targets::read_trials(paths, reading)?;
-    let Reading { plate, max_marker_error_m, rates, lowpass_hz } = *reading;
+    let Reading { plate, max_marker_error_m, rates, lowpass_hz, initial_at } = *reading;
     let t = ensemble(&curves)?;
     let mut params = serde_json::json!({
         "trials": t.trials,
@@ -258,6 +267,12 @@ fn targets(paths: &TrialPaths, reading: &Reading, scenario: &str, subject: &str,
     params["initial_rates"] = serde_json::json!(rates.label());
     if let Some(f) = lowpass_hz {
         params["stance_lowpass_hz"] = serde_json::json!(f);
+    }
+    if initial_at != stance_calibrate::targets::InitialAt::ForceOn {
+        // Only when not the default, so that default targets keep their provenance.
+        params["initial_at"] = serde_json::json!(initial_at.label());
+        params["initial_s"] =
+            serde_json::json!(curves.iter().map(|c| (c.trial.clone(), c.initial.time_s)).collect::<std::collections::BTreeMap<_, _>>());
     }
     let mut prov = Provenance::new("stance-calibrate targets", env!("CARGO_PKG_VERSION"), params).synthetic(synthetic);
     for p in paths.all() {
@@ -618,4 +633,14 @@ fn curves_batch(t: &Targets, simulated: &[[f64; 12]]) -> Result<RecordBatch> {
         Arc::new(Float64Array::from(b.6)),
     ];
     Ok(RecordBatch::try_new(Arc::new(stance_table::schema::CALIBRATION_CURVES.arrow_schema()), cols)?)
+}
+
+/// Where a targets table's initial conditions were taken (its provenance's
+/// `initial_at`; `force-on` where it has none).
+fn targets_initial_at(path: &Path) -> Result<stance_calibrate::targets::InitialAt> {
+    let t = stance_table::read_table(path).with_context(|| format!("reading {}", path.display()))?;
+    match t.provenance.as_ref().and_then(|p| p.params.get("initial_at")).and_then(|v| v.as_str()) {
+        None => Ok(Default::default()),
+        Some(s) => stance_calibrate::targets::InitialAt::parse(s).map_err(|e| anyhow::anyhow!("{}: initial_at {e}", path.display())),
+    }
 }

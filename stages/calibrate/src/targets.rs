@@ -41,11 +41,29 @@
 //! Without it (the study pipelines' tables of filtered markers) the curves
 //! are taken as they are.
 //!
-//! **Initial conditions**: each trial's coordinates and rates at heel strike
-//! ([`stance_sim::initial::from_coordinates`]: the pelvis's orientation,
-//! velocity and angular velocity, the six leg coordinates and their
-//! rates, by default from a quadratic through the 100 ms of flight before
-//! it: [`stance_sim::initial::RateEstimate`]), averaged over the trials.
+//! **Initial conditions**: each trial's coordinates and rates at heel
+//! strike ([`stance_sim::initial::from_coordinates`]: the pelvis's
+//! orientation, velocity and angular velocity, the six leg coordinates and
+//! their rates, by default from a quadratic through the 100 ms of flight
+//! before it: [`stance_sim::initial::RateEstimate`]), averaged over the
+//! trials; with [`InitialAt::Onset`] (`--initial-at onset`) at the
+//! contact's onset instead ([`stance_dynamics::landing::contact_onset`]:
+//! the landing plate's rise extrapolated back from `Force On`, into the
+//! flight). Either way a simulation starts there and its curves are taken
+//! from its own `Force On` (`objective::simulated_curves`), as the
+//! recordings' are from theirs. Why the onset: a 10 N threshold passes 1–2
+//! ms after contact, and in those milliseconds a muscle-driven synthetic
+//! sidestep's joint rates changed by up to 440 °/s (hip flexion; subtalar
+//! −250 °/s), where the flight's quadratic, which knows nothing of the
+//! impact, is within 15 °/s of the state at contact (SD over 12 trials,
+//! the means within 5 °/s). Started at the onset, the held-out predictions
+//! of a no-effect control of the diagnosis benchmark differ from their
+//! recordings in one window where at `Force On` they differed in five,
+//! the impact peak of the vertical force among them (18–20 ms, 766 N, 3.3
+//! SD); but another control then gives a false alarm, and of the five
+//! benchmark attributions that were right at `Force On` the onset keeps
+//! one (docs/measured.md), so `Force On` stays the default until the
+//! benchmark is rerun and that is understood.
 
 use arrow_array::Array;
 use stance_sim::initial::{InitialConditions, RateEstimate, from_coordinates};
@@ -111,6 +129,38 @@ pub struct Reading {
     pub max_marker_error_m: f64,
     pub rates: RateEstimate,
     pub lowpass_hz: Option<f64>,
+    /// Where each trial's initial conditions are taken ([`InitialAt`]).
+    pub initial_at: InitialAt,
+}
+
+/// Where a trial's initial conditions are taken: at `Force On` (the
+/// default, what the calibrated models and the diagnosis benchmark's
+/// figures were made with) or at the contact's onset before it
+/// ([`stance_dynamics::landing::contact_onset`]; see the module doc for
+/// what each does).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InitialAt {
+    #[default]
+    ForceOn,
+    Onset,
+}
+
+impl InitialAt {
+    /// `force-on` or `onset`, as the command lines take it.
+    pub fn parse(s: &str) -> Result<InitialAt, String> {
+        match s {
+            "force-on" => Ok(InitialAt::ForceOn),
+            "onset" => Ok(InitialAt::Onset),
+            _ => Err(format!("`{s}`: expected force-on or onset")),
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            InitialAt::ForceOn => "force-on",
+            InitialAt::Onset => "onset",
+        }
+    }
 }
 
 /// The order of the stance low-pass: a second-order Butterworth run
@@ -305,7 +355,7 @@ pub fn landing_plate(forces: &Table, events: &Table) -> Result<i64, TargetError>
 /// ([`MAX_MARKER_ERROR_M`] by default).
 pub fn trial_curves(tables: &TrialTables, reading: &Reading) -> Result<TrialCurves, TargetError> {
     let TrialTables { coordinates, forces, events } = tables;
-    let Reading { plate, max_marker_error_m, rates, lowpass_hz } = *reading;
+    let Reading { plate, max_marker_error_m, rates, lowpass_hz, initial_at } = *reading;
     expect_table(coordinates, "model_coordinates", "stance-sim ik")?;
     expect_table(forces, "forces", "stance-import or stance-filter")?;
     expect_table(events, "events", "stance-import")?;
@@ -359,9 +409,13 @@ pub fn trial_curves(tables: &TrialTables, reading: &Reading) -> Result<TrialCurv
     }
     let all_times = series(forces, "time_s")?;
     let ft: Vec<f64> = rows.iter().map(|&r| all_times[r]).collect();
+    let mut onset_s = heel_strike_s;
     for (c, column) in FORCE_COLUMNS.iter().enumerate() {
         let all = series(forces, column)?;
         let v: Vec<f64> = rows.iter().map(|&r| all[r]).collect();
+        if c == 2 {
+            onset_s = stance_dynamics::landing::contact_onset(&ft, &v, heel_strike_s);
+        }
         for (i, row) in values.iter_mut().enumerate() {
             let t = heel_strike_s + i as f64 * STEP_S;
             row[9 + c] = linear(&ft, &v, t).ok_or_else(|| {
@@ -375,13 +429,17 @@ pub fn trial_curves(tables: &TrialTables, reading: &Reading) -> Result<TrialCurv
     if let Some(f) = lowpass_hz {
         stance_lowpass(&mut values, f).map_err(|e| err(format!("{}: {subject} {trial}: {e}", coordinates.path.display())))?;
     }
-    let (posture, velocity, pelvis) = from_coordinates(coordinates, &coordinates.path.display().to_string(), heel_strike_s, rates)?;
+    let initial_s = match initial_at {
+        InitialAt::ForceOn => heel_strike_s,
+        InitialAt::Onset => onset_s,
+    };
+    let (posture, velocity, pelvis) = from_coordinates(coordinates, &coordinates.path.display().to_string(), initial_s, rates)?;
     Ok(TrialCurves {
         subject,
         trial,
         heel_strike_s,
         values,
-        initial: InitialConditions { time_s: heel_strike_s, posture, velocity, pelvis },
+        initial: InitialConditions { time_s: initial_s, posture, velocity, pelvis },
         lowpass_hz,
     })
 }

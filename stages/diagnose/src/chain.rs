@@ -62,13 +62,15 @@ pub struct ChainOptions {
     pub max_marker_error_m: f64,
     /// Stage tasks run at once.
     pub jobs: usize,
+    /// Where each trial's initial conditions are taken (`Force On` by default).
+    pub initial_at: stance_calibrate::targets::InitialAt,
 }
 
 impl ChainOptions {
     /// The options, with as many stage tasks at once as there are cores.
     pub fn new(marker_set: PathBuf, scenario: String, plate: i64, cutoff_hz: f64, max_marker_error_m: f64) -> ChainOptions {
         let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-        ChainOptions { marker_set, scenario, plate, cutoff_hz, max_marker_error_m, jobs }
+        ChainOptions { marker_set, scenario, plate, cutoff_hz, max_marker_error_m, jobs, initial_at: Default::default() }
     }
 }
 
@@ -195,6 +197,7 @@ fn pipeline_text(options: &ChainOptions, marker_set: &Path) -> String {
         .replace("@PLATE@", &quoted(&stance_calibrate::targets::plate_arg(options.plate)))
         .replace("@CUTOFF_HZ@", &format!("{:?}", options.cutoff_hz))
         .replace("@MAX_MARKER_ERROR_M@", &format!("{:?}", options.max_marker_error_m))
+        .replace("@INITIAL_AT@", &quoted(options.initial_at.label()))
 }
 
 /// Writes the subject's pipeline and manifest into `dir` and runs it (what

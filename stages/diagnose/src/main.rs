@@ -62,6 +62,12 @@ struct Cli {
     /// as stance-calibrate targets'.
     #[arg(long, default_value = "flight", value_parser = stance_sim::initial::RateEstimate::parse)]
     rates: stance_sim::initial::RateEstimate,
+    /// Where each trial's initial conditions are taken: `force-on` (heel
+    /// strike, the default) or `onset` (the contact's onset before it, the
+    /// plate's rise extrapolated back into the flight; docs/measured.md
+    /// has what it changes), as stance-calibrate targets'.
+    #[arg(long, default_value = "force-on", value_parser = stance_calibrate::targets::InitialAt::parse)]
+    initial_at: stance_calibrate::targets::InitialAt,
     /// The model the user believes: `default` (the initial parameters as
     /// they are: the study model with its wobbling masses), `rigid` (the
     /// same without wobbling masses: the model inverse dynamics assumes),
@@ -268,13 +274,14 @@ fn base_params(cli: &Cli) -> Result<(Params, String)> {
 /// `OUT/chain/`, its tables and initial conditions then read as if named.
 fn front_door(cli: &mut Cli, manifest: &Path, out_dir: &Path) -> Result<PathBuf> {
     let subject = cli.subject.clone().context("--manifest needs --subject")?;
-    let options = stance_diagnose::chain::ChainOptions::new(
+    let mut options = stance_diagnose::chain::ChainOptions::new(
         cli.marker_set.clone().context("--manifest needs --marker-set")?,
         cli.scenario.clone().context("--manifest needs --scenario")?,
         cli.plate,
         cli.cutoff_hz,
         cli.max_marker_error_m,
     );
+    options.initial_at = cli.initial_at;
     let chain = stance_diagnose::chain::run_chain(manifest, &subject, &options, &out_dir.join("chain"))?;
     eprintln!("stance-diagnose: {subject}: {} dynamic trials ({})", chain.trials.len(), chain.trials.join(", "));
     cli.coordinates = chain.coordinates;
@@ -327,8 +334,13 @@ fn real_main() -> Result<()> {
     let (base, scenario) = base_params(&cli)?;
     let mass = base.subject.as_ref().map(|s| s.mass_kg).context("the base parameters have no subject")?;
     let paths = TrialPaths { coordinates: &cli.coordinates, forces: &cli.forces, events: &cli.events };
-    let reading =
-        Reading { plate: cli.plate, max_marker_error_m: cli.max_marker_error_m, rates: cli.rates, lowpass_hz: cli.stance_lowpass };
+    let reading = Reading {
+        plate: cli.plate,
+        max_marker_error_m: cli.max_marker_error_m,
+        rates: cli.rates,
+        lowpass_hz: cli.stance_lowpass,
+        initial_at: cli.initial_at,
+    };
     let (curves, synthetic) = stance_calibrate::targets::read_trials(&paths, &reading)?;
     let subject = curves.first().map(|c| c.subject.clone()).context("no trials")?;
     stance_diagnose::folds::check(curves.len(), cli.folds)?;
@@ -648,6 +660,7 @@ fn size(
             max_marker_error_m: options.max_marker_error_m,
             rates: Default::default(),
             lowpass_hz: Some(options.cutoff_hz),
+            initial_at: options.initial_at,
         };
         let (curves, _) = stance_calibrate::targets::read_trials(&paths, &reading)?;
         Ok((curves, chain.initial))
