@@ -71,10 +71,11 @@ pub fn contact_onset(time: &[f64], fz: &[f64], force_on_s: f64) -> f64 {
     if k0 == 0 || k0 + ONSET_FIT_SAMPLES > n {
         return force_on_s;
     }
-    let pts: Vec<(f64, f64)> = (k0..k0 + ONSET_FIT_SAMPLES).map(|k| (time[k] - force_on_s, fz[k].max(0.0).powf(2.0 / 3.0))).collect();
-    if pts.iter().any(|(x, y)| !x.is_finite() || !y.is_finite()) {
+    // A gap (NaN) in the rise or the clock is no rise to fit.
+    if (k0 - 1..k0 + ONSET_FIT_SAMPLES).any(|k| !time[k].is_finite()) || (k0..k0 + ONSET_FIT_SAMPLES).any(|k| !fz[k].is_finite()) {
         return force_on_s;
     }
+    let pts: Vec<(f64, f64)> = (k0..k0 + ONSET_FIT_SAMPLES).map(|k| (time[k] - force_on_s, fz[k].max(0.0).powf(2.0 / 3.0))).collect();
     let m = pts.len() as f64;
     let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
     let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
@@ -331,9 +332,13 @@ mod onset_tests {
         // A force that does not rise, or no samples after Force On: Force On.
         assert_eq!(contact_onset(&time, &[20.0; 300], on), on);
         assert_eq!(contact_onset(&time, &fz, 0.299), 0.299);
-        // Never more than 5 ms before it.
-        let steep: Vec<f64> = time.iter().map(|&t| if t >= on { 1e9 * (t - on + 1e-3) } else { 0.0 }).collect();
-        let s = contact_onset(&time, &steep, on);
-        assert!(s >= on - ONSET_MAX_LEAD_S && s <= on, "{s}");
+        // Never more than 5 ms before it: a force of 1 kN growing slowly
+        // extrapolates to zero about 15 ms back.
+        let slow: Vec<f64> = time.iter().map(|&t| if t >= on { 1000.0 + 1e5 * (t - on) } else { 0.0 }).collect();
+        assert_eq!(contact_onset(&time, &slow, on), on - ONSET_MAX_LEAD_S);
+        // A gap in the rise: Force On.
+        let mut gap = fz.clone();
+        gap[(on * 1e3).round() as usize + 1] = f64::NAN;
+        assert_eq!(contact_onset(&time, &gap, on), on);
     }
 }

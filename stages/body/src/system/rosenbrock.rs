@@ -36,7 +36,9 @@
 //! The second stage costs one more evaluation of the applied forces, one
 //! ABA and one more solve, no Jacobian. The ground's impulse is the
 //! linearised contact force each stage integrated: with the contact force
-//! as the only force, M·(v_{n+1} − vₙ) = h/2·(c₁ + c₂), c₁ = c(yₙ) +
+//! as the only force and M constant over the step (exactly so for one free
+//! body; approximately otherwise, as for the Euler step), M·(v_{n+1} − vₙ) =
+//! h/2·(c₁ + c₂), c₁ = c(yₙ) +
 //! K·γh·k_{q,1} + D·δ₁ and c₂ = c(y_s) + K·γh·k_{q,2} + D·δ₂ (what
 //! [`System::take_impulse`] returns, as for the Euler step).
 
