@@ -2,28 +2,20 @@
 //! at the static penetration its stiffness predicts, friction never exceeds
 //! μ·F_n, and a wobbling mass rings at its frequency and decays at its rate.
 
-use stance_body::contact::{ContactParameters, ground_force, static_penetration};
+use stance_body::contact::{ground_force, static_penetration};
 use stance_body::integrate::{Tolerances, Workspace, dopri5};
 use stance_body::model::{JointKind, Model};
 use stance_body::spatial::{Inertia, M3, Se3, V3};
 use stance_body::system::{ContactPoint, System, SystemData, SystemModel};
 use stance_body::wobbling::add_wobbling_mass;
 
-fn block(mass: f64) -> Model {
-    let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
-    let i = Inertia { mass, com: V3::zeros(), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.08, 0.1)) };
-    m.add_joint("block", JointKind::Free, None, Se3::identity(), i).unwrap();
-    m
-}
+mod common;
+use common::{block, block_on_corners};
 
 /// A block on four corner contacts, 2 cm above the ground, falling at 1 m/s
 /// and sliding sideways at 0.3 m/s.
 fn dropped_block(mass: f64) -> (SystemModel, Vec<f64>) {
-    let mut sys = SystemModel::new(block(mass));
-    for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
-        sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
-    }
-    sys.contact = ContactParameters { stiffness: 2.0e6, exponent: 1.5, damping: 5.0, friction: 0.8, slip_velocity: 0.01 };
+    let sys = block_on_corners(mass, 0.01);
     let mut y = vec![0.0; 13];
     y[2] = 0.07;
     y[6] = 1.0;

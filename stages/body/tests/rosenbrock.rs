@@ -5,24 +5,15 @@
 //! momentum it changed, and adaptive steps that meet their tolerance with
 //! fewer steps than the shortest fixed step.
 
-use stance_body::contact::{ContactParameters, static_penetration};
+use stance_body::contact::static_penetration;
 use stance_body::integrate::{Tolerances, Workspace, dopri5};
-use stance_body::model::{JointKind, Model};
-use stance_body::spatial::{Inertia, M3, Se3, V3};
-use stance_body::system::{Adaptive, ContactPoint, Integrator, System, SystemData, SystemModel};
+use stance_body::system::{Adaptive, Integrator, System, SystemData, SystemModel};
 
 /// A block on four corner contacts, 1 cm above the ground, falling at
 /// 1 m/s, sliding at 0.3 m/s and spinning, so it lands on one edge first
 /// and its orientation moves (the free joint's group matters).
 fn dropped_block() -> (SystemModel, Vec<f64>) {
-    let mut m = Model::new(V3::new(0.0, 0.0, -9.81));
-    let i = Inertia { mass: 10.0, com: V3::zeros(), rot_inertia: M3::from_diagonal(&V3::new(0.05, 0.08, 0.1)) };
-    m.add_joint("block", JointKind::Free, None, Se3::identity(), i).unwrap();
-    let mut sys = SystemModel::new(m);
-    for (x, y) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
-        sys.contacts.push(ContactPoint { body: 0, point: V3::new(x, y, -0.05) });
-    }
-    sys.contact = ContactParameters { stiffness: 2.0e6, exponent: 1.5, damping: 5.0, friction: 0.8, slip_velocity: 0.1 };
+    let sys = block_on_corners(10.0, 0.1);
     // q = [x, y, z, quaternion (x, y, z, w)], v = [linear, angular] (local).
     let mut y = vec![0.0; 13];
     y[2] = 0.06;
@@ -33,6 +24,9 @@ fn dropped_block() -> (SystemModel, Vec<f64>) {
     y[11] = -1.5;
     (sys, y)
 }
+
+mod common;
+use common::block_on_corners;
 
 fn reference(t_end: f64) -> Vec<f64> {
     let (model, mut y) = dropped_block();

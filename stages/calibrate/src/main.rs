@@ -231,8 +231,8 @@ fn real_main() -> Result<()> {
             } else {
                 // The trials read as the targets were (their stance low-pass,
                 // where their initial conditions were taken).
-                let lowpass_hz = read_targets(&targets)?.lowpass_hz;
-                let initial_at = targets_initial_at(&targets)?;
+                let (read, initial_at) = read_targets_and_initial_at(&targets)?;
+                let lowpass_hz = read.lowpass_hz;
                 stance_calibrate::targets::read_trials(&paths, &Reading { plate, max_marker_error_m, rates, lowpass_hz, initial_at })?.0
             };
             let inputs: Vec<PathBuf> = paths.all().cloned().collect();
@@ -328,6 +328,12 @@ fn targets_batch(t: &Targets) -> Result<RecordBatch> {
 
 /// A targets table read back.
 fn read_targets(path: &Path) -> Result<Targets> {
+    Ok(read_targets_and_initial_at(path)?.0)
+}
+
+/// A targets table read back, and where its initial conditions were taken
+/// (its provenance's `initial_at`; `force-on` where it has none).
+fn read_targets_and_initial_at(path: &Path) -> Result<(Targets, stance_calibrate::targets::InitialAt)> {
     use arrow_array::Array;
     let t = read_table(path).with_context(|| format!("reading {}", path.display()))?;
     if t.table_name.as_deref() != Some("calibration_targets") {
@@ -380,7 +386,11 @@ fn read_targets(path: &Path) -> Result<Targets> {
             bail!("{}: {name}'s SD_j is {} (it must be positive)", path.display(), out.sd_mean[j]);
         }
     }
-    Ok(out)
+    let initial_at = match t.provenance.as_ref().and_then(|p| p.params.get("initial_at")).and_then(|v| v.as_str()) {
+        None => Default::default(),
+        Some(s) => stance_calibrate::targets::InitialAt::parse(s).map_err(|e| anyhow::anyhow!("{}: initial_at {e}", path.display()))?,
+    };
+    Ok((out, initial_at))
 }
 
 fn keys_subject(t: &stance_table::Table) -> Result<String> {
@@ -633,14 +643,4 @@ fn curves_batch(t: &Targets, simulated: &[[f64; 12]]) -> Result<RecordBatch> {
         Arc::new(Float64Array::from(b.6)),
     ];
     Ok(RecordBatch::try_new(Arc::new(stance_table::schema::CALIBRATION_CURVES.arrow_schema()), cols)?)
-}
-
-/// Where a targets table's initial conditions were taken (its provenance's
-/// `initial_at`; `force-on` where it has none).
-fn targets_initial_at(path: &Path) -> Result<stance_calibrate::targets::InitialAt> {
-    let t = stance_table::read_table(path).with_context(|| format!("reading {}", path.display()))?;
-    match t.provenance.as_ref().and_then(|p| p.params.get("initial_at")).and_then(|v| v.as_str()) {
-        None => Ok(Default::default()),
-        Some(s) => stance_calibrate::targets::InitialAt::parse(s).map_err(|e| anyhow::anyhow!("{}: initial_at {e}", path.display())),
-    }
 }

@@ -52,10 +52,11 @@
 //! flight). Either way a simulation starts there and its curves are taken
 //! from its own `Force On` (`objective::simulated_curves`), as the
 //! recordings' are from theirs. Why the onset: a 10 N threshold passes 1–2
-//! ms after contact, and in those milliseconds a muscle-driven synthetic
-//! sidestep's joint rates changed by up to 440 °/s (hip flexion; subtalar
-//! −250 °/s), where the flight's quadratic, which knows nothing of the
-//! impact, is within 15 °/s of the state at contact (SD over 12 trials,
+//! ms after contact, and in a one-off analysis of 12 muscle-driven
+//! synthetic sidesteps against their generator's truth (not a test) the
+//! joint rates changed by up to 440 °/s in those milliseconds (hip
+//! flexion; subtalar −250 °/s), where the flight's quadratic, which knows
+//! nothing of the impact, was within 15 °/s of the state at contact (SD;
 //! the means within 5 °/s). Started at the onset, the held-out predictions
 //! of a no-effect control of the diagnosis benchmark differ from their
 //! recordings in one window where at `Force On` they differed in five,

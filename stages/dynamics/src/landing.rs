@@ -56,10 +56,10 @@ pub const ONSET_MAX_LEAD_S: f64 = 0.005;
 /// then one plate sample earlier, so that the estimate errs into the flight
 /// (where a fit of the flight holds) rather than into the impact (where a
 /// sidestep's joint rates change by hundreds of degrees per second within
-/// two milliseconds). On 12 muscle-driven synthetic sidesteps the fitted
-/// zero was 0.7–1.0 ms after the simulated contact (each sample is the
-/// mean over its interval, and the contact elements engage one after
-/// another) and the estimate 0.3 ms before it to 0.1 ms after it. At most
+/// two milliseconds; the fitted zero lies after the contact, as each
+/// sample is the mean over its interval and the contact elements engage
+/// one after another). `tests/calibrate.rs` holds it between 1.5 ms before
+/// and 0.5 ms after the simulated contact of synthetic drop landings. At most
 /// [`ONSET_MAX_LEAD_S`] before `Force On` and never after it; where the
 /// rise cannot be fitted (too few samples, a force that does not grow),
 /// `Force On` itself.

@@ -191,12 +191,10 @@ impl System<'_> {
             let d = &mut *self.data;
             let w = &mut d.implicit;
             let (mass, ddq) = (&d.multibody.mass, &d.multibody.ddq);
+            // M·r_v into `increment` (free until the final update).
             for i in 0..nv {
-                let mut m_rv = 0.0;
-                for j in 0..nv {
-                    m_rv += mass[(i, j)] * (ddq[j] - 2.0 * r.delta1[j] / gh);
-                }
-                w.rhs[i] = gh * (m_rv + gh * r.k_rq[i]);
+                r.increment[i] = (0..nv).map(|j| mass[(i, j)] * (ddq[j] - 2.0 * r.delta1[j] / gh)).sum::<f64>();
+                w.rhs[i] = gh * (r.increment[i] + gh * r.k_rq[i]);
             }
             w.lhs.copy_from_slice(&r.matrix);
             if !solve_in_place(&mut w.lhs, &mut w.rhs, nv) {
@@ -205,7 +203,7 @@ impl System<'_> {
                     for j in 0..nv {
                         w.lhs[i * nv + j] = mass[(i, j)];
                     }
-                    w.rhs[i] = gh * (0..nv).map(|j| mass[(i, j)] * (ddq[j] - 2.0 * r.delta1[j] / gh)).sum::<f64>();
+                    w.rhs[i] = gh * r.increment[i];
                 }
                 solve_in_place(&mut w.lhs, &mut w.rhs, nv);
             }
